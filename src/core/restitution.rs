@@ -1,0 +1,1 @@
+//! Coefficient of restitution of the viscoelastic Hertz contact (README "Model", physics §5).

@@ -1,0 +1,2 @@
+//! The design layer: design files, units, validation, operating point, regimes, tuning.
+pub mod design;

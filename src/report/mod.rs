@@ -1,0 +1,1 @@
+//! Reports: terminal tables (comfy-table), Markdown, and charts (plotters).

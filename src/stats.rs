@@ -1,0 +1,1 @@
+//! Statistics shared by all layers: errors of means from correlated series, fits.
