@@ -1,0 +1,135 @@
+//! Measurements over whole driving cycles in steady state (README "Measurements"):
+//! dissipated power two ways, its channels, `b` with a batch error, and a steady-state check.
+
+use super::observe::CycleRecord;
+use crate::stats;
+
+/// Dissipated power split by channel [W].
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Channels {
+    /// Normal damping, grain–grain.
+    pub normal_grain: f64,
+    /// Shear, grain–grain.
+    pub shear_grain: f64,
+    /// Normal damping, grain–wall.
+    pub normal_wall: f64,
+    /// Shear, grain–wall.
+    pub shear_wall: f64,
+}
+
+/// The figures of one run, averaged over the measured cycles. SI units.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Measurement {
+    /// Cycles averaged.
+    pub cycles: usize,
+    /// Effective damping parameter `b = ⟨W_diss⟩ / (2 ⟨Σ m v²⟩)` (paper Eq. 4), lab frame [1/s].
+    pub b: f64,
+    /// Standard error of `b` from the cycle-to-cycle scatter, corrected for correlation [1/s].
+    pub b_stderr: f64,
+    /// `b` with velocities relative to the box [1/s].
+    pub b_box_frame: f64,
+    /// Dissipated power from the contacts' damping work [W].
+    pub power_contacts: f64,
+    /// Its standard error [W].
+    pub power_contacts_stderr: f64,
+    /// The same split by channel [W].
+    pub channels: Channels,
+    /// Power injected by the moving walls [W].
+    pub power_walls: f64,
+    /// Rate of change of the grains' mechanical energy over the window [W].
+    pub energy_change_rate: f64,
+    /// `|P_walls − dE/dt − P_contacts| / P_contacts`: the two ways of measuring disagree by this.
+    pub energy_balance_rel_error: f64,
+    /// Mean `Σ m v²` (lab frame) [J].
+    pub sum_mv2: f64,
+    /// Relative change of `Σ m v²` from the first to the second half of the window.
+    pub sum_mv2_drift: f64,
+    /// Mean `v_box²` over the window [m²/s²] (for `c_eq = P/⟨v_box²⟩`).
+    pub mean_vbox2: f64,
+    /// Largest compression seen, as a fraction of the smaller radius.
+    pub max_overlap_ratio: f64,
+    /// Whether the window looks steady (see `unsteady_reasons`).
+    pub steady: bool,
+    /// Why it does not, in words.
+    pub unsteady_reasons: Vec<String>,
+}
+
+/// Relative mismatch of injected and dissipated power above which a state is called unsteady.
+pub const STEADY_POWER_TOLERANCE: f64 = 0.1;
+/// Relative drift of `Σ m v²` between the window's halves above which a state is unsteady
+/// (when also beyond 2 standard errors).
+pub const STEADY_DRIFT_TOLERANCE: f64 = 0.1;
+
+impl Measurement {
+    /// Averages `cycles` (the measured ones only; discarded cycles must be left out).
+    /// `None` without cycles or without dissipation.
+    pub fn from_cycles(cycles: &[CycleRecord]) -> Option<Measurement> {
+        let n = cycles.len();
+        if n == 0 {
+            return None;
+        }
+        let total_time: f64 = cycles.iter().map(|c| c.duration).sum();
+        let diss: Vec<f64> = cycles.iter().map(|c| c.dissipated()).collect();
+        let den: Vec<f64> = cycles.iter().map(|c| 2.0 * c.int_mv2).collect();
+        let sum = |f: &dyn Fn(&CycleRecord) -> f64| cycles.iter().map(f).sum::<f64>();
+        let power_contacts = sum(&|c| c.dissipated()) / total_time;
+        if !(power_contacts > 0.0) {
+            return None;
+        }
+        let ratio = stats::ratio_estimate(&diss, &den)?;
+        let powers: Vec<f64> = cycles.iter().map(|c| c.dissipated() / c.duration).collect();
+        let power_contacts_stderr = stats::std_error_correlated(&powers).unwrap_or(f64::NAN);
+        let power_walls = sum(&|c| c.work_walls) / total_time;
+        let energy_change_rate = (cycles[n - 1].energy_end - cycles[0].energy_start) / total_time;
+        let energy_balance_rel_error = (power_walls - energy_change_rate - power_contacts).abs() / power_contacts;
+        let mv2: Vec<f64> = cycles.iter().map(|c| c.int_mv2 / c.duration).collect();
+        let sum_mv2 = sum(&|c| c.int_mv2) / total_time;
+        let half = n / 2;
+        let (first, second) = (&mv2[..half.max(1)], &mv2[half..]);
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        let sum_mv2_drift = if n >= 2 { (mean(second) - mean(first)) / sum_mv2 } else { 0.0 };
+        let drift_sigma = if n >= 4 {
+            let se = stats::std_error_correlated(&mv2).unwrap_or(0.0) / sum_mv2;
+            sum_mv2_drift.abs() / (2.0 * se).max(1e-300)
+        } else {
+            0.0
+        };
+        let mut reasons = Vec::new();
+        let injected_vs_dissipated = (power_walls - power_contacts).abs() / power_contacts;
+        if injected_vs_dissipated > STEADY_POWER_TOLERANCE {
+            reasons.push(format!(
+                "injected power differs from dissipated power by {:.0} % (the grains' energy is still changing)",
+                100.0 * injected_vs_dissipated
+            ));
+        }
+        if sum_mv2_drift.abs() > STEADY_DRIFT_TOLERANCE && drift_sigma > 2.0 {
+            reasons.push(format!(
+                "Σ m v² drifts by {:+.0} % between the halves of the window",
+                100.0 * sum_mv2_drift
+            ));
+        }
+        Some(Measurement {
+            cycles: n,
+            b: ratio.value,
+            b_stderr: ratio.stderr,
+            b_box_frame: sum(&|c| c.dissipated()) / (2.0 * sum(&|c| c.int_mv2_box)),
+            power_contacts,
+            power_contacts_stderr,
+            channels: Channels {
+                normal_grain: sum(&|c| c.normal_grain) / total_time,
+                shear_grain: sum(&|c| c.shear_grain) / total_time,
+                normal_wall: sum(&|c| c.normal_wall) / total_time,
+                shear_wall: sum(&|c| c.shear_wall) / total_time,
+            },
+            power_walls,
+            energy_change_rate,
+            energy_balance_rel_error,
+            sum_mv2,
+            sum_mv2_drift,
+            mean_vbox2: sum(&|c| c.int_vbox2) / total_time,
+            max_overlap_ratio: cycles.iter().map(|c| c.max_overlap_ratio).fold(0.0, f64::max),
+            steady: reasons.is_empty(),
+            unsteady_reasons: reasons,
+        })
+    }
+}

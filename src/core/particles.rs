@@ -1,0 +1,68 @@
+//! Grain state as columns (struct of arrays): the force pass reads `pos` while it writes forces.
+
+use super::math::Vec2;
+
+/// The grains: spheres moving in the plane. Index `i` is the same grain in every column.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Particles {
+    /// Centre positions in the lab frame [m].
+    pub pos: Vec<Vec2>,
+    /// Velocities in the lab frame [m/s].
+    pub vel: Vec<Vec2>,
+    /// Counter-clockwise angular velocities [rad/s].
+    pub omega: Vec<f64>,
+    /// Radii [m].
+    pub radius: Vec<f64>,
+    /// Masses [kg].
+    pub mass: Vec<f64>,
+    /// `1/m` [1/kg].
+    pub inv_mass: Vec<f64>,
+    /// `1/I` with `I = (2/5) m R²` (solid sphere) [1/(kg m²)].
+    pub inv_inertia: Vec<f64>,
+}
+
+impl Particles {
+    /// Number of grains.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Whether there are no grains.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Adds a solid sphere of `radius` [m] and `density` [kg/m³].
+    pub fn push_sphere(&mut self, pos: Vec2, vel: Vec2, radius: f64, density: f64) {
+        let mass = sphere_mass(radius, density);
+        self.pos.push(pos);
+        self.vel.push(vel);
+        self.omega.push(0.0);
+        self.radius.push(radius);
+        self.mass.push(mass);
+        self.inv_mass.push(1.0 / mass);
+        self.inv_inertia.push(1.0 / (0.4 * mass * radius * radius));
+    }
+
+    /// Total mass [kg].
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+
+    /// Heap memory held by the columns [bytes].
+    pub fn memory_bytes(&self) -> usize {
+        self.pos.capacity() * 16
+            + self.vel.capacity() * 16
+            + (self.omega.capacity()
+                + self.radius.capacity()
+                + self.mass.capacity()
+                + self.inv_mass.capacity()
+                + self.inv_inertia.capacity())
+                * 8
+    }
+}
+
+/// Mass of a solid sphere `(4/3) π R³ ρ` [kg].
+pub fn sphere_mass(radius: f64, density: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * density
+}

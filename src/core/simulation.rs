@@ -1,0 +1,453 @@
+//! The simulation: the law, the integrator and its workspace, stepping a [`Scene`].
+//!
+//! Integrator (velocity Verlet, second order): half kick, drift, force pass, half kick. The
+//! forces depend on velocity (damping, shear), so they are evaluated at the predicted velocity
+//! `v(t) + dt·a(t)`, which is second-order accurate, rather than at the lagging half-step one.
+//! Each step also advances the energy ledger (trapezoid rule), which guards the run: energy may
+//! only change by what the walls inject minus what the contacts dissipate.
+
+use super::contact::PairConstants;
+use super::error::CoreError;
+use super::forces::{force_pass, ForceInput, ForceSums, WallState};
+use super::math::Vec2;
+use super::neighbors::NeighborList;
+use super::observe::Observer;
+use super::scene::{Model, Scene};
+
+/// What one step leaves for the measurements: all scalars, no per-grain data.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepRecord {
+    /// Time at the end of the step [s].
+    pub time: f64,
+    /// Sums of the force pass at that time.
+    pub sums: ForceSums,
+    /// Translational kinetic energy `½ Σ m v²` (lab frame) [J].
+    pub kinetic: f64,
+    /// Rotational kinetic energy `½ Σ I Ω²` [J].
+    pub rotational: f64,
+    /// Potential energy `Σ m g y` [J].
+    pub potential: f64,
+    /// `Σ m (v − v_box)²` (box frame, horizontal box velocity removed) [J].
+    pub sum_mv2_box: f64,
+    /// Box velocity [m/s].
+    pub box_velocity: f64,
+    /// Box position [m].
+    pub box_position: f64,
+}
+
+impl StepRecord {
+    /// Mechanical energy of the grains: kinetic, rotational, potential, elastic [J].
+    pub fn energy(&self) -> f64 {
+        self.kinetic + self.rotational + self.potential + self.sums.elastic_energy
+    }
+
+    /// `Σ m v²` in the lab frame [J] (the denominator of `b`).
+    pub fn sum_mv2(&self) -> f64 {
+        2.0 * self.kinetic
+    }
+}
+
+/// Limits beyond which a run stops with an error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    /// Largest compression as a fraction of the smaller radius (default 1.0): beyond it the
+    /// grains' centres nearly meet and the Hertz law means nothing.
+    pub max_overlap_ratio: f64,
+    /// Steps between energy-ledger checks (default 1000).
+    pub ledger_window: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits { max_overlap_ratio: 1.0, ledger_window: 1000 }
+    }
+}
+
+/// Work and energy since the ledger window opened [J].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Ledger {
+    steps: u64,
+    energy_start: f64,
+    work_walls: f64,
+    work_dissipated: f64,
+}
+
+/// Which terms this scene needs: fixed at construction, dispatched once per step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Features {
+    /// Tangential force and rotation.
+    pub shear: bool,
+    /// Lid test.
+    pub lid: bool,
+    /// Gravity term.
+    pub gravity: bool,
+}
+
+/// Steps a scene: the model, the time step, and scratch space reused by every step.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    model: Model,
+    dt: f64,
+    features: Features,
+    limits: Limits,
+    force: Vec<Vec2>,
+    torque: Vec<f64>,
+    vel_pred: Vec<Vec2>,
+    omega_pred: Vec<f64>,
+    wall_constants: Vec<PairConstants>,
+    neighbors: NeighborList,
+    total_mass: f64,
+    last: StepRecord,
+    ledger: Ledger,
+}
+
+impl Simulation {
+    /// Prepares to step `scene` with time step `dt` [s]; evaluates the forces at its time.
+    pub fn new(model: Model, dt: f64, scene: &Scene, limits: Limits) -> Result<Self, CoreError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(CoreError::Refused(format!("time step dt = {dt} s must be positive")));
+        }
+        let p = &scene.particles;
+        let n = p.len();
+        let r_min = p.radius.iter().copied().fold(f64::INFINITY, f64::min);
+        let features = Features {
+            shear: model.has_shear(),
+            lid: model.container.height.is_some(),
+            gravity: model.gravity != 0.0,
+        };
+        let wall_constants =
+            (0..n).map(|i| PairConstants::wall(&model.wall_law, p.radius[i], p.mass[i])).collect();
+        let skin = if n > 0 { 0.3 * r_min } else { 0.0 };
+        let mut sim = Simulation {
+            model,
+            dt,
+            features,
+            limits,
+            force: vec![Vec2::zeros(); n],
+            torque: vec![0.0; n],
+            vel_pred: p.vel.clone(),
+            omega_pred: p.omega.clone(),
+            wall_constants,
+            neighbors: NeighborList::new(skin, n),
+            total_mass: p.total_mass(),
+            last: StepRecord::default(),
+            ledger: Ledger::default(),
+        };
+        sim.neighbors.build(p, &model.grain_law);
+        let sums = sim.forces(scene);
+        let (kinetic, rotational, sum_mv2_box) = sim.kinetic(scene, sim.model.drive.velocity(scene.time));
+        sim.last = StepRecord {
+            time: scene.time,
+            sums,
+            kinetic,
+            rotational,
+            potential: p.pos.iter().zip(&p.mass).map(|(x, m)| m * model.gravity * x.y).sum(),
+            sum_mv2_box,
+            box_velocity: model.drive.velocity(scene.time),
+            box_position: model.drive.position(scene.time),
+        };
+        sim.check(scene, &sim.last.clone())?;
+        sim.ledger.energy_start = sim.last.energy();
+        Ok(sim)
+    }
+
+    /// The time step [s].
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The terms this scene assembles.
+    pub fn features(&self) -> Features {
+        self.features
+    }
+
+    /// The record of the last step (or of the initial state).
+    pub fn last_record(&self) -> &StepRecord {
+        &self.last
+    }
+
+    /// Neighbour-list rebuilds so far.
+    pub fn neighbor_builds(&self) -> u64 {
+        self.neighbors.builds()
+    }
+
+    /// The neighbour list (for tests and diagnostics).
+    pub fn neighbors(&self) -> &NeighborList {
+        &self.neighbors
+    }
+
+    /// Heap memory of the workspace [bytes] (the scene's own columns not included).
+    pub fn memory_bytes(&self) -> usize {
+        self.force.capacity() * 16
+            + self.torque.capacity() * 8
+            + self.vel_pred.capacity() * 16
+            + self.omega_pred.capacity() * 8
+            + self.wall_constants.capacity() * std::mem::size_of::<PairConstants>()
+            + self.neighbors.memory_bytes()
+    }
+
+    /// Advances `scene` by `steps` steps, handing each record to `observer`.
+    pub fn run<O: Observer + ?Sized>(
+        &mut self,
+        scene: &mut Scene,
+        steps: u64,
+        observer: &mut O,
+    ) -> Result<(), CoreError> {
+        for _ in 0..steps {
+            self.step(scene)?;
+            observer.observe(scene, &self.last)?;
+        }
+        Ok(())
+    }
+
+    /// One time step.
+    pub fn step(&mut self, scene: &mut Scene) -> Result<&StepRecord, CoreError> {
+        let f = self.features;
+        match (f.shear, f.lid, f.gravity) {
+            (true, true, true) => self.step_with::<true, true, true>(scene),
+            (true, true, false) => self.step_with::<true, true, false>(scene),
+            (true, false, true) => self.step_with::<true, false, true>(scene),
+            (true, false, false) => self.step_with::<true, false, false>(scene),
+            (false, true, true) => self.step_with::<false, true, true>(scene),
+            (false, true, false) => self.step_with::<false, true, false>(scene),
+            (false, false, true) => self.step_with::<false, false, true>(scene),
+            (false, false, false) => self.step_with::<false, false, false>(scene),
+        }?;
+        Ok(&self.last)
+    }
+
+    fn step_with<const S: bool, const L: bool, const G: bool>(
+        &mut self,
+        scene: &mut Scene,
+    ) -> Result<(), CoreError> {
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let g = self.model.gravity;
+        let p = &mut scene.particles;
+        let n = p.len();
+        let mut max_v2: f64 = 0.0;
+        let mut potential = 0.0;
+        // Stage 1: half kick, predicted velocity, drift.
+        for i in 0..n {
+            let mut a = self.force[i] * p.inv_mass[i];
+            if G {
+                a.y -= g;
+            }
+            let v0 = p.vel[i];
+            let vh = v0 + a * half;
+            self.vel_pred[i] = v0 + a * dt;
+            p.vel[i] = vh;
+            p.pos[i] += vh * dt;
+            max_v2 = max_v2.max(vh.norm_squared());
+            if G {
+                potential += p.mass[i] * g * p.pos[i].y;
+            }
+            if S {
+                let alpha = self.torque[i] * p.inv_inertia[i];
+                let w0 = p.omega[i];
+                p.omega[i] = w0 + alpha * half;
+                self.omega_pred[i] = w0 + alpha * dt;
+            }
+        }
+        scene.time += dt;
+        scene.step += 1;
+        let rebuilt = self.neighbors.update(p, &self.model.grain_law, max_v2.sqrt() * dt);
+        if rebuilt {
+            self.check_inside(scene)?;
+        }
+        let t = scene.time;
+        let walls = self.walls(t);
+        let p = &mut scene.particles;
+        let input = ForceInput {
+            grain_law: &self.model.grain_law,
+            wall_law: &self.model.wall_law,
+            pos: &p.pos,
+            vel: if n > 0 { &self.vel_pred } else { &p.vel },
+            omega: &self.omega_pred,
+            radius: &p.radius,
+            wall_constants: &self.wall_constants,
+            pairs: self.neighbors.pairs(),
+            walls,
+        };
+        let sums = force_pass::<S, L>(&input, &mut self.force, &mut self.torque);
+        // Stage 2: half kick with the new forces; energies on the way.
+        let mut sum_mv2 = 0.0;
+        let mut sum_mvx = 0.0;
+        let mut sum_iw2 = 0.0;
+        for i in 0..n {
+            let mut a = self.force[i] * p.inv_mass[i];
+            if G {
+                a.y -= g;
+            }
+            let v = p.vel[i] + a * half;
+            p.vel[i] = v;
+            let m = p.mass[i];
+            sum_mv2 += m * v.norm_squared();
+            sum_mvx += m * v.x;
+            if S {
+                let w = p.omega[i] + self.torque[i] * p.inv_inertia[i] * half;
+                p.omega[i] = w;
+                sum_iw2 += 0.4 * m * p.radius[i] * p.radius[i] * w * w;
+            }
+        }
+        let vb = walls.velocity;
+        let record = StepRecord {
+            time: t,
+            sums,
+            kinetic: 0.5 * sum_mv2,
+            rotational: if S { 0.5 * sum_iw2 } else { self.last.rotational },
+            potential,
+            sum_mv2_box: sum_mv2 - 2.0 * vb * sum_mvx + vb * vb * self.total_mass,
+            box_velocity: vb,
+            box_position: walls.left,
+        };
+        self.advance_ledger(&record);
+        self.check(scene, &record)?;
+        self.last = record;
+        Ok(())
+    }
+
+    fn walls(&self, t: f64) -> WallState {
+        WallState {
+            left: self.model.drive.position(t),
+            length: self.model.container.length,
+            lid: self.model.container.height.unwrap_or(f64::INFINITY),
+            velocity: self.model.drive.velocity(t),
+        }
+    }
+
+    /// Force pass at the scene's current state with `vel_pred = vel` (initialisation).
+    fn forces(&mut self, scene: &Scene) -> ForceSums {
+        let p = &scene.particles;
+        self.vel_pred.copy_from_slice(&p.vel);
+        self.omega_pred.copy_from_slice(&p.omega);
+        let input = ForceInput {
+            grain_law: &self.model.grain_law,
+            wall_law: &self.model.wall_law,
+            pos: &p.pos,
+            vel: &self.vel_pred,
+            omega: &self.omega_pred,
+            radius: &p.radius,
+            wall_constants: &self.wall_constants,
+            pairs: self.neighbors.pairs(),
+            walls: self.walls(scene.time),
+        };
+        match (self.features.shear, self.features.lid) {
+            (true, true) => force_pass::<true, true>(&input, &mut self.force, &mut self.torque),
+            (true, false) => force_pass::<true, false>(&input, &mut self.force, &mut self.torque),
+            (false, true) => force_pass::<false, true>(&input, &mut self.force, &mut self.torque),
+            (false, false) => force_pass::<false, false>(&input, &mut self.force, &mut self.torque),
+        }
+    }
+
+    fn kinetic(&self, scene: &Scene, vb: f64) -> (f64, f64, f64) {
+        let p = &scene.particles;
+        let mut k = 0.0;
+        let mut r = 0.0;
+        let mut kb = 0.0;
+        for i in 0..p.len() {
+            k += 0.5 * p.mass[i] * p.vel[i].norm_squared();
+            r += 0.5 * 0.4 * p.mass[i] * p.radius[i].powi(2) * p.omega[i].powi(2);
+            kb += p.mass[i] * (p.vel[i] - Vec2::new(vb, 0.0)).norm_squared();
+        }
+        (k, r, kb)
+    }
+
+    /// Trapezoid rule over the step; checks the balance at the end of each window.
+    fn advance_ledger(&mut self, record: &StepRecord) {
+        let half_dt = 0.5 * self.dt;
+        self.ledger.work_walls += half_dt * (self.last.sums.wall_power + record.sums.wall_power);
+        self.ledger.work_dissipated +=
+            half_dt * (self.last.sums.dissipated() + record.sums.dissipated());
+        self.ledger.steps += 1;
+    }
+
+    fn check(&mut self, scene: &Scene, record: &StepRecord) -> Result<(), CoreError> {
+        let energy = record.energy();
+        if !energy.is_finite() {
+            let p = &scene.particles;
+            let grain = (0..p.len())
+                .find(|&i| {
+                    !(p.pos[i].x.is_finite()
+                        && p.pos[i].y.is_finite()
+                        && p.vel[i].x.is_finite()
+                        && p.vel[i].y.is_finite()
+                        && p.omega[i].is_finite())
+                })
+                .unwrap_or(0);
+            return Err(self.unstable(
+                scene,
+                grain,
+                "the state is no longer finite (position, velocity or spin)".into(),
+            ));
+        }
+        if record.sums.max_overlap_ratio > self.limits.max_overlap_ratio {
+            return Err(self.unstable(
+                scene,
+                record.sums.max_overlap_grain as usize,
+                format!(
+                    "a contact is compressed by {:.2} of the smaller radius (limit {:.2})",
+                    record.sums.max_overlap_ratio, self.limits.max_overlap_ratio
+                ),
+            ));
+        }
+        if self.ledger.steps >= self.limits.ledger_window {
+            let l = self.ledger;
+            let change = energy - l.energy_start;
+            let budget = l.work_walls - l.work_dissipated;
+            let scale = l.work_walls.abs() + l.work_dissipated + 0.01 * (record.kinetic + record.rotational);
+            if change - budget > 0.1 * scale + 1e-300 {
+                return Err(self.unstable(
+                    scene,
+                    record.sums.max_overlap_grain as usize,
+                    format!(
+                        "the grains gained {:.3e} J in {} steps while the walls injected only {:.3e} J net of dissipation",
+                        change, l.steps, budget
+                    ),
+                ));
+            }
+            self.ledger = Ledger { steps: 0, energy_start: energy, work_walls: 0.0, work_dissipated: 0.0 };
+        }
+        Ok(())
+    }
+
+    /// After a neighbour rebuild: every grain is still inside the box.
+    fn check_inside(&self, scene: &Scene) -> Result<(), CoreError> {
+        let w = self.walls(scene.time);
+        let p = &scene.particles;
+        for i in 0..p.len() {
+            let (x, r) = (p.pos[i], p.radius[i]);
+            let outside = x.x < w.left - r
+                || x.x > w.left + w.length + r
+                || x.y < -r
+                || (self.features.lid && x.y > w.lid + r);
+            if outside {
+                return Err(self.unstable(
+                    scene,
+                    i,
+                    format!("the grain left the box (at x = {:.4} m, y = {:.4} m)", x.x, x.y),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn unstable(&self, scene: &Scene, grain: usize, cause: String) -> CoreError {
+        CoreError::Unstable {
+            step: scene.step,
+            time: scene.time,
+            grain,
+            cause,
+            advice: format!(
+                "The time step ({:.3e} s) is too coarse for the contacts or the drive is too violent for this stiffness: \
+                 raise steps_per_contact, lower the drive, or use stiffer grains.",
+                self.dt
+            ),
+        }
+    }
+}

@@ -1,0 +1,78 @@
+//! Choosing the time step from the Hertz contact time (README "Model", physics checks).
+
+use super::error::CoreError;
+use super::material::ContactLaw;
+use super::particles::sphere_mass;
+
+/// Fewest steps per contact accepted for an explicit `dt`: coarser runs are unstable or
+/// badly wrong in the restitution.
+pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
+
+/// Duration of an elastic Hertz contact `t_c = 3.2181 (m_eff/ρ)^{2/5} v^{-1/5}`,
+/// `ρ = (2/3) Y* sqrt(R_eff)`, at impact speed `v` [m/s] (Hertz; physics checks) [s].
+pub fn hertz_contact_time(y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
+    let rho = 2.0 / 3.0 * y_star * r_eff.sqrt();
+    3.2181 * (m_eff / rho).powf(0.4) * v.powf(-0.2)
+}
+
+/// The time step of a run and how it was chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeStep {
+    /// The step [s].
+    pub dt: f64,
+    /// Shortest contact duration expected [s].
+    pub contact_time: f64,
+    /// Relative impact speed it was computed at [m/s].
+    pub impact_speed: f64,
+    /// Steps per shortest contact actually used.
+    pub steps_per_contact: f64,
+    /// Steps per driving period (the period is a whole number of steps), if driven.
+    pub steps_per_cycle: Option<u64>,
+}
+
+/// Shortest contact time: the lightest pair (two grains of radius `r_min` [m]) and a grain of
+/// that radius on a wall, at relative speed `impact_speed` [m/s] [s].
+pub fn shortest_contact(grain: &ContactLaw, wall: &ContactLaw, r_min: f64, density: f64, impact_speed: f64) -> f64 {
+    let m = sphere_mass(r_min, density);
+    let pair = hertz_contact_time(grain.y_star, 0.5 * r_min, 0.5 * m, impact_speed);
+    let on_wall = hertz_contact_time(wall.y_star, r_min, m, impact_speed);
+    pair.min(on_wall)
+}
+
+/// Plans `dt`: `steps_per_contact` steps per shortest contact, or the explicit `dt` if given
+/// (refused when coarser than [`MIN_STEPS_PER_CONTACT`]), then shortened so that a driving
+/// `period` [s] is a whole number of steps.
+pub fn plan(
+    contact_time: f64,
+    impact_speed: f64,
+    steps_per_contact: f64,
+    explicit_dt: Option<f64>,
+    period: Option<f64>,
+) -> Result<TimeStep, CoreError> {
+    if !(steps_per_contact >= MIN_STEPS_PER_CONTACT) {
+        return Err(CoreError::Refused(format!(
+            "run.steps_per_contact = {steps_per_contact}: at least {MIN_STEPS_PER_CONTACT} are needed for a stable, accurate contact"
+        )));
+    }
+    let mut dt = match explicit_dt {
+        Some(dt) => {
+            let stable = contact_time / MIN_STEPS_PER_CONTACT;
+            if !(dt > 0.0 && dt <= stable) {
+                return Err(CoreError::Refused(format!(
+                    "run.dt = {dt:.3e} s gives {:.1} steps per contact (contact time {contact_time:.3e} s at {impact_speed:.3} m/s); \
+                     at least {MIN_STEPS_PER_CONTACT} are needed: use dt <= {stable:.3e} s (50 steps: {:.3e} s)",
+                    contact_time / dt,
+                    contact_time / 50.0
+                )));
+            }
+            dt
+        }
+        None => contact_time / steps_per_contact,
+    };
+    let steps_per_cycle = period.map(|t| {
+        let k = (t / dt).ceil().max(1.0);
+        dt = t / k;
+        k as u64
+    });
+    Ok(TimeStep { dt, contact_time, impact_speed, steps_per_contact: contact_time / dt, steps_per_cycle })
+}
