@@ -1,3 +1,4 @@
 //! The design layer: design files, units, validation, operating point, regimes, tuning.
 pub mod design;
 pub mod runner;
+pub mod bench;

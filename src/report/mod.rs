@@ -1,1 +1,2 @@
 //! Reports: terminal tables (comfy-table), Markdown, and charts (plotters).
+pub mod tables;

@@ -1,0 +1,144 @@
+//! Terminal tables (comfy-table) and JSON of simulation results.
+
+use comfy_table::{presets::UTF8_FULL, Table};
+use serde_json::json;
+
+use crate::design::bench::{BenchResult, BenchScene};
+use crate::design::design::Design;
+use crate::design::runner::RunOutput;
+
+/// Overlap (fraction of the radius) above which the Hertz law is outside its range.
+pub const OVERLAP_WARNING: f64 = 0.1;
+/// Energy-balance error above which a run is flagged.
+pub const BALANCE_WARNING: f64 = 0.01;
+
+/// Warnings a run's numbers deserve, in words.
+pub fn warnings(out: &RunOutput) -> Vec<String> {
+    let m = &out.measurement;
+    let mut w: Vec<String> = m.unsteady_reasons.iter().map(|r| format!("not steady: {r}")).collect();
+    if m.max_overlap_ratio > OVERLAP_WARNING {
+        w.push(format!(
+            "grains were compressed by up to {:.0} % of their radius: the Hertz contact model is meant for small overlaps (< {:.0} %); \
+             the numbers at this drive are outside its range",
+            100.0 * m.max_overlap_ratio,
+            100.0 * OVERLAP_WARNING
+        ));
+    }
+    if m.energy_balance_rel_error > BALANCE_WARNING {
+        w.push(format!(
+            "the two measurements of the dissipated power disagree by {:.2} %: raise steps_per_contact",
+            100.0 * m.energy_balance_rel_error
+        ));
+    }
+    w
+}
+
+/// The measurement of a run as a table (SI units, errors beside values).
+pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
+    let m = &out.measurement;
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_header(vec!["quantity", "value", "±", "unit"]);
+    let mech = &design.mechanism;
+    let omega = std::f64::consts::TAU * mech.frequency;
+    let rows: Vec<(&str, String, String, &str)> = vec![
+        ("frequency f", format!("{:.4}", mech.frequency), String::new(), "Hz"),
+        ("velocity amplitude Aω", format!("{:.4}", mech.amplitude * omega), String::new(), "m/s"),
+        ("Γ = Aω²/g", format!("{:.3}", gamma(design)), String::new(), ""),
+        ("damping parameter b", format!("{:.4}", m.b), format!("{:.4}", m.b_stderr), "1/s"),
+        ("b (box frame)", format!("{:.4}", m.b_box_frame), String::new(), "1/s"),
+        ("dissipated power (contacts)", format!("{:.4}", m.power_contacts), format!("{:.4}", m.power_contacts_stderr), "W"),
+        ("  normal damping, grain–grain", format!("{:.4}", m.channels.normal_grain), String::new(), "W"),
+        ("  shear, grain–grain", format!("{:.4}", m.channels.shear_grain), String::new(), "W"),
+        ("  normal damping, grain–wall", format!("{:.4}", m.channels.normal_wall), String::new(), "W"),
+        ("  shear, grain–wall", format!("{:.4}", m.channels.shear_wall), String::new(), "W"),
+        ("power injected by walls", format!("{:.4}", m.power_walls), String::new(), "W"),
+        ("change of grain energy", format!("{:.4}", m.energy_change_rate), String::new(), "W"),
+        ("energy balance error", format!("{:.2e}", m.energy_balance_rel_error), String::new(), ""),
+        ("Σ m v²", format!("{:.4}", m.sum_mv2), String::new(), "J"),
+        ("Σ m v² drift (2nd vs 1st half)", format!("{:+.3}", m.sum_mv2_drift), String::new(), ""),
+        ("steady", m.steady.to_string(), String::new(), ""),
+        ("max overlap / radius", format!("{:.3}", m.max_overlap_ratio), String::new(), ""),
+        ("grains", out.grains.to_string(), String::new(), ""),
+        ("cycles averaged", m.cycles.to_string(), String::new(), ""),
+        ("time step dt", format!("{:.3e}", out.timestep.dt), String::new(), "s"),
+        ("steps per contact", format!("{:.1}", out.timestep.steps_per_contact), String::new(), ""),
+        ("steps", out.steps.to_string(), String::new(), ""),
+        ("wall time", format!("{:.2}", out.wall_seconds), String::new(), "s"),
+        ("particle-steps per second", format!("{:.3e}", out.particle_steps_per_second), String::new(), "1/s"),
+    ];
+    for (q, v, e, u) in rows {
+        t.add_row(vec![q.to_string(), v, e, u.to_string()]);
+    }
+    if let Some(f) = &out.field {
+        t.add_row(vec!["max convective speed V".into(), format!("{:.4}", f.max_speed()), String::new(), "m/s".into()]);
+    }
+    t
+}
+
+fn gamma(design: &Design) -> f64 {
+    let omega = std::f64::consts::TAU * design.mechanism.frequency;
+    if design.gravity > 0.0 {
+        design.mechanism.amplitude * omega * omega / design.gravity
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// One JSON object with SI values (keys named as in the README).
+pub fn simulation_json(design: &Design, out: &RunOutput) -> serde_json::Value {
+    let m = &out.measurement;
+    let omega = std::f64::consts::TAU * design.mechanism.frequency;
+    let g = gamma(design);
+    json!({
+        "design": design.name,
+        "frequency": design.mechanism.frequency,
+        "amplitude": design.mechanism.amplitude,
+        "velocity_amplitude": design.mechanism.amplitude * omega,
+        "gamma": if g.is_finite() { json!(g) } else { json!(null) },
+        "b": m.b,
+        "b_stderr": m.b_stderr,
+        "b_box_frame": m.b_box_frame,
+        "power_contacts": m.power_contacts,
+        "power_contacts_stderr": m.power_contacts_stderr,
+        "power_channels": m.channels,
+        "power_walls": m.power_walls,
+        "energy_change_rate": m.energy_change_rate,
+        "energy_balance_rel_error": m.energy_balance_rel_error,
+        "sum_mv2": m.sum_mv2,
+        "sum_mv2_drift": m.sum_mv2_drift,
+        "steady": m.steady,
+        "unsteady_reasons": m.unsteady_reasons,
+        "max_overlap_ratio": m.max_overlap_ratio,
+        "max_convective_speed": out.field.as_ref().map(|f| f.max_speed()),
+        "warnings": warnings(out),
+        "cycles_avg": m.cycles,
+        "dt": out.timestep.dt,
+        "steps_per_contact": out.timestep.steps_per_contact,
+        "steps": out.steps,
+        "grains": out.grains,
+        "seed": design.run.seed,
+        "wall_seconds": out.wall_seconds,
+        "particle_steps_per_second": out.particle_steps_per_second,
+    })
+}
+
+/// The benchmark table.
+pub fn bench_table(scenes: &[BenchScene], results: &[BenchResult]) -> Table {
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_header(vec!["scene", "what", "N", "threads", "particle-steps/s", "contacts/grain", "rebuilds/100 steps", "memory"]);
+    for (s, r) in scenes.iter().zip(results) {
+        t.add_row(vec![
+            r.scene.clone(),
+            s.description.clone(),
+            r.grains.to_string(),
+            r.threads.to_string(),
+            format!("{:.3e}", r.particle_steps_per_second),
+            format!("{:.2}", r.contacts_per_grain),
+            format!("{:.1}", r.rebuilds_per_100_steps),
+            format!("{:.2} MiB", r.memory_bytes as f64 / 1048576.0),
+        ]);
+    }
+    t
+}
