@@ -25,8 +25,8 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use argmin::core::{
-    CostFunction, Error as ArgminError, Executor, IterState, Problem, Solver, State, TerminationReason,
-    TerminationStatus, KV,
+    CostFunction, Error as ArgminError, Executor, IterState, Problem, Solver, State,
+    TerminationReason, TerminationStatus, KV,
 };
 use argmin::solver::brent::BrentOpt;
 use argmin::solver::neldermead::NelderMead;
@@ -269,8 +269,14 @@ pub enum TuneError<E> {
     /// The objective returned an error; tuning stopped at once.
     #[error("objective failed: {0}")]
     Objective(#[source] E),
-    #[error("objective returned a non-finite result (value {value}, stderr {stderr}) at x = {x:?}")]
-    NonFinite { x: Vec<f64>, value: f64, stderr: f64 },
+    #[error(
+        "objective returned a non-finite result (value {value}, stderr {stderr}) at x = {x:?}"
+    )]
+    NonFinite {
+        x: Vec<f64>,
+        value: f64,
+        stderr: f64,
+    },
     /// argmin reported an error of its own.
     #[error("optimizer failed: {0}")]
     Solver(String),
@@ -301,7 +307,11 @@ where
 enum Halt<E> {
     Budget(StopReason),
     Objective(E),
-    NonFinite { x: Vec<f64>, value: f64, stderr: f64 },
+    NonFinite {
+        x: Vec<f64>,
+        value: f64,
+        stderr: f64,
+    },
 }
 
 /// What an optimizer run ended with, when it did not halt.
@@ -426,9 +436,11 @@ where
         let tail = &trials[trials.len() - window..];
         (0..tail[0].len())
             .map(|d| {
-                let (lo, hi) = tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    (lo.min(p[d]), hi.max(p[d]))
-                });
+                let (lo, hi) = tail
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                        (lo.min(p[d]), hi.max(p[d]))
+                    });
                 hi - lo
             })
             .fold(0.0, f64::max)
@@ -521,14 +533,13 @@ where
             }
         }
 
-        if let Some(runner_up) = evaluations
-            .iter()
-            .filter(|e| e.index != best.index)
-            .fold(None::<&Evaluation>, |acc, e| match acc {
+        if let Some(runner_up) = evaluations.iter().filter(|e| e.index != best.index).fold(
+            None::<&Evaluation>,
+            |acc, e| match acc {
                 Some(b) if b.value >= e.value => Some(b),
                 _ => Some(e),
-            })
-        {
+            },
+        ) {
             let gap = best.value - runner_up.value;
             let err = best.stderr.max(runner_up.stderr);
             if err > 0.0 && gap <= err {
@@ -577,9 +588,10 @@ fn map_termination(status: &TerminationStatus, cap: u64) -> (StopReason, Vec<Str
                 "the optimizer reached its iteration cap ({cap}) while revisiting cached points"
             )],
         ),
-        TerminationStatus::Terminated(TerminationReason::SolverExit(msg)) => {
-            (StopReason::Converged, vec![format!("optimizer exit: {msg}")])
-        }
+        TerminationStatus::Terminated(TerminationReason::SolverExit(msg)) => (
+            StopReason::Converged,
+            vec![format!("optimizer exit: {msg}")],
+        ),
         _ => (StopReason::Converged, Vec::new()),
     }
 }
@@ -598,7 +610,10 @@ where
     type Output = f64;
 
     fn cost(&self, u: &f64) -> Result<f64, ArgminError> {
-        self.0.evaluate_unit(&[*u]).map(|(v, _)| -v).ok_or_else(halted_error)
+        self.0
+            .evaluate_unit(&[*u])
+            .map(|(v, _)| -v)
+            .ok_or_else(halted_error)
     }
 }
 
@@ -609,7 +624,13 @@ where
     let problem = tracker.problem;
     let n = problem.scan_points;
     let grid: Vec<f64> = (0..n)
-        .map(|i| if i + 1 == n { 1.0 } else { i as f64 / (n - 1) as f64 })
+        .map(|i| {
+            if i + 1 == n {
+                1.0
+            } else {
+                i as f64 / (n - 1) as f64
+            }
+        })
         .collect();
 
     tracker.stage.set(Stage::Scan);
@@ -671,7 +692,13 @@ where
     fn cost(&self, u: &Vec<f64>) -> Result<f64, ArgminError> {
         let outside = u
             .iter()
-            .map(|&v| if v.is_nan() { 1.0 } else { (v - v.clamp(0.0, 1.0)).powi(2) })
+            .map(|&v| {
+                if v.is_nan() {
+                    1.0
+                } else {
+                    (v - v.clamp(0.0, 1.0)).powi(2)
+                }
+            })
             .sum::<f64>()
             .sqrt();
         self.tracker
@@ -753,7 +780,9 @@ where
     let max_abs = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let (lo, hi) = values
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
     let scale = max_abs.max(hi - lo);
     let penalty = if scale > 0.0 { scale } else { 1.0 };
 
