@@ -65,7 +65,10 @@ fn hash_noise(x: &[f64]) -> f64 {
 #[test]
 fn parabola_1d_interior_maximum() {
     let p = fill_problem();
-    let r = maximize(&p, |x: &[f64]| Ok::<_, Never>((1.0 - (x[0] - 0.37).powi(2), 0.0))).unwrap();
+    let r = maximize(&p, |x: &[f64]| {
+        Ok::<_, Never>((1.0 - (x[0] - 0.37).powi(2), 0.0))
+    })
+    .unwrap();
     let tol = p.x_tolerance * 0.8;
     assert!(
         (r.best.x[0] - 0.37).abs() <= tol,
@@ -76,7 +79,11 @@ fn parabola_1d_interior_maximum() {
     assert!(r.evaluations.len() <= p.budget.max_evaluations);
     assert!(!r.is_at_bound(), "notes: {:?}", r.notes);
     // Deterministic objective: no "flat within the noise" note.
-    assert!(r.notes.iter().all(|n| !n.contains("noise")), "{:?}", r.notes);
+    assert!(
+        r.notes.iter().all(|n| !n.contains("noise")),
+        "{:?}",
+        r.notes
+    );
     // The scan comes first: 5 evenly spaced points with the endpoints.
     let scan: Vec<f64> = r
         .evaluations
@@ -88,7 +95,9 @@ fn parabola_1d_interior_maximum() {
     assert_eq!(scan[0], 0.1);
     assert_eq!(scan[4], 0.9);
     assert!(r.evaluations[..5].iter().all(|e| e.stage == Stage::Scan));
-    assert!(r.evaluations[5..].iter().any(|e| e.stage == Stage::Optimizer));
+    assert!(r.evaluations[5..]
+        .iter()
+        .any(|e| e.stage == Stage::Optimizer));
     assert_log_consistent(&r);
 }
 
@@ -240,7 +249,9 @@ fn noisy_objective_lands_in_the_noise_flat_region() {
     assert_log_consistent(&r);
     // The top evaluations are closer than the noise here, and the note says so.
     assert!(
-        r.notes.iter().any(|n| n.contains("flat to within the noise")),
+        r.notes
+            .iter()
+            .any(|n| n.contains("flat to within the noise")),
         "{:?}",
         r.notes
     );
@@ -326,7 +337,11 @@ fn cache_prevents_re_evaluation() {
         .iter()
         .map(|e| e.x.iter().map(|v| v.to_bits()).collect())
         .collect();
-    assert_eq!(distinct.len(), r.evaluations.len(), "an x was simulated twice");
+    assert_eq!(
+        distinct.len(),
+        r.evaluations.len(),
+        "an x was simulated twice"
+    );
     assert!(r.cache_hits > 0, "the cache was never exercised");
     assert_eq!(r.best.x, vec![0.9, 0.3]);
     assert_eq!(r.at_bound.len(), 2);

@@ -93,7 +93,7 @@ impl Variable {
     }
 
     /// Map a unit coordinate onto the bounds; the result always lies inside `[lower, upper]`.
-    fn from_unit(&self, u: f64) -> f64 {
+    fn at_unit(&self, u: f64) -> f64 {
         if u <= 0.0 {
             self.lower
         } else if u >= 1.0 {
@@ -376,7 +376,7 @@ where
             .variables
             .iter()
             .zip(&uc)
-            .map(|(var, &ui)| var.from_unit(ui))
+            .map(|(var, &ui)| var.at_unit(ui))
             .collect();
         self.trials.borrow_mut().push(uc);
 
