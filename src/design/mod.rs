@@ -1,4 +1,5 @@
 //! The design layer: design files, units, validation, operating point, regimes, tuning.
+pub mod bench;
 pub mod design;
 pub mod runner;
-pub mod bench;
+pub mod tune;
