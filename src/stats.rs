@@ -54,9 +54,21 @@
 //! ## Window
 //!
 //! The window `M` is the smallest `M ≥ 1` with `M ≥ c · τ̂_int(M)` (Sokal's self-consistent
-//! window, `c = `[`SOKAL_C`]` = 5`), capped at `M ≤ n/4` so that the correction denominator
+//! window, `c =` [`SOKAL_C`] `= 5`), capped at `M ≤ n/4` so that the correction denominator
 //! stays large. Estimates are floored at `τ_int = 1/2`: for the positively correlated series
 //! produced by a simulation a smaller value is noise, and flooring keeps errors conservative.
+//! Geyer's initial positive sequence is available through [`tau_int_with`].
+//!
+//! ## Calibration (AR(1), 4000 replicas; root-mean-square estimated error / true spread)
+//!
+//! | `n`  | `φ = 0` | `φ = 0.6` (τ = 2) | `φ = 0.8` (τ = 4.5) | blocking, `φ = 0.6` |
+//! |------|---------|-------------------|---------------------|---------------------|
+//! | 30   | 1.15    | 1.00              | 0.86                | 0.77                |
+//! | 100  | 1.07    | 1.09              | 1.05                | 0.97                |
+//!
+//! The excess at `φ = 0` is the price of the floor. When `n` is only a few times `τ_int`
+//! (`φ = 0.8` at `n = 30`, `φ ≥ 0.6` at `n = 10`) every estimator underestimates; the flag
+//! [`TauInt::window_capped`] then often reports it.
 
 use std::fmt;
 
@@ -273,7 +285,7 @@ pub fn tau_int_with(x: &[f64], window: Window) -> Result<TauInt> {
             let mut sum_gamma = 0.0;
             let mut k = 0usize;
             let mut capped = true;
-            while 2 * k + 1 <= m_max {
+            while 2 * k < m_max {
                 let g = autocov(&d, 2 * k) + autocov(&d, 2 * k + 1);
                 if g <= 0.0 {
                     capped = false;
@@ -486,19 +498,34 @@ pub struct DriftTest {
 }
 
 /// Split a series into halves (for odd `n` the middle point is dropped) and compare their
-/// means; each half's error is computed with [`std_error_correlated`] on that half alone, so a
-/// trend does not inflate the errors used to detect it. Needs `n ≥ 8` and `mean ≠ 0`.
+/// means. Each half's error is the correlated error ([`std_error_correlated`]) of that half of
+/// the *linearly detrended* series (residuals of a straight-line fit against the index): a
+/// drift would otherwise inflate both the variance and the apparent correlation time and so
+/// hide itself. For a steady series detrending costs only two degrees of freedom, and on
+/// AR(1) tests it leaves the false-alarm rate unchanged while raising the detection rate of a
+/// linear ramp markedly. (Detrending each half separately was tried and rejected: on short
+/// correlated halves it removes real low-frequency noise and doubles the false alarms.)
+///
+/// Calibration: for Gaussian AR(1) noise with `φ = 0.6` the rate of `n_sigma > 2` is ≈ 12 %
+/// at `n = 30`, 8 % at `n = 60`, 6 % at `n = 200` (≈ 4 % for uncorrelated noise) — the
+/// correlated errors of 15-point halves are themselves noisy, so use a threshold of 2.5–3
+/// for short runs. Needs `n ≥ 8` and `mean ≠ 0`.
 pub fn drift_test(x: &[f64]) -> Result<DriftTest> {
     check(x, 8)?;
     let h = x.len() / 2;
     let (a, b) = (&x[..h], &x[x.len() - h..]);
-    let sa = mean_with_error(a)?;
-    let sb = mean_with_error(b)?;
+    // Errors from the halves of the linearly detrended series (see the doc comment).
+    let idx: Vec<f64> = (0..x.len()).map(|i| i as f64).collect();
+    let line = linear_fit(&idx, x, None)?;
+    let resid: Vec<f64> = x.iter().zip(&idx).map(|(v, i)| v - line.p0 - line.p1 * i).collect();
+    let sa = mean_with_error(&resid[..h])?;
+    let sb = mean_with_error(&resid[x.len() - h..])?;
+    let (ma, mb) = (mean(a)?, mean(b)?);
     let m = mean(x)?;
     if m == 0.0 {
         return Err(StatsError::Degenerate("mean is zero: relative drift undefined"));
     }
-    let diff = sb.mean - sa.mean;
+    let diff = mb - ma;
     let sigma = (sa.stderr * sa.stderr + sb.stderr * sb.stderr).sqrt();
     let z = if sigma > 0.0 {
         diff.abs() / sigma
@@ -508,8 +535,8 @@ pub fn drift_test(x: &[f64]) -> Result<DriftTest> {
         f64::INFINITY
     };
     Ok(DriftTest {
-        mean_first: sa.mean,
-        mean_second: sb.mean,
+        mean_first: ma,
+        mean_second: mb,
         rel_diff: diff / m.abs(),
         sigma_diff: sigma,
         n_sigma: z,
@@ -601,7 +628,7 @@ pub fn linear_fit(x: &[f64], y: &[f64], sigma: Option<&[f64]>) -> Result<LinearF
         sxx += w[i] * dx * dx;
         sxy += w[i] * dx * (y[i] - ym);
     }
-    if !(sxx > 0.0) || !sxx.is_finite() {
+    if !sxx.is_finite() || sxx <= 0.0 {
         return Err(StatsError::Degenerate("all x values are equal"));
     }
     let p1 = sxy / sxx;
@@ -820,10 +847,10 @@ pub fn relative_error(a: f64, reference: f64) -> Result<f64> {
 /// rounded to the same decimal place:
 ///
 /// * `fmt_with_error(1.2345, 0.0321)` → `"1.23 ± 0.03"`
-/// * `fmt_with_error(1.2345, 0.0123)` → `"1.235 ± 0.012"`
+/// * `fmt_with_error(1.2346, 0.0123)` → `"1.235 ± 0.012"`
 /// * `fmt_with_error(12345.0, 321.0)` → `"12300 ± 300"`
 /// * very large or small magnitudes use a common exponent: `"(1.23 ± 0.03)e-7"`
-/// * zero error: the value with 6 significant digits, `"1.2345 ± 0"`
+/// * zero error: the value with up to 6 significant digits, `"1.2345 ± 0"`, `"1.234e-7 ± 0"`
 /// * NaN error: `"1.2345 ± ?"`; infinite error: `"1.2345 ± inf"`; NaN value: `"NaN"`.
 ///
 /// A negative error is treated as its absolute value.
@@ -900,7 +927,13 @@ fn fmt_sig(v: f64, sig: i32) -> String {
     }
     let e = v.abs().log10().floor() as i32;
     if !(-4..=6).contains(&e) {
-        return format!("{:.*e}", (sig - 1).max(0) as usize, v);
+        let s = format!("{:.*e}", (sig - 1).max(0) as usize, v);
+        return match s.split_once('e') {
+            Some((m, ex)) if m.contains('.') => {
+                format!("{}e{}", m.trim_end_matches('0').trim_end_matches('.'), ex)
+            }
+            _ => s,
+        };
     }
     let decimals = (sig - 1 - e).max(0) as usize;
     let s = format!("{:.*}", decimals, v);
