@@ -61,10 +61,10 @@
 //!
 //! ## Calibration (AR(1), 4000 replicas; root-mean-square estimated error / true spread)
 //!
-//! | `n`  | `φ = 0` | `φ = 0.6` (τ = 2) | `φ = 0.8` (τ = 4.5) | blocking, `φ = 0.6` |
-//! |------|---------|-------------------|---------------------|---------------------|
-//! | 30   | 1.15    | 1.00              | 0.86                | 0.77                |
-//! | 100  | 1.07    | 1.09              | 1.05                | 0.97                |
+//! | `n`  | `φ = 0` | `φ = 0.6` (τ = 2) | `φ = 0.8` (τ = 4.5) | blocking `φ = 0` | blocking `φ = 0.6` |
+//! |------|---------|-------------------|---------------------|------------------|--------------------|
+//! | 30   | 1.15    | 1.00              | 0.86                | 1.00             | 0.61               |
+//! | 100  | 1.07    | 1.09              | 1.05                | 1.00             | 0.74               |
 //!
 //! The excess at `φ = 0` is the price of the floor. When `n` is only a few times `τ_int`
 //! (`φ = 0.8` at `n = 30`, `φ ≥ 0.6` at `n = 10`) every estimator underestimates; the flag
@@ -104,7 +104,10 @@ pub const SOKAL_C: f64 = 5.0;
 
 fn check(x: &[f64], needed: usize) -> Result<()> {
     if x.len() < needed {
-        return Err(StatsError::TooFewPoints { needed, got: x.len() });
+        return Err(StatsError::TooFewPoints {
+            needed,
+            got: x.len(),
+        });
     }
     if x.iter().any(|v| !v.is_finite()) {
         return Err(StatsError::NonFinite);
@@ -167,7 +170,9 @@ pub fn autocorrelation(x: &[f64], max_lag: usize) -> Result<Vec<f64>> {
     let d = centred(x)?;
     let c0 = autocov(&d, 0);
     if c0 <= 0.0 {
-        return Err(StatsError::Degenerate("constant series has no autocorrelation"));
+        return Err(StatsError::Degenerate(
+            "constant series has no autocorrelation",
+        ));
     }
     let max_lag = max_lag.min(x.len() - 1);
     Ok((0..=max_lag).map(|t| autocov(&d, t) / c0).collect())
@@ -184,7 +189,12 @@ fn autocov(d: &[f64], t: usize) -> f64 {
     if t >= n {
         return 0.0;
     }
-    d[..n - t].iter().zip(&d[t..]).map(|(a, b)| a * b).sum::<f64>() / n as f64
+    d[..n - t]
+        .iter()
+        .zip(&d[t..])
+        .map(|(a, b)| a * b)
+        .sum::<f64>()
+        / n as f64
 }
 
 /// How the summation window of the autocorrelation function is chosen.
@@ -304,7 +314,13 @@ pub fn tau_int_with(x: &[f64], window: Window) -> Result<TauInt> {
     let raw = tau_from_window_sum(s_m, c0, n, m);
     let raw = finite(raw, "τ_int estimate is not finite")?;
     let floored = raw < 0.5;
-    Ok(TauInt { tau: raw.max(0.5), window: m, n, window_capped: capped, floored })
+    Ok(TauInt {
+        tau: raw.max(0.5),
+        window: m,
+        n,
+        window_capped: capped,
+        floored,
+    })
 }
 
 /// Standard error of the mean of a correlated series,
@@ -334,8 +350,9 @@ pub struct Blocking {
     pub levels: Vec<BlockLevel>,
     /// Index into `levels` of the level chosen as the plateau.
     pub chosen: usize,
-    /// `true` when no level satisfied the plateau criterion and the last usable level was
-    /// taken: the series is too short for its correlations.
+    /// `false` when no level with at least 32 blocks passed the plateau test: the series is
+    /// too short for its correlations (or to tell), and the chosen error is probably an
+    /// underestimate.
     pub plateau_reached: bool,
 }
 
@@ -351,16 +368,26 @@ impl Blocking {
 /// the mean at each level; for block lengths well beyond the correlation time the error
 /// reaches a plateau equal to the true error of the mean.
 ///
-/// Plateau rule: the first level (with at least 4 blocks) whose error, plus its own
-/// uncertainty, is not exceeded by any later level (with at least 4 blocks). Needs `n ≥ 4`.
+/// Plateau rule (among levels with at least 4 blocks): the first level from which on the
+/// lag-1 autocorrelations of all blocked series are jointly consistent with zero (a χ² test at
+/// the 99 % level, after M. Jonsson, Phys. Rev. E 98, 043304 (2018)). `plateau_reached` is
+/// `true` only if that level has at least 32 blocks (error of the error ≤ 13 %; the test has
+/// little power on fewer blocks). Without any
+/// such level the largest error among the levels with ≥ 4 blocks is returned — a lower bound.
+/// Needs `n ≥ 4`.
 pub fn blocking(x: &[f64]) -> Result<Blocking> {
     check(x, 4)?;
     let mut levels = Vec::new();
+    let mut rho1: Vec<(f64, usize)> = Vec::new();
     let mut cur: Vec<f64> = x.to_vec();
     let mut size = 1usize;
     while cur.len() >= 2 {
         let nb = cur.len();
         let se = std_error_iid(&cur)?;
+        // Lag-1 autocorrelation of the blocked series (0 for a constant block series).
+        let d = centred(&cur)?;
+        let c0 = autocov(&d, 0);
+        rho1.push((if c0 > 0.0 { autocov(&d, 1) / c0 } else { 0.0 }, nb));
         levels.push(BlockLevel {
             block_size: size,
             n_blocks: nb,
@@ -370,22 +397,53 @@ pub fn blocking(x: &[f64]) -> Result<Blocking> {
         cur = cur.chunks_exact(2).map(|p| 0.5 * (p[0] + p[1])).collect();
         size *= 2;
     }
-    let usable: Vec<usize> = (0..levels.len()).filter(|&i| levels[i].n_blocks >= 4).collect();
-    let mut chosen = None;
-    for (k, &i) in usable.iter().enumerate() {
-        let hi = levels[i].stderr + levels[i].stderr_err;
-        if usable[k + 1..].iter().all(|&j| levels[j].stderr <= hi) {
-            chosen = Some(i);
+    let usable: Vec<usize> = (0..levels.len())
+        .filter(|&i| levels[i].n_blocks >= 4)
+        .collect();
+    // Plateau test: at and beyond the plateau the blocked series are uncorrelated, so
+    // M_j = Σ_{k ≥ j} n_k (ρ̂₁(k) + 1/n_k)² is approximately χ² with (#levels − j) degrees of
+    // freedom (the idea of M. Jonsson, Phys. Rev. E 98, 043304 (2018)); take the first j with
+    // M_j below the 99 % quantile.
+    let stat: Vec<f64> = usable
+        .iter()
+        .map(|&i| {
+            let nb = rho1[i].1 as f64;
+            nb * (rho1[i].0 + 1.0 / nb).powi(2)
+        })
+        .collect();
+    let mut plateau = None;
+    for k in 0..usable.len() {
+        let m: f64 = stat[k..].iter().sum();
+        if m < chi2_quantile_99((usable.len() - k) as f64) {
+            plateau = Some(usable[k]);
             break;
         }
     }
-    // With n ≥ 4, level 0 always has ≥ 4 blocks, so `usable` is non-empty and the last usable
-    // level trivially satisfies the rule; `plateau_reached` is false only when that fallback
-    // (the last level) was the one chosen while earlier levels were still rising.
-    let last = *usable.last().expect("n ≥ 4 gives a usable level");
-    let chosen = chosen.unwrap_or(last);
-    let plateau_reached = chosen != last || usable.len() == 1;
-    Ok(Blocking { levels, chosen, plateau_reached })
+    let (chosen, plateau_reached) = match plateau {
+        Some(i) => (i, levels[i].n_blocks >= 32),
+        // No plateau: the largest usable error, still only a lower bound.
+        None => {
+            let best = usable
+                .iter()
+                .copied()
+                .max_by(|&a, &b| levels[a].stderr.total_cmp(&levels[b].stderr))
+                .unwrap_or(0);
+            (best, false)
+        }
+    };
+    Ok(Blocking {
+        levels,
+        chosen,
+        plateau_reached,
+    })
+}
+
+/// 99 % quantile of the χ² distribution with `nu` degrees of freedom (Wilson–Hilferty cube
+/// approximation, accurate to a few per cent for `nu ≥ 1`).
+fn chi2_quantile_99(nu: f64) -> f64 {
+    const Z99: f64 = 2.326_347_874;
+    let a = 2.0 / (9.0 * nu);
+    nu * (1.0 - a + Z99 * a.sqrt()).powi(3)
 }
 
 /// Mean of a (possibly correlated) series with its error: `{ mean, stderr, tau_int, n }`.
@@ -421,11 +479,21 @@ pub fn mean_with_error(x: &[f64]) -> Result<Summary> {
     let m = mean(x)?;
     let s2 = variance(x)?;
     if s2 == 0.0 {
-        return Ok(Summary { mean: m, stderr: 0.0, tau_int: 0.5, n: x.len() });
+        return Ok(Summary {
+            mean: m,
+            stderr: 0.0,
+            tau_int: 0.5,
+            n: x.len(),
+        });
     }
     let t = tau_int(x)?;
     let se = (s2 / x.len() as f64 * 2.0 * t.tau).sqrt();
-    Ok(Summary { mean: m, stderr: finite(se, "standard error overflows")?, tau_int: t.tau, n: x.len() })
+    Ok(Summary {
+        mean: m,
+        stderr: finite(se, "standard error overflows")?,
+        tau_int: t.tau,
+        n: x.len(),
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -517,13 +585,19 @@ pub fn drift_test(x: &[f64]) -> Result<DriftTest> {
     // Errors from the halves of the linearly detrended series (see the doc comment).
     let idx: Vec<f64> = (0..x.len()).map(|i| i as f64).collect();
     let line = linear_fit(&idx, x, None)?;
-    let resid: Vec<f64> = x.iter().zip(&idx).map(|(v, i)| v - line.p0 - line.p1 * i).collect();
+    let resid: Vec<f64> = x
+        .iter()
+        .zip(&idx)
+        .map(|(v, i)| v - line.p0 - line.p1 * i)
+        .collect();
     let sa = mean_with_error(&resid[..h])?;
     let sb = mean_with_error(&resid[x.len() - h..])?;
     let (ma, mb) = (mean(a)?, mean(b)?);
     let m = mean(x)?;
     if m == 0.0 {
-        return Err(StatsError::Degenerate("mean is zero: relative drift undefined"));
+        return Err(StatsError::Degenerate(
+            "mean is zero: relative drift undefined",
+        ));
     }
     let diff = mb - ma;
     let sigma = (sa.stderr * sa.stderr + sb.stderr * sb.stderr).sqrt();
@@ -633,10 +707,16 @@ pub fn linear_fit(x: &[f64], y: &[f64], sigma: Option<&[f64]>) -> Result<LinearF
     }
     let p1 = sxy / sxx;
     let p0 = ym - p1 * xm;
-    let chi2: f64 = (0..x.len()).map(|i| w[i] * (y[i] - p0 - p1 * x[i]).powi(2)).sum();
+    let chi2: f64 = (0..x.len())
+        .map(|i| w[i] * (y[i] - p0 - p1 * x[i]).powi(2))
+        .sum();
     let n = x.len();
     let dof = n - 2;
-    let scale = if sigma.is_some() { 1.0 } else { chi2 / dof as f64 };
+    let scale = if sigma.is_some() {
+        1.0
+    } else {
+        chi2 / dof as f64
+    };
     let cov = [
         [scale * (1.0 / sw + xm * xm / sxx), -scale * xm / sxx],
         [-scale * xm / sxx, scale / sxx],
@@ -644,7 +724,15 @@ pub fn linear_fit(x: &[f64], y: &[f64], sigma: Option<&[f64]>) -> Result<LinearF
     if !(p0.is_finite() && p1.is_finite() && cov.iter().flatten().all(|v| v.is_finite())) {
         return Err(StatsError::Degenerate("fit overflows"));
     }
-    Ok(LinearFit { p0, p1, cov, chi2, dof, n, cov_from_weights: sigma.is_some() })
+    Ok(LinearFit {
+        p0,
+        p1,
+        cov,
+        chi2,
+        dof,
+        n,
+        cov_from_weights: sigma.is_some(),
+    })
 }
 
 /// One-parameter proportional law `y = C f(x)` fitted in log space.
@@ -676,7 +764,11 @@ pub struct ProportionalFit {
 /// residual scatter (the given relative errors only set the relative weights):
 /// `se(ln C)² = Σ w_i r_i² / ((n − 1) Σ w_i)`, `se(C) = C se(ln C)`. With `n = 1` no error
 /// can be given (`None`), with `n = 2` it rests on one degree of freedom; both set `note`.
-pub fn fit_proportional_log(fx: &[f64], y: &[f64], rel_err: Option<&[f64]>) -> Result<ProportionalFit> {
+pub fn fit_proportional_log(
+    fx: &[f64],
+    y: &[f64],
+    rel_err: Option<&[f64]>,
+) -> Result<ProportionalFit> {
     check_pair(fx, y, 1)?;
     if fx.iter().any(|&v| v <= 0.0) {
         return Err(StatsError::NonPositive("f(x)"));
@@ -700,14 +792,24 @@ pub fn fit_proportional_log(fx: &[f64], y: &[f64], rel_err: Option<&[f64]>) -> R
     let ln_c = z.iter().zip(&w).map(|(a, b)| a * b).sum::<f64>() / sw;
     let c = finite(ln_c.exp(), "fitted constant overflows")?;
     let (ln_c_err, note) = if n == 1 {
-        (None, Some("one point: C is determined but its error is not"))
+        (
+            None,
+            Some("one point: C is determined but its error is not"),
+        )
     } else {
         let ss: f64 = z.iter().zip(&w).map(|(a, b)| b * (a - ln_c).powi(2)).sum();
         let e = (ss / ((n - 1) as f64 * sw)).sqrt();
         let note = (n == 2).then_some("two points: the error rests on a single degree of freedom");
         (Some(e), note)
     };
-    Ok(ProportionalFit { c, c_err: ln_c_err.map(|e| c * e), ln_c, ln_c_err, n, note })
+    Ok(ProportionalFit {
+        c,
+        c_err: ln_c_err.map(|e| c * e),
+        ln_c,
+        ln_c_err,
+        n,
+        note,
+    })
 }
 
 /// [`fit_proportional_log`] with `f_i = f(x_i)` computed from `x` and a closure.
@@ -818,12 +920,24 @@ pub fn combine_seeds(values: &[f64], errors: Option<&[f64]>) -> Result<SeedSprea
                 return Err(StatsError::NonPositive("error (must be ≥ 0)"));
             }
             let s: f64 = e.iter().map(|v| v * v).sum();
-            Some(finite(s.sqrt() / values.len() as f64, "propagated error overflows")?)
+            Some(finite(
+                s.sqrt() / values.len() as f64,
+                "propagated error overflows",
+            )?)
         }
         None => None,
     };
-    let scatter_err = if values.len() >= 2 { Some(std_error_iid(values)?) } else { None };
-    Ok(SeedSpread { mean: mean(values)?, scatter_err, propagated_err, n: values.len() })
+    let scatter_err = if values.len() >= 2 {
+        Some(std_error_iid(values)?)
+    } else {
+        None
+    };
+    Ok(SeedSpread {
+        mean: mean(values)?,
+        scatter_err,
+        propagated_err,
+        n: values.len(),
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -839,7 +953,10 @@ pub fn relative_error(a: f64, reference: f64) -> Result<f64> {
     if reference == 0.0 {
         return Err(StatsError::Degenerate("reference is zero"));
     }
-    finite((a - reference) / reference.abs(), "relative error overflows")
+    finite(
+        (a - reference) / reference.abs(),
+        "relative error overflows",
+    )
 }
 
 /// Format `value ± error` with the error rounded to one significant digit, or two when its
@@ -888,7 +1005,11 @@ pub fn fmt_with_error(value: f64, error: f64) -> String {
     let mag_e = mag.log10().floor() as i32;
     if (-3..=5).contains(&mag_e) {
         let decimals = (-last).max(0) as usize;
-        format!("{} ± {}", round_fixed(value, last, decimals), round_fixed(err, last, decimals))
+        format!(
+            "{} ± {}",
+            round_fixed(value, last, decimals),
+            round_fixed(err, last, decimals)
+        )
     } else {
         let scale = 10f64.powi(mag_e);
         let last_s = last - mag_e;
@@ -913,7 +1034,10 @@ fn round_fixed(v: f64, last: i32, decimals: usize) -> String {
     };
     let s = format!("{:.*}", decimals, r);
     // Avoid "-0.00".
-    if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
         s.trim_start_matches('-').to_string()
     } else {
         s

@@ -32,9 +32,11 @@ fn exact_se_ar1(phi: f64, n: usize) -> f64 {
     (s2 / nf * sum).sqrt()
 }
 
-
 fn assert_close(a: f64, b: f64, tol: f64) {
-    assert!((a - b).abs() <= tol * (1.0 + b.abs()), "{a} vs {b} (tol {tol})");
+    assert!(
+        (a - b).abs() <= tol * (1.0 + b.abs()),
+        "{a} vs {b} (tol {tol})"
+    );
 }
 
 // ----- 1. moments -------------------------------------------------------------------------
@@ -44,17 +46,30 @@ fn moments_hand_example() {
     let x = [2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0];
     assert_close(mean(&x).unwrap(), 5.0, 1e-15);
     assert_close(variance(&x).unwrap(), 32.0 / 7.0, 1e-15);
-    assert_close(std_error_iid(&x).unwrap(), (32.0 / 7.0 / 8.0f64).sqrt(), 1e-15);
+    assert_close(
+        std_error_iid(&x).unwrap(),
+        (32.0 / 7.0 / 8.0f64).sqrt(),
+        1e-15,
+    );
 }
 
 #[test]
 fn moments_reject_bad_input() {
-    assert_eq!(mean(&[]), Err(StatsError::TooFewPoints { needed: 1, got: 0 }));
-    assert_eq!(variance(&[1.0]), Err(StatsError::TooFewPoints { needed: 2, got: 1 }));
+    assert_eq!(
+        mean(&[]),
+        Err(StatsError::TooFewPoints { needed: 1, got: 0 })
+    );
+    assert_eq!(
+        variance(&[1.0]),
+        Err(StatsError::TooFewPoints { needed: 2, got: 1 })
+    );
     assert_eq!(mean(&[1.0, f64::NAN]), Err(StatsError::NonFinite));
     assert_eq!(variance(&[1.0, f64::INFINITY]), Err(StatsError::NonFinite));
     assert!(tau_int(&[1.0, 2.0, 3.0]).is_err());
-    assert!(matches!(tau_int(&[3.0; 10]), Err(StatsError::Degenerate(_))));
+    assert!(matches!(
+        tau_int(&[3.0; 10]),
+        Err(StatsError::Degenerate(_))
+    ));
     // A constant series has zero error, not NaN.
     let s = mean_with_error(&[3.0; 10]).unwrap();
     assert_eq!((s.mean, s.stderr, s.tau_int), (3.0, 0.0, 0.5));
@@ -84,11 +99,18 @@ fn se_ratio(phi: f64, n: usize, reps: usize, seed: u64, est: impl Fn(&[f64]) -> 
 fn correlated_error_matches_true_spread_ar1() {
     for (k, &phi) in [0.0, 0.6].iter().enumerate() {
         for (j, &n) in [30usize, 100].iter().enumerate() {
-            let (r_obs, r_exact) =
-                se_ratio(phi, n, 4000, 100 + 10 * k as u64 + j as u64, |x| std_error_correlated(x).unwrap());
+            let (r_obs, r_exact) = se_ratio(phi, n, 4000, 100 + 10 * k as u64 + j as u64, |x| {
+                std_error_correlated(x).unwrap()
+            });
             eprintln!("phi={phi} n={n}: est/obs = {r_obs:.3}, est/exact = {r_exact:.3}");
-            assert!((0.75..=1.25).contains(&r_obs), "phi={phi} n={n}: est/obs = {r_obs}");
-            assert!((0.75..=1.25).contains(&r_exact), "phi={phi} n={n}: est/exact = {r_exact}");
+            assert!(
+                (0.75..=1.25).contains(&r_obs),
+                "phi={phi} n={n}: est/obs = {r_obs}"
+            );
+            assert!(
+                (0.75..=1.25).contains(&r_exact),
+                "phi={phi} n={n}: est/exact = {r_exact}"
+            );
         }
     }
 }
@@ -118,7 +140,11 @@ fn tau_int_long_ar1() {
         let x = ar1(&mut rng, phi, 50_000, 0.0);
         let t = tau_int(&x).unwrap();
         let truth = (1.0 + phi) / (2.0 * (1.0 - phi));
-        assert!((t.tau / truth - 1.0).abs() < 0.1, "phi={phi}: tau={} truth={truth}", t.tau);
+        assert!(
+            (t.tau / truth - 1.0).abs() < 0.1,
+            "phi={phi}: tau={} truth={truth}",
+            t.tau
+        );
         assert!(!t.window_capped);
         assert!(t.window as f64 >= SOKAL_C * t.tau);
     }
@@ -156,9 +182,29 @@ fn blocking_long_series() {
     assert_eq!(b.levels[0].n_blocks, n);
     assert_close(b.levels[0].stderr, std_error_iid(&x).unwrap(), 1e-12);
     let truth = exact_se_ar1(0.6, n);
-    assert!((b.stderr() / truth - 1.0).abs() < 0.15, "blocking {} vs {truth}", b.stderr());
+    assert!(
+        (b.stderr() / truth - 1.0).abs() < 0.15,
+        "blocking {} vs {truth}",
+        b.stderr()
+    );
     let se = std_error_correlated(&x).unwrap();
     assert!((se / truth - 1.0).abs() < 0.1, "tau-based {se} vs {truth}");
+
+    // A short, strongly correlated series: the blocked errors keep rising.
+    let mut rng = Pcg64::seed_from_u64(14);
+    let x = ar1(&mut rng, 0.95, 32, 0.0);
+    let b = blocking(&x).unwrap();
+    assert_eq!(
+        b.levels.iter().map(|l| l.n_blocks).collect::<Vec<_>>(),
+        vec![32, 16, 8, 4, 2]
+    );
+    assert!(!b.plateau_reached);
+    assert!(b.stderr() < exact_se_ar1(0.95, 32));
+    // Uncorrelated data: the plateau starts at once.
+    let x = ar1(&mut rng, 0.0, 64, 0.0);
+    let b = blocking(&x).unwrap();
+    assert!(b.plateau_reached);
+    assert!(b.chosen <= 1, "chosen {}", b.chosen);
 }
 
 // ----- 3. ratio estimator -----------------------------------------------------------------
@@ -175,7 +221,11 @@ fn ratio_estimator_coverage() {
             let u = ar1(&mut rng, 0.6, n, 0.0);
             let v = ar1(&mut rng, 0.6, n, 0.0);
             let den: Vec<f64> = u.iter().map(|a| 5.0 + a).collect();
-            let num: Vec<f64> = u.iter().zip(&v).map(|(a, b)| 2.0 + 0.8 * a + 0.5 * b).collect();
+            let num: Vec<f64> = u
+                .iter()
+                .zip(&v)
+                .map(|(a, b)| 2.0 + 0.8 * a + 0.5 * b)
+                .collect();
             let r = ratio_estimate(&num, &den).unwrap();
             assert_eq!(r.n, n);
             assert!(r.stderr > 0.0 && r.tau_int >= 0.5);
@@ -196,8 +246,14 @@ fn ratio_exact_and_degenerate() {
     let r = ratio_estimate(&num, &den).unwrap();
     assert_close(r.value, 0.25, 1e-15);
     assert!(r.stderr < 1e-15);
-    assert!(matches!(ratio_estimate(&num, &[1.0, -1.0, 2.0, -2.0, 0.0]), Err(StatsError::Degenerate(_))));
-    assert_eq!(ratio_estimate(&num, &den[..4]), Err(StatsError::LengthMismatch(5, 4)));
+    assert!(matches!(
+        ratio_estimate(&num, &[1.0, -1.0, 2.0, -2.0, 0.0]),
+        Err(StatsError::Degenerate(_))
+    ));
+    assert_eq!(
+        ratio_estimate(&num, &den[..4]),
+        Err(StatsError::LengthMismatch(5, 4))
+    );
 }
 
 // ----- 4. drift ---------------------------------------------------------------------------
@@ -214,7 +270,11 @@ fn drift_detects_trend_not_noise() {
             false_alarms += 1;
         }
         // Same noise with a 50 % ramp across the run (halves differ by ≈ 4 combined errors).
-        let y: Vec<f64> = x.iter().enumerate().map(|(k, v)| v + 5.0 * k as f64 / 60.0).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(k, v)| v + 5.0 * k as f64 / 60.0)
+            .collect();
         if is_drifting(&y, 0.05, 2.0).unwrap() {
             detections += 1;
         }
@@ -229,7 +289,9 @@ fn drift_detects_trend_not_noise() {
 #[test]
 fn drift_values() {
     // Ramp 1..=8 plus a small alternating wiggle: halves 2.5 and 6.5, mean 4.5.
-    let x: Vec<f64> = (1..=8).map(|k| k as f64 + if k % 2 == 0 { 0.1 } else { -0.1 }).collect();
+    let x: Vec<f64> = (1..=8)
+        .map(|k| k as f64 + if k % 2 == 0 { 0.1 } else { -0.1 })
+        .collect();
     let d = drift_test(&x).unwrap();
     assert_close(d.mean_first, 2.5, 1e-14);
     assert_close(d.mean_second, 6.5, 1e-14);
@@ -276,7 +338,10 @@ fn linear_fit_weighted_hand_example() {
 
 #[test]
 fn linear_fit_rejects_degenerate() {
-    assert!(matches!(linear_fit(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0], None), Err(StatsError::Degenerate(_))));
+    assert!(matches!(
+        linear_fit(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0], None),
+        Err(StatsError::Degenerate(_))
+    ));
     assert!(linear_fit(&[1.0, 2.0], &[1.0, 2.0], None).is_err());
     assert!(linear_fit(&[1.0, 2.0], &[1.0, 2.0], Some(&[0.1, 0.1])).is_ok());
     assert_eq!(
@@ -308,7 +373,9 @@ fn proportional_fit_coverage_noisy() {
     for &weighted in &[false, true] {
         let mut rng = Pcg64::seed_from_u64(if weighted { 41 } else { 42 });
         let aw = [0.05, 0.08, 0.1, 0.15, 0.2, 0.3, 0.4, 0.6, 0.8, 1.0];
-        let rel: Vec<f64> = (0..aw.len()).map(|i| 0.05 + 0.03 * (i % 4) as f64).collect();
+        let rel: Vec<f64> = (0..aw.len())
+            .map(|i| 0.05 + 0.03 * (i % 4) as f64)
+            .collect();
         let reps = 3000;
         let mut hits = 0;
         for _ in 0..reps {
@@ -320,7 +387,8 @@ fn proportional_fit_coverage_noisy() {
                     0.37 * G / x * (s * normal(&mut rng)).exp()
                 })
                 .collect();
-            let f = fit_proportional_log_with(&aw, &b, weighted.then_some(&rel[..]), |x| G / x).unwrap();
+            let f = fit_proportional_log_with(&aw, &b, weighted.then_some(&rel[..]), |x| G / x)
+                .unwrap();
             if (f.c - 0.37).abs() <= f.c_err.unwrap() {
                 hits += 1;
             }
@@ -328,7 +396,10 @@ fn proportional_fit_coverage_noisy() {
         let cov = hits as f64 / reps as f64;
         // ±1 se with 9 degrees of freedom: ≈ 0.66.
         eprintln!("proportional weighted={weighted}: coverage {cov:.3}");
-        assert!((0.60..=0.74).contains(&cov), "weighted={weighted}: coverage {cov}");
+        assert!(
+            (0.60..=0.74).contains(&cov),
+            "weighted={weighted}: coverage {cov}"
+        );
     }
 }
 
@@ -339,8 +410,14 @@ fn proportional_fit_small_n_and_bad_input() {
     assert!(f.c_err.is_none() && f.note.is_some());
     let f = fit_proportional_log(&[2.0, 4.0], &[6.0, 13.0], None).unwrap();
     assert!(f.c_err.unwrap() > 0.0 && f.note.is_some());
-    assert_eq!(fit_proportional_log(&[1.0, 2.0], &[1.0, -2.0], None), Err(StatsError::NonPositive("y")));
-    assert_eq!(fit_proportional_log(&[0.0, 2.0], &[1.0, 2.0], None), Err(StatsError::NonPositive("f(x)")));
+    assert_eq!(
+        fit_proportional_log(&[1.0, 2.0], &[1.0, -2.0], None),
+        Err(StatsError::NonPositive("y"))
+    );
+    assert_eq!(
+        fit_proportional_log(&[0.0, 2.0], &[1.0, 2.0], None),
+        Err(StatsError::NonPositive("f(x)"))
+    );
     assert!(fit_proportional_log_with(&[0.0, 1.0], &[1.0, 2.0], None, |x| 1.0 / x).is_err());
 }
 
@@ -359,7 +436,10 @@ fn power_law_fit() {
     let reps = 2000;
     let (mut hit_p, mut hit_c) = (0, 0);
     for _ in 0..reps {
-        let ys: Vec<f64> = xs.iter().map(|v| 2.0 * v.powf(0.7) * (0.1 * normal(&mut rng)).exp()).collect();
+        let ys: Vec<f64> = xs
+            .iter()
+            .map(|v| 2.0 * v.powf(0.7) * (0.1 * normal(&mut rng)).exp())
+            .collect();
         let f = fit_power_law(&xs, &ys, None).unwrap();
         hit_p += ((f.p - 0.7).abs() <= f.p_err) as usize;
         hit_c += ((f.c.ln() - 2.0f64.ln()).abs() <= f.c_err / f.c) as usize;
@@ -432,6 +512,11 @@ fn formatting_examples() {
     assert_eq!(fmt_with_error(f64::NAN, 0.1), "NaN");
     assert_eq!(fmt_with_error(1.2345, -0.0321), "1.23 ± 0.03");
     assert_eq!(fmt_with_error(100.0, 10.0), "100 ± 10");
-    let s = Summary { mean: 1.2345, stderr: 0.0321, tau_int: 0.5, n: 10 };
+    let s = Summary {
+        mean: 1.2345,
+        stderr: 0.0321,
+        tau_int: 0.5,
+        n: 10,
+    };
     assert_eq!(s.to_string(), "1.23 ± 0.03");
 }
