@@ -76,9 +76,9 @@ impl Measurement {
         if !(power_contacts > 0.0) {
             return None;
         }
-        let ratio = stats::ratio_estimate(&diss, &den)?;
+        let ratio = stats::ratio_estimate(&diss, &den).ok()?;
         let powers: Vec<f64> = cycles.iter().map(|c| c.dissipated() / c.duration).collect();
-        let power_contacts_stderr = stats::std_error_correlated(&powers).unwrap_or(f64::NAN);
+        let power_contacts_stderr = stats::std_error_correlated(&powers).unwrap_or(0.0);
         let power_walls = sum(&|c| c.work_walls) / total_time;
         let energy_change_rate = (cycles[n - 1].energy_end - cycles[0].energy_start) / total_time;
         let energy_balance_rel_error = (power_walls - energy_change_rate - power_contacts).abs() / power_contacts;
