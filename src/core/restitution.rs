@@ -58,11 +58,28 @@
 //!    clamped end down to `s = 0` exactly.
 //!
 //! Each phase uses an adaptive Dormand–Prince 5(4) pair with a mixed error tolerance of `1e-12`
-//! by default. The restitution coefficients are converged to about `1e-11` (checked in
-//! `tests/restitution_theory.rs` against a fixed-step RK4 reference written separately and by
-//! tolerance refinement).
+//! by default. Measured accuracy (`tests/restitution_theory.rs`): the restitution coefficients
+//! agree with a separately written fixed-step RK4 reference (in `σ = sqrt(t)`, physical units)
+//! to about `1e-12` for `0 ≤ ψ ≤ 2`, the elastic duration with the closed form to `1e-12`, and
+//! they change by less than `1e-10` when the tolerance is tightened to `1e-13`. One evaluation
+//! costs a few hundred right-hand-side calls (microseconds).
+//!
+//! # Numbers worth knowing
+//!
+//! * Small `ψ`: `ε_unclamped = 1 − C₁ u + C₂ u² − 0.52 u³ + …` (third coefficient measured here);
+//!   `ε_clamped − ε_unclamped = (4/15) u^{5/2} + …`, so the clamped value departs from the
+//!   series already at order `ψ^{5/2}`. The closed form `C₁ = Γ(3/5) sqrt(π) / (2^{1/5} 5^{2/5}
+//!   Γ(21/10)) = 1.1534489` (Ramírez et al.) is reproduced by the integration.
+//! * Large `ψ`: clamped `ε` ≈ 0.134 at `ψ = 2`, 0.039 at 5, 0.013 at 10, 3.1e-4 at 100; the
+//!   unclamped one falls much faster (0.021 at `ψ = 2`, 2e-4 at 5).
+//! * The paper's grains (`Y* = 7.5e6 Pa`, `a = 9.33e-6 s`, `R = 1 cm`, 1000 kg/m³) at 1 m/s:
+//!   grain–grain `ψ = 0.0182`, `ε = 0.969`; grain–wall `ε = 0.973`.
+//! * The paper scene's lightest pair (two `R = 0.9 cm` grains) at 12 m/s: elastic
+//!   `t_c = 9.02e-4 s`, clamped viscoelastic `8.93e-4 s`, `ξ_max = 3.7 mm` (41 % of `R`),
+//!   `ε = 0.944`; 50 steps per contact need `dt ≤ 1.8e-5 s`.
 
-/// `C₁` of the small-`u` series of Ramírez et al. (1999), `ε = 1 − C₁ u + C₂ u² − …`.
+/// `C₁` of the small-`u` series of Ramírez et al. (1999), `ε = 1 − C₁ u + C₂ u² − …`, as
+/// quoted to seven digits (closed form 1.15344886…).
 pub const SERIES_C1: f64 = 1.153449;
 /// `C₂ = (3/5) C₁²` of the same series.
 pub const SERIES_C2: f64 = 0.798267;
@@ -101,13 +118,41 @@ pub struct ReferenceRestitution {
 /// this module; `tests/restitution_theory.rs` checks that [`scaled_contact`] reproduces every
 /// entry to within the rounding of the last digit (±1.5e-4).
 pub const REFERENCE_TABLE: [ReferenceRestitution; 7] = [
-    ReferenceRestitution { psi: 0.02, unclamped: 0.9661, clamped: 0.9661 },
-    ReferenceRestitution { psi: 0.05, unclamped: 0.9178, clamped: 0.9181 },
-    ReferenceRestitution { psi: 0.10, unclamped: 0.8433, clamped: 0.8451 },
-    ReferenceRestitution { psi: 0.20, unclamped: 0.7140, clamped: 0.7221 },
-    ReferenceRestitution { psi: 0.30, unclamped: 0.6059, clamped: 0.6236 },
-    ReferenceRestitution { psi: 0.50, unclamped: 0.4369, clamped: 0.4788 },
-    ReferenceRestitution { psi: 1.00, unclamped: 0.1841, clamped: 0.2811 },
+    ReferenceRestitution {
+        psi: 0.02,
+        unclamped: 0.9661,
+        clamped: 0.9661,
+    },
+    ReferenceRestitution {
+        psi: 0.05,
+        unclamped: 0.9178,
+        clamped: 0.9181,
+    },
+    ReferenceRestitution {
+        psi: 0.10,
+        unclamped: 0.8433,
+        clamped: 0.8451,
+    },
+    ReferenceRestitution {
+        psi: 0.20,
+        unclamped: 0.7140,
+        clamped: 0.7221,
+    },
+    ReferenceRestitution {
+        psi: 0.30,
+        unclamped: 0.6059,
+        clamped: 0.6236,
+    },
+    ReferenceRestitution {
+        psi: 0.50,
+        unclamped: 0.4369,
+        clamped: 0.4788,
+    },
+    ReferenceRestitution {
+        psi: 1.00,
+        unclamped: 0.1841,
+        clamped: 0.2811,
+    },
 ];
 
 /// The outcome of one head-on contact in scaled units (lengths in `X = (v²/κ)^{2/5}`, times in
@@ -141,13 +186,41 @@ const DP_A: [[f64; 6]; 7] = [
     [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
     [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-    [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
 ];
 /// Fifth-order weights (equal to the last row of `DP_A`, the FSAL property).
-const DP_B: [f64; 7] =
-    [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0, 0.0];
+const DP_B: [f64; 7] = [
+    35.0 / 384.0,
+    0.0,
+    500.0 / 1113.0,
+    125.0 / 192.0,
+    -2187.0 / 6784.0,
+    11.0 / 84.0,
+    0.0,
+];
 /// Fourth-order embedded weights.
 const DP_BHAT: [f64; 7] = [
     5179.0 / 57600.0,
@@ -218,6 +291,9 @@ enum PhaseEnd<const N: usize> {
     Failed,
 }
 
+/// A scalar function of the state (event functions, stop conditions).
+type StateFn<'a, const N: usize> = &'a dyn Fn(&[f64; N]) -> f64;
+
 /// Options of one adaptive phase.
 struct Phase<'a, const N: usize> {
     /// End value of the independent variable (may be below the start: integrate backwards).
@@ -232,10 +308,10 @@ struct Phase<'a, const N: usize> {
     /// Stop after an accepted step when this holds.
     stop: &'a dyn Fn(&[f64; N]) -> bool,
     /// An event function whose crossing from `> 0` to `≤ 0` is located.
-    event: Option<&'a dyn Fn(&[f64; N]) -> f64>,
+    event: Option<StateFn<'a, N>>,
     /// A second event function that is located and reported through `on_aux` but does not end
     /// the phase.
-    aux_event: Option<&'a dyn Fn(&[f64; N]) -> f64>,
+    aux_event: Option<StateFn<'a, N>>,
 }
 
 /// Locate `g(y(t0 + θ)) = 0` for `θ` between 0 and `h` (with `g > 0` at 0 and `g ≤ 0` at `h`)
@@ -256,7 +332,11 @@ fn locate<const N: usize>(
         if (hi - lo).abs() <= 4.0 * f64::EPSILON * (t0.abs() + h.abs()) {
             break;
         }
-        let mut th = if glo != ghi { (lo * ghi - hi * glo) / (ghi - glo) } else { 0.5 * (lo + hi) };
+        let mut th = if glo != ghi {
+            (lo * ghi - hi * glo) / (ghi - glo)
+        } else {
+            0.5 * (lo + hi)
+        };
         if !th.is_finite() || (th - lo) * (th - hi) >= 0.0 {
             th = 0.5 * (lo + hi);
         }
@@ -319,7 +399,11 @@ fn integrate<const N: usize>(
         let e = err_norm(&y, &y5, &err, opt.tol);
         let finite = y5.iter().all(|v| v.is_finite()) && e.is_finite();
         if !finite || e > 1.0 {
-            let fac = if finite { (0.9 * e.powf(-0.2)).clamp(0.1, 0.5) } else { 0.1 };
+            let fac = if finite {
+                (0.9 * e.powf(-0.2)).clamp(0.1, 0.5)
+            } else {
+                0.1
+            };
             h = step * fac;
             if h < 1e-14 {
                 return PhaseEnd::Failed;
@@ -347,7 +431,11 @@ fn integrate<const N: usize>(
         if (opt.stop)(&y) {
             return PhaseEnd::Stopped(t, y);
         }
-        let fac = if e > 0.0 { (0.9 * e.powf(-0.2)).clamp(0.2, 5.0) } else { 5.0 };
+        let fac = if e > 0.0 {
+            (0.9 * e.powf(-0.2)).clamp(0.2, 5.0)
+        } else {
+            5.0
+        };
         h = step * fac;
     }
     PhaseEnd::Failed
@@ -399,7 +487,11 @@ fn contact(psi: f64, tol: f64, with_tail: bool) -> ScaledContact {
     // the steps away from the turning point w = 0, where dw/ds is singular), and at 0.05.
     let cap_s = move |s: f64, y: &[f64; 2]| -> f64 {
         let dw = f_s(s, y)[0].abs();
-        if dw > 0.0 { (0.1 * y[0].abs() / dw).min(0.05) } else { 0.05 }
+        if dw > 0.0 {
+            (0.1 * y[0].abs() / dw).min(0.05)
+        } else {
+            0.05
+        }
     };
     let stop1 = |y: &[f64; 2]| y[0] <= 0.5;
     let phase1 = Phase {
@@ -448,7 +540,9 @@ fn contact(psi: f64, tol: f64, with_tail: bool) -> ScaledContact {
         PhaseEnd::Event(t, y) | PhaseEnd::Stopped(t, y) => (t, y[0], y[1]),
         _ => return nan,
     };
-    let Some((tau_max, x_max)) = turning else { return nan };
+    let Some((tau_max, x_max)) = turning else {
+        return nan;
+    };
 
     if !with_tail && !elastic {
         return ScaledContact {
@@ -472,13 +566,23 @@ fn contact(psi: f64, tol: f64, with_tail: bool) -> ScaledContact {
         event: None,
         aux_event: None,
     };
-    let (eps_u, tau_u) = match integrate(&f_s, x_c.max(0.0).sqrt(), [w_c, tau_c], &phase3, &mut |_, _| {}) {
+    let (eps_u, tau_u) = match integrate(
+        &f_s,
+        x_c.max(0.0).sqrt(),
+        [w_c, tau_c],
+        &phase3,
+        &mut |_, _| {},
+    ) {
         PhaseEnd::Reached(y) if y[0] < 0.0 => (-y[0], y[1]),
         PhaseEnd::Stopped(..) | PhaseEnd::Reached(..) => (0.0, f64::INFINITY),
         _ => return nan,
     };
 
-    let (eps_c, dur_c) = if elastic { (eps_u, tau_u) } else { (-w_c, tau_c) };
+    let (eps_c, dur_c) = if elastic {
+        (eps_u, tau_u)
+    } else {
+        (-w_c, tau_c)
+    };
     ScaledContact {
         psi,
         restitution_clamped: eps_c,
@@ -510,24 +614,24 @@ pub fn series_restitution(psi: f64) -> f64 {
     1.0 - SERIES_C1 * u + SERIES_C2 * u * u
 }
 
-/// `κ = ρ/m_eff = (2/3) Y* sqrt(R_eff) / m_eff` [m^{-1/2} s^{-2}].
+/// `κ = ρ/m_eff = (2/3) Y* sqrt(R_eff) / m_eff` \[m^{-1/2} s^{-2}\].
 pub fn hertz_kappa(y_star: f64, r_eff: f64, m_eff: f64) -> f64 {
     (2.0 / 3.0) * y_star * r_eff.sqrt() / m_eff
 }
 
-/// The time unit `T = κ^{-2/5} v^{-1/5}` [s] of the scaled contact at impact speed `v`.
+/// The time unit `T = κ^{-2/5} v^{-1/5}` \[s\] of the scaled contact at impact speed `v`.
 pub fn hertz_time_scale(y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     hertz_kappa(y_star, r_eff, m_eff).powf(-0.4) * v.powf(-0.2)
 }
 
-/// The length unit `X = (v²/κ)^{2/5}` [m] of the scaled contact at impact speed `v`.
+/// The length unit `X = (v²/κ)^{2/5}` \[m\] of the scaled contact at impact speed `v`.
 pub fn hertz_length_scale(y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     (v * v / hertz_kappa(y_star, r_eff, m_eff)).powf(0.4)
 }
 
-/// The dimensionless damping `ψ = a κ^{2/5} v^{1/5}` of a head-on impact at speed `v` [m/s] with
-/// dissipation time `a` [s], reduced modulus `y_star` [Pa], effective radius `r_eff` [m] and
-/// effective mass `m_eff` [kg]. (Ramírez et al. use `u = (3/2) ψ`.)
+/// The dimensionless damping `ψ = a κ^{2/5} v^{1/5}` of a head-on impact at speed `v` \[m/s\] with
+/// dissipation time `a` \[s\], reduced modulus `y_star` \[Pa\], effective radius `r_eff` \[m\] and
+/// effective mass `m_eff` \[kg\]. (Ramírez et al. use `u = (3/2) ψ`.)
 pub fn psi(a: f64, y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     a * hertz_kappa(y_star, r_eff, m_eff).powf(0.4) * v.powf(0.2)
 }
@@ -538,35 +642,37 @@ pub fn restitution(a: f64, y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     restitution_clamped(psi(a, y_star, r_eff, m_eff, v))
 }
 
-/// Duration [s] of the elastic Hertz contact (`a = 0`):
+/// Duration \[s\] of the elastic Hertz contact (`a = 0`):
 /// `t_c = 3.2181 (m_eff/ρ)^{2/5} v^{-1/5}`, `ρ = (2/3) Y* sqrt(R_eff)`
 /// (the constant is [`HERTZ_DURATION_SCALED`]).
 pub fn hertz_contact_time(y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     HERTZ_DURATION_SCALED * hertz_time_scale(y_star, r_eff, m_eff, v)
 }
 
-/// Maximum compression [m] of the elastic Hertz contact: `ξ_max = (5 m_eff v² / (4 ρ))^{2/5}`.
+/// Maximum compression \[m\] of the elastic Hertz contact: `ξ_max = (5 m_eff v² / (4 ρ))^{2/5}`.
 pub fn hertz_max_compression(y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     let rho = (2.0 / 3.0) * y_star * r_eff.sqrt();
     (1.25 * m_eff * v * v / rho).powf(0.4)
 }
 
-/// Duration [s] of the viscoelastic contact with the engine's clamped force (from first touch
+/// Duration \[s\] of the viscoelastic contact with the engine's clamped force (from first touch
 /// to `F_N = 0`). Shorter than [`hertz_contact_time`] for `a > 0`.
 pub fn viscoelastic_contact_time(a: f64, y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     let p = psi(a, y_star, r_eff, m_eff, v);
-    contact(p, DEFAULT_TOLERANCE, false).duration_clamped * hertz_time_scale(y_star, r_eff, m_eff, v)
+    contact(p, DEFAULT_TOLERANCE, false).duration_clamped
+        * hertz_time_scale(y_star, r_eff, m_eff, v)
 }
 
-/// Maximum compression [m] of the viscoelastic contact (the same for both ends of the contact).
+/// Maximum compression \[m\] of the viscoelastic contact (the same for both ends of the contact).
 pub fn viscoelastic_max_compression(a: f64, y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
     let p = psi(a, y_star, r_eff, m_eff, v);
-    contact(p, DEFAULT_TOLERANCE, false).max_compression * hertz_length_scale(y_star, r_eff, m_eff, v)
+    contact(p, DEFAULT_TOLERANCE, false).max_compression
+        * hertz_length_scale(y_star, r_eff, m_eff, v)
 }
 
-/// Dissipation time `a` [s] that gives the coefficient of restitution `restitution` for a
-/// head-on collision at impact speed `speed` [m/s] of a pair with reduced modulus `y_star` [Pa],
-/// effective radius `r_eff` [m] and effective mass `m_eff` [kg] (contact ending at `F_N = 0`).
+/// Dissipation time `a` \[s\] that gives the coefficient of restitution `restitution` for a
+/// head-on collision at impact speed `speed` \[m/s\] of a pair with reduced modulus `y_star` \[Pa\],
+/// effective radius `r_eff` \[m\] and effective mass `m_eff` \[kg\] (contact ending at `F_N = 0`).
 /// `None` if no `a ≥ 0` gives it (restitution outside `(0, 1]`).
 ///
 /// Inverts the clamped `ε(ψ)` (monotonically decreasing) for `ψ` in `[0, PSI_MAX]` by
