@@ -3,17 +3,11 @@
 use super::error::CoreError;
 use super::material::ContactLaw;
 use super::particles::sphere_mass;
+use super::restitution::hertz_contact_time;
 
 /// Fewest steps per contact accepted for an explicit `dt`: coarser runs are unstable or
 /// badly wrong in the restitution.
 pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
-
-/// Duration of an elastic Hertz contact `t_c = 3.2181 (m_eff/ρ)^{2/5} v^{-1/5}`,
-/// `ρ = (2/3) Y* sqrt(R_eff)`, at impact speed `v` [m/s] (Hertz; physics checks) [s].
-pub fn hertz_contact_time(y_star: f64, r_eff: f64, m_eff: f64, v: f64) -> f64 {
-    let rho = 2.0 / 3.0 * y_star * r_eff.sqrt();
-    3.2181 * (m_eff / rho).powf(0.4) * v.powf(-0.2)
-}
 
 /// The time step of a run and how it was chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
