@@ -1,7 +1,16 @@
 //! The validated design: SI values only, built once from a design file (see `spec`), trusted
 //! everywhere inside.
 
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use serde::Deserialize;
+
 use crate::core::material::ContactLaw;
+
+/// Packing fraction φ of a random close packing of 2D polydisperse disks, used for the bed
+/// height at rest: `fill = N ⟨π R²⟩ / (φ L H)`.
+pub const RANDOM_CLOSE_PACKING_2D: f64 = 0.82;
 
 /// A validated design. Every field is in SI units and has passed validation.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,6 +25,10 @@ pub struct Design {
     pub gravity: f64,
     /// Simulation settings.
     pub run: RunSettings,
+    /// What to tune, if the design asks for tuning.
+    pub tune: Option<TuneSettings>,
+    /// Where reports go.
+    pub report: ReportSettings,
 }
 
 /// The target eigenmode: the box moves as `x(t) = A sin(ωt)`.
@@ -69,4 +82,238 @@ pub struct RunSettings {
     pub initial_speed: f64,
     /// Grid (columns, rows) of the cycle-averaged velocity field, if it is to be sampled.
     pub velocity_field: Option<(usize, usize)>,
+}
+
+/// The variable(s) the tuner changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TuneVariable {
+    /// The fill fraction of a closed box (grain count follows).
+    FillFraction,
+    /// The box length `L` (grain count fixed).
+    BoxLength,
+    /// Both at once.
+    Both,
+}
+
+impl TuneVariable {
+    /// The name as written in a design file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TuneVariable::FillFraction => "fill_fraction",
+            TuneVariable::BoxLength => "box_length",
+            TuneVariable::Both => "both",
+        }
+    }
+
+    /// Whether the fill fraction is tuned.
+    pub fn tunes_fill(self) -> bool {
+        matches!(self, TuneVariable::FillFraction | TuneVariable::Both)
+    }
+
+    /// Whether the box length is tuned.
+    pub fn tunes_length(self) -> bool {
+        matches!(self, TuneVariable::BoxLength | TuneVariable::Both)
+    }
+}
+
+/// What the tuner maximises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Objective {
+    /// Dissipated power averaged over a cycle [W].
+    Power,
+    /// The paper's effective damping parameter `b` [1/s].
+    B,
+    /// Equivalent viscous coefficient `c_eq = P / ⟨v_box²⟩` [N·s/m].
+    CEq,
+    /// Added damping ratio `ζ = c_eq / (2 M ω)` [-]; needs the modal mass `M`.
+    Zeta,
+}
+
+impl Objective {
+    /// The name as written in a design file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Objective::Power => "power",
+            Objective::B => "b",
+            Objective::CEq => "c_eq",
+            Objective::Zeta => "zeta",
+        }
+    }
+}
+
+/// Tuning settings, SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneSettings {
+    /// What is tuned.
+    pub variable: TuneVariable,
+    /// Bounds of the fill fraction (lo < hi, both in (0, 1]), when it is tuned.
+    pub fill_fraction_bounds: Option<(f64, f64)>,
+    /// Bounds of the box length [m] (0 < lo < hi), when it is tuned.
+    pub box_length_bounds: Option<(f64, f64)>,
+    /// What is maximised.
+    pub objective: Objective,
+    /// Upper limit of the total grain mass over the modal mass [-], if any.
+    pub max_added_mass_ratio: Option<f64>,
+    /// Most simulations the tuner may run.
+    pub max_simulations: usize,
+    /// Wall-clock budget of the tuner [s], if any.
+    pub max_wall_time: Option<f64>,
+}
+
+/// Where the reports go.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSettings {
+    /// Report folder (default `reports/<name>`).
+    pub dir: PathBuf,
+}
+
+impl Mechanism {
+    /// Angular frequency `ω = 2π f` [rad/s].
+    pub fn omega(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.frequency
+    }
+}
+
+impl Damper {
+    /// Mean grain area `⟨π R²⟩ = π R² (1 + s²/3)` [m²] of radii uniform in `[R(1−s), R(1+s)]`.
+    pub fn mean_grain_area(&self) -> f64 {
+        mean_disk_area(self.radius, self.radius_spread)
+    }
+
+    /// Mean grain mass `⟨m⟩ = (4/3) π ρ R³ (1 + s²)` [kg] (spheres, radii uniform as above).
+    pub fn mean_grain_mass(&self) -> f64 {
+        4.0 / 3.0 * std::f64::consts::PI * self.density * self.radius.powi(3)
+            * (1.0 + self.radius_spread * self.radius_spread)
+    }
+
+    /// Total grain mass [kg] (expected value over the random radii).
+    pub fn total_grain_mass(&self) -> f64 {
+        self.grains as f64 * self.mean_grain_mass()
+    }
+
+    /// Bed height at rest over box height, `N ⟨π R²⟩ / (φ L H)`; `None` for an open box.
+    pub fn fill_fraction(&self) -> Option<f64> {
+        self.box_height.map(|h| fill_fraction(self.grains, self.radius, self.radius_spread, self.box_length, h))
+    }
+}
+
+/// `⟨π R²⟩ = π R² (1 + s²/3)` [m²] for radii uniform in `[R(1−s), R(1+s)]`.
+pub fn mean_disk_area(radius: f64, spread: f64) -> f64 {
+    std::f64::consts::PI * radius * radius * (1.0 + spread * spread / 3.0)
+}
+
+/// Fill fraction `N ⟨π R²⟩ / (φ L H)` [-] of `n` grains in a closed box `L × H` [m].
+pub fn fill_fraction(n: usize, radius: f64, spread: f64, length: f64, height: f64) -> f64 {
+    n as f64 * mean_disk_area(radius, spread) / (RANDOM_CLOSE_PACKING_2D * length * height)
+}
+
+/// A float as TOML: `{:?}` prints the shortest text that reads back to the same value and
+/// always marks it as a float (`1.0`, `1e-5`).
+fn num(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn quoted(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+fn law_table(name: Option<&str>, law: &ContactLaw) -> String {
+    let name = name.map(|n| format!("name = {}, ", quoted(n))).unwrap_or_default();
+    format!(
+        "{{ {name}y_star = {}, a = {}, gamma_s = {}, mu = {} }}",
+        num(law.y_star),
+        num(law.a),
+        num(law.gamma_s),
+        num(law.mu)
+    )
+}
+
+impl Design {
+    /// The design as a design file in SI, every default and derived value written out (the
+    /// "inputs as resolved" of a report). Reading it back gives an equal `Design`.
+    pub fn to_resolved_toml(&self) -> String {
+        let mut t = String::new();
+        let m = &self.mechanism;
+        let d = &self.damper;
+        let r = &self.run;
+        // Writing to a String cannot fail.
+        let _ = writeln!(t, "# Design \"{}\" as resolved: SI units, defaults written out.", self.name);
+        let _ = writeln!(t, "name = {}", quoted(&self.name));
+        let _ = writeln!(t, "gravity = {} # m/s^2", num(self.gravity));
+        let _ = writeln!(t, "\n[mechanism]");
+        let _ = writeln!(t, "frequency = {} # Hz", num(m.frequency));
+        let _ = writeln!(
+            t,
+            "amplitude = {} # m (velocity amplitude A ω = {} m/s, Γ = A ω²/g = {})",
+            num(m.amplitude),
+            m.amplitude * m.omega(),
+            if self.gravity > 0.0 { format!("{}", m.amplitude * m.omega().powi(2) / self.gravity) } else { "∞".into() }
+        );
+        if let Some(mm) = m.modal_mass {
+            let _ = writeln!(t, "modal_mass = {} # kg", num(mm));
+        }
+        let _ = writeln!(t, "\n[damper]");
+        let _ = writeln!(t, "box_length = {} # m", num(d.box_length));
+        match d.box_height {
+            Some(h) => {
+                let _ = writeln!(t, "box_height = {} # m", num(h));
+            }
+            None => {
+                let _ = writeln!(t, "box_height = \"open\"");
+            }
+        }
+        let _ = writeln!(t, "wall_material = {} # Pa, s, 1/s, -", law_table(None, &d.wall_law));
+        let _ = writeln!(t, "\n[damper.grains]");
+        match d.fill_fraction() {
+            Some(f) => {
+                let _ = writeln!(t, "count = {} # fill fraction {f}", d.grains);
+            }
+            None => {
+                let _ = writeln!(t, "count = {}", d.grains);
+            }
+        }
+        let _ = writeln!(t, "radius = {} # m", num(d.radius));
+        let _ = writeln!(t, "radius_spread = {}", num(d.radius_spread));
+        let _ = writeln!(t, "density = {} # kg/m^3", num(d.density));
+        let _ = writeln!(
+            t,
+            "material = {} # Pa, s, 1/s, -",
+            law_table(Some(&d.material_name), &d.grain_law)
+        );
+        let _ = writeln!(t, "\n[run]");
+        let _ = writeln!(t, "cycles_skip = {}", r.cycles_skip);
+        let _ = writeln!(t, "cycles_avg = {}", r.cycles_avg);
+        let _ = writeln!(t, "seed = {}", r.seed);
+        let _ = writeln!(t, "steps_per_contact = {}", num(r.steps_per_contact));
+        if let Some(dt) = r.dt {
+            let _ = writeln!(t, "dt = {} # s", num(dt));
+        }
+        let _ = writeln!(t, "initial_speed = {} # m/s", num(r.initial_speed));
+        if let Some((c, rows)) = r.velocity_field {
+            let _ = writeln!(t, "velocity_field = [{c}, {rows}] # columns, rows");
+        }
+        if let Some(tu) = &self.tune {
+            let _ = writeln!(t, "\n[tune]");
+            let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));
+            if let Some((lo, hi)) = tu.fill_fraction_bounds {
+                let _ = writeln!(t, "fill_fraction_bounds = [{}, {}]", num(lo), num(hi));
+            }
+            if let Some((lo, hi)) = tu.box_length_bounds {
+                let _ = writeln!(t, "box_length_bounds = [{}, {}] # m", num(lo), num(hi));
+            }
+            let _ = writeln!(t, "objective = {}", quoted(tu.objective.as_str()));
+            if let Some(x) = tu.max_added_mass_ratio {
+                let _ = writeln!(t, "max_added_mass_ratio = {}", num(x));
+            }
+            let _ = writeln!(t, "max_simulations = {}", tu.max_simulations);
+            if let Some(x) = tu.max_wall_time {
+                let _ = writeln!(t, "max_wall_time = {} # s", num(x));
+            }
+        }
+        let _ = writeln!(t, "\n[report]");
+        let _ = writeln!(t, "dir = {}", quoted(&self.report.dir.to_string_lossy()));
+        t
+    }
 }

@@ -1,0 +1,228 @@
+//! The raw types of a design file, exactly as written (serde, unknown keys refused). Quantities
+//! stay raw ([`Quantity`]) until `load` validates them, so every error can name its field.
+//! See `designs/paper.toml` for a full example.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use serde::de::{self, Deserialize, Deserializer, MapAccess, Visitor};
+
+use super::design::{Objective, TuneVariable};
+use super::units::{
+    Acceleration, Density, Frequency, Length, Mass, Pressure, Rate, Time, Velocity, Viscosity,
+};
+
+/// A whole design file.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignSpec {
+    /// Design name (default: the file stem); names the report folder.
+    pub name: Option<String>,
+    /// Gravitational acceleration (default 9.81 m/s²; 0 for space).
+    pub gravity: Option<Acceleration>,
+    /// The vibrating mechanism.
+    pub mechanism: MechanismSpec,
+    /// The damper.
+    pub damper: DamperSpec,
+    /// Simulation settings (all optional).
+    #[serde(default)]
+    pub run: RunSpec,
+    /// Tuning, if wanted.
+    pub tune: Option<TuneSpec>,
+    /// Report settings.
+    pub report: Option<ReportSpec>,
+}
+
+/// `[mechanism]`: the eigenmode `x(t) = A sin(2π f t)`. Exactly one amplitude form.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MechanismSpec {
+    /// Frequency `f` [Hz].
+    pub frequency: Frequency,
+    /// Displacement amplitude `A` [m].
+    pub amplitude: Option<Length>,
+    /// Velocity amplitude `A ω` [m/s].
+    pub velocity_amplitude: Option<Velocity>,
+    /// Dimensionless acceleration `Γ = A ω² / g` [-].
+    pub acceleration: Option<f64>,
+    /// Modal mass `M` [kg] (for the added damping ratio and the added-mass limit).
+    pub modal_mass: Option<Mass>,
+}
+
+/// `box_height`: a length, or `"open"` for side walls without end.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BoxHeight {
+    /// No lid.
+    Open,
+    /// A lid at this height.
+    Closed(Length),
+}
+
+impl<'de> Deserialize<'de> for BoxHeight {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = BoxHeight;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, "a length (number in m or a string such as \"30 cm\") or \"open\"")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<BoxHeight, E> {
+                Ok(BoxHeight::Closed(Length::from_si(v)))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<BoxHeight, E> {
+                Ok(BoxHeight::Closed(Length::from_si(v as f64)))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<BoxHeight, E> {
+                Ok(BoxHeight::Closed(Length::from_si(v as f64)))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<BoxHeight, E> {
+                if v.trim() == "open" {
+                    Ok(BoxHeight::Open)
+                } else {
+                    Ok(BoxHeight::Closed(Length::from_text(v)))
+                }
+            }
+        }
+        deserializer.deserialize_any(V)
+    }
+}
+
+/// `[damper]`.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DamperSpec {
+    /// Inner box length `L` along the shaking direction [m].
+    pub box_length: Length,
+    /// Inner box height [m] or "open".
+    pub box_height: BoxHeight,
+    /// Material of the walls, floor and lid for the grain–wall contact (default: the grains').
+    pub wall_material: Option<MaterialSpec>,
+    /// `[damper.grains]`.
+    pub grains: GrainsSpec,
+}
+
+/// `[damper.grains]`: exactly one of `count` and `fill_fraction`.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrainsSpec {
+    /// Number of grains.
+    pub count: Option<u64>,
+    /// Bed height at rest over box height, in (0, 1]; closed boxes only.
+    pub fill_fraction: Option<f64>,
+    /// Mean radius `R` [m].
+    pub radius: Length,
+    /// Relative half-width `s` of the uniform radius distribution, `0 ≤ s < 1` (default 0.1).
+    pub radius_spread: Option<f64>,
+    /// Grain density [kg/m³] (default: the material's).
+    pub density: Option<Density>,
+    /// A preset name or an inline table.
+    pub material: MaterialSpec,
+}
+
+/// A material: a preset name or an inline table.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MaterialSpec {
+    /// One of `materials::PRESET_NAMES`.
+    Preset(String),
+    /// An inline table in the paper's or the engineering form.
+    Inline(InlineMaterial),
+}
+
+impl<'de> Deserialize<'de> for MaterialSpec {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = MaterialSpec;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, "a material preset name or a table")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<MaterialSpec, E> {
+                Ok(MaterialSpec::Preset(v.to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<MaterialSpec, A::Error> {
+                InlineMaterial::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(MaterialSpec::Inline)
+            }
+        }
+        deserializer.deserialize_any(V)
+    }
+}
+
+/// An inline material. Paper form: `y_star`, one of `gamma_n`/`a`, `gamma_s`, `mu`.
+/// Engineering form: `youngs_modulus`, `poisson_ratio`, `restitution`, optional
+/// `restitution_speed` (1 m/s), `mu`, optional `gamma_s` (30 1/s). Either may add `density`
+/// and a `name` for reports.
+#[derive(Debug, Clone, PartialEq, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InlineMaterial {
+    /// Name shown in reports (default "custom").
+    pub name: Option<String>,
+    /// Reduced modulus `Y*` [Pa] (paper form).
+    pub y_star: Option<Pressure>,
+    /// Normal damping `γ_n = a Y*` [Pa·s] (paper form).
+    pub gamma_n: Option<Viscosity>,
+    /// Dissipation time `a` [s] (paper form).
+    pub a: Option<Time>,
+    /// Viscous shear rate `γ_S` [1/s].
+    pub gamma_s: Option<Rate>,
+    /// Coulomb friction `μ` [-].
+    pub mu: Option<f64>,
+    /// Young's modulus `Y` [Pa] (engineering form).
+    pub youngs_modulus: Option<Pressure>,
+    /// Poisson ratio `ν` [-] (engineering form).
+    pub poisson_ratio: Option<f64>,
+    /// Restitution `e` [-] (engineering form).
+    pub restitution: Option<f64>,
+    /// Impact speed of `restitution` [m/s] (engineering form).
+    pub restitution_speed: Option<Velocity>,
+    /// Density [kg/m³].
+    pub density: Option<Density>,
+}
+
+/// `[run]`: all optional.
+#[derive(Debug, Clone, PartialEq, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Cycles discarded (30).
+    pub cycles_skip: Option<u64>,
+    /// Cycles averaged (30).
+    pub cycles_avg: Option<u64>,
+    /// Seed of the initial state (1).
+    pub seed: Option<u64>,
+    /// Time steps per contact (50).
+    pub steps_per_contact: Option<f64>,
+    /// Explicit time step [s].
+    pub dt: Option<Time>,
+    /// RMS initial speed [m/s] (1 m/s).
+    pub initial_speed: Option<Velocity>,
+    /// Velocity-field grid `[columns, rows]`.
+    pub velocity_field: Option<[u64; 2]>,
+}
+
+/// `[tune]`.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TuneSpec {
+    /// What is tuned.
+    pub variable: TuneVariable,
+    /// `[lo, hi]` of the fill fraction.
+    pub fill_fraction_bounds: Option<[f64; 2]>,
+    /// `[lo, hi]` of the box length.
+    pub box_length_bounds: Option<[Length; 2]>,
+    /// What is maximised.
+    pub objective: Objective,
+    /// Grain mass over modal mass, at most.
+    pub max_added_mass_ratio: Option<f64>,
+    /// Most simulations (20).
+    pub max_simulations: Option<u64>,
+    /// Wall-clock budget [s].
+    pub max_wall_time: Option<Time>,
+}
+
+/// `[report]`.
+#[derive(Debug, Clone, PartialEq, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportSpec {
+    /// Report folder (default `reports/<name>`).
+    pub dir: Option<PathBuf>,
+}
