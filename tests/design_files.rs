@@ -14,7 +14,8 @@ fn root() -> PathBuf {
 }
 
 fn paper() -> Design {
-    load_design(&root().join("designs/paper.toml"), &Overrides::default()).expect("paper.toml loads")
+    load_design(&root().join("designs/paper.toml"), &Overrides::default())
+        .expect("paper.toml loads")
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -50,7 +51,11 @@ fn paper_scene_resolves_to_the_papers_si_values() {
     assert_eq!(d.gravity, 9.81);
     assert_eq!(d.mechanism.frequency, 20.0);
     let a = 6.0 / (2.0 * PI * 20.0);
-    assert!(rel(d.mechanism.amplitude, a) < 1e-12, "A = {}", d.mechanism.amplitude);
+    assert!(
+        rel(d.mechanism.amplitude, a) < 1e-12,
+        "A = {}",
+        d.mechanism.amplitude
+    );
     assert_eq!(d.mechanism.modal_mass, None);
     assert_eq!(d.damper.box_length, 1.0);
     assert_eq!(d.damper.box_height, None);
@@ -65,7 +70,10 @@ fn paper_scene_resolves_to_the_papers_si_values() {
     assert!(rel(law.a, 70.0 / 7.5e6) < 1e-12);
     assert_eq!(law.gamma_s, 30.0);
     assert_eq!(law.mu, 0.5);
-    assert_eq!(d.damper.wall_law, law, "walls default to the grains' material");
+    assert_eq!(
+        d.damper.wall_law, law,
+        "walls default to the grains' material"
+    );
     assert_eq!(d.run.cycles_skip, 30);
     assert_eq!(d.run.cycles_avg, 30);
     assert_eq!(d.run.seed, 1);
@@ -146,11 +154,17 @@ fn unit_strings_convert_to_si() {
     ];
     for &(text, kind, si) in cases {
         if si.is_nan() {
-            assert!(parse_quantity(text, kind).is_err(), "{text} should be refused as {kind:?}");
+            assert!(
+                parse_quantity(text, kind).is_err(),
+                "{text} should be refused as {kind:?}"
+            );
             continue;
         }
         let got = parse_quantity(text, kind).unwrap_or_else(|e| panic!("{text}: {e}"));
-        assert!(rel(got, si) < 1e-12, "{text} as {kind:?}: got {got}, want {si}");
+        assert!(
+            rel(got, si) < 1e-12,
+            "{text} as {kind:?}: got {got}, want {si}"
+        );
     }
     assert!(parse_quantity("1 erg/s", Kind::Frequency).is_err());
 }
@@ -163,20 +177,93 @@ fn the_reduced_modulus_is_y_over_one_minus_nu_squared() {
 
 /// Each bad fixture and the substrings its message must contain: the field, and what is allowed.
 const BAD: &[(&str, &[&str])] = &[
-    ("unknown_key.toml", &["frequncy", "line 3", "frequency", "velocity_amplitude", "modal_mass"]),
-    ("negative_frequency.toml", &["mechanism.frequency", "\"-20 Hz\"", "positive", "Hz, kHz"]),
-    ("zero_grains.toml", &["damper.grains.count", "= 0", "at least 1 grain"]),
-    ("grains_do_not_fit.toml", &["damper.grains.count", "2000 grains of radius 0.002 m", "fill 1.5", "at most 1300 fit"]),
-    ("unknown_unit.toml", &["mechanism.frequency", "\"20furlongs\"", "unknown unit \"furlongs\"", "a frequency takes Hz, kHz, 1/s, rpm or a bare number in Hz"]),
-    ("wrong_dimension.toml", &["mechanism.frequency", "\"6 mm\"", "is a length", "a frequency takes"]),
-    ("two_amplitude_forms.toml", &["[mechanism]", "exactly one of amplitude", "velocity_amplitude", "acceleration", "found amplitude and velocity_amplitude"]),
-    ("reversed_bounds.toml", &["tune.fill_fraction_bounds", "[0.9, 0.2]", "0 < lo < hi ≤ 1"]),
-    ("unknown_objective.toml", &["objective", "energy", "power", "`b`", "c_eq", "zeta"]),
-    ("fill_fraction_above_one.toml", &["damper.grains.fill_fraction", "1.3", "(0, 1]"]),
-    ("open_box_fill_fraction.toml", &["damper.grains.fill_fraction", "closed box", "count"]),
-    ("zeta_without_modal_mass.toml", &["tune.objective", "zeta", "modal_mass", "power, b or c_eq"]),
-    ("unknown_material.toml", &["damper.grains.material", "unobtainium", "paper, steel, glass, lead, nylon"]),
-    ("unknown_material_key.toml", &["muu", "y_star", "youngs_modulus", "restitution"]),
+    (
+        "unknown_key.toml",
+        &[
+            "frequncy",
+            "line 3",
+            "frequency",
+            "velocity_amplitude",
+            "modal_mass",
+        ],
+    ),
+    (
+        "negative_frequency.toml",
+        &["mechanism.frequency", "\"-20 Hz\"", "positive", "Hz, kHz"],
+    ),
+    (
+        "zero_grains.toml",
+        &["damper.grains.count", "= 0", "at least 1 grain"],
+    ),
+    (
+        "grains_do_not_fit.toml",
+        &[
+            "damper.grains.count",
+            "2000 grains of radius 0.002 m",
+            "fill 1.5",
+            "at most 1300 fit",
+        ],
+    ),
+    (
+        "unknown_unit.toml",
+        &[
+            "mechanism.frequency",
+            "\"20furlongs\"",
+            "unknown unit \"furlongs\"",
+            "a frequency takes Hz, kHz, 1/s, rpm or a bare number in Hz",
+        ],
+    ),
+    (
+        "wrong_dimension.toml",
+        &[
+            "mechanism.frequency",
+            "\"6 mm\"",
+            "is a length",
+            "a frequency takes",
+        ],
+    ),
+    (
+        "two_amplitude_forms.toml",
+        &[
+            "[mechanism]",
+            "exactly one of amplitude",
+            "velocity_amplitude",
+            "acceleration",
+            "found amplitude and velocity_amplitude",
+        ],
+    ),
+    (
+        "reversed_bounds.toml",
+        &["tune.fill_fraction_bounds", "[0.9, 0.2]", "0 < lo < hi ≤ 1"],
+    ),
+    (
+        "unknown_objective.toml",
+        &["objective", "energy", "power", "`b`", "c_eq", "zeta"],
+    ),
+    (
+        "fill_fraction_above_one.toml",
+        &["damper.grains.fill_fraction", "1.3", "(0, 1]"],
+    ),
+    (
+        "open_box_fill_fraction.toml",
+        &["damper.grains.fill_fraction", "closed box", "count"],
+    ),
+    (
+        "zeta_without_modal_mass.toml",
+        &["tune.objective", "zeta", "modal_mass", "power, b or c_eq"],
+    ),
+    (
+        "unknown_material.toml",
+        &[
+            "damper.grains.material",
+            "unobtainium",
+            "paper, steel, glass, lead, nylon",
+        ],
+    ),
+    (
+        "unknown_material_key.toml",
+        &["muu", "y_star", "youngs_modulus", "restitution"],
+    ),
 ];
 
 #[test]
@@ -190,7 +277,10 @@ fn bad_design_files_are_refused_naming_the_field_and_the_allowed_values() {
         .filter(|n| n.ends_with(".toml"))
         .collect();
     on_disk.sort();
-    assert_eq!(listed, on_disk, "every fixture has its expected message here");
+    assert_eq!(
+        listed, on_disk,
+        "every fixture has its expected message here"
+    );
     for (file, wanted) in BAD {
         let err = match load_design(&dir.join(file), &Overrides::default()) {
             Ok(_) => panic!("{file} should be refused"),
@@ -212,12 +302,36 @@ fn missing_file_is_an_error_naming_the_path() {
 #[test]
 fn out_of_range_values_are_refused() {
     let cases: &[(&str, &str, &str)] = &[
-        (r#"radius = "2 mm""#, r#"radius = "-2 mm""#, "damper.grains.radius"),
-        (r#"box_length = "20 cm""#, r#"box_length = "1 cm""#, "4 grain diameters"),
-        (r#"material = "paper""#, "material = \"paper\"\nradius_spread = 1.0", "radius_spread"),
-        (r#"material = "paper""#, "material = \"paper\"\ndensity = 0", "damper.grains.density"),
-        (r#"amplitude = "6 mm""#, r#"amplitude = "nan mm""#, "mechanism.amplitude"),
-        (r#"amplitude = "6 mm""#, r#"amplitude = inf"#, "mechanism.amplitude"),
+        (
+            r#"radius = "2 mm""#,
+            r#"radius = "-2 mm""#,
+            "damper.grains.radius",
+        ),
+        (
+            r#"box_length = "20 cm""#,
+            r#"box_length = "1 cm""#,
+            "4 grain diameters",
+        ),
+        (
+            r#"material = "paper""#,
+            "material = \"paper\"\nradius_spread = 1.0",
+            "radius_spread",
+        ),
+        (
+            r#"material = "paper""#,
+            "material = \"paper\"\ndensity = 0",
+            "damper.grains.density",
+        ),
+        (
+            r#"amplitude = "6 mm""#,
+            r#"amplitude = "nan mm""#,
+            "mechanism.amplitude",
+        ),
+        (
+            r#"amplitude = "6 mm""#,
+            r#"amplitude = inf"#,
+            "mechanism.amplitude",
+        ),
         (
             r#"material = "paper""#,
             r#"material = { youngs_modulus = "200 GPa", poisson_ratio = 0.5, restitution = 0.9, mu = 0.3, density = 7850 }"#,
@@ -242,16 +356,28 @@ fn out_of_range_values_are_refused() {
     for (from, to, wanted) in cases {
         let text = small("").replace(from, to);
         assert_ne!(text, small(""), "{from} not found");
-        let err = parse_design(&text, "t", &Overrides::default()).expect_err(to).to_string();
-        assert!(err.contains(wanted), "{to}: message lacks {wanted:?}:\n{err}");
+        let err = parse_design(&text, "t", &Overrides::default())
+            .expect_err(to)
+            .to_string();
+        assert!(
+            err.contains(wanted),
+            "{to}: message lacks {wanted:?}:\n{err}"
+        );
     }
     let text = small("[run]\ncycles_avg = 0");
-    let err = parse_design(&text, "t", &Overrides::default()).unwrap_err().to_string();
+    let err = parse_design(&text, "t", &Overrides::default())
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("run.cycles_avg"), "{err}");
     let text = small("").replace(r#"amplitude = "6 mm""#, "acceleration = 2.0") + "\n";
     let text = format!("gravity = 0\n{text}");
-    let err = parse_design(&text, "t", &Overrides::default()).unwrap_err().to_string();
-    assert!(err.contains("mechanism.acceleration") && err.contains("gravity = 0"), "{err}");
+    let err = parse_design(&text, "t", &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("mechanism.acceleration") && err.contains("gravity = 0"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -289,20 +415,38 @@ fn overrides_replace_file_values() {
     assert_eq!(d.run.seed, 42);
     assert_eq!(d.damper.grains, 200);
 
-    let o = Overrides { amplitude: Some("0.4 mm".into()), ..Overrides::default() };
+    let o = Overrides {
+        amplitude: Some("0.4 mm".into()),
+        ..Overrides::default()
+    };
     let d = parse_design(&small(""), "t", &o).unwrap();
     assert!(rel(d.mechanism.amplitude, 4e-4) < 1e-12);
 
-    let o = Overrides { frequency: Some("20furlongs".into()), ..Overrides::default() };
+    let o = Overrides {
+        frequency: Some("20furlongs".into()),
+        ..Overrides::default()
+    };
     let err = parse_design(&small(""), "t", &o).unwrap_err().to_string();
     assert!(err.starts_with("--frequency"), "{err}");
-    assert!(err.contains("unknown unit \"furlongs\"") && err.contains("rpm"), "{err}");
+    assert!(
+        err.contains("unknown unit \"furlongs\"") && err.contains("rpm"),
+        "{err}"
+    );
 
-    let o = Overrides { frequency: Some("-3 Hz".into()), ..Overrides::default() };
+    let o = Overrides {
+        frequency: Some("-3 Hz".into()),
+        ..Overrides::default()
+    };
     let err = parse_design(&small(""), "t", &o).unwrap_err().to_string();
-    assert!(err.contains("mechanism.frequency (from --frequency)"), "{err}");
+    assert!(
+        err.contains("mechanism.frequency (from --frequency)"),
+        "{err}"
+    );
 
-    let o = Overrides { grains: Some(0), ..Overrides::default() };
+    let o = Overrides {
+        grains: Some(0),
+        ..Overrides::default()
+    };
     let err = parse_design(&small(""), "t", &o).unwrap_err().to_string();
     assert!(err.contains("--grains"), "{err}");
 
@@ -312,9 +456,14 @@ fn overrides_replace_file_values() {
         ..Overrides::default()
     };
     let err = parse_design(&small(""), "t", &o).unwrap_err().to_string();
-    assert!(err.contains("--amplitude") && err.contains("--velocity-amplitude"), "{err}");
+    assert!(
+        err.contains("--amplitude") && err.contains("--velocity-amplitude"),
+        "{err}"
+    );
 
-    let err = parse_cli_quantity("--frequency", "6 mm", Kind::Frequency).unwrap_err().to_string();
+    let err = parse_cli_quantity("--frequency", "6 mm", Kind::Frequency)
+        .unwrap_err()
+        .to_string();
     assert!(err.starts_with("--frequency = \"6 mm\""), "{err}");
 }
 
@@ -340,6 +489,10 @@ max_wall_time = "2 min"
     assert_eq!(t.max_added_mass_ratio, Some(0.1));
     assert_eq!(t.max_simulations, 20);
     assert_eq!(t.max_wall_time, Some(120.0));
+    assert_round_trip(&d);
+    let space = parse_design(&format!("gravity = 0\n{text}"), "space", &Overrides::default()).unwrap();
+    assert_eq!(space.gravity, 0.0);
+    assert_round_trip(&space);
 }
 
 fn assert_round_trip(d: &Design) {
@@ -402,7 +555,10 @@ fn engineering_form_without_a_solver_is_a_clear_error_or_a_law() {
         Ok(d) => assert!(rel(d.damper.grain_law.y_star, 200e9 / (1.0 - 0.29f64.powi(2))) < 1e-12),
         Err(e) => {
             let e = e.to_string();
-            assert!(e.contains("damper.grains.material") && e.contains("restitution"), "{e}");
+            assert!(
+                e.contains("damper.grains.material") && e.contains("restitution"),
+                "{e}"
+            );
         }
     }
 }

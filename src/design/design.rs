@@ -184,7 +184,10 @@ impl Damper {
 
     /// Mean grain mass `⟨m⟩ = (4/3) π ρ R³ (1 + s²)` [kg] (spheres, radii uniform as above).
     pub fn mean_grain_mass(&self) -> f64 {
-        4.0 / 3.0 * std::f64::consts::PI * self.density * self.radius.powi(3)
+        4.0 / 3.0
+            * std::f64::consts::PI
+            * self.density
+            * self.radius.powi(3)
             * (1.0 + self.radius_spread * self.radius_spread)
     }
 
@@ -195,7 +198,15 @@ impl Damper {
 
     /// Bed height at rest over box height, `N ⟨π R²⟩ / (φ L H)`; `None` for an open box.
     pub fn fill_fraction(&self) -> Option<f64> {
-        self.box_height.map(|h| fill_fraction(self.grains, self.radius, self.radius_spread, self.box_length, h))
+        self.box_height.map(|h| {
+            fill_fraction(
+                self.grains,
+                self.radius,
+                self.radius_spread,
+                self.box_length,
+                h,
+            )
+        })
     }
 }
 
@@ -220,7 +231,9 @@ fn quoted(s: &str) -> String {
 }
 
 fn law_table(name: Option<&str>, law: &ContactLaw) -> String {
-    let name = name.map(|n| format!("name = {}, ", quoted(n))).unwrap_or_default();
+    let name = name
+        .map(|n| format!("name = {}, ", quoted(n)))
+        .unwrap_or_default();
     format!(
         "{{ {name}y_star = {}, a = {}, gamma_s = {}, mu = {} }}",
         num(law.y_star),
@@ -239,7 +252,11 @@ impl Design {
         let d = &self.damper;
         let r = &self.run;
         // Writing to a String cannot fail.
-        let _ = writeln!(t, "# Design \"{}\" as resolved: SI units, defaults written out.", self.name);
+        let _ = writeln!(
+            t,
+            "# Design \"{}\" as resolved: SI units, defaults written out.",
+            self.name
+        );
         let _ = writeln!(t, "name = {}", quoted(&self.name));
         let _ = writeln!(t, "gravity = {} # m/s^2", num(self.gravity));
         let _ = writeln!(t, "\n[mechanism]");
@@ -249,7 +266,11 @@ impl Design {
             "amplitude = {} # m (velocity amplitude A ω = {} m/s, Γ = A ω²/g = {})",
             num(m.amplitude),
             m.amplitude * m.omega(),
-            if self.gravity > 0.0 { format!("{}", m.amplitude * m.omega().powi(2) / self.gravity) } else { "∞".into() }
+            if self.gravity > 0.0 {
+                format!("{}", m.amplitude * m.omega().powi(2) / self.gravity)
+            } else {
+                "∞".into()
+            }
         );
         if let Some(mm) = m.modal_mass {
             let _ = writeln!(t, "modal_mass = {} # kg", num(mm));
@@ -264,7 +285,11 @@ impl Design {
                 let _ = writeln!(t, "box_height = \"open\"");
             }
         }
-        let _ = writeln!(t, "wall_material = {} # Pa, s, 1/s, -", law_table(None, &d.wall_law));
+        let _ = writeln!(
+            t,
+            "wall_material = {} # Pa, s, 1/s, -",
+            law_table(None, &d.wall_law)
+        );
         let _ = writeln!(t, "\n[damper.grains]");
         match d.fill_fraction() {
             Some(f) => {

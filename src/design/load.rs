@@ -118,25 +118,42 @@ pub enum DesignError {
     },
 }
 
-fn invalid(field: impl Into<String>, value: impl Display, reason: impl Into<String>) -> DesignError {
-    DesignError::Invalid { field: field.into(), value: value.to_string(), reason: reason.into() }
+fn invalid(
+    field: impl Into<String>,
+    value: impl Display,
+    reason: impl Into<String>,
+) -> DesignError {
+    DesignError::Invalid {
+        field: field.into(),
+        value: value.to_string(),
+        reason: reason.into(),
+    }
 }
 
 fn conflict(section: &str, reason: impl Into<String>) -> DesignError {
-    DesignError::Conflict { section: section.to_string(), reason: reason.into() }
+    DesignError::Conflict {
+        section: section.to_string(),
+        reason: reason.into(),
+    }
 }
 
 /// Reads and validates a design file; the design's default name is the file stem.
 pub fn load_design(path: &Path, overrides: &Overrides) -> Result<Design, DesignError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|source| DesignError::Read { path: path.to_path_buf(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     let stem = stem.unwrap_or_else(|| "design".to_string());
     parse_labelled(&text, &stem, &path.display().to_string(), overrides)
 }
 
 /// Validates a design given as text; `default_name` is used when the file has no `name`.
-pub fn parse_design(text: &str, default_name: &str, overrides: &Overrides) -> Result<Design, DesignError> {
+pub fn parse_design(
+    text: &str,
+    default_name: &str,
+    overrides: &Overrides,
+) -> Result<Design, DesignError> {
     parse_labelled(text, default_name, default_name, overrides)
 }
 
@@ -146,8 +163,10 @@ fn parse_labelled(
     file: &str,
     overrides: &Overrides,
 ) -> Result<Design, DesignError> {
-    let mut spec: DesignSpec = toml::from_str(text)
-        .map_err(|e| DesignError::Toml { file: file.to_string(), message: e.to_string() })?;
+    let mut spec: DesignSpec = toml::from_str(text).map_err(|e| DesignError::Toml {
+        file: file.to_string(),
+        message: e.to_string(),
+    })?;
     let mut ctx = Ctx::default();
     apply_overrides(&mut spec, overrides, &mut ctx)?;
     validate(spec, default_name, &ctx)
@@ -174,18 +193,30 @@ impl Ctx {
         if x > 0.0 {
             Ok(x)
         } else {
-            Err(invalid(name, &q.raw, format!("must be positive; {}", K::KIND.allowed())))
+            Err(invalid(
+                name,
+                &q.raw,
+                format!("must be positive; {}", K::KIND.allowed()),
+            ))
         }
     }
 
     /// SI value of a quantity that must be zero or positive, and finite.
-    fn non_negative<K: QuantityKind>(&self, field: &str, q: &Quantity<K>) -> Result<f64, DesignError> {
+    fn non_negative<K: QuantityKind>(
+        &self,
+        field: &str,
+        q: &Quantity<K>,
+    ) -> Result<f64, DesignError> {
         let name = self.name(field);
         let x = q.si(&name)?;
         if x >= 0.0 {
             Ok(x)
         } else {
-            Err(invalid(name, &q.raw, format!("must not be negative; {}", K::KIND.allowed())))
+            Err(invalid(
+                name,
+                &q.raw,
+                format!("must not be negative; {}", K::KIND.allowed()),
+            ))
         }
     }
 }
@@ -194,24 +225,33 @@ fn apply_overrides(spec: &mut DesignSpec, o: &Overrides, ctx: &mut Ctx) -> Resul
     if let Some(text) = &o.frequency {
         parse_cli_quantity(flags::FREQUENCY, text, Kind::Frequency)?;
         spec.mechanism.frequency = Frequency::from_text(text.clone());
-        ctx.from_flag.push(("mechanism.frequency", flags::FREQUENCY));
+        ctx.from_flag
+            .push(("mechanism.frequency", flags::FREQUENCY));
     }
     if o.amplitude.is_some() && o.velocity_amplitude.is_some() {
         return Err(conflict(
             "command line",
-            format!("give one of {} and {}, not both", flags::AMPLITUDE, flags::VELOCITY_AMPLITUDE),
+            format!(
+                "give one of {} and {}, not both",
+                flags::AMPLITUDE,
+                flags::VELOCITY_AMPLITUDE
+            ),
         ));
     }
     let m = &mut spec.mechanism;
     if let Some(text) = &o.amplitude {
         parse_cli_quantity(flags::AMPLITUDE, text, Kind::Length)?;
-        (m.amplitude, m.velocity_amplitude, m.acceleration) = (Some(Length::from_text(text.clone())), None, None);
-        ctx.from_flag.push(("mechanism.amplitude", flags::AMPLITUDE));
+        (m.amplitude, m.velocity_amplitude, m.acceleration) =
+            (Some(Length::from_text(text.clone())), None, None);
+        ctx.from_flag
+            .push(("mechanism.amplitude", flags::AMPLITUDE));
     }
     if let Some(text) = &o.velocity_amplitude {
         parse_cli_quantity(flags::VELOCITY_AMPLITUDE, text, Kind::Velocity)?;
-        (m.amplitude, m.velocity_amplitude, m.acceleration) = (None, Some(Velocity::from_text(text.clone())), None);
-        ctx.from_flag.push(("mechanism.velocity_amplitude", flags::VELOCITY_AMPLITUDE));
+        (m.amplitude, m.velocity_amplitude, m.acceleration) =
+            (None, Some(Velocity::from_text(text.clone())), None);
+        ctx.from_flag
+            .push(("mechanism.velocity_amplitude", flags::VELOCITY_AMPLITUDE));
     }
     if let Some(n) = o.cycles_skip {
         spec.run.cycles_skip = Some(n as u64);
@@ -251,7 +291,10 @@ fn to_usize(field: &str, n: u64) -> Result<usize, DesignError> {
 }
 
 fn validate(spec: DesignSpec, default_name: &str, ctx: &Ctx) -> Result<Design, DesignError> {
-    let name = spec.name.clone().unwrap_or_else(|| default_name.to_string());
+    let name = spec
+        .name
+        .clone()
+        .unwrap_or_else(|| default_name.to_string());
     if name.trim().is_empty() || name.contains(['/', '\\']) {
         return Err(invalid(
             "name",
@@ -274,18 +317,42 @@ fn validate(spec: DesignSpec, default_name: &str, ctx: &Ctx) -> Result<Design, D
         .and_then(|r| r.dir.clone())
         .unwrap_or_else(|| Path::new("reports").join(&name));
     if dir.as_os_str().is_empty() {
-        return Err(invalid("report.dir", "\"\"", "give a folder path, or leave it out for reports/<name>"));
+        return Err(invalid(
+            "report.dir",
+            "\"\"",
+            "give a folder path, or leave it out for reports/<name>",
+        ));
     }
 
-    Ok(Design { name, mechanism, damper, gravity, run, tune, report: ReportSettings { dir } })
+    Ok(Design {
+        name,
+        mechanism,
+        damper,
+        gravity,
+        run,
+        tune,
+        report: ReportSettings { dir },
+    })
 }
 
-fn validate_mechanism(spec: &DesignSpec, gravity: f64, ctx: &Ctx) -> Result<Mechanism, DesignError> {
+fn validate_mechanism(
+    spec: &DesignSpec,
+    gravity: f64,
+    ctx: &Ctx,
+) -> Result<Mechanism, DesignError> {
     let m = &spec.mechanism;
     let frequency = ctx.positive("mechanism.frequency", &m.frequency)?;
     let omega = 2.0 * std::f64::consts::PI * frequency;
-    let given = [m.amplitude.is_some(), m.velocity_amplitude.is_some(), m.acceleration.is_some()];
-    let forms = ["amplitude (m)", "velocity_amplitude (m/s)", "acceleration (Γ = A ω²/g, a plain number)"];
+    let given = [
+        m.amplitude.is_some(),
+        m.velocity_amplitude.is_some(),
+        m.acceleration.is_some(),
+    ];
+    let forms = [
+        "amplitude (m)",
+        "velocity_amplitude (m/s)",
+        "acceleration (Γ = A ω²/g, a plain number)",
+    ];
     match given.iter().filter(|g| **g).count() {
         1 => {}
         n => {
@@ -295,7 +362,11 @@ fn validate_mechanism(spec: &DesignSpec, gravity: f64, ctx: &Ctx) -> Result<Mech
                 .filter(|(_, g)| *g)
                 .map(|(f, _)| f.split(' ').next().unwrap_or(f))
                 .collect();
-            let found = if n == 0 { "none".to_string() } else { found.join(" and ") };
+            let found = if n == 0 {
+                "none".to_string()
+            } else {
+                found.join(" and ")
+            };
             return Err(conflict(
                 "[mechanism]",
                 format!("give exactly one of {} (found {found})", forms.join(", ")),
@@ -328,7 +399,11 @@ fn validate_mechanism(spec: &DesignSpec, gravity: f64, ctx: &Ctx) -> Result<Mech
         Some(q) => Some(ctx.positive("mechanism.modal_mass", q)?),
         None => None,
     };
-    Ok(Mechanism { frequency, amplitude, modal_mass })
+    Ok(Mechanism {
+        frequency,
+        amplitude,
+        modal_mass,
+    })
 }
 
 fn validate_damper(spec: &DesignSpec, ctx: &Ctx) -> Result<Damper, DesignError> {
@@ -387,12 +462,18 @@ fn validate_damper(spec: &DesignSpec, ctx: &Ctx) -> Result<Damper, DesignError> 
     let mass = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * density;
     let grain_law = grain_material
         .contact_law(radius / 2.0, mass / 2.0)
-        .map_err(|source| DesignError::Material { field: "damper.grains.material".into(), source })?;
+        .map_err(|source| DesignError::Material {
+            field: "damper.grains.material".into(),
+            source,
+        })?;
     let wall_law = match &d.wall_material {
         None => grain_law,
         Some(w) => resolve_material(w, "damper.wall_material", ctx)?
             .contact_law(radius, mass)
-            .map_err(|source| DesignError::Material { field: "damper.wall_material".into(), source })?,
+            .map_err(|source| DesignError::Material {
+                field: "damper.wall_material".into(),
+                source,
+            })?,
     };
 
     Ok(Damper {
@@ -495,20 +576,42 @@ fn resolve_inline(m: &InlineMaterial, field: &str, ctx: &Ctx) -> Result<Material
         || m.restitution_speed.is_some();
     let forms = "either the paper form (y_star, gamma_n or a, gamma_s, mu) or the engineering form \
                  (youngs_modulus, poisson_ratio, restitution, optional restitution_speed, mu, optional gamma_s)";
-    let mu = |ctx: &Ctx| -> Result<f64, DesignError> {
-        let _ = ctx;
+    let mu = || -> Result<f64, DesignError> {
         match m.mu {
-            Some(mu) => finite_in(&f("mu"), mu, |x| x >= 0.0, "the friction coefficient μ must be ≥ 0"),
-            None => Err(conflict(field, format!("missing mu (friction coefficient); give {forms}"))),
+            Some(mu) => finite_in(
+                &f("mu"),
+                mu,
+                |x| x >= 0.0,
+                "the friction coefficient μ must be ≥ 0",
+            ),
+            None => Err(conflict(
+                field,
+                format!("missing mu (friction coefficient); give {forms}"),
+            )),
         }
     };
     let form = match (paper, engineering) {
-        (true, true) => return Err(conflict(field, format!("mixes the two forms; give {forms}"))),
-        (false, false) => return Err(conflict(field, format!("no elastic constants; give {forms}"))),
+        (true, true) => {
+            return Err(conflict(
+                field,
+                format!("mixes the two forms; give {forms}"),
+            ))
+        }
+        (false, false) => {
+            return Err(conflict(
+                field,
+                format!("no elastic constants; give {forms}"),
+            ))
+        }
         (true, false) => {
             let y_star = match &m.y_star {
                 Some(q) => ctx.positive(&f("y_star"), q)?,
-                None => return Err(conflict(field, "the paper form needs y_star (reduced modulus Y*, Pa)")),
+                None => {
+                    return Err(conflict(
+                        field,
+                        "the paper form needs y_star (reduced modulus Y*, Pa)",
+                    ))
+                }
             };
             let a = match (&m.gamma_n, &m.a) {
                 (Some(gn), None) => ctx.non_negative(&f("gamma_n"), gn)? / y_star,
@@ -522,21 +625,46 @@ fn resolve_inline(m: &InlineMaterial, field: &str, ctx: &Ctx) -> Result<Material
             };
             let gamma_s = match &m.gamma_s {
                 Some(q) => ctx.non_negative(&f("gamma_s"), q)?,
-                None => return Err(conflict(field, "the paper form needs gamma_s (shear rate γ_S, 1/s)")),
+                None => {
+                    return Err(conflict(
+                        field,
+                        "the paper form needs gamma_s (shear rate γ_S, 1/s)",
+                    ))
+                }
             };
-            MaterialForm::Paper(PaperForm { y_star, a, gamma_s, mu: mu(ctx)? })
+            MaterialForm::Paper(PaperForm {
+                y_star,
+                a,
+                gamma_s,
+                mu: mu()?,
+            })
         }
         (false, true) => {
             let youngs_modulus = match &m.youngs_modulus {
                 Some(q) => ctx.positive(&f("youngs_modulus"), q)?,
-                None => return Err(conflict(field, "the engineering form needs youngs_modulus (Pa)")),
+                None => {
+                    return Err(conflict(
+                        field,
+                        "the engineering form needs youngs_modulus (Pa)",
+                    ))
+                }
             };
             let poisson_ratio = match m.poisson_ratio {
-                Some(nu) => finite_in(&f("poisson_ratio"), nu, |x| x > -1.0 && x < 0.5, "the Poisson ratio must be in (−1, 0.5)")?,
+                Some(nu) => finite_in(
+                    &f("poisson_ratio"),
+                    nu,
+                    |x| x > -1.0 && x < 0.5,
+                    "the Poisson ratio must be in (−1, 0.5)",
+                )?,
                 None => return Err(conflict(field, "the engineering form needs poisson_ratio")),
             };
             let restitution = match m.restitution {
-                Some(e) => finite_in(&f("restitution"), e, |x| x > 0.0 && x <= 1.0, "the coefficient of restitution must be in (0, 1]")?,
+                Some(e) => finite_in(
+                    &f("restitution"),
+                    e,
+                    |x| x > 0.0 && x <= 1.0,
+                    "the coefficient of restitution must be in (0, 1]",
+                )?,
                 None => return Err(conflict(field, "the engineering form needs restitution")),
             };
             let restitution_speed = match &m.restitution_speed {
@@ -553,7 +681,7 @@ fn resolve_inline(m: &InlineMaterial, field: &str, ctx: &Ctx) -> Result<Material
                 restitution,
                 restitution_speed,
                 gamma_s,
-                mu: mu(ctx)?,
+                mu: mu()?,
             })
         }
     };
@@ -562,7 +690,11 @@ fn resolve_inline(m: &InlineMaterial, field: &str, ctx: &Ctx) -> Result<Material
         None => None,
     };
     let name = m.name.clone().unwrap_or_else(|| "custom".to_string());
-    Ok(Material { name, form, density })
+    Ok(Material {
+        name,
+        form,
+        density,
+    })
 }
 
 fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError> {
@@ -570,7 +702,11 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
     let cycles_skip = to_usize(&ctx.name("run.cycles_skip"), r.cycles_skip.unwrap_or(30))?;
     let cycles_avg = r.cycles_avg.unwrap_or(30);
     if cycles_avg == 0 {
-        return Err(invalid(ctx.name("run.cycles_avg"), 0, "need at least 1 cycle to average"));
+        return Err(invalid(
+            ctx.name("run.cycles_avg"),
+            0,
+            "need at least 1 cycle to average",
+        ));
     }
     let cycles_avg = to_usize(&ctx.name("run.cycles_avg"), cycles_avg)?;
     let steps_per_contact = finite_in(
@@ -597,7 +733,10 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
                     "give [columns, rows], both at least 1, or leave it out",
                 ));
             }
-            Some((to_usize("run.velocity_field", c)?, to_usize("run.velocity_field", rows)?))
+            Some((
+                to_usize("run.velocity_field", c)?,
+                to_usize("run.velocity_field", rows)?,
+            ))
         }
     };
     Ok(RunSettings {
@@ -628,14 +767,18 @@ fn validate_tune(
     }
     let fill_fraction_bounds = match (t.variable.tunes_fill(), t.fill_fraction_bounds) {
         (true, None) => {
-            return Err(conflict("[tune]", "tuning the fill fraction needs fill_fraction_bounds = [lo, hi], 0 < lo < hi ≤ 1"))
-        }
-        (false, Some(_)) => {
             return Err(conflict(
                 "[tune]",
-                format!("fill_fraction_bounds given, but variable = \"{}\" does not tune the fill fraction", t.variable.as_str()),
+                "tuning the fill fraction needs fill_fraction_bounds = [lo, hi], 0 < lo < hi ≤ 1",
             ))
         }
+        (false, Some(_)) => return Err(conflict(
+            "[tune]",
+            format!(
+                "fill_fraction_bounds given, but variable = \"{}\" does not tune the fill fraction",
+                t.variable.as_str()
+            ),
+        )),
         (false, None) => None,
         (true, Some([lo, hi])) => {
             let ok = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
@@ -650,11 +793,19 @@ fn validate_tune(
         }
     };
     let box_length_bounds = match (t.variable.tunes_length(), &t.box_length_bounds) {
-        (true, None) => return Err(conflict("[tune]", "tuning the box length needs box_length_bounds = [lo, hi] (lengths)")),
+        (true, None) => {
+            return Err(conflict(
+                "[tune]",
+                "tuning the box length needs box_length_bounds = [lo, hi] (lengths)",
+            ))
+        }
         (false, Some(_)) => {
             return Err(conflict(
                 "[tune]",
-                format!("box_length_bounds given, but variable = \"{}\" does not tune the box length", t.variable.as_str()),
+                format!(
+                    "box_length_bounds given, but variable = \"{}\" does not tune the box length",
+                    t.variable.as_str()
+                ),
             ))
         }
         (false, None) => None,
@@ -663,7 +814,11 @@ fn validate_tune(
             let hi = ctx.positive("tune.box_length_bounds", hi_q)?;
             let shown = format!("[{}, {}]", lo_q.raw, hi_q.raw);
             if lo >= hi {
-                return Err(invalid("tune.box_length_bounds", shown, "give [lo, hi] with 0 < lo < hi (lengths)"));
+                return Err(invalid(
+                    "tune.box_length_bounds",
+                    shown,
+                    "give [lo, hi] with 0 < lo < hi (lengths)",
+                ));
             }
             let min_length = MIN_BOX_DIAMETERS * 2.0 * damper.radius;
             if lo < min_length {
@@ -686,16 +841,28 @@ fn validate_tune(
     let max_added_mass_ratio = match t.max_added_mass_ratio {
         None => None,
         Some(x) => {
-            let x = finite_in("tune.max_added_mass_ratio", x, |x| x > 0.0, "the grain mass over the modal mass must be positive")?;
+            let x = finite_in(
+                "tune.max_added_mass_ratio",
+                x,
+                |x| x > 0.0,
+                "the grain mass over the modal mass must be positive",
+            )?;
             if mechanism.modal_mass.is_none() {
-                return Err(conflict("[tune]", "max_added_mass_ratio needs mechanism.modal_mass (kg)"));
+                return Err(conflict(
+                    "[tune]",
+                    "max_added_mass_ratio needs mechanism.modal_mass (kg)",
+                ));
             }
             Some(x)
         }
     };
     let max_simulations = t.max_simulations.unwrap_or(20);
     if max_simulations == 0 {
-        return Err(invalid("tune.max_simulations", 0, "need at least 1 simulation"));
+        return Err(invalid(
+            "tune.max_simulations",
+            0,
+            "need at least 1 simulation",
+        ));
     }
     let max_wall_time = match &t.max_wall_time {
         Some(q) => Some(ctx.positive("tune.max_wall_time", q)?),

@@ -157,9 +157,12 @@ impl Material {
     /// `R_eff = R/2`, `m_eff = m/2`; a grain on a wall: `R_eff = R`, `m_eff = m`).
     pub fn contact_law(&self, r_eff: f64, m_eff: f64) -> Result<ContactLaw, MaterialError> {
         match self.form {
-            MaterialForm::Paper(p) => {
-                Ok(ContactLaw { y_star: p.y_star, a: p.a, gamma_s: p.gamma_s, mu: p.mu })
-            }
+            MaterialForm::Paper(p) => Ok(ContactLaw {
+                y_star: p.y_star,
+                a: p.a,
+                gamma_s: p.gamma_s,
+                mu: p.mu,
+            }),
             MaterialForm::Engineering(e) => {
                 let y_star = reduced_modulus(e.youngs_modulus, e.poisson_ratio);
                 let a = dissipation_time_for_restitution(
@@ -177,7 +180,12 @@ impl Material {
                     r_eff,
                     m_eff,
                 })?;
-                Ok(ContactLaw { y_star, a, gamma_s: e.gamma_s, mu: e.mu })
+                Ok(ContactLaw {
+                    y_star,
+                    a,
+                    gamma_s: e.gamma_s,
+                    mu: e.mu,
+                })
             }
         }
     }

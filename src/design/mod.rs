@@ -1,4 +1,5 @@
 //! The design layer: design files, units, validation, operating point, regimes, tuning.
+#[allow(clippy::module_inception)] // `design::design` holds the validated `Design` type
 pub mod design;
 pub mod load;
 pub mod materials;

@@ -64,7 +64,10 @@ impl<'de> Deserialize<'de> for BoxHeight {
         impl Visitor<'_> for V {
             type Value = BoxHeight;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                write!(f, "a length (number in m or a string such as \"30 cm\") or \"open\"")
+                write!(
+                    f,
+                    "a length (number in m or a string such as \"30 cm\") or \"open\""
+                )
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<BoxHeight, E> {
                 Ok(BoxHeight::Closed(Length::from_si(v)))
@@ -125,7 +128,7 @@ pub enum MaterialSpec {
     /// One of `materials::PRESET_NAMES`.
     Preset(String),
     /// An inline table in the paper's or the engineering form.
-    Inline(InlineMaterial),
+    Inline(Box<InlineMaterial>),
 }
 
 impl<'de> Deserialize<'de> for MaterialSpec {
@@ -141,7 +144,7 @@ impl<'de> Deserialize<'de> for MaterialSpec {
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<MaterialSpec, A::Error> {
                 InlineMaterial::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(MaterialSpec::Inline)
+                    .map(|m| MaterialSpec::Inline(Box::new(m)))
             }
         }
         deserializer.deserialize_any(V)

@@ -167,7 +167,11 @@ impl Kind {
             Kind::Rate => "1/s, s^-1, Hz",
             Kind::Dimensionless => return "a plain number takes no unit".to_string(),
         };
-        format!("{} takes {examples} or a bare number in {}", self.noun(), self.si_unit())
+        format!(
+            "{} takes {examples} or a bare number in {}",
+            self.noun(),
+            self.si_unit()
+        )
     }
 }
 
@@ -240,7 +244,13 @@ fn describe_dim(dim: Dim) -> String {
     let parts: Vec<String> = named
         .iter()
         .filter(|(_, e)| *e != 0)
-        .map(|(u, e)| if *e == 1 { u.to_string() } else { format!("{u}^{e}") })
+        .map(|(u, e)| {
+            if *e == 1 {
+                u.to_string()
+            } else {
+                format!("{u}^{e}")
+            }
+        })
         .collect();
     format!("of dimension {}", parts.join(" "))
 }
@@ -258,7 +268,10 @@ pub struct Unit {
 /// dimensionless.
 pub fn parse_unit(expr: &str) -> Result<Unit, UnitError> {
     let expr = expr.replace('²', "^2").replace('³', "^3").replace('·', "*");
-    let mut unit = Unit { factor: 1.0, dim: NONE };
+    let mut unit = Unit {
+        factor: 1.0,
+        dim: NONE,
+    };
     let mut parts = expr.splitn(3, '/');
     let numerator = parts.next().unwrap_or("");
     let denominator = parts.next();
@@ -271,7 +284,9 @@ pub fn parse_unit(expr: &str) -> Result<Unit, UnitError> {
     for (side, sign) in [(Some(numerator), 1), (denominator, -1)] {
         let Some(side) = side else { continue };
         let mut count = 0;
-        for token in side.split(|c: char| c.is_whitespace() || c == '*').filter(|t| !t.is_empty())
+        for token in side
+            .split(|c: char| c.is_whitespace() || c == '*')
+            .filter(|t| !t.is_empty())
         {
             count += 1;
             let (name, exp) = match token.split_once('^') {
@@ -288,8 +303,8 @@ pub fn parse_unit(expr: &str) -> Result<Unit, UnitError> {
             };
             let e = exp * sign;
             unit.factor *= factor.powi(e);
-            for i in 0..3 {
-                unit.dim[i] += dim[i] * e;
+            for (u, d) in unit.dim.iter_mut().zip(dim) {
+                *u += d * e;
             }
         }
         if sign < 0 && count == 0 {
@@ -328,7 +343,10 @@ pub fn parse_quantity(text: &str, kind: Kind) -> Result<f64, UnitError> {
     let unit = parse_unit(unit_text)?;
     // "20 Hz" as a rate and "30 1/s" as a frequency are the same dimension: both fine.
     if unit.dim != kind.dim() {
-        return Err(UnitError::WrongDimension { unit: unit_text.to_string(), dim: unit.dim });
+        return Err(UnitError::WrongDimension {
+            unit: unit_text.to_string(),
+            dim: unit.dim,
+        });
     }
     Ok(number * unit.factor)
 }
@@ -406,12 +424,18 @@ pub struct Quantity<K> {
 impl<K: QuantityKind> Quantity<K> {
     /// A quantity given in SI (defaults, command-line overrides already parsed).
     pub fn from_si(value: f64) -> Self {
-        Quantity { raw: RawQuantity::Number(value), _kind: PhantomData }
+        Quantity {
+            raw: RawQuantity::Number(value),
+            _kind: PhantomData,
+        }
     }
 
     /// A quantity given as text, e.g. `"20 Hz"`.
     pub fn from_text(text: impl Into<String>) -> Self {
-        Quantity { raw: RawQuantity::Text(text.into()), _kind: PhantomData }
+        Quantity {
+            raw: RawQuantity::Text(text.into()),
+            _kind: PhantomData,
+        }
     }
 
     /// The kind of the quantity.
@@ -441,7 +465,12 @@ impl<'de, K: QuantityKind> Deserialize<'de> for Quantity<K> {
         impl<K: QuantityKind> Visitor<'_> for V<K> {
             type Value = Quantity<K>;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                write!(f, "{}: a number (in {}) or a string with a unit", K::KIND.noun(), K::KIND.si_unit())
+                write!(
+                    f,
+                    "{}: a number (in {}) or a string with a unit",
+                    K::KIND.noun(),
+                    K::KIND.si_unit()
+                )
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
                 Ok(Quantity::from_si(v))
@@ -477,8 +506,17 @@ mod tests {
     fn unknown_unit_is_named() {
         let e = parse_quantity("20furlongs", Kind::Frequency).unwrap_err();
         assert_eq!(e, UnitError::UnknownUnit("furlongs".into()));
-        assert!(matches!(parse_quantity("6 mm", Kind::Frequency), Err(UnitError::WrongDimension { .. })));
-        assert!(matches!(parse_quantity("Hz", Kind::Frequency), Err(UnitError::NoNumber)));
-        assert!(matches!(parse_quantity("5 m/s/s", Kind::Acceleration), Err(UnitError::Syntax(_))));
+        assert!(matches!(
+            parse_quantity("6 mm", Kind::Frequency),
+            Err(UnitError::WrongDimension { .. })
+        ));
+        assert!(matches!(
+            parse_quantity("Hz", Kind::Frequency),
+            Err(UnitError::NoNumber)
+        ));
+        assert!(matches!(
+            parse_quantity("5 m/s/s", Kind::Acceleration),
+            Err(UnitError::Syntax(_))
+        ));
     }
 }
