@@ -1,5 +1,13 @@
 //! The design layer: design files, units, validation, operating point, regimes, tuning.
 pub mod bench;
+#[allow(clippy::module_inception)] // `design::design` holds the validated `Design` type
 pub mod design;
+pub mod load;
+pub mod materials;
 pub mod runner;
+pub mod spec;
 pub mod tune;
+pub mod units;
+
+pub use design::Design;
+pub use load::{load_design, parse_design, DesignError, Overrides};
