@@ -24,14 +24,15 @@ pub struct Measurement {
     pub cycles: usize,
     /// Effective damping parameter `b = ⟨W_diss⟩ / (2 ⟨Σ m v²⟩)` (paper Eq. 4), lab frame [1/s].
     pub b: f64,
-    /// Standard error of `b` from the cycle-to-cycle scatter, corrected for correlation [1/s].
-    pub b_stderr: f64,
+    /// Standard error of `b` from the cycle-to-cycle scatter, corrected for correlation
+    /// between cycles from 4 cycles on; `None` from a single cycle [1/s].
+    pub b_stderr: Option<f64>,
     /// `b` with velocities relative to the box [1/s].
     pub b_box_frame: f64,
     /// Dissipated power from the contacts' damping work [W].
     pub power_contacts: f64,
-    /// Its standard error [W].
-    pub power_contacts_stderr: f64,
+    /// Its standard error [W] (`None` from a single cycle).
+    pub power_contacts_stderr: Option<f64>,
     /// The same split by channel [W].
     pub channels: Channels,
     /// Power injected by the moving walls [W].
@@ -76,9 +77,13 @@ impl Measurement {
         if !(power_contacts > 0.0) {
             return None;
         }
-        let ratio = stats::ratio_estimate(&diss, &den).ok()?;
+        // b as a ratio of means; its error by the delta method on the residuals (stats module).
+        let b = diss.iter().sum::<f64>() / den.iter().sum::<f64>();
+        let residual: Vec<f64> = diss.iter().zip(&den).map(|(a, d)| a - b * d).collect();
+        let mean_den = den.iter().sum::<f64>() / n as f64;
+        let b_stderr = error_of_mean(&residual).map(|e| e / mean_den);
         let powers: Vec<f64> = cycles.iter().map(|c| c.dissipated() / c.duration).collect();
-        let power_contacts_stderr = stats::std_error_correlated(&powers).unwrap_or(0.0);
+        let power_contacts_stderr = error_of_mean(&powers);
         let power_walls = sum(&|c| c.work_walls) / total_time;
         let energy_change_rate = (cycles[n - 1].energy_end - cycles[0].energy_start) / total_time;
         let energy_balance_rel_error = (power_walls - energy_change_rate - power_contacts).abs() / power_contacts;
@@ -89,7 +94,7 @@ impl Measurement {
         let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
         let sum_mv2_drift = if n >= 2 { (mean(second) - mean(first)) / sum_mv2 } else { 0.0 };
         let drift_sigma = if n >= 4 {
-            let se = stats::std_error_correlated(&mv2).unwrap_or(0.0) / sum_mv2;
+            let se = error_of_mean(&mv2).unwrap_or(0.0) / sum_mv2;
             sum_mv2_drift.abs() / (2.0 * se).max(1e-300)
         } else {
             0.0
@@ -110,8 +115,8 @@ impl Measurement {
         }
         Some(Measurement {
             cycles: n,
-            b: ratio.value,
-            b_stderr: ratio.stderr,
+            b,
+            b_stderr,
             b_box_frame: sum(&|c| c.dissipated()) / (2.0 * sum(&|c| c.int_mv2_box)),
             power_contacts,
             power_contacts_stderr,
@@ -131,5 +136,15 @@ impl Measurement {
             steady: reasons.is_empty(),
             unsteady_reasons: reasons,
         })
+    }
+}
+
+/// Standard error of the mean of per-cycle values: corrected for autocorrelation from 4 values
+/// on (integrated autocorrelation time), plain iid error for 2–3 values, `None` for one.
+pub fn error_of_mean(x: &[f64]) -> Option<f64> {
+    match x.len() {
+        0 | 1 => None,
+        2..=3 => stats::std_error_iid(x).ok(),
+        _ => stats::std_error_correlated(x).ok(),
     }
 }

@@ -45,9 +45,9 @@ pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
         ("frequency f", format!("{:.4}", mech.frequency), String::new(), "Hz"),
         ("velocity amplitude Aω", format!("{:.4}", mech.amplitude * omega), String::new(), "m/s"),
         ("Γ = Aω²/g", format!("{:.3}", gamma(design)), String::new(), ""),
-        ("damping parameter b", format!("{:.4}", m.b), format!("{:.4}", m.b_stderr), "1/s"),
+        ("damping parameter b", format!("{:.4}", m.b), opt(m.b_stderr), "1/s"),
         ("b (box frame)", format!("{:.4}", m.b_box_frame), String::new(), "1/s"),
-        ("dissipated power (contacts)", format!("{:.4}", m.power_contacts), format!("{:.4}", m.power_contacts_stderr), "W"),
+        ("dissipated power (contacts)", format!("{:.4}", m.power_contacts), opt(m.power_contacts_stderr), "W"),
         ("  normal damping, grain–grain", format!("{:.4}", m.channels.normal_grain), String::new(), "W"),
         ("  shear, grain–grain", format!("{:.4}", m.channels.shear_grain), String::new(), "W"),
         ("  normal damping, grain–wall", format!("{:.4}", m.channels.normal_wall), String::new(), "W"),
@@ -74,6 +74,10 @@ pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
         t.add_row(vec!["max convective speed V".into(), format!("{:.4}", f.max_speed()), String::new(), "m/s".into()]);
     }
     t
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "n/a".into(), |v| format!("{v:.4}"))
 }
 
 fn gamma(design: &Design) -> f64 {
