@@ -1,5 +1,5 @@
 //! The raw types of a design file, exactly as written (serde, unknown keys refused). Quantities
-//! stay raw ([`Quantity`]) until `load` validates them, so every error can name its field.
+//! stay raw ([`Quantity`](super::units::Quantity)) until `load` validates them, so every error can name its field.
 //! See `designs/paper.toml` for a full example.
 
 use std::fmt;
