@@ -536,7 +536,6 @@ dir = "out/here"
 }
 
 #[test]
-#[ignore = "needs the restitution solver (core::restitution), a stub on this branch"]
 fn engineering_presets_resolve_to_a_contact_law() {
     for name in ["steel", "glass", "lead", "nylon"] {
         let text = small("").replace(r#"material = "paper""#, &format!("material = \"{name}\""));

@@ -1,8 +1,76 @@
-//! The `damper` command line: parse arguments, load the design, call the layers below, print.
+//! The `damper` command line: parse arguments, load the design (file, then command-line
+//! overrides), call the layers below, print. Errors become a message and a non-zero exit code.
+
+mod bench;
+mod progress;
+mod simulate;
 
 use std::process::ExitCode;
 
+use clap::{Parser, Subcommand};
+
+/// Size granular dampers with a validated soft-particle simulation.
+#[derive(Debug, Parser)]
+#[command(name = "damper", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate one design point and print the measurements (b, dissipated power, balance).
+    Simulate(simulate::Args),
+    /// Particle-steps per second of the core on named scenes.
+    Bench(bench::Args),
+}
+
+/// Exit code for input that was refused (bad design file or option).
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code for a run that was refused as unstable or stopped by a guard.
+pub const EXIT_UNSTABLE: u8 = 3;
+
+/// A failure with the exit code it maps to.
+#[derive(Debug)]
+pub struct Failure {
+    code: u8,
+    error: anyhow::Error,
+}
+
+impl Failure {
+    fn bad_input(error: impl Into<anyhow::Error>) -> Self {
+        Failure { code: EXIT_BAD_INPUT, error: error.into() }
+    }
+    fn unstable(error: impl Into<anyhow::Error>) -> Self {
+        Failure { code: EXIT_UNSTABLE, error: error.into() }
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(error: anyhow::Error) -> Self {
+        Failure { code: 1, error }
+    }
+}
+
 /// Entry point of the `damper` binary.
 pub fn main() -> ExitCode {
-    ExitCode::SUCCESS
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { EXIT_BAD_INPUT } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match cli.command {
+        Command::Simulate(args) => simulate::run(args),
+        Command::Bench(args) => bench::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("error: {:#}", f.error);
+            ExitCode::from(f.code)
+        }
+    }
 }

@@ -1,0 +1,49 @@
+//! `damper bench`: particle-steps per second of the core on named scenes.
+
+use super::Failure;
+use crate::design::bench::{run_scene, standard_scenes};
+use crate::design::load::{parse_design, Overrides};
+use crate::report::tables;
+
+/// The paper preset shipped with the tool: the benchmark's base scene.
+pub const PAPER_PRESET: &str = include_str!("../../designs/paper.toml");
+
+/// Options of `damper bench`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Timed steps per scene.
+    #[arg(long, default_value_t = 2000)]
+    pub steps: u64,
+    /// Only the scenes whose name contains this.
+    #[arg(long)]
+    pub scene: Option<String>,
+    /// Also the scaling scenes (N = 10⁴ and 10⁵ grains; slow).
+    #[arg(long)]
+    pub scaling: bool,
+    /// Print JSON lines instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<(), Failure> {
+    let base = parse_design(PAPER_PRESET, "paper", &Overrides::default()).map_err(Failure::bad_input)?;
+    let scenes: Vec<_> = standard_scenes(&base, args.scaling)
+        .into_iter()
+        .filter(|s| args.scene.as_deref().is_none_or(|f| s.name.contains(f)))
+        .collect();
+    let mut results = Vec::new();
+    for s in &scenes {
+        let r = run_scene(s, args.steps).map_err(Failure::unstable)?;
+        if args.json {
+            println!("{}", serde_json::to_string(&r).map_err(anyhow::Error::from)?);
+        } else {
+            eprintln!("{:<26} {:>10.3e} particle-steps/s", r.scene, r.particle_steps_per_second);
+        }
+        results.push(r);
+    }
+    if !args.json {
+        println!("{}", tables::bench_table(&scenes, &results));
+    }
+    Ok(())
+}

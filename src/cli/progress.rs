@@ -1,0 +1,34 @@
+//! A progress bar on a terminal (indicatif draws nothing when stderr is not a terminal).
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::design::runner::Progress;
+
+/// A progress bar over the steps of one run.
+pub struct Bar(ProgressBar);
+
+impl Bar {
+    /// A bar with a label, hidden unless `show`.
+    pub fn new(label: &str, show: bool) -> Self {
+        let bar = if show { ProgressBar::new(1) } else { ProgressBar::hidden() };
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_message(label.to_string());
+        Bar(bar)
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+impl Progress for Bar {
+    fn advance(&mut self, done: u64, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(done);
+    }
+}
