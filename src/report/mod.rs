@@ -1,1 +1,4 @@
 //! Reports: terminal tables (comfy-table), Markdown, and charts (plotters).
+
+pub mod charts;
+pub mod fonts;
