@@ -55,8 +55,8 @@ pub enum ChartError {
     /// The chart description cannot be drawn (lengths differ, bad edges, bad size or stem).
     #[error("invalid chart: {0}")]
     Invalid(String),
-    /// The output directory could not be created.
-    #[error("cannot create {path}: {source}")]
+    /// The output directory or the SVG file could not be written.
+    #[error("cannot write {path}: {source}")]
     Io {
         /// Directory that failed.
         path: PathBuf,
@@ -256,6 +256,8 @@ pub fn save<C: Chart>(chart: &C, dir: &Path, stem: &str) -> Result<ChartFiles, C
     std::fs::create_dir_all(dir).map_err(|source| ChartError::Io { path: dir.to_path_buf(), source })?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
+    // The SVG pass goes to memory first: a chart that cannot be drawn leaves no files behind.
+    let (svg_text, _) = render_svg(chart)?;
     let stats = {
         let root = BitMapBackend::new(&png, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(de)?;
@@ -263,12 +265,7 @@ pub fn save<C: Chart>(chart: &C, dir: &Path, stem: &str) -> Result<ChartFiles, C
         root.present().map_err(de)?;
         s
     };
-    {
-        let root = SVGBackend::new(&svg, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(de)?;
-        chart.draw_on(&root)?;
-        root.present().map_err(de)?;
-    }
+    std::fs::write(&svg, svg_text).map_err(|source| ChartError::Io { path: svg.clone(), source })?;
     Ok(ChartFiles { png, svg, stats })
 }
 
@@ -354,7 +351,8 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
     /// Dashed instead of solid.
     pub dashed: bool,
-    /// Colour; `None` = a palette colour by position.
+    /// Colour; `None` = `palette(i)` for the i-th curve (the colour of the i-th series, so a fit
+    /// pushed in the same order as its series matches it; heatmap overlays use `palette(i + 1)`).
     pub color: Option<Rgb>,
 }
 
@@ -859,11 +857,17 @@ impl Plan {
                     for m in 2..=9 {
                         let t = at(k, m as f64);
                         if in_range(t) {
-                            light.push(t);
+                            // few decades: label 2 and 5 too
+                            if hi - lo <= 2.6 && (m == 2 || m == 5) {
+                                bold.push(t);
+                            } else {
+                                light.push(t);
+                            }
                         }
                     }
                 }
             }
+            bold.sort_by(|a, b| a.total_cmp(b));
         } else {
             for k in k0..=k1 {
                 for m in [1.0, 2.0, 5.0] {
@@ -994,7 +998,7 @@ struct Theme {
 }
 impl Theme {
     fn for_area(w: u32, h: u32) -> Theme {
-        let s = (w as f64 / 900.0).min(h as f64 / 650.0).sqrt().clamp(0.6, 2.0);
+        let s = (w as f64 / 900.0).min(h as f64 / 650.0).sqrt().clamp(0.75, 2.0);
         Theme { s }
     }
     fn px(&self, v: f64) -> i32 {
@@ -1635,7 +1639,7 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
     // Curves
     let mut entries: Vec<Entry> = vec![];
     for (i, (cv, pts)) in c.curves.iter().zip(&curve_pts).enumerate() {
-        let col = cv.color.unwrap_or(palette(i + 1)).c();
+        let col = cv.color.unwrap_or(palette(i)).c();
         let px: Vec<(f64, f64)> = pts.iter().map(|p| f.to_px(*p)).collect();
         let runs = clip_polyline(&px, rect);
         draw_runs(&scr, &runs, col.stroke_width(th.px(2.0).max(1) as u32), cv.dashed, &th)?;
@@ -1909,7 +1913,7 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
     }
     if !c.color_label.is_empty() {
         let x = bx1 + 8.0 * th.s + ctw as f64 + 12.0 * th.s + desc_h as f64 / 2.0;
-        let st_t = TextStyle::from(font(th.desc(), false).transform(FontTransform::Rotate90))
+        let st_t = TextStyle::from(font(th.desc(), false).transform(FontTransform::Rotate270))
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Center));
         scr.draw(&Text::new(c.color_label.clone(), ip((x, (f.t + f.b) / 2.0)), st_t)).map_err(de)?;
@@ -2011,7 +2015,10 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
     let vmax = arrows.iter().map(|a| a.vx.hypot(a.vy)).fold(0.0f64, f64::max);
     let reference = common_ref.or(c.reference.filter(|r| r.is_finite() && *r > 0.0)).unwrap_or(vmax);
 
-    let body = title_band(area, &c.title, &th)?;
+    // Title, plot and scale note are laid out as one block, centred vertically.
+    let band = th.px(44.0).min(h as i32 / 4);
+    let (ax0, ay0) = area.get_base_pixel();
+    let body = area.clone().shrink((0, band), (w, h as i32 - band));
     let (bw, bh) = body.dim_in_pixel();
     let note_h = th.px(30.0);
     // Equal aspect: choose the body sub-rectangle so the plot area has the box's aspect.
@@ -2044,6 +2051,16 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
     let sub = body.clone().shrink((off_x, off_y), (sub_w, sub_h));
     let f = axes(&sub, &xp, &yp, &c.x_label, &c.y_label, &th, th.px(16.0), true)?;
     let scr = area.use_screen_coord();
+    put_text(
+        &scr,
+        &c.title,
+        (ax0 + w as i32 / 2, ay0 + off_y + band / 2 + th.px(3.0)),
+        th.title(),
+        true,
+        BLACK,
+        HPos::Center,
+        VPos::Center,
+    )?;
 
     // The box
     let (bl, bt) = ip(f.to_px((bounds.0, bounds.3)));
@@ -2077,9 +2094,9 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
     } else if reference <= 0.0 {
         "all vectors are zero".to_string()
     } else if common_ref.is_some() {
-        format!("arrow of one cell = {}{} (common scale); longest here = {}{}", fmt_sig(reference), unit, fmt_sig(vmax), unit)
+        format!("= {}{} (all panels); max here {}{}", fmt_sig(reference), unit, fmt_sig(vmax), unit)
     } else if c.reference.is_some() {
-        format!("arrow of one cell = {}{}; longest = {}{}", fmt_sig(reference), unit, fmt_sig(vmax), unit)
+        format!("= {}{} (one cell); longest = {}{}", fmt_sig(reference), unit, fmt_sig(vmax), unit)
     } else {
         format!("longest arrow = {}{}", fmt_sig(reference), unit)
     };
