@@ -291,3 +291,20 @@ fn svg_string_render() {
     let (svg2, _) = render_svg(&c).unwrap();
     assert!(!svg2.contains("fit N = 50"));
 }
+
+#[test]
+fn error_vs_run_time_many_decades() {
+    let dir = out_dir("err_time");
+    let mut c = XyChart::new("Statistical error vs run time", "run time T [s]", "relative error of b");
+    c.x_axis = Axis::log();
+    c.y_axis = Axis::log();
+    let pts: Vec<(f64, f64)> = (0..12).map(|k| {
+        let t = 10f64.powf(0.5 + k as f64 * 0.4);
+        (t, 0.3 / t.sqrt())
+    }).collect();
+    c.series.push(Series::new("batch-means error", pts).marker(Marker::Square).with_line());
+    c.curves.push(Curve::dashed("∝ T^(-1/2)", vec![(1.0, 0.3), (1e5, 0.3e-2 / 3.162)]));
+    c.ref_lines.push(RefLine::horizontal(0.01, "1 % target"));
+    let files = save(&c, &dir, "err_time").unwrap();
+    check_files(&files, (900, 650), "Statistical error vs run time");
+}

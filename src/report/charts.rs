@@ -746,6 +746,7 @@ struct Plan {
     bold: Vec<f64>,
     light: Vec<f64>,
     /// Linear labels: decimals, and a common power of ten for very large/small numbers.
+    /// Log labels: `sci.is_some()` = write labels as powers of ten.
     decimals: usize,
     sci: Option<i32>,
 }
@@ -828,8 +829,9 @@ impl Plan {
         if auto {
             let span = hi - lo;
             if span >= 2.0 {
-                lo = (lo - 0.01).floor();
-                hi = (hi + 0.01).ceil();
+                // whole decades; data on a decade stays on the frame rather than adding a decade
+                lo = (lo + 1e-9).floor();
+                hi = (hi - 1e-9).ceil();
             } else {
                 let margin = 0.04 * span.max(0.5);
                 lo = snap125(lo - margin, false);
@@ -895,7 +897,9 @@ impl Plan {
                 }
             }
         }
-        Plan { scale: Scale::Log10, lo, hi, bold, light, decimals: 0, sci: None }
+        // Powers of ten for every label once any label would need one (no "0.001" next to "10⁻⁴").
+        let pow = bold.iter().any(|t| t.abs() >= 3.99);
+        Plan { scale: Scale::Log10, lo, hi, bold, light, decimals: 0, sci: pow.then_some(0) }
     }
 
     /// Plans an axis from an explicit range (data units) or the transformed data extent.
@@ -941,7 +945,7 @@ impl Plan {
                 let k = (t + 1e-9).floor() as i32;
                 let m = (10f64.powf(t - k as f64) * 10.0).round() / 10.0;
                 let (m, k) = if m >= 10.0 { (1.0, k + 1) } else { (m, k) };
-                if k.abs() >= 4 {
+                if self.sci.is_some() {
                     if (m - 1.0).abs() < 1e-9 {
                         format!("10{}", sup(k))
                     } else {
@@ -2173,7 +2177,12 @@ mod tests {
         assert_eq!(p.bold, vec![0.0, 1.0, 2.0, 3.0]);
         assert_eq!(p.label(0.0), "1");
         assert_eq!(p.label(-2.0), "0.01");
-        assert_eq!(p.label(5.0), "10⁵");
+        let q = Plan::new(Scale::Log10, None, Some((-4.3, 0.2))).unwrap();
+        assert_eq!(q.label(-4.0), "10⁻⁴");
+        assert_eq!(q.label(-2.0), "10⁻²");
+        assert_eq!(q.label(0.0), "10⁰");
+        let r = Plan::new(Scale::Log10, None, Some((0.1, 0.9))).unwrap();
+        assert!(r.bold.len() >= 3, "{:?}", r.bold);
     }
 
     #[test]
