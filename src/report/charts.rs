@@ -560,7 +560,7 @@ pub fn edges_from_centers(centers: &[f64], scale: Scale) -> Vec<f64> {
     match t.len() {
         0 => {}
         1 => {
-            let half = if scale == Scale::Log10 { 0.5 } else if t[0] == 0.0 { 0.5 } else { 0.1 * t[0].abs() };
+            let half = if scale == Scale::Log10 || t[0] == 0.0 { 0.5 } else { 0.1 * t[0].abs() };
             e.push(t[0] - half);
             e.push(t[0] + half);
         }
@@ -815,7 +815,7 @@ impl Plan {
         let max_abs = lo.abs().max(hi.abs());
         let step_e = step.log10().floor() as i32;
         let extra = if m == 2.5 { 1 } else { 0 };
-        let (decimals, sci) = if max_abs >= 1e5 || max_abs < 1e-3 {
+        let (decimals, sci) = if !(1e-3..1e5).contains(&max_abs) {
             let e = max_abs.log10().floor() as i32;
             ((e - step_e + extra).max(0) as usize, Some(e))
         } else {
@@ -1317,7 +1317,6 @@ fn axes<DB: DrawingBackend>(
     mesh.draw().map_err(de)?;
     let tl = cc.backend_coord(&(xp.lo, yp.hi));
     let br = cc.backend_coord(&(xp.hi, yp.lo));
-    let _ = &mut cc;
     Ok(Frame { l: tl.0 as f64, t: tl.1 as f64, r: br.0 as f64, b: br.1 as f64, xp: xp.clone(), yp: yp.clone() })
 }
 
@@ -1818,7 +1817,9 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
             rows.push(vec![]);
             cur_w = 0.0;
         }
-        rows.last_mut().map(|r| r.push(i));
+        if let Some(r) = rows.last_mut() {
+            r.push(i);
+        }
         cur_w += wd;
     }
     let legend_h = if rows.is_empty() { 0 } else { (rows.len() as f64 * row_h + 10.0 * th.s).round() as i32 };
