@@ -1,2 +1,4 @@
 //! Reports: terminal tables (comfy-table), Markdown, and charts (plotters).
+pub mod charts;
+pub mod fonts;
 pub mod tables;
