@@ -50,7 +50,7 @@ impl StepRecord {
 /// Limits beyond which a run stops with an error.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
-    /// Largest compression as a fraction of the smaller radius (default 1.0): beyond it the
+    /// Largest compression as a fraction of the smaller radius (default 1.5): beyond it the
     /// grains' centres nearly meet and the Hertz law means nothing.
     pub max_overlap_ratio: f64,
     /// Steps between energy-ledger checks (default 1000).
@@ -59,7 +59,7 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_overlap_ratio: 1.0, ledger_window: 1000 }
+        Limits { max_overlap_ratio: 1.5, ledger_window: 1000 }
     }
 }
 

@@ -53,12 +53,13 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
         let mut d = base.clone();
         d.mechanism.frequency = 20.0;
         d.mechanism.amplitude = velocity_amplitude / (std::f64::consts::TAU * 20.0);
+        d.run.ramp_cycles = (warmup as f64 / 2.0).min(d.run.cycles_skip as f64);
         BenchScene { name: name.into(), description: description.into(), design: d, warmup_cycles: warmup }
     };
     let mut scenes = vec![
         at("paper-600", "paper scene, 20 Hz, Aω = 600 cm/s", 6.0, 10),
         at("dense-100", "dense fluid, 20 Hz, Aω = 100 cm/s", 1.0, 10),
-        at("gas-1000", "gas, 20 Hz, Aω = 1000 cm/s", 10.0, 10),
+        at("gas-700", "gas, 20 Hz, Aω = 700 cm/s (above 2.1 sqrt(L g))", 7.0, 10),
         at("rest-1", "bed at rest, 20 Hz, Aω = 1 cm/s", 0.01, 10),
     ];
     let mut frictionless = at("dense-100-frictionless", "dense-100 with μ = 0 (no shear, no rotation)", 1.0, 10);

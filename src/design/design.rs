@@ -82,6 +82,9 @@ pub struct RunSettings {
     pub initial_speed: f64,
     /// Grid (columns, rows) of the cycle-averaged velocity field, if it is to be sampled.
     pub velocity_field: Option<(usize, usize)>,
+    /// Cycles over which the drive amplitude grows linearly from zero at the start (within the
+    /// discarded cycles; 0 = the paper's instantaneous start).
+    pub ramp_cycles: f64,
 }
 
 /// The variable(s) the tuner changes.
@@ -319,6 +322,7 @@ impl Design {
         if let Some((c, rows)) = r.velocity_field {
             let _ = writeln!(t, "velocity_field = [{c}, {rows}] # columns, rows");
         }
+        let _ = writeln!(t, "ramp_cycles = {}", num(r.ramp_cycles));
         if let Some(tu) = &self.tune {
             let _ = writeln!(t, "\n[tune]");
             let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));

@@ -739,6 +739,14 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
             ))
         }
     };
+    let ramp_cycles = r.ramp_cycles.unwrap_or(0.0);
+    if !(ramp_cycles.is_finite() && ramp_cycles >= 0.0 && ramp_cycles <= cycles_skip as f64) {
+        return Err(invalid(
+            ctx.name("run.ramp_cycles"),
+            ramp_cycles,
+            &format!("the ramp must lie within the discarded cycles: 0 ≤ ramp_cycles ≤ cycles_skip = {cycles_skip}"),
+        ));
+    }
     Ok(RunSettings {
         cycles_skip,
         cycles_avg,
@@ -747,6 +755,7 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
         dt,
         initial_speed,
         velocity_field,
+        ramp_cycles,
     })
 }
 

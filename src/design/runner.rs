@@ -50,7 +50,7 @@ impl RunPlan {
 pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
     let d = &design.damper;
     let m = &design.mechanism;
-    let drive = Drive::sinusoidal(m.frequency, m.amplitude);
+    let drive = Drive::sinusoidal(m.frequency, m.amplitude).with_ramp(design.run.ramp_cycles / m.frequency);
     let container = Container { length: d.box_length, height: d.box_height };
     let bed = bed_height(d.grains, d.radius, d.radius_spread, d.box_length);
     let region = match d.box_height {
@@ -144,13 +144,18 @@ pub fn initial_scene(plan: &RunPlan) -> Result<Scene, CoreError> {
 
 /// Runs `plan` from `start` (or its random initial state): discards, then measures.
 pub fn run<P: Progress + ?Sized>(plan: &RunPlan, start: Option<Scene>, progress: &mut P) -> Result<RunOutput, CoreError> {
+    // A run that continues from a previous state (slow cooling) starts at full amplitude.
+    let mut model = plan.model;
+    if start.is_some() {
+        model.drive = model.drive.with_ramp(0.0);
+    }
     let mut scene = match start {
         Some(s) => Scene { time: 0.0, step: 0, ..s },
         None => initial_scene(plan)?,
     };
     let grains = scene.particles.len();
     let dt = plan.timestep.dt;
-    let mut sim = Simulation::new(plan.model, dt, &scene, Limits::default())?;
+    let mut sim = Simulation::new(model, dt, &scene, Limits::default())?;
     let total = plan.total_steps();
     let cycles_total = plan.cycles_skip + plan.cycles_avg;
     let mut recorder = CycleRecorder::new(plan.steps_per_cycle, dt, *sim.last_record(), cycles_total);

@@ -200,6 +200,8 @@ pub struct RunSpec {
     pub initial_speed: Option<Velocity>,
     /// Velocity-field grid `[columns, rows]`.
     pub velocity_field: Option<[u64; 2]>,
+    /// Cycles over which the drive amplitude grows from zero (0), within the discarded ones.
+    pub ramp_cycles: Option<f64>,
 }
 
 /// `[tune]`.
