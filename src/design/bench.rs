@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use crate::core::simulation::{Limits, Simulation};
+use crate::core::simulation::Simulation;
 use crate::core::CoreError;
 
 use super::design::Design;
@@ -89,7 +89,7 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
 pub fn run_scene(scene: &BenchScene, steps: u64) -> Result<BenchResult, CoreError> {
     let p = plan(&scene.design)?;
     let mut state = initial_scene(&p)?;
-    let mut sim = Simulation::new(p.model, p.timestep.dt, &state, Limits::default())?;
+    let mut sim = Simulation::new(p.model, p.timestep.dt, &state, p.limits)?;
     sim.run(&mut state, p.steps_per_cycle * scene.warmup_cycles as u64, &mut ())?;
     let sampler = scene.design.run.velocity_field.map(|(c, r)| {
         let every = (p.steps_per_cycle / super::runner::FIELD_SAMPLES_PER_CYCLE).max(1);

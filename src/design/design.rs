@@ -85,6 +85,8 @@ pub struct RunSettings {
     /// Cycles over which the drive amplitude grows linearly from zero at the start (within the
     /// discarded cycles; 0 = the paper's instantaneous start).
     pub ramp_cycles: f64,
+    /// Compression, as a fraction of the smaller radius, at which a run stops with an error.
+    pub max_overlap: f64,
 }
 
 /// The variable(s) the tuner changes.
@@ -323,6 +325,7 @@ impl Design {
             let _ = writeln!(t, "velocity_field = [{c}, {rows}] # columns, rows");
         }
         let _ = writeln!(t, "ramp_cycles = {}", num(r.ramp_cycles));
+        let _ = writeln!(t, "max_overlap = {}", num(r.max_overlap));
         if let Some(tu) = &self.tune {
             let _ = writeln!(t, "\n[tune]");
             let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));

@@ -747,7 +747,17 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
             &format!("the ramp must lie within the discarded cycles: 0 ≤ ramp_cycles ≤ cycles_skip = {cycles_skip}"),
         ));
     }
+    let max_overlap = r.max_overlap.unwrap_or(1.0);
+    let geometric = crate::core::simulation::MAX_OVERLAP_GEOMETRIC;
+    if !(max_overlap.is_finite() && max_overlap > 0.0 && max_overlap <= geometric) {
+        return Err(invalid(
+            ctx.name("run.max_overlap"),
+            max_overlap,
+            &format!("the stop limit on compression is a fraction of the radius in (0, {geometric}] (default 1.0)"),
+        ));
+    }
     Ok(RunSettings {
+        max_overlap,
         cycles_skip,
         cycles_avg,
         seed: r.seed.unwrap_or(1),

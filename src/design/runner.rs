@@ -35,6 +35,8 @@ pub struct RunPlan {
     pub cycles_avg: usize,
     /// Velocity field grid (columns, rows, height [m]), if sampled.
     pub field: Option<(usize, usize, f64)>,
+    /// Limits that stop the run.
+    pub limits: Limits,
 }
 
 impl RunPlan {
@@ -81,6 +83,7 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
         cycles_skip: design.run.cycles_skip,
         cycles_avg: design.run.cycles_avg,
         field,
+        limits: Limits { max_overlap_ratio: design.run.max_overlap, ..Limits::default() },
     })
 }
 
@@ -155,7 +158,7 @@ pub fn run<P: Progress + ?Sized>(plan: &RunPlan, start: Option<Scene>, progress:
     };
     let grains = scene.particles.len();
     let dt = plan.timestep.dt;
-    let mut sim = Simulation::new(model, dt, &scene, Limits::default())?;
+    let mut sim = Simulation::new(model, dt, &scene, plan.limits)?;
     let total = plan.total_steps();
     let cycles_total = plan.cycles_skip + plan.cycles_avg;
     let mut recorder = CycleRecorder::new(plan.steps_per_cycle, dt, *sim.last_record(), cycles_total);

@@ -202,6 +202,8 @@ pub struct RunSpec {
     pub velocity_field: Option<[u64; 2]>,
     /// Cycles over which the drive amplitude grows from zero (0), within the discarded ones.
     pub ramp_cycles: Option<f64>,
+    /// Compression (fraction of the smaller radius) at which a run stops (1.0).
+    pub max_overlap: Option<f64>,
 }
 
 /// `[tune]`.
