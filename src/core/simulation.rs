@@ -405,8 +405,10 @@ impl Simulation {
             let l = self.ledger;
             let change = energy - l.energy_start;
             let budget = l.work_walls - l.work_dissipated;
+            // Energies are differences of totals of order m g y: allow their roundoff.
+            let roundoff = 1e-10 * (record.potential.abs() + record.sums.elastic_energy + record.kinetic + record.rotational);
             let scale = l.work_walls.abs() + l.work_dissipated + 0.01 * (record.kinetic + record.rotational);
-            if change - budget > 0.1 * scale + 1e-300 {
+            if change - budget > 0.1 * scale + roundoff + 1e-300 {
                 return Err(self.unstable(
                     scene,
                     record.sums.max_overlap_grain as usize,
