@@ -41,3 +41,4 @@ pub fn paper_design(frequency: f64, velocity_amplitude: f64, grains: usize) -> D
         },
     }
 }
+pub mod reference;
