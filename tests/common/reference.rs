@@ -229,6 +229,10 @@ pub struct EngineCollision {
     pub max_compression: f64,
     /// The final particles.
     pub particles: Particles,
+    /// The particles at the first step that ended with `ξ ≤ 0`.
+    pub separated: Particles,
+    /// Time from the interpolated end of the overlap to that step [s] (to rewind positions).
+    pub separation_lag: f64,
 }
 
 /// Effective radius and mass of the harness's contact.
@@ -297,6 +301,8 @@ pub fn engine_collision(
     let (mut t_in, mut t_out) = (f64::NAN, f64::NAN);
     let mut xi_prev = xi(&scene.particles);
     let mut after_steps = 0;
+    let mut separated: Option<Particles> = None;
+    let mut separation_lag = f64::NAN;
     let max_steps = (20.0 * steps_per_contact + 10.0 * gap_steps) as u64 + 1000;
     for _ in 0..max_steps {
         let t_prev = scene.time;
@@ -310,6 +316,8 @@ pub fn engine_collision(
             }
         } else if xi_prev > 0.0 {
             t_out = t_prev + dt * xi_prev / (xi_prev - x);
+            separated = Some(scene.particles.clone());
+            separation_lag = scene.time - t_out;
         }
         xi_prev = x;
         if contact_steps > 0 && x <= 0.0 {
@@ -328,5 +336,7 @@ pub fn engine_collision(
         duration_interpolated: t_out - t_in,
         max_compression: max_xi,
         particles: scene.particles,
+        separated: separated.expect("separated"),
+        separation_lag,
     }
 }
