@@ -25,3 +25,4 @@ pub fn paper_design(frequency: f64, velocity_amplitude: f64, grains: usize) -> D
     };
     parse_design(PAPER_TOML, "paper-test", &overrides).expect("the paper preset parses")
 }
+pub mod reference;
