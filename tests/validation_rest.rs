@@ -183,9 +183,8 @@ fn neighbour_list_matches_brute_force_on_a_dense_random_state() {
 }
 
 #[test]
-#[ignore = "engine bug: the energy guard reports grains at rest as Unstable (roundoff vs. a zero scale); run with --include-ignored"]
 fn resting_grains_do_not_trip_the_energy_guard() {
-    // ENGINE BUG (found by this suite): the energy-ledger guard in `Simulation::check` compares
+    // Regression (found by this suite, fixed with a roundoff floor): the energy-ledger guard in `Simulation::check` compares
     // `change − budget` with `0.1 · scale + 1e-300`, `scale = |W_walls| + W_diss + 0.01 (K + K_rot)`.
     // For grains at rest every term of `scale` is ~0 while `change` (the difference of two
     // total energies of order m g y) carries floating-point roundoff of ~1e-16 |E|, so a state
