@@ -3,6 +3,7 @@
 
 mod bench;
 mod progress;
+mod regime;
 mod simulate;
 
 use std::process::ExitCode;
@@ -23,6 +24,9 @@ enum Command {
     Simulate(simulate::Args),
     /// Particle-steps per second of the core on named scenes.
     Bench(bench::Args),
+    /// The damping regime of an operating point, its margins to the boundaries and the b the
+    /// scaling laws predict (instant, no simulation).
+    Regime(regime::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -65,6 +69,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Regime(args) => regime::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

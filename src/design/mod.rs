@@ -4,6 +4,8 @@ pub mod bench;
 pub mod design;
 pub mod load;
 pub mod materials;
+pub mod operating;
+pub mod regime;
 pub mod runner;
 pub mod spec;
 pub mod tune;

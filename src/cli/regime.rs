@@ -1,0 +1,273 @@
+//! `damper regime [DESIGN.toml]`: the damping regime of an operating point, its margins to the
+//! regime boundaries and the `b` the scaling laws predict. Instant: no simulation.
+
+use std::path::PathBuf;
+
+use anyhow::anyhow;
+use comfy_table::{presets::UTF8_FULL, ContentArrangement, Table};
+use serde_json::{json, Value};
+
+use super::Failure;
+use crate::design::load::{flags, load_design, Overrides, DEFAULT_GRAVITY};
+use crate::design::operating::{self, OperatingPoint};
+use crate::design::regime::{classify, sig, Boundary, Calibration, Classification};
+use crate::design::units::{parse_cli_quantity, Kind};
+
+/// Options of `damper regime`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The design file (TOML). Without it, give --frequency, --amplitude (or
+    /// --velocity-amplitude), --box-length and --radius.
+    pub design: Option<PathBuf>,
+    /// Driving frequency (replaces the file's), e.g. `20` (Hz) or `"20 Hz"`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<String>,
+    /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "velocity_amplitude")]
+    pub amplitude: Option<String>,
+    /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub velocity_amplitude: Option<String>,
+    /// Box length L along the shaking (without a design file), e.g. `"20 cm"`.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "design")]
+    pub box_length: Option<String>,
+    /// Mean grain radius R (without a design file), e.g. `"2 mm"`.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "design")]
+    pub radius: Option<String>,
+    /// Gravitational acceleration (without a design file; default 9.81 m/s², 0 in space).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "design")]
+    pub gravity: Option<String>,
+    /// Print one JSON object (SI units) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+const BOX_LENGTH: &str = "--box-length";
+const RADIUS: &str = "--radius";
+const GRAVITY: &str = "--gravity";
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<(), Failure> {
+    let point = operating_point(&args).map_err(Failure::bad_input)?;
+    let c = classify(&point);
+    if args.json {
+        println!("{}", to_json(&c, Calibration::embedded()));
+    } else {
+        println!("{}", table(&c));
+        println!("{}", c.verdict());
+    }
+    Ok(())
+}
+
+fn operating_point(args: &Args) -> anyhow::Result<OperatingPoint> {
+    if let Some(path) = &args.design {
+        let overrides = Overrides {
+            frequency: args.frequency.clone(),
+            amplitude: args.amplitude.clone(),
+            velocity_amplitude: args.velocity_amplitude.clone(),
+            ..Overrides::default()
+        };
+        let design = load_design(path, &overrides)?;
+        return Ok(OperatingPoint::from_design(&design));
+    }
+    let missing: Vec<&str> = [
+        (flags::FREQUENCY, args.frequency.is_none()),
+        (
+            "--amplitude or --velocity-amplitude",
+            args.amplitude.is_none() && args.velocity_amplitude.is_none(),
+        ),
+        (BOX_LENGTH, args.box_length.is_none()),
+        (RADIUS, args.radius.is_none()),
+    ]
+    .into_iter()
+    .filter(|(_, m)| *m)
+    .map(|(f, _)| f)
+    .collect();
+    if !missing.is_empty() {
+        return Err(anyhow!(
+            "give a design file, or a quick point with {} (missing: {})",
+            "--frequency, --amplitude (or --velocity-amplitude), --box-length and --radius",
+            missing.join(", ")
+        ));
+    }
+    let positive = |flag: &str, text: &Option<String>, kind: Kind| -> anyhow::Result<f64> {
+        let text = text.as_deref().unwrap_or_default();
+        let x = parse_cli_quantity(flag, text, kind)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            Err(anyhow!("{flag} = \"{text}\": must be positive; {}", kind.allowed()))
+        }
+    };
+    let frequency = positive(flags::FREQUENCY, &args.frequency, Kind::Frequency)?;
+    let omega = operating::omega(frequency);
+    let amplitude = if args.amplitude.is_some() {
+        positive(flags::AMPLITUDE, &args.amplitude, Kind::Length)?
+    } else {
+        positive(flags::VELOCITY_AMPLITUDE, &args.velocity_amplitude, Kind::Velocity)? / omega
+    };
+    let box_length = positive(BOX_LENGTH, &args.box_length, Kind::Length)?;
+    let radius = positive(RADIUS, &args.radius, Kind::Length)?;
+    let gravity = match &args.gravity {
+        None => DEFAULT_GRAVITY,
+        Some(text) => {
+            let g = parse_cli_quantity(GRAVITY, text, Kind::Acceleration)?;
+            if g < 0.0 {
+                return Err(anyhow!(
+                    "{GRAVITY} = \"{text}\": must not be negative (0 for a damper in space); {}",
+                    Kind::Acceleration.allowed()
+                ));
+            }
+            g
+        }
+    };
+    if box_length <= 2.0 * radius {
+        return Err(anyhow!(
+            "{BOX_LENGTH} = \"{}\": the box must be longer than one grain diameter ({} m for {RADIUS} {} m)",
+            args.box_length.as_deref().unwrap_or_default(),
+            2.0 * radius,
+            radius
+        ));
+    }
+    Ok(OperatingPoint::new(frequency, amplitude, box_length, radius, gravity)?)
+}
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.map_or_else(|| "n/a (g = 0)".into(), |v| sig(v, digits))
+}
+
+/// The classification as a table.
+pub fn table(c: &Classification) -> Table {
+    let p = &c.point;
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_content_arrangement(ContentArrangement::Dynamic);
+    t.set_header(vec!["quantity", "value", "unit", "note"]);
+    let mut row = |q: &str, v: String, u: &str, n: String| {
+        t.add_row(vec![q.to_string(), v, u.to_string(), n]);
+    };
+    row("frequency f", sig(p.frequency, 4), "Hz", String::new());
+    row("amplitude A", sig(p.amplitude, 4), "m", String::new());
+    row("box length L", sig(p.box_length, 4), "m", String::new());
+    row("grain radius R", sig(p.radius, 4), "m", String::new());
+    row("gravity g", sig(p.gravity, 4), "m/s²", String::new());
+    row("Γ = Aω²/g", opt(p.gamma(), 3), "", String::new());
+    row("velocity amplitude Aω", sig(p.velocity_amplitude(), 3), "m/s", String::new());
+    row("sqrt(R g)", sig(p.sqrt_rg(), 3), "m/s", "grain velocity scale".into());
+    row("sqrt(L g)", sig(p.sqrt_lg(), 3), "m/s", "box velocity scale".into());
+    row("A/L", sig(p.dimensionless_amplitude(), 3), "", "dimensionless amplitude".into());
+    row(
+        "ω sqrt(L/g)",
+        opt(p.dimensionless_frequency(), 3),
+        "",
+        "dimensionless frequency".into(),
+    );
+    row("regime", c.regime.label().into(), "", c.regime.description().into());
+    for m in &c.margins {
+        let mut note = m.sentence();
+        if m.borders_regime {
+            note.push_str("; borders this regime");
+        }
+        if c.nearest.is_some_and(|n| n.boundary == m.boundary) {
+            note.push_str(" (nearest)");
+        }
+        row(
+            &format!("{} {}", m.boundary.label(), boundary_symbol(m.boundary)),
+            format!("{} ± {:.0} %", sig(m.boundary_value, 3), 100.0 * m.boundary_rel_uncertainty),
+            m.boundary.unit(),
+            note,
+        );
+    }
+    match &c.prediction {
+        Ok(b) => {
+            let mut note = format!("{} ({} regime)", b.law.formula(), b.law.as_str());
+            for n in &b.notes {
+                note.push_str("; ");
+                note.push_str(n);
+            }
+            row(
+                "predicted b",
+                format!("{} ± {}", sig(b.b, 3), sig(b.stderr, 2)),
+                "1/s",
+                note,
+            );
+        }
+        Err(why) => row("predicted b", "none".into(), "", why.reason.clone()),
+    }
+    t
+}
+
+fn boundary_symbol(b: Boundary) -> &'static str {
+    match b {
+        Boundary::GlassLine => "Γ_glass",
+        Boundary::OnsetOfConvection => "(Aω)_cr",
+        Boundary::FluidGas => "(Aω)_G",
+        Boundary::TriplePoint => "A_t",
+    }
+}
+
+/// The classification as one JSON object (SI units).
+pub fn to_json(c: &Classification, cal: &Calibration) -> Value {
+    let p = &c.point;
+    let boundaries: Vec<Value> = c
+        .margins
+        .iter()
+        .map(|m| {
+            json!({
+                "name": m.boundary.as_str(),
+                "label": m.boundary.label(),
+                "formula": m.boundary.formula(),
+                "quantity": m.boundary.quantity(),
+                "unit": m.boundary.unit(),
+                "value": m.value,
+                "boundary": m.boundary_value,
+                "boundary_rel_uncertainty": m.boundary_rel_uncertainty,
+                "margin": m.ratio,
+                "log10_margin": m.log10_ratio,
+                "borders_regime": m.borders_regime,
+                "within_uncertainty": m.within_uncertainty(),
+                "description": m.sentence(),
+                "source": m.boundary.source(),
+            })
+        })
+        .collect();
+    let pred = c.predicted_b();
+    let constants: serde_json::Map<String, Value> = cal
+        .constants()
+        .iter()
+        .map(|(name, k)| {
+            (
+                name.to_string(),
+                json!({"value": k.value, "rel_uncertainty": k.rel_uncertainty, "source": k.source}),
+            )
+        })
+        .collect();
+    json!({
+        "regime": c.regime.as_str(),
+        "regime_label": c.regime.label(),
+        "regime_description": c.regime.description(),
+        "frequency": p.frequency,
+        "omega": p.omega(),
+        "amplitude": p.amplitude,
+        "box_length": p.box_length,
+        "radius": p.radius,
+        "gravity": p.gravity,
+        "gamma": p.gamma(),
+        "velocity_amplitude": p.velocity_amplitude(),
+        "sqrt_rg": p.sqrt_rg(),
+        "sqrt_lg": p.sqrt_lg(),
+        "dimensionless_amplitude": p.dimensionless_amplitude(),
+        "dimensionless_frequency": p.dimensionless_frequency(),
+        "boundaries": boundaries,
+        "nearest_boundary": c.nearest.map(|m| m.boundary.as_str()),
+        "nearest_margin": c.nearest.map(|m| m.ratio),
+        "predicted_b": pred.map(|b| b.b),
+        "predicted_b_stderr": pred.map(|b| b.stderr),
+        "predicted_b_law": pred.map(|b| b.law.as_str()),
+        "predicted_b_notes": pred.map(|b| b.notes.clone()),
+        "no_prediction_reason": c.prediction.as_ref().err().map(|e| e.reason.clone()),
+        "verdict": c.verdict(),
+        "calibration_source": cal.source,
+        "calibration": constants,
+    })
+}

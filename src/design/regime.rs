@@ -1,0 +1,661 @@
+//! The damping regime of an operating point and the damping parameter `b` the scaling laws
+//! predict there — instantly, without a simulation.
+//!
+//! # The regime map
+//! Salueña, Pöschel & Esipov (Phys. Rev. E 59, 4422, 1999; "the paper") find three regimes
+//! ("phases") of a horizontally shaken box of grains in the plane of amplitude `A` and angular
+//! frequency `ω`, told apart by how the effective damping parameter `b` behaves:
+//!
+//! * **Glassy solid**, `Γ = A ω²/g ≲ 1`: the shaking cannot lift grains against gravity; the
+//!   bed is trapped in whatever arrangement it started from, and `b` depends on that history
+//!   (the paper's fast-cooling data scatter strongly, slow-cooling data stay smooth; Fig. 3b).
+//!   Boundary: the *glass line* `Γ = 1`.
+//! * **Non-glassy solid**, `Γ ≳ 1` but `A ω` below the *onset of convection* `(A ω)_cr`: no
+//!   organised flow. The paper measures `(A ω)_cr ≈ 60 cm/s` for grains of about 1 cm (Fig. 2)
+//!   and argues that it scales as `sqrt(R g)`; we write `(A ω)_cr = k_cr sqrt(R g)` with `k_cr`
+//!   from the calibration file (paper: 1.9).
+//! * **Convective fluid**, `(A ω)_cr ≲ A ω ≲ (A ω)_G`: convection rolls, and the law
+//!   `b = C_l g / (A ω)` (paper Eq. 7; `C_l = 0.45`).
+//! * **Gas**, `A ω ≳ (A ω)_G`: grains fly across the box, gravity no longer matters, and
+//!   `b = C_g A ω / L` (paper Eq. 6; `C_g = 0.1`). The *fluid–gas boundary* is where the two
+//!   laws meet, which is also the minimum of their sum:
+//!   `(A ω)_G = sqrt(C_l/C_g) sqrt(L g)` (paper: 2.1 `sqrt(L g)`; its order-of-magnitude estimate
+//!   `L/(A ω) = A ω/g`, Eq. 5, gives `sqrt(L g)`).
+//! * The **triple point** lies roughly at `(A, ω) = (L, sqrt(g/L))` (paper, Fig. 4). For
+//!   amplitudes above it, `A > L`, the bed *sublimates*: at `Γ ≈ 1` it goes straight from the
+//!   solid to the gas, without a convective fluid in between.
+//!
+//! Without gravity (`g = 0`) none of these boundaries exists: a damper in space is a gas
+//! whenever it is shaken ([`Regime::NoGravity`]); the gas law, which does not contain `g`, is the
+//! only estimate of `b`.
+//!
+//! In the solid (glassy or not) no scaling law exists; the prediction is refused with the reason
+//! rather than extrapolated. The boundaries are blurred in reality (the paper sharpens them in
+//! its schematic Fig. 4b): each margin says whether the point lies within the boundary's
+//! uncertainty.
+//!
+//! The constants live in `designs/calibration.toml`, compiled in, each with its uncertainty and
+//! its source.
+
+use std::sync::OnceLock;
+
+use serde::Deserialize;
+
+use super::operating::OperatingPoint;
+
+/// The calibration file as shipped, compiled in.
+pub const CALIBRATION_TOML: &str = include_str!("../../designs/calibration.toml");
+
+/// A constant of the regime map with its uncertainty and source.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Constant {
+    /// The value [-].
+    pub value: f64,
+    /// Relative uncertainty (one standard deviation, a fraction: 0.3 is ±30 %).
+    pub rel_uncertainty: f64,
+    /// Where the value comes from.
+    pub source: String,
+}
+
+/// The constants of the regime map and of the scaling laws.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibration {
+    /// Where the constants as a whole come from.
+    pub source: String,
+    /// Fluid law `b = C_l g/(A ω)`.
+    pub c_l: Constant,
+    /// Gas law `b = C_g A ω/L`.
+    pub c_g: Constant,
+    /// Onset of convection `(A ω)_cr = k_cr sqrt(R g)`.
+    pub k_cr: Constant,
+    /// Glass line `Γ = Γ_glass`.
+    pub glass_gamma: Constant,
+    /// Amplitude of the triple point in box lengths, `A_t / L`.
+    pub triple_amplitude: Constant,
+}
+
+/// Why a calibration file was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrationError {
+    /// TOML syntax, unknown or missing keys.
+    #[error("calibration file: {0}")]
+    Toml(String),
+    /// A value out of range.
+    #[error("calibration file: {name}: {reason}")]
+    Invalid {
+        /// The constant.
+        name: &'static str,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+impl Calibration {
+    /// Parses and checks a calibration file (every value positive and finite, every uncertainty
+    /// zero or positive and finite).
+    pub fn parse(text: &str) -> Result<Self, CalibrationError> {
+        let cal: Calibration =
+            toml::from_str(text).map_err(|e| CalibrationError::Toml(e.to_string()))?;
+        for (name, c) in cal.constants() {
+            if !(c.value.is_finite() && c.value > 0.0) {
+                return Err(CalibrationError::Invalid {
+                    name,
+                    reason: format!("value = {} must be positive and finite", c.value),
+                });
+            }
+            if !(c.rel_uncertainty.is_finite() && c.rel_uncertainty >= 0.0) {
+                return Err(CalibrationError::Invalid {
+                    name,
+                    reason: format!(
+                        "rel_uncertainty = {} must be zero or positive and finite",
+                        c.rel_uncertainty
+                    ),
+                });
+            }
+        }
+        Ok(cal)
+    }
+
+    /// The shipped calibration (`designs/calibration.toml`, compiled in).
+    pub fn embedded() -> &'static Calibration {
+        static CAL: OnceLock<Calibration> = OnceLock::new();
+        CAL.get_or_init(|| {
+            // The file is part of the source and a test parses it; failing here is a build bug.
+            Calibration::parse(CALIBRATION_TOML).expect("designs/calibration.toml is valid")
+        })
+    }
+
+    /// The constants by their names in the file.
+    pub fn constants(&self) -> [(&'static str, &Constant); 5] {
+        [
+            ("c_l", &self.c_l),
+            ("c_g", &self.c_g),
+            ("k_cr", &self.k_cr),
+            ("glass_gamma", &self.glass_gamma),
+            ("triple_amplitude", &self.triple_amplitude),
+        ]
+    }
+
+    /// `sqrt(C_l/C_g)` and its relative uncertainty (C_l and C_g taken as independent:
+    /// `½ sqrt(u_l² + u_g²)`).
+    pub fn fluid_gas_factor(&self) -> (f64, f64) {
+        let factor = (self.c_l.value / self.c_g.value).sqrt();
+        let u = 0.5 * self.c_l.rel_uncertainty.hypot(self.c_g.rel_uncertainty);
+        (factor, u)
+    }
+}
+
+/// Fluid law, paper Eq. (7): `b = C_l g / (A ω)` [1/s].
+pub fn fluid_b(c_l: f64, gravity: f64, velocity_amplitude: f64) -> f64 {
+    c_l * gravity / velocity_amplitude
+}
+
+/// Gas law, paper Eq. (6): `b = C_g A ω / L` [1/s].
+pub fn gas_b(c_g: f64, velocity_amplitude: f64, box_length: f64) -> f64 {
+    c_g * velocity_amplitude / box_length
+}
+
+/// Where the two laws meet, which is also the minimum of their sum:
+/// `(A ω)_G = sqrt(C_l/C_g) sqrt(L g)` [m/s].
+pub fn fluid_gas_velocity(c_l: f64, c_g: f64, box_length: f64, gravity: f64) -> f64 {
+    (c_l / c_g).sqrt() * (box_length * gravity).sqrt()
+}
+
+/// Onset of convection `(A ω)_cr = k_cr sqrt(R g)` [m/s].
+pub fn convection_onset_velocity(k_cr: f64, radius: f64, gravity: f64) -> f64 {
+    k_cr * (radius * gravity).sqrt()
+}
+
+/// A damping regime.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regime {
+    /// `Γ < 1`: glassy solid, `b` depends on the history.
+    SolidGlassy,
+    /// `Γ ≥ 1` but `A ω` below the onset of convection: non-glassy solid.
+    Solid,
+    /// Convection rolls: `b = C_l g/(A ω)`.
+    ConvectiveFluid,
+    /// Airborne grains: `b = C_g A ω/L`.
+    Gas,
+    /// `g = 0`: the gravity-based boundaries do not apply; a shaken damper in space is a gas.
+    NoGravity,
+}
+
+impl Regime {
+    /// Machine name (JSON).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Regime::SolidGlassy => "solid_glassy",
+            Regime::Solid => "solid",
+            Regime::ConvectiveFluid => "convective_fluid",
+            Regime::Gas => "gas",
+            Regime::NoGravity => "no_gravity",
+        }
+    }
+
+    /// Name in words.
+    pub fn label(self) -> &'static str {
+        match self {
+            Regime::SolidGlassy => "glassy solid",
+            Regime::Solid => "non-glassy solid",
+            Regime::ConvectiveFluid => "convective fluid",
+            Regime::Gas => "gas",
+            Regime::NoGravity => "no gravity (gas)",
+        }
+    }
+
+    /// One sentence on what the bed does and what it means for `b`.
+    pub fn description(self) -> &'static str {
+        match self {
+            Regime::SolidGlassy => {
+                "the shaking cannot lift grains against gravity (Γ < 1): the bed is trapped in its \
+                 arrangement and b depends on its history"
+            }
+            Regime::Solid => {
+                "Γ ≥ 1 but the shaking is too slow for convection: a non-glassy solid without \
+                 organised flow"
+            }
+            Regime::ConvectiveFluid => {
+                "convection rolls; b falls as 1/(Aω) towards its minimum at the fluid–gas boundary"
+            }
+            Regime::Gas => {
+                "grains fly across the box and hit the walls; gravity no longer matters and b \
+                 grows as Aω"
+            }
+            Regime::NoGravity => {
+                "g = 0: the gravity-based boundaries do not apply; a damper in space is a gas \
+                 whenever it is shaken"
+            }
+        }
+    }
+}
+
+/// A boundary of the regime map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Boundary {
+    /// `Γ = 1` between the glassy solid and the rest.
+    GlassLine,
+    /// `A ω = (A ω)_cr = k_cr sqrt(R g)` between the solid and the convective fluid.
+    OnsetOfConvection,
+    /// `A ω = (A ω)_G = sqrt(C_l/C_g) sqrt(L g)` between the convective fluid and the gas.
+    FluidGas,
+    /// `A = L` (the triple point's amplitude): above it the bed sublimates at `Γ ≈ 1`.
+    TriplePoint,
+}
+
+impl Boundary {
+    /// All boundaries, in the order they are reported.
+    pub const ALL: [Boundary; 4] = [
+        Boundary::GlassLine,
+        Boundary::OnsetOfConvection,
+        Boundary::FluidGas,
+        Boundary::TriplePoint,
+    ];
+
+    /// Machine name (JSON).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Boundary::GlassLine => "glass_line",
+            Boundary::OnsetOfConvection => "onset_of_convection",
+            Boundary::FluidGas => "fluid_gas",
+            Boundary::TriplePoint => "triple_point",
+        }
+    }
+
+    /// Name in words.
+    pub fn label(self) -> &'static str {
+        match self {
+            Boundary::GlassLine => "glass line",
+            Boundary::OnsetOfConvection => "onset of convection",
+            Boundary::FluidGas => "fluid–gas boundary",
+            Boundary::TriplePoint => "triple-point amplitude",
+        }
+    }
+
+    /// The controlling quantity, machine name.
+    pub fn quantity(self) -> &'static str {
+        match self {
+            Boundary::GlassLine => "gamma",
+            Boundary::OnsetOfConvection | Boundary::FluidGas => "velocity_amplitude",
+            Boundary::TriplePoint => "amplitude",
+        }
+    }
+
+    /// The controlling quantity as a symbol.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Boundary::GlassLine => "Γ",
+            Boundary::OnsetOfConvection | Boundary::FluidGas => "Aω",
+            Boundary::TriplePoint => "A",
+        }
+    }
+
+    /// SI unit of the controlling quantity.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Boundary::GlassLine => "",
+            Boundary::OnsetOfConvection | Boundary::FluidGas => "m/s",
+            Boundary::TriplePoint => "m",
+        }
+    }
+
+    /// The boundary as a formula.
+    pub fn formula(self) -> &'static str {
+        match self {
+            Boundary::GlassLine => "Γ = 1",
+            Boundary::OnsetOfConvection => "(Aω)_cr = k_cr sqrt(R g)",
+            Boundary::FluidGas => "(Aω)_G = sqrt(C_l/C_g) sqrt(L g)",
+            Boundary::TriplePoint => "A = L (triple point at (L, sqrt(g/L)))",
+        }
+    }
+
+    /// Where the boundary comes from.
+    pub fn source(self) -> &'static str {
+        match self {
+            Boundary::GlassLine => "paper Fig. 3b, 4: b scatters in fast cooling below Γ ≈ 1",
+            Boundary::OnsetOfConvection => {
+                "paper Fig. 2: rolls vanish below (Aω)_cr ≈ 60 cm/s at R ≈ 1 cm, argued ∝ sqrt(R g)"
+            }
+            Boundary::FluidGas => "paper Eqs. 5–7: minimum of b where the two laws meet, 2.1 sqrt(L g)",
+            Boundary::TriplePoint => {
+                "paper Fig. 4: triple point roughly at (L, sqrt(g/L)); sublimation at Γ ≈ 1 above it"
+            }
+        }
+    }
+}
+
+/// Where the point lies relative to one boundary.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoundaryMargin {
+    /// The boundary.
+    pub boundary: Boundary,
+    /// The point's value of the controlling quantity (SI).
+    pub value: f64,
+    /// The boundary's value of it (SI).
+    pub boundary_value: f64,
+    /// Relative uncertainty of the boundary value.
+    pub boundary_rel_uncertainty: f64,
+    /// `value / boundary_value`: above 1 the point is on the high side.
+    pub ratio: f64,
+    /// `log10(ratio)`: the distance on the log-log phase diagram.
+    pub log10_ratio: f64,
+    /// Whether crossing this boundary (alone) would change the regime.
+    pub borders_regime: bool,
+}
+
+impl BoundaryMargin {
+    /// Whether the point lies within one uncertainty of the boundary:
+    /// `1/(1+u) < ratio < 1+u`.
+    pub fn within_uncertainty(&self) -> bool {
+        self.ratio.ln().abs() < self.boundary_rel_uncertainty.ln_1p()
+    }
+
+    /// The margin as a factor: "1.8× above the onset of convection" or "0.40× of the
+    /// fluid–gas boundary".
+    pub fn phrase(&self) -> String {
+        if self.ratio >= 1.0 {
+            format!("{}× above the {}", sig(self.ratio, 2), self.boundary.label())
+        } else {
+            format!("{}× of the {}", sig(self.ratio, 2), self.boundary.label())
+        }
+    }
+
+    /// The margin in a sentence with the quantity: "Aω is 1.8× above the onset of convection".
+    pub fn sentence(&self) -> String {
+        let mut s = format!("{} is {}", self.boundary.symbol(), self.phrase());
+        if self.within_uncertainty() {
+            s.push_str(&format!(
+                " (within its ±{:.0} % uncertainty)",
+                100.0 * self.boundary_rel_uncertainty
+            ));
+        }
+        s
+    }
+}
+
+/// Which scaling law a prediction uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Law {
+    /// `b = C_l g/(A ω)`.
+    Fluid,
+    /// `b = C_g A ω/L`.
+    Gas,
+}
+
+impl Law {
+    /// Machine name (JSON).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Law::Fluid => "fluid",
+            Law::Gas => "gas",
+        }
+    }
+
+    /// The law as a formula.
+    pub fn formula(self) -> &'static str {
+        match self {
+            Law::Fluid => "b = C_l g/(Aω)",
+            Law::Gas => "b = C_g Aω/L",
+        }
+    }
+}
+
+/// The damping parameter a scaling law predicts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prediction {
+    /// The law used.
+    pub law: Law,
+    /// `b` [1/s].
+    pub b: f64,
+    /// Its standard error [1/s], from the uncertainty of the law's constant.
+    pub stderr: f64,
+    /// Caveats (near a boundary, constant fitted under gravity, ...).
+    pub notes: Vec<String>,
+}
+
+/// Why no scaling law predicts `b` at a point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{reason}")]
+pub struct NoPrediction {
+    /// The reason, in words.
+    pub reason: String,
+}
+
+/// The regime of an operating point, its distance to each boundary and the predicted `b`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Classification {
+    /// The point.
+    pub point: OperatingPoint,
+    /// The regime.
+    pub regime: Regime,
+    /// One margin per boundary (empty without gravity).
+    pub margins: Vec<BoundaryMargin>,
+    /// The nearest boundary (in log distance) of those that border the regime.
+    pub nearest: Option<BoundaryMargin>,
+    /// The scaling-law prediction of `b`, or why there is none.
+    pub prediction: Result<Prediction, NoPrediction>,
+}
+
+impl Classification {
+    /// The predicted `b`, if a law applies.
+    pub fn predicted_b(&self) -> Option<&Prediction> {
+        self.prediction.as_ref().ok()
+    }
+
+    /// The margin to one boundary.
+    pub fn margin(&self, boundary: Boundary) -> Option<&BoundaryMargin> {
+        self.margins.iter().find(|m| m.boundary == boundary)
+    }
+
+    /// The margins of the boundaries that border the regime, nearest first.
+    pub fn bordering(&self) -> Vec<&BoundaryMargin> {
+        let mut v: Vec<&BoundaryMargin> = self.margins.iter().filter(|m| m.borders_regime).collect();
+        v.sort_by(|a, b| a.log10_ratio.abs().total_cmp(&b.log10_ratio.abs()));
+        v
+    }
+
+    /// A one-line verdict: "convective fluid, 1.8× above the onset of convection and 0.15× of
+    /// the fluid–gas boundary: expect b ≈ 4.4 ± 1.3 1/s".
+    pub fn verdict(&self) -> String {
+        let mut s = self.regime.label().to_string();
+        let near: Vec<String> = self
+            .bordering()
+            .iter()
+            .take(2)
+            .map(|m| {
+                if m.within_uncertainty() {
+                    format!("{} (within its uncertainty: either side is possible)", m.phrase())
+                } else {
+                    m.phrase()
+                }
+            })
+            .collect();
+        if !near.is_empty() {
+            s.push_str(", ");
+            s.push_str(&near.join(" and "));
+        }
+        match &self.prediction {
+            Ok(p) => s.push_str(&format!(
+                ": expect b ≈ {} ± {} 1/s",
+                sig(p.b, 2),
+                sig(p.stderr, 2)
+            )),
+            Err(_) => s.push_str(": no scaling law for b here, simulate it (damper simulate)"),
+        }
+        s
+    }
+}
+
+/// Classifies with the shipped calibration.
+pub fn classify(point: &OperatingPoint) -> Classification {
+    classify_with(point, Calibration::embedded())
+}
+
+/// The four sides of the boundaries a point is on.
+#[derive(Debug, Clone, Copy)]
+struct Sides {
+    above_glass: bool,
+    above_triple: bool,
+    above_onset: bool,
+    above_fluid_gas: bool,
+}
+
+impl Sides {
+    /// The regime map: Γ below the glass line is glassy; above it, amplitudes above the triple
+    /// point sublimate to gas; otherwise Aω decides between solid, fluid and gas.
+    fn regime(self) -> Regime {
+        if !self.above_glass {
+            Regime::SolidGlassy
+        } else if self.above_triple {
+            Regime::Gas
+        } else if !self.above_onset {
+            Regime::Solid
+        } else if !self.above_fluid_gas {
+            Regime::ConvectiveFluid
+        } else {
+            Regime::Gas
+        }
+    }
+
+    fn flipped(mut self, b: Boundary) -> Sides {
+        match b {
+            Boundary::GlassLine => self.above_glass = !self.above_glass,
+            Boundary::OnsetOfConvection => self.above_onset = !self.above_onset,
+            Boundary::FluidGas => self.above_fluid_gas = !self.above_fluid_gas,
+            Boundary::TriplePoint => self.above_triple = !self.above_triple,
+        }
+        self
+    }
+}
+
+/// Classifies with a given calibration.
+pub fn classify_with(point: &OperatingPoint, cal: &Calibration) -> Classification {
+    let v = point.velocity_amplitude();
+    let Some(gamma) = point.gamma() else {
+        return Classification {
+            point: *point,
+            regime: Regime::NoGravity,
+            margins: Vec::new(),
+            nearest: None,
+            prediction: Ok(Prediction {
+                law: Law::Gas,
+                b: gas_b(cal.c_g.value, v, point.box_length),
+                stderr: gas_b(cal.c_g.value, v, point.box_length) * cal.c_g.rel_uncertainty,
+                notes: vec![
+                    "the gas law has no g in it, but C_g was fitted with gravity; unconfirmed in space"
+                        .into(),
+                ],
+            }),
+        };
+    };
+    let g = point.gravity;
+    let (fg_factor, fg_u) = cal.fluid_gas_factor();
+    let v_cr = convection_onset_velocity(cal.k_cr.value, point.radius, g);
+    let v_g = fg_factor * point.sqrt_lg();
+    let a_t = cal.triple_amplitude.value * point.box_length;
+    let raw = [
+        (Boundary::GlassLine, gamma, cal.glass_gamma.value, cal.glass_gamma.rel_uncertainty),
+        (Boundary::OnsetOfConvection, v, v_cr, cal.k_cr.rel_uncertainty),
+        (Boundary::FluidGas, v, v_g, fg_u),
+        (Boundary::TriplePoint, point.amplitude, a_t, cal.triple_amplitude.rel_uncertainty),
+    ];
+    let sides = Sides {
+        above_glass: gamma >= cal.glass_gamma.value,
+        above_onset: v >= v_cr,
+        above_fluid_gas: v >= v_g,
+        above_triple: point.amplitude > a_t,
+    };
+    let regime = sides.regime();
+    let margins: Vec<BoundaryMargin> = raw
+        .iter()
+        .map(|&(boundary, value, boundary_value, u)| {
+            let ratio = value / boundary_value;
+            BoundaryMargin {
+                boundary,
+                value,
+                boundary_value,
+                boundary_rel_uncertainty: u,
+                ratio,
+                log10_ratio: ratio.log10(),
+                borders_regime: sides.flipped(boundary).regime() != regime,
+            }
+        })
+        .collect();
+    let nearest = margins
+        .iter()
+        .filter(|m| m.borders_regime)
+        .min_by(|a, b| a.log10_ratio.abs().total_cmp(&b.log10_ratio.abs()))
+        .copied();
+    let prediction = predict(point, regime, cal, nearest.as_ref());
+    Classification {
+        point: *point,
+        regime,
+        margins,
+        nearest,
+        prediction,
+    }
+}
+
+fn predict(
+    point: &OperatingPoint,
+    regime: Regime,
+    cal: &Calibration,
+    nearest: Option<&BoundaryMargin>,
+) -> Result<Prediction, NoPrediction> {
+    let v = point.velocity_amplitude();
+    let (law, b, u) = match regime {
+        Regime::ConvectiveFluid => (
+            Law::Fluid,
+            fluid_b(cal.c_l.value, point.gravity, v),
+            cal.c_l.rel_uncertainty,
+        ),
+        Regime::Gas | Regime::NoGravity => (
+            Law::Gas,
+            gas_b(cal.c_g.value, v, point.box_length),
+            cal.c_g.rel_uncertainty,
+        ),
+        Regime::SolidGlassy => {
+            return Err(NoPrediction {
+                reason: "glassy solid (Γ < 1): b depends on the bed's history and scatters \
+                         strongly; no scaling law exists, simulate it (slow cooling gives the \
+                         smoother branch)"
+                    .into(),
+            })
+        }
+        Regime::Solid => {
+            return Err(NoPrediction {
+                reason: "non-glassy solid (Γ ≥ 1, Aω below the onset of convection): no scaling \
+                         law exists, simulate it"
+                    .into(),
+            })
+        }
+    };
+    let mut notes = Vec::new();
+    if let Some(m) = nearest.filter(|m| m.within_uncertainty()) {
+        notes.push(format!(
+            "within the uncertainty of the {}: the regime and the law may be the other side's",
+            m.boundary.label()
+        ));
+    }
+    Ok(Prediction {
+        law,
+        b,
+        stderr: b * u,
+        notes,
+    })
+}
+
+/// `x` with `digits` significant digits, without an exponent for ordinary magnitudes.
+pub fn sig(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let magnitude = x.abs().log10().floor() as i32;
+    if !(-4..=6).contains(&magnitude) {
+        return format!("{:.*e}", digits.saturating_sub(1), x);
+    }
+    let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
+    format!("{x:.decimals$}")
+}
