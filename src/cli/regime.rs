@@ -23,7 +23,11 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<String>,
     /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "velocity_amplitude")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        conflicts_with = "velocity_amplitude"
+    )]
     pub amplitude: Option<String>,
     /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
     #[arg(long, allow_hyphen_values = true)]
@@ -96,7 +100,10 @@ fn operating_point(args: &Args) -> anyhow::Result<OperatingPoint> {
         if x > 0.0 {
             Ok(x)
         } else {
-            Err(anyhow!("{flag} = \"{text}\": must be positive; {}", kind.allowed()))
+            Err(anyhow!(
+                "{flag} = \"{text}\": must be positive; {}",
+                kind.allowed()
+            ))
         }
     };
     let frequency = positive(flags::FREQUENCY, &args.frequency, Kind::Frequency)?;
@@ -104,7 +111,11 @@ fn operating_point(args: &Args) -> anyhow::Result<OperatingPoint> {
     let amplitude = if args.amplitude.is_some() {
         positive(flags::AMPLITUDE, &args.amplitude, Kind::Length)?
     } else {
-        positive(flags::VELOCITY_AMPLITUDE, &args.velocity_amplitude, Kind::Velocity)? / omega
+        positive(
+            flags::VELOCITY_AMPLITUDE,
+            &args.velocity_amplitude,
+            Kind::Velocity,
+        )? / omega
     };
     let box_length = positive(BOX_LENGTH, &args.box_length, Kind::Length)?;
     let radius = positive(RADIUS, &args.radius, Kind::Length)?;
@@ -129,7 +140,9 @@ fn operating_point(args: &Args) -> anyhow::Result<OperatingPoint> {
             radius
         ));
     }
-    Ok(OperatingPoint::new(frequency, amplitude, box_length, radius, gravity)?)
+    Ok(OperatingPoint::new(
+        frequency, amplitude, box_length, radius, gravity,
+    )?)
 }
 
 fn opt(x: Option<f64>, digits: usize) -> String {
@@ -152,17 +165,42 @@ pub fn table(c: &Classification) -> Table {
     row("grain radius R", sig(p.radius, 4), "m", String::new());
     row("gravity g", sig(p.gravity, 4), "m/s²", String::new());
     row("Γ = Aω²/g", opt(p.gamma(), 3), "", String::new());
-    row("velocity amplitude Aω", sig(p.velocity_amplitude(), 3), "m/s", String::new());
-    row("sqrt(R g)", sig(p.sqrt_rg(), 3), "m/s", "grain velocity scale".into());
-    row("sqrt(L g)", sig(p.sqrt_lg(), 3), "m/s", "box velocity scale".into());
-    row("A/L", sig(p.dimensionless_amplitude(), 3), "", "dimensionless amplitude".into());
+    row(
+        "velocity amplitude Aω",
+        sig(p.velocity_amplitude(), 3),
+        "m/s",
+        String::new(),
+    );
+    row(
+        "sqrt(R g)",
+        sig(p.sqrt_rg(), 3),
+        "m/s",
+        "grain velocity scale".into(),
+    );
+    row(
+        "sqrt(L g)",
+        sig(p.sqrt_lg(), 3),
+        "m/s",
+        "box velocity scale".into(),
+    );
+    row(
+        "A/L",
+        sig(p.dimensionless_amplitude(), 3),
+        "",
+        "dimensionless amplitude".into(),
+    );
     row(
         "ω sqrt(L/g)",
         opt(p.dimensionless_frequency(), 3),
         "",
         "dimensionless frequency".into(),
     );
-    row("regime", c.regime.label().into(), "", c.regime.description().into());
+    row(
+        "regime",
+        c.regime.label().into(),
+        "",
+        c.regime.description().into(),
+    );
     for m in &c.margins {
         let mut note = m.sentence();
         if m.borders_regime {
@@ -173,7 +211,11 @@ pub fn table(c: &Classification) -> Table {
         }
         row(
             &format!("{} {}", m.boundary.label(), boundary_symbol(m.boundary)),
-            format!("{} ± {:.0} %", sig(m.boundary_value, 3), 100.0 * m.boundary_rel_uncertainty),
+            format!(
+                "{} ± {:.0} %",
+                sig(m.boundary_value, 3),
+                100.0 * m.boundary_rel_uncertainty
+            ),
             m.boundary.unit(),
             note,
         );

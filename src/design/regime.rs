@@ -356,7 +356,11 @@ impl BoundaryMargin {
     /// fluid–gas boundary".
     pub fn phrase(&self) -> String {
         if self.ratio >= 1.0 {
-            format!("{}× above the {}", sig(self.ratio, 2), self.boundary.label())
+            format!(
+                "{}× above the {}",
+                sig(self.ratio, 2),
+                self.boundary.label()
+            )
         } else {
             format!("{}× of the {}", sig(self.ratio, 2), self.boundary.label())
         }
@@ -451,7 +455,8 @@ impl Classification {
 
     /// The margins of the boundaries that border the regime, nearest first.
     pub fn bordering(&self) -> Vec<&BoundaryMargin> {
-        let mut v: Vec<&BoundaryMargin> = self.margins.iter().filter(|m| m.borders_regime).collect();
+        let mut v: Vec<&BoundaryMargin> =
+            self.margins.iter().filter(|m| m.borders_regime).collect();
         v.sort_by(|a, b| a.log10_ratio.abs().total_cmp(&b.log10_ratio.abs()));
         v
     }
@@ -466,7 +471,10 @@ impl Classification {
             .take(2)
             .map(|m| {
                 if m.within_uncertainty() {
-                    format!("{} (within its uncertainty: either side is possible)", m.phrase())
+                    format!(
+                        "{} (within its uncertainty: either side is possible)",
+                        m.phrase()
+                    )
                 } else {
                     m.phrase()
                 }
@@ -556,10 +564,25 @@ pub fn classify_with(point: &OperatingPoint, cal: &Calibration) -> Classificatio
     let v_g = fg_factor * point.sqrt_lg();
     let a_t = cal.triple_amplitude.value * point.box_length;
     let raw = [
-        (Boundary::GlassLine, gamma, cal.glass_gamma.value, cal.glass_gamma.rel_uncertainty),
-        (Boundary::OnsetOfConvection, v, v_cr, cal.k_cr.rel_uncertainty),
+        (
+            Boundary::GlassLine,
+            gamma,
+            cal.glass_gamma.value,
+            cal.glass_gamma.rel_uncertainty,
+        ),
+        (
+            Boundary::OnsetOfConvection,
+            v,
+            v_cr,
+            cal.k_cr.rel_uncertainty,
+        ),
         (Boundary::FluidGas, v, v_g, fg_u),
-        (Boundary::TriplePoint, point.amplitude, a_t, cal.triple_amplitude.rel_uncertainty),
+        (
+            Boundary::TriplePoint,
+            point.amplitude,
+            a_t,
+            cal.triple_amplitude.rel_uncertainty,
+        ),
     ];
     let sides = Sides {
         above_glass: gamma >= cal.glass_gamma.value,
