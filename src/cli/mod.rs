@@ -4,6 +4,7 @@
 mod bench;
 mod progress;
 mod simulate;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -23,6 +24,9 @@ enum Command {
     Simulate(simulate::Args),
     /// Particle-steps per second of the core on named scenes.
     Bench(bench::Args),
+    /// Sweep frequency × velocity amplitude (fast or slow cooling), resumable, shardable;
+    /// `sweep merge OUT IN…` merges shard files.
+    Sweep(sweep::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -65,6 +69,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Sweep(args) => sweep::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

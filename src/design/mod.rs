@@ -6,6 +6,7 @@ pub mod load;
 pub mod materials;
 pub mod runner;
 pub mod spec;
+pub mod sweep;
 pub mod tune;
 pub mod units;
 
