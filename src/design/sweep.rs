@@ -15,6 +15,7 @@
 //! [overrides]                            # optional, replace the base design's values
 //! grains = 150
 //! box_length = "15 cm"
+//! box_height = "30 cm"                 # or "open"
 //! cycles_skip = 10
 //! cycles_avg = 10
 //! seed = 1
@@ -111,6 +112,7 @@ struct RangeSpec {
 struct OverridesSpec {
     grains: Option<u64>,
     box_length: Option<Length>,
+    box_height: Option<crate::design::spec::BoxHeight>,
     cycles_skip: Option<u64>,
     cycles_avg: Option<u64>,
     seed: Option<u64>,
@@ -125,6 +127,8 @@ pub struct SweepOverrides {
     pub grains: Option<u64>,
     /// `damper.box_length` [m].
     pub box_length: Option<f64>,
+    /// `damper.box_height` [m]: `Some(None)` for an open top.
+    pub box_height: Option<Option<f64>>,
     /// `run.cycles_skip`.
     pub cycles_skip: Option<u64>,
     /// `run.cycles_avg`.
@@ -357,12 +361,24 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         }
         None => None,
     };
+    let box_height = match &o.box_height {
+        None => None,
+        Some(crate::design::spec::BoxHeight::Open) => Some(None),
+        Some(crate::design::spec::BoxHeight::Closed(q)) => {
+            let x = q.si("overrides.box_height").map_err(unit)?;
+            if !(x > 0.0) {
+                return Err(invalid("overrides.box_height", format!("{} is not positive; give a length > 0 or \"open\"", q.raw)));
+            }
+            Some(Some(x))
+        }
+    };
     if o.grains == Some(0) {
         return Err(invalid("overrides.grains", "0 grains: give at least 1".into()));
     }
     let overrides = SweepOverrides {
         grains: o.grains,
         box_length,
+        box_height,
         cycles_skip: o.cycles_skip,
         cycles_avg: o.cycles_avg,
         seed: o.seed,
@@ -483,6 +499,10 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
     }
     if let Some(l) = o.box_length {
         section(&mut t, &["damper"]).insert("box_length".into(), Value::Float(l));
+    }
+    if let Some(h) = o.box_height {
+        let h = h.map_or_else(|| Value::String("open".into()), Value::Float);
+        section(&mut t, &["damper"]).insert("box_height".into(), h);
     }
     let int = |n: u64| Value::Integer(n.min(i64::MAX as u64) as i64);
     let r = section(&mut t, &["run"]);
