@@ -47,11 +47,19 @@ const FAST_GRID: &str = r#"frequencies = [20, 40]
 velocity_amplitudes = ["50 cm/s", "100 cm/s", 2.0]"#;
 
 fn opts(output: &Path) -> RunOptions {
-    RunOptions { output: Some(output.to_path_buf()), shard: None, jobs: Some(2) }
+    RunOptions {
+        output: Some(output.to_path_buf()),
+        shard: None,
+        jobs: Some(2),
+    }
 }
 
 fn lines(path: &Path) -> Vec<String> {
-    std::fs::read_to_string(path).unwrap().lines().map(str::to_string).collect()
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(str::to_string)
+        .collect()
 }
 
 fn assert_same_points(a: &[PointRecord], b: &[PointRecord]) {
@@ -67,8 +75,22 @@ fn fast_sweep_writes_one_line_per_point_and_resumes_without_rerunning() {
     let sweep = tiny(&dir, "fast", FAST_GRID);
     assert_eq!(sweep.points.len(), 6);
     // Canonical order: frequency ascending, amplitude descending.
-    let order: Vec<(f64, f64)> = sweep.points.iter().map(|p| (p.frequency, p.velocity_amplitude)).collect();
-    assert_eq!(order, vec![(20.0, 2.0), (20.0, 1.0), (20.0, 0.5), (40.0, 2.0), (40.0, 1.0), (40.0, 0.5)]);
+    let order: Vec<(f64, f64)> = sweep
+        .points
+        .iter()
+        .map(|p| (p.frequency, p.velocity_amplitude))
+        .collect();
+    assert_eq!(
+        order,
+        vec![
+            (20.0, 2.0),
+            (20.0, 1.0),
+            (20.0, 0.5),
+            (40.0, 2.0),
+            (40.0, 1.0),
+            (40.0, 0.5)
+        ]
+    );
     let out = dir.join("results.jsonl");
     let first = run_sweep(&sweep, &opts(&out), &()).unwrap();
     assert_eq!((first.ran, first.skipped), (6, 0));
@@ -79,9 +101,26 @@ fn fast_sweep_writes_one_line_per_point_and_resumes_without_rerunning() {
     for l in &ls {
         let v: serde_json::Value = serde_json::from_str(l).expect("each line is JSON");
         for key in [
-            "protocol", "frequency", "velocity_amplitude", "seed", "amplitude", "gamma", "b", "b_stderr",
-            "power_contacts", "power_contacts_stderr", "power_walls", "energy_balance_rel_error", "steady",
-            "max_overlap_ratio", "max_convective_speed", "grains", "dt", "steps", "wall_seconds", "status",
+            "protocol",
+            "frequency",
+            "velocity_amplitude",
+            "seed",
+            "amplitude",
+            "gamma",
+            "b",
+            "b_stderr",
+            "power_contacts",
+            "power_contacts_stderr",
+            "power_walls",
+            "energy_balance_rel_error",
+            "steady",
+            "max_overlap_ratio",
+            "max_convective_speed",
+            "grains",
+            "dt",
+            "steps",
+            "wall_seconds",
+            "status",
             "version",
         ] {
             assert!(v.get(key).is_some(), "line lacks {key}: {l}");
@@ -96,7 +135,11 @@ fn fast_sweep_writes_one_line_per_point_and_resumes_without_rerunning() {
 
     let again = run_sweep(&sweep, &opts(&out), &()).unwrap();
     assert_eq!((again.ran, again.skipped), (0, 6));
-    assert_eq!(std::fs::read_to_string(&out).unwrap(), text, "a finished sweep is not touched");
+    assert_eq!(
+        std::fs::read_to_string(&out).unwrap(),
+        text,
+        "a finished sweep is not touched"
+    );
 }
 
 #[test]
@@ -133,15 +176,25 @@ fn two_shards_merged_equal_the_unsharded_sweep() {
     let mut shard_files = Vec::new();
     for k in 1..=2 {
         let shard = Shard { index: k, count: 2 };
-        let o = RunOptions { output: None, shard: Some(shard), jobs: Some(1) };
+        let o = RunOptions {
+            output: None,
+            shard: Some(shard),
+            jobs: Some(1),
+        };
         let part = run_sweep(&sweep, &o, &()).unwrap();
         assert_eq!(part.points, 3);
-        assert_eq!(part.output, dir.join(format!("tiny-fast.shard-{k}-of-2.jsonl")));
+        assert_eq!(
+            part.output,
+            dir.join(format!("tiny-fast.shard-{k}-of-2.jsonl"))
+        );
         shard_files.push(part.output);
     }
     // Shard 1 holds points 0, 2, 4; shard 2 holds 1, 3, 5.
     let s1 = read_results(&shard_files[0]).unwrap().records;
-    let mut a: Vec<f64> = s1.iter().map(|r| r.frequency * 100.0 + r.velocity_amplitude).collect();
+    let mut a: Vec<f64> = s1
+        .iter()
+        .map(|r| r.frequency * 100.0 + r.velocity_amplitude)
+        .collect();
     a.sort_by(f64::total_cmp);
     assert_eq!(a, vec![2000.5, 2002.0, 4001.0]);
 
@@ -151,8 +204,15 @@ fn two_shards_merged_equal_the_unsharded_sweep() {
     assert_eq!(m.points, 6);
     let merged_records = read_results(&merged).unwrap().records;
     assert_same_points(&all.records, &merged_records);
-    let keys: Vec<(f64, f64)> = merged_records.iter().map(|r| (r.frequency, r.velocity_amplitude)).collect();
-    let expected: Vec<(f64, f64)> = sweep.points.iter().map(|p| (p.frequency, p.velocity_amplitude)).collect();
+    let keys: Vec<(f64, f64)> = merged_records
+        .iter()
+        .map(|r| (r.frequency, r.velocity_amplitude))
+        .collect();
+    let expected: Vec<(f64, f64)> = sweep
+        .points
+        .iter()
+        .map(|p| (p.frequency, p.velocity_amplitude))
+        .collect();
     assert_eq!(keys, expected);
 
     // Identical duplicates are fine (merged once); different numbers are refused.
@@ -163,7 +223,9 @@ fn two_shards_merged_equal_the_unsharded_sweep() {
     let mut v: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
     v["b"] = serde_json::json!(v["b"].as_f64().unwrap() * 2.0);
     std::fs::write(&forged, format!("{v}\n")).unwrap();
-    let err = merge(&dir.join("bad.jsonl"), &[merged, forged]).unwrap_err().to_string();
+    let err = merge(&dir.join("bad.jsonl"), &[merged, forged])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("different numbers"), "{err}");
 }
 
@@ -174,20 +236,41 @@ fn slow_cooling_chains_descend_and_continue_from_the_previous_state() {
 velocity_amplitude = { from = "200 cm/s", to = "50 cm/s", factor = 2.0 }"#;
     let slow = tiny(&dir, "slow", grid);
     let amps: Vec<f64> = slow.points.iter().map(|p| p.velocity_amplitude).collect();
-    assert_eq!(amps, vec![2.0, 1.0, 0.5], "descending, each divided by the factor");
+    assert_eq!(
+        amps,
+        vec![2.0, 1.0, 0.5],
+        "descending, each divided by the factor"
+    );
     let out = dir.join("slow.jsonl");
     let s = run_sweep(&slow, &opts(&out), &()).unwrap();
     assert_eq!(s.ran, 3);
     let started: Vec<Option<f64>> = s.records.iter().map(|r| r.started_from).collect();
-    assert_eq!(started, vec![None, Some(2.0), Some(1.0)], "each point starts from the previous one");
-    assert!(s.records.iter().all(|r| r.protocol == Protocol::Slow && r.status == Status::Ok));
+    assert_eq!(
+        started,
+        vec![None, Some(2.0), Some(1.0)],
+        "each point starts from the previous one"
+    );
+    assert!(s
+        .records
+        .iter()
+        .all(|r| r.protocol == Protocol::Slow && r.status == Status::Ok));
 
     // The same points by fast cooling: the first is the same run, the others start elsewhere.
-    let fast = tiny(&dir, "fast", r#"frequencies = [20]
-velocity_amplitudes = [2.0, 1.0, 0.5]"#);
+    let fast = tiny(
+        &dir,
+        "fast",
+        r#"frequencies = [20]
+velocity_amplitudes = [2.0, 1.0, 0.5]"#,
+    );
     let f = run_sweep(&fast, &opts(&dir.join("fast.jsonl")), &()).unwrap();
-    assert_eq!(f.records[0].b, s.records[0].b, "the first slow point starts from the random state");
-    assert_ne!(f.records[1].b, s.records[1].b, "the second slow point continues the first");
+    assert_eq!(
+        f.records[0].b, s.records[0].b,
+        "the first slow point starts from the random state"
+    );
+    assert_ne!(
+        f.records[1].b, s.records[1].b,
+        "the second slow point continues the first"
+    );
     assert_ne!(f.records[2].b, s.records[2].b);
 
     // Resume in the middle of the chain from the stored state: the same numbers as unbroken.
@@ -196,9 +279,17 @@ velocity_amplitudes = [2.0, 1.0, 0.5]"#);
     // Without the state file the chain replays points 1–2 to rebuild the state of point 2.
     std::fs::remove_dir_all(states_dir(&out)).unwrap();
     let replayed = run_sweep(&slow, &opts(&out), &()).unwrap();
-    assert_eq!((replayed.ran, replayed.replayed), (1, 2), "no state: the chain replays its finished points");
+    assert_eq!(
+        (replayed.ran, replayed.replayed),
+        (1, 2),
+        "no state: the chain replays its finished points"
+    );
     assert_same_points(&s.records, &replayed.records);
-    assert_eq!(lines(&out).len(), 3, "replayed points are not written again");
+    assert_eq!(
+        lines(&out).len(),
+        3,
+        "replayed points are not written again"
+    );
 
     std::fs::write(&out, format!("{}\n{}\n", ls[0], ls[1])).unwrap();
     // Now the state file is of point 3 (the last run): it does not match the last line, replay.
@@ -216,13 +307,21 @@ velocity_amplitudes = [2.0, 1.0, 0.5]"#;
     let out = dir.join("slow.jsonl");
     let whole = run_sweep(&slow, &opts(&out), &()).unwrap();
     // Simulate a kill after two points of each chain: run the sweep restricted to them.
-    let two = tiny(&dir, "slow", r#"frequencies = [20, 40]
-velocity_amplitudes = [2.0, 1.0]"#);
+    let two = tiny(
+        &dir,
+        "slow",
+        r#"frequencies = [20, 40]
+velocity_amplitudes = [2.0, 1.0]"#,
+    );
     let out2 = dir.join("slow2.jsonl");
     run_sweep(&two, &opts(&out2), &()).unwrap();
     // Continue the same chains with the full grid (same design fingerprints, same states).
     let rest = run_sweep(&slow, &opts(&out2), &()).unwrap();
-    assert_eq!((rest.ran, rest.replayed, rest.skipped), (2, 0, 4), "resumed from the stored states");
+    assert_eq!(
+        (rest.ran, rest.replayed, rest.skipped),
+        (2, 0, 4),
+        "resumed from the stored states"
+    );
     assert_same_points(&whole.records, &rest.records);
 }
 
@@ -234,18 +333,32 @@ fn quick_preset_b_falls_in_the_fluid_and_rises_in_the_gas_regime() {
     let out = dir.join("quick.jsonl");
     let r = run_sweep(&sweep, &opts(&out), &()).unwrap();
     let b = |v: f64| {
-        let rec = r.records.iter().find(|x| (x.velocity_amplitude - v).abs() < 1e-9).expect("point");
+        let rec = r
+            .records
+            .iter()
+            .find(|x| (x.velocity_amplitude - v).abs() < 1e-9)
+            .expect("point");
         assert_eq!(rec.status, Status::Ok, "{rec:?}");
         rec.b.unwrap()
     };
-    let table: Vec<String> = r.records.iter().map(|x| format!("{} m/s: b = {:?}", x.velocity_amplitude, x.b)).collect();
+    let table: Vec<String> = r
+        .records
+        .iter()
+        .map(|x| format!("{} m/s: b = {:?}", x.velocity_amplitude, x.b))
+        .collect();
     // Fluid: b falls with Aω (25 → 100 cm/s); gas: b rises with Aω (100 → 250 cm/s).
-    assert!(b(0.25) > b(0.4) && b(0.4) > b(1.0), "fluid branch: {table:?}");
+    assert!(
+        b(0.25) > b(0.4) && b(0.4) > b(1.0),
+        "fluid branch: {table:?}"
+    );
     assert!(b(2.5) > b(1.6) && b(1.6) > b(1.0), "gas branch: {table:?}");
 }
 
 fn damper(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_damper")).args(args).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_damper"))
+        .args(args)
+        .output()
+        .unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -283,18 +396,28 @@ fn bad_sweep_files_are_refused_with_the_field_named() {
     let path = dir.join("missing-base.toml");
     std::fs::write(&path, "base = \"nowhere.toml\"\nprotocol = \"fast\"\nfrequencies = [20]\nvelocity_amplitudes = [1]\n").unwrap();
     let err = load_sweep(&path).unwrap_err().to_string();
-    assert!(err.contains("base") && err.contains("nowhere.toml"), "{err}");
+    assert!(
+        err.contains("base") && err.contains("nowhere.toml"),
+        "{err}"
+    );
     for bad in ["3", "0/2", "3/2", "a/b", "1/0"] {
         assert!(bad.parse::<Shard>().is_err(), "{bad}");
     }
-    assert_eq!("2/4".parse::<Shard>().unwrap(), Shard { index: 2, count: 4 });
+    assert_eq!(
+        "2/4".parse::<Shard>().unwrap(),
+        Shard { index: 2, count: 4 }
+    );
 }
 
 #[test]
 fn cli_runs_lists_resumes_and_merges() {
     let dir = scratch("cli");
-    let sweep = tiny(&dir, "fast", r#"frequencies = [40]
-velocity_amplitudes = [1.0, 0.5]"#);
+    let sweep = tiny(
+        &dir,
+        "fast",
+        r#"frequencies = [40]
+velocity_amplitudes = [1.0, 0.5]"#,
+    );
     let file = dir.join("tiny-fast.toml");
     let (code, stdout, stderr) = damper(&["sweep", file.to_str().unwrap(), "--list"]);
     assert_eq!(code, 0, "{stderr}");
@@ -319,7 +442,10 @@ velocity_amplitudes = [1.0, 0.5]"#);
     assert_eq!(code, 0);
     assert!(stdout.contains("2 run now"), "{stdout}");
     let (_, stdout, _) = damper(&["sweep", file.to_str().unwrap()]);
-    assert!(stdout.contains("0 run now") && stdout.contains("2 already done"), "{stdout}");
+    assert!(
+        stdout.contains("0 run now") && stdout.contains("2 already done"),
+        "{stdout}"
+    );
     // The results file is in the order the points finished; the merge is ordered.
     let mut direct = read_results(&sweep.output).unwrap().records;
     direct.sort_by(|a, b| a.order(b));

@@ -9,7 +9,9 @@ use comfy_table::{presets::UTF8_FULL, Table};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Failure;
-use crate::design::sweep::{self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress};
+use crate::design::sweep::{
+    self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress,
+};
 
 /// Options of `damper sweep`.
 #[derive(Debug, clap::Args)]
@@ -54,35 +56,66 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if let Some(Action::Merge { out, inputs }) = &args.action {
         let m = sweep::merge(out, inputs).map_err(Failure::bad_input)?;
         for p in &m.partial_inputs {
-            eprintln!("warning: {} ends in a partial line (a killed run's); it was left out", p.display());
+            eprintln!(
+                "warning: {} ends in a partial line (a killed run's); it was left out",
+                p.display()
+            );
         }
         eprintln!(
             "merged {} files into {}: {} points{}",
             inputs.len(),
             out.display(),
             m.points,
-            if m.duplicates > 0 { format!(" ({} identical duplicates dropped)", m.duplicates) } else { String::new() }
+            if m.duplicates > 0 {
+                format!(" ({} identical duplicates dropped)", m.duplicates)
+            } else {
+                String::new()
+            }
         );
         return Ok(());
     }
     let Some(path) = &args.sweep else {
-        return Err(Failure::bad_input(anyhow::anyhow!("give a sweep file, or `merge OUT IN…`")));
+        return Err(Failure::bad_input(anyhow::anyhow!(
+            "give a sweep file, or `merge OUT IN…`"
+        )));
     };
-    let shard = args.shard.as_deref().map(str::parse::<Shard>).transpose().map_err(Failure::bad_input)?;
+    let shard = args
+        .shard
+        .as_deref()
+        .map(str::parse::<Shard>)
+        .transpose()
+        .map_err(Failure::bad_input)?;
     let sw = sweep::load_sweep(path).map_err(Failure::bad_input)?;
     if args.jobs == Some(0) {
-        return Err(Failure::bad_input(anyhow::anyhow!("--jobs 0: give at least 1 thread")));
+        return Err(Failure::bad_input(anyhow::anyhow!(
+            "--jobs 0: give at least 1 thread"
+        )));
     }
-    let opts = RunOptions { output: args.output.clone(), shard, jobs: args.jobs };
+    let opts = RunOptions {
+        output: args.output.clone(),
+        shard,
+        jobs: args.jobs,
+    };
     let mine = sw.shard_points(shard);
     if args.list {
         let mut t = Table::new();
         t.load_style(UTF8_FULL);
-        t.set_header(vec!["#", "f [Hz]", "Aω [m/s]", "Γ", "grains", "dt [s]", "steps"]);
+        t.set_header(vec![
+            "#",
+            "f [Hz]",
+            "Aω [m/s]",
+            "Γ",
+            "grains",
+            "dt [s]",
+            "steps",
+        ]);
         for p in &mine {
             let plan = crate::design::runner::plan(&p.design);
             let (dt, steps) = match &plan {
-                Ok(pl) => (format!("{:.2e}", pl.timestep.dt), pl.total_steps().to_string()),
+                Ok(pl) => (
+                    format!("{:.2e}", pl.timestep.dt),
+                    pl.total_steps().to_string(),
+                ),
                 Err(e) => ("refused".to_string(), e.to_string()),
             };
             let omega = p.design.mechanism.omega();
@@ -90,7 +123,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 p.index.to_string(),
                 format!("{}", p.frequency),
                 format!("{:.4}", p.velocity_amplitude),
-                format!("{:.3}", p.design.mechanism.amplitude * omega * omega / p.design.gravity),
+                format!(
+                    "{:.3}",
+                    p.design.mechanism.amplitude * omega * omega / p.design.gravity
+                ),
                 p.design.damper.grains.to_string(),
                 dt,
                 steps,
@@ -101,8 +137,16 @@ pub fn run(args: Args) -> Result<(), Failure> {
             "{} cooling, {} points{} → {}",
             sw.protocol,
             mine.len(),
-            shard.map_or_else(String::new, |s| format!(" in shard {}/{} (of {})", s.index, s.count, sw.points.len())),
-            opts.output.clone().unwrap_or_else(|| sw.default_output(shard)).display()
+            shard.map_or_else(String::new, |s| format!(
+                " in shard {}/{} (of {})",
+                s.index,
+                s.count,
+                sw.points.len()
+            )),
+            opts.output
+                .clone()
+                .unwrap_or_else(|| sw.default_output(shard))
+                .display()
         );
         return Ok(());
     }
@@ -115,7 +159,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
         e => Failure::bad_input(e),
     })?;
     println!("{}", summary_table(&outcome.records));
-    let failed_total = outcome.records.iter().filter(|r| r.status == Status::Failed).count();
+    let failed_total = outcome
+        .records
+        .iter()
+        .filter(|r| r.status == Status::Failed)
+        .count();
     println!(
         "{} cooling: {} points in {}: {} run now ({} failed), {} already done{}{}",
         sw.protocol,
@@ -124,7 +172,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
         outcome.ran,
         outcome.failed,
         outcome.skipped,
-        if outcome.replayed > 0 { format!(", {} replayed to rebuild slow-cooling states", outcome.replayed) } else { String::new() },
+        if outcome.replayed > 0 {
+            format!(
+                ", {} replayed to rebuild slow-cooling states",
+                outcome.replayed
+            )
+        } else {
+            String::new()
+        },
         if failed_total > 0 {
             format!("; {failed_total} failed points in the file (delete their lines to retry)")
         } else {
@@ -138,7 +193,16 @@ pub fn run(args: Args) -> Result<(), Failure> {
 pub fn summary_table(records: &[PointRecord]) -> Table {
     let mut t = Table::new();
     t.load_style(UTF8_FULL);
-    t.set_header(vec!["f [Hz]", "Aω [cm/s]", "Γ", "b [1/s]", "±", "balance", "steady", "time [s]"]);
+    t.set_header(vec![
+        "f [Hz]",
+        "Aω [cm/s]",
+        "Γ",
+        "b [1/s]",
+        "±",
+        "balance",
+        "steady",
+        "time [s]",
+    ]);
     let o = |x: Option<f64>, f: &dyn Fn(f64) -> String| x.map_or_else(|| "–".to_string(), f);
     for r in records {
         let (b, err, bal, steady) = match r.status {
@@ -146,12 +210,23 @@ pub fn summary_table(records: &[PointRecord]) -> Table {
                 o(r.b, &|x| format!("{x:.4}")),
                 o(r.b_stderr, &|x| format!("{x:.4}")),
                 o(r.energy_balance_rel_error, &|x| format!("{x:.1e}")),
-                r.steady.map_or("–".into(), |s| if s { "yes".to_string() } else { "no".to_string() }),
+                r.steady.map_or("–".into(), |s| {
+                    if s {
+                        "yes".to_string()
+                    } else {
+                        "no".to_string()
+                    }
+                }),
             ),
             Status::Failed => {
                 let e = r.error.as_deref().unwrap_or("failed");
                 let short: String = e.chars().take(40).collect();
-                (format!("failed: {short}…"), String::new(), String::new(), String::new())
+                (
+                    format!("failed: {short}…"),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                )
             }
         };
         t.add_row(vec![
@@ -179,13 +254,24 @@ struct Bars {
 
 impl Bars {
     fn new(show: bool) -> Self {
-        let bar = if show { ProgressBar::new(1) } else { ProgressBar::hidden() };
+        let bar = if show {
+            ProgressBar::new(1)
+        } else {
+            ProgressBar::hidden()
+        };
         bar.set_style(
-            ProgressStyle::with_template("sweep {msg} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "sweep {msg} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
         );
-        Bars { bar, show, points: AtomicUsize::new(0), finished: AtomicUsize::new(0) }
+        Bars {
+            bar,
+            show,
+            points: AtomicUsize::new(0),
+            finished: AtomicUsize::new(0),
+        }
     }
 
     fn line(&self, s: &str) {

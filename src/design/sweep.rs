@@ -29,6 +29,9 @@
 //! resumes from where it stopped; without a matching state file a chain replays its finished
 //! points (without writing their lines again) to rebuild the state.
 
+// `!(x > 0.0)` on purpose: it also refuses NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::collections::HashMap;
 use std::fmt::{self, Write as _};
 use std::fs::{File, OpenOptions};
@@ -212,7 +215,7 @@ pub enum SweepError {
         /// The sweep file.
         file: String,
         /// The error, naming the field.
-        source: QuantityError,
+        source: Box<QuantityError>,
     },
     /// A value out of range, or keys that exclude each other.
     #[error("{file}: {field}: {reason}")]
@@ -234,7 +237,7 @@ pub enum SweepError {
         /// At which point, with which overrides.
         context: String,
         /// The design error.
-        source: DesignError,
+        source: Box<DesignError>,
     },
     /// A results file that does not belong to this sweep or is corrupt.
     #[error("{}: {reason}", path.display())]
@@ -255,7 +258,10 @@ pub enum SweepError {
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
-    move |source| SweepError::Io { path: path.to_path_buf(), source }
+    move |source| SweepError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// Reads and validates a sweep file: the grid, the overrides, and the base design at every point.
@@ -277,7 +283,10 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         file: file.clone(),
         message: e.to_string(),
     })?;
-    let unit = |e: QuantityError| SweepError::Unit { file: file.clone(), source: e };
+    let unit = |e: QuantityError| SweepError::Unit {
+        file: file.clone(),
+        source: Box::new(e),
+    };
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let name = path
         .file_stem()
@@ -285,19 +294,28 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
 
     // Frequencies: positive, distinct, sorted ascending.
     if spec.frequencies.is_empty() {
-        return Err(invalid("frequencies", "give at least one frequency, e.g. [5, 10, \"20 Hz\"]".into()));
+        return Err(invalid(
+            "frequencies",
+            "give at least one frequency, e.g. [5, 10, \"20 Hz\"]".into(),
+        ));
     }
     let mut frequencies = Vec::new();
     for (i, q) in spec.frequencies.iter().enumerate() {
         let field = format!("frequencies[{i}]");
         let f = q.si(&field).map_err(unit)?;
         if !(f > 0.0) {
-            return Err(invalid(&field, format!("{} is not positive; a frequency must be > 0 Hz", q.raw)));
+            return Err(invalid(
+                &field,
+                format!("{} is not positive; a frequency must be > 0 Hz", q.raw),
+            ));
         }
         frequencies.push(f);
     }
     sort_distinct(&mut frequencies, false).map_err(|x| {
-        invalid("frequencies", format!("{x} Hz is listed twice; give each frequency once"))
+        invalid(
+            "frequencies",
+            format!("{x} Hz is listed twice; give each frequency once"),
+        )
     })?;
 
     // Velocity amplitudes: a list or a geometric range, exactly one.
@@ -312,14 +330,20 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         }
         (Some(list), None) => {
             if list.is_empty() {
-                return Err(invalid("velocity_amplitudes", "give at least one velocity amplitude".into()));
+                return Err(invalid(
+                    "velocity_amplitudes",
+                    "give at least one velocity amplitude".into(),
+                ));
             }
             let mut v = Vec::new();
             for (i, q) in list.iter().enumerate() {
                 let field = format!("velocity_amplitudes[{i}]");
                 let x = q.si(&field).map_err(unit)?;
                 if !(x > 0.0) {
-                    return Err(invalid(&field, format!("{} is not positive; Aω must be > 0", q.raw)));
+                    return Err(invalid(
+                        &field,
+                        format!("{} is not positive; Aω must be > 0", q.raw),
+                    ));
                 }
                 v.push(x);
             }
@@ -328,9 +352,15 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         (None, Some(r)) => {
             let from = r.from.si("velocity_amplitude.from").map_err(unit)?;
             let to = r.to.si("velocity_amplitude.to").map_err(unit)?;
-            for (field, q, x) in [("velocity_amplitude.from", &r.from, from), ("velocity_amplitude.to", &r.to, to)] {
+            for (field, q, x) in [
+                ("velocity_amplitude.from", &r.from, from),
+                ("velocity_amplitude.to", &r.to, to),
+            ] {
                 if !(x > 0.0) {
-                    return Err(invalid(field, format!("{} is not positive; Aω must be > 0", q.raw)));
+                    return Err(invalid(
+                        field,
+                        format!("{} is not positive; Aω must be > 0", q.raw),
+                    ));
                 }
             }
             if !(r.factor.is_finite() && r.factor > 1.0) {
@@ -344,9 +374,16 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
             })?
         }
     };
-    let amplitude_field = if spec.velocity_amplitudes.is_some() { "velocity_amplitudes" } else { "velocity_amplitude" };
+    let amplitude_field = if spec.velocity_amplitudes.is_some() {
+        "velocity_amplitudes"
+    } else {
+        "velocity_amplitude"
+    };
     sort_distinct(&mut amplitudes, true).map_err(|x| {
-        invalid(amplitude_field, format!("{x} m/s is listed twice; give each amplitude once"))
+        invalid(
+            amplitude_field,
+            format!("{x} m/s is listed twice; give each amplitude once"),
+        )
     })?;
 
     // Overrides.
@@ -355,7 +392,10 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         Some(q) => {
             let x = q.si("overrides.box_length").map_err(unit)?;
             if !(x > 0.0) {
-                return Err(invalid("overrides.box_length", format!("{} is not positive; give a length > 0", q.raw)));
+                return Err(invalid(
+                    "overrides.box_length",
+                    format!("{} is not positive; give a length > 0", q.raw),
+                ));
             }
             Some(x)
         }
@@ -367,13 +407,19 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         Some(crate::design::spec::BoxHeight::Closed(q)) => {
             let x = q.si("overrides.box_height").map_err(unit)?;
             if !(x > 0.0) {
-                return Err(invalid("overrides.box_height", format!("{} is not positive; give a length > 0 or \"open\"", q.raw)));
+                return Err(invalid(
+                    "overrides.box_height",
+                    format!("{} is not positive; give a length > 0 or \"open\"", q.raw),
+                ));
             }
             Some(Some(x))
         }
     };
     if o.grains == Some(0) {
-        return Err(invalid("overrides.grains", "0 grains: give at least 1".into()));
+        return Err(invalid(
+            "overrides.grains",
+            "0 grains: give at least 1".into(),
+        ));
     }
     let overrides = SweepOverrides {
         grains: o.grains,
@@ -388,7 +434,10 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
 
     let output = match &spec.output {
         Some(p) if p.as_os_str().is_empty() => {
-            return Err(invalid("output", "give a file path, or leave it out for <sweep name>.jsonl".into()))
+            return Err(invalid(
+                "output",
+                "give a file path, or leave it out for <sweep name>.jsonl".into(),
+            ))
         }
         Some(p) => dir.join(p),
         None => dir.join(format!("{name}.jsonl")),
@@ -399,29 +448,48 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
     let base_text = std::fs::read_to_string(&base).map_err(|source| SweepError::Invalid {
         file: file.clone(),
         field: "base".into(),
-        reason: format!("cannot read the base design {}: {source} (the path is relative to the sweep file)", base.display()),
+        reason: format!(
+            "cannot read the base design {}: {source} (the path is relative to the sweep file)",
+            base.display()
+        ),
     })?;
     let base_value: toml::Table = toml::from_str(&base_text).map_err(|e| SweepError::Base {
         file: file.clone(),
         base: base.clone(),
         context: String::new(),
-        source: DesignError::Toml { file: base.display().to_string(), message: e.to_string() },
+        source: Box::new(DesignError::Toml {
+            file: base.display().to_string(),
+            message: e.to_string(),
+        }),
     })?;
-    let base_name = base
-        .file_stem()
-        .map_or_else(|| "design".to_string(), |s| s.to_string_lossy().into_owned());
+    let base_name = base.file_stem().map_or_else(
+        || "design".to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     let mut points = Vec::new();
     for (chain, &f) in frequencies.iter().enumerate() {
         for &v in &amplitudes {
             let text = point_design_text(&base_value, &overrides, f, v);
-            let design = parse_design(&text, &base_name, &Overrides::default()).map_err(|source| SweepError::Base {
-                file: file.clone(),
-                base: base.clone(),
-                context: format!(" with the sweep's [overrides] at f = {f} Hz, Aω = {v} m/s"),
-                source,
-            })?;
+            let design =
+                parse_design(&text, &base_name, &Overrides::default()).map_err(|source| {
+                    SweepError::Base {
+                        file: file.clone(),
+                        base: base.clone(),
+                        context: format!(
+                            " with the sweep's [overrides] at f = {f} Hz, Aω = {v} m/s"
+                        ),
+                        source: Box::new(source),
+                    }
+                })?;
             let design_hash = format!("{:016x}", fnv1a(design.to_resolved_toml().as_bytes()));
-            points.push(Point { index: points.len(), chain, frequency: f, velocity_amplitude: v, design, design_hash });
+            points.push(Point {
+                index: points.len(),
+                chain,
+                frequency: f,
+                velocity_amplitude: v,
+                design,
+                design_hash,
+            });
         }
     }
     Ok(Sweep {
@@ -438,7 +506,13 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
 
 /// Sorts ascending (or descending) and refuses duplicates (returns the duplicate).
 fn sort_distinct(v: &mut [f64], descending: bool) -> Result<(), f64> {
-    v.sort_by(|a, b| if descending { b.total_cmp(a) } else { a.total_cmp(b) });
+    v.sort_by(|a, b| {
+        if descending {
+            b.total_cmp(a)
+        } else {
+            a.total_cmp(b)
+        }
+    });
     for w in v.windows(2) {
         if same(w[0], w[1]) {
             return Err(w[0]);
@@ -479,7 +553,9 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
     fn section<'a>(t: &'a mut toml::Table, path: &[&str]) -> &'a mut toml::Table {
         let mut cur = t;
         for key in path {
-            let entry = cur.entry(key.to_string()).or_insert_with(|| Value::Table(toml::Table::new()));
+            let entry = cur
+                .entry(key.to_string())
+                .or_insert_with(|| Value::Table(toml::Table::new()));
             if !entry.is_table() {
                 *entry = Value::Table(toml::Table::new());
             }
@@ -495,7 +571,10 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
     if let Some(n) = o.grains {
         let g = section(&mut t, &["damper", "grains"]);
         g.remove("fill_fraction");
-        g.insert("count".into(), Value::Integer(n.min(i64::MAX as u64) as i64));
+        g.insert(
+            "count".into(),
+            Value::Integer(n.min(i64::MAX as u64) as i64),
+        );
     }
     if let Some(l) = o.box_length {
         section(&mut t, &["damper"]).insert("box_length".into(), Value::Float(l));
@@ -519,7 +598,10 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
         r.insert("steps_per_contact".into(), Value::Float(x));
     }
     if let Some((c, rows)) = o.velocity_field {
-        r.insert("velocity_field".into(), Value::Array(vec![int(c), int(rows)]));
+        r.insert(
+            "velocity_field".into(),
+            Value::Array(vec![int(c), int(rows)]),
+        );
     }
     toml::to_string(&t).unwrap_or_default()
 }
@@ -563,8 +645,12 @@ impl Sweep {
 
 /// `results.jsonl` → `results.shard-K-of-N.jsonl`.
 pub fn shard_path(output: &Path, s: Shard) -> PathBuf {
-    let stem = output.file_stem().map_or_else(|| "results".into(), |x| x.to_string_lossy().into_owned());
-    let ext = output.extension().map_or_else(|| "jsonl".into(), |x| x.to_string_lossy().into_owned());
+    let stem = output
+        .file_stem()
+        .map_or_else(|| "results".into(), |x| x.to_string_lossy().into_owned());
+    let ext = output
+        .extension()
+        .map_or_else(|| "jsonl".into(), |x| x.to_string_lossy().into_owned());
     output.with_file_name(format!("{stem}.shard-{}-of-{}.{ext}", s.index, s.count))
 }
 
@@ -580,15 +666,28 @@ pub struct Shard {
 impl std::str::FromStr for Shard {
     type Err = SweepError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let err = |reason: &str| SweepError::Shard { text: s.to_string(), reason: reason.to_string() };
-        let (k, n) = s.split_once('/').ok_or_else(|| err("give K/N, e.g. 2/4 (shard K of N, K from 1 to N)"))?;
-        let k: usize = k.trim().parse().map_err(|_| err("K must be a whole number from 1 to N"))?;
-        let n: usize = n.trim().parse().map_err(|_| err("N must be a whole number ≥ 1"))?;
+        let err = |reason: &str| SweepError::Shard {
+            text: s.to_string(),
+            reason: reason.to_string(),
+        };
+        let (k, n) = s
+            .split_once('/')
+            .ok_or_else(|| err("give K/N, e.g. 2/4 (shard K of N, K from 1 to N)"))?;
+        let k: usize = k
+            .trim()
+            .parse()
+            .map_err(|_| err("K must be a whole number from 1 to N"))?;
+        let n: usize = n
+            .trim()
+            .parse()
+            .map_err(|_| err("N must be a whole number ≥ 1"))?;
         if n == 0 {
             return Err(err("N must be at least 1"));
         }
         if k == 0 || k > n {
-            return Err(err("K counts from 1 to N (for a 0-based Slurm array use --array=1-N)"));
+            return Err(err(
+                "K counts from 1 to N (for a 0-based Slurm array use --array=1-N)",
+            ));
         }
         Ok(Shard { index: k, count: n })
     }
@@ -692,7 +791,11 @@ impl PointRecord {
 
     /// Whether two lines hold the same numbers (everything but the wall time and the version).
     pub fn same_numbers(&self, other: &PointRecord) -> bool {
-        let strip = |r: &PointRecord| PointRecord { wall_seconds: 0.0, version: String::new(), ..r.clone() };
+        let strip = |r: &PointRecord| PointRecord {
+            wall_seconds: 0.0,
+            version: String::new(),
+            ..r.clone()
+        };
         strip(self) == strip(other)
     }
 
@@ -714,9 +817,14 @@ impl PointRecord {
                 self.frequency,
                 self.velocity_amplitude,
                 self.b.unwrap_or(f64::NAN),
-                self.b_stderr.map_or_else(String::new, |e| format!(" ± {e:.2}")),
+                self.b_stderr
+                    .map_or_else(String::new, |e| format!(" ± {e:.2}")),
                 self.energy_balance_rel_error.unwrap_or(f64::NAN),
-                if self.steady == Some(false) { ", not steady" } else { "" },
+                if self.steady == Some(false) {
+                    ", not steady"
+                } else {
+                    ""
+                },
                 self.wall_seconds
             ),
             Status::Failed => format!(
@@ -829,14 +937,20 @@ pub fn read_results(path: &Path) -> Result<ResultsFile, SweepError> {
         path: path.to_path_buf(),
         reason: "not UTF-8 text: not a results file".into(),
     })?;
-    let mut out = ResultsFile { partial_bytes: bytes.len() - complete, ..Default::default() };
+    let mut out = ResultsFile {
+        partial_bytes: bytes.len() - complete,
+        ..Default::default()
+    };
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
         }
         let r: PointRecord = serde_json::from_str(line).map_err(|e| SweepError::Results {
             path: path.to_path_buf(),
-            reason: format!("line {} is not a sweep result ({e}); is this a results file of `damper sweep`?", i + 1),
+            reason: format!(
+                "line {} is not a sweep result ({e}); is this a results file of `damper sweep`?",
+                i + 1
+            ),
         })?;
         out.records.push(r);
         out.lines.push(line.to_string());
@@ -913,7 +1027,12 @@ fn decode(c: &[Vec<u64>; 9]) -> Option<Particles> {
         return None;
     }
     let f = |v: &[u64]| v.iter().map(|&x| f64::from_bits(x)).collect::<Vec<f64>>();
-    let pair = |x: &[u64], y: &[u64]| x.iter().zip(y).map(|(&a, &b)| Vec2::new(f64::from_bits(a), f64::from_bits(b))).collect();
+    let pair = |x: &[u64], y: &[u64]| {
+        x.iter()
+            .zip(y)
+            .map(|(&a, &b)| Vec2::new(f64::from_bits(a), f64::from_bits(b)))
+            .collect()
+    };
     Some(Particles {
         pos: pair(&c[0], &c[1]),
         vel: pair(&c[2], &c[3]),
@@ -1030,7 +1149,11 @@ fn run_point(
 ) -> (PointRecord, Option<Scene>) {
     let t0 = Instant::now();
     let expected = work_of(p);
-    let mut work = Work { progress, grains: p.design.damper.grains as u64, reported: 0 };
+    let mut work = Work {
+        progress,
+        grains: p.design.damper.grains as u64,
+        reported: 0,
+    };
     let result = match runner::plan(&p.design) {
         Err(e) => Err((None, e.to_string())),
         Ok(plan) => match runner::run(&plan, start, &mut work) {
@@ -1049,16 +1172,27 @@ fn run_point(
 /// Runs a sweep (or one shard of it), resuming from the results file: points with a line are
 /// skipped, a partial last line is truncated away and its point re-run. Each point's line is
 /// appended as soon as it finishes. A failed point is recorded, not fatal.
-pub fn run_sweep(sweep: &Sweep, opts: &RunOptions, progress: &dyn SweepProgress) -> Result<SweepOutcome, SweepError> {
-    let output = opts.output.clone().unwrap_or_else(|| sweep.default_output(opts.shard));
+pub fn run_sweep(
+    sweep: &Sweep,
+    opts: &RunOptions,
+    progress: &dyn SweepProgress,
+) -> Result<SweepOutcome, SweepError> {
+    let output = opts
+        .output
+        .clone()
+        .unwrap_or_else(|| sweep.default_output(opts.shard));
     let mine = sweep.shard_points(opts.shard);
 
     // Resume: read the file, drop a partial last line, match lines to points.
     let existing = read_results(&output)?;
     if existing.partial_bytes > 0 {
         let len = std::fs::metadata(&output).map_err(io_err(&output))?.len();
-        let f = OpenOptions::new().write(true).open(&output).map_err(io_err(&output))?;
-        f.set_len(len - existing.partial_bytes as u64).map_err(io_err(&output))?;
+        let f = OpenOptions::new()
+            .write(true)
+            .open(&output)
+            .map_err(io_err(&output))?;
+        f.set_len(len - existing.partial_bytes as u64)
+            .map_err(io_err(&output))?;
         progress.note(&format!(
             "dropped a partial last line ({} bytes, a killed run's) from {}; its point runs again",
             existing.partial_bytes,
@@ -1067,7 +1201,9 @@ pub fn run_sweep(sweep: &Sweep, opts: &RunOptions, progress: &dyn SweepProgress)
     }
     let mut done: HashMap<usize, PointRecord> = HashMap::new();
     for r in &existing.records {
-        let Some(p) = mine.iter().find(|p| r.matches(sweep.protocol, p)) else { continue };
+        let Some(p) = mine.iter().find(|p| r.matches(sweep.protocol, p)) else {
+            continue;
+        };
         if r.design_hash != p.design_hash {
             return Err(SweepError::Results {
                 path: output.clone(),
@@ -1084,15 +1220,25 @@ pub fn run_sweep(sweep: &Sweep, opts: &RunOptions, progress: &dyn SweepProgress)
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     }
-    let file = OpenOptions::new().create(true).append(true).open(&output).map_err(io_err(&output))?;
-    let sink = Sink { path: output.clone(), file: Mutex::new(file) };
+    let file = OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&output)
+        .map_err(io_err(&output))?;
+    let sink = Sink {
+        path: output.clone(),
+        file: Mutex::new(file),
+    };
 
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(j) = opts.jobs {
             b = b.num_threads(j.max(1));
         }
-        b.build().map_err(|e| SweepError::Results { path: output.clone(), reason: format!("cannot start threads: {e}") })?
+        b.build().map_err(|e| SweepError::Results {
+            path: output.clone(),
+            reason: format!("cannot start threads: {e}"),
+        })?
     };
 
     let write_error: Mutex<Option<SweepError>> = Mutex::new(None);
@@ -1117,10 +1263,17 @@ pub fn run_sweep(sweep: &Sweep, opts: &RunOptions, progress: &dyn SweepProgress)
 
     match sweep.protocol {
         Protocol::Fast => {
-            let todo: Vec<&Point> = mine.iter().copied().filter(|p| !done.contains_key(&p.index)).collect();
-            progress.start(todo.len(), todo.iter().map(|p| work_of(p)).sum());
+            // The most expensive points first (they bound the wall time), one point per task.
+            let mut todo: Vec<(&Point, u64)> = mine
+                .iter()
+                .copied()
+                .filter(|p| !done.contains_key(&p.index))
+                .map(|p| (p, work_of(p)))
+                .collect();
+            todo.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.index.cmp(&b.0.index)));
+            progress.start(todo.len(), todo.iter().map(|t| t.1).sum());
             pool.install(|| {
-                todo.par_iter().for_each(|p| {
+                todo.par_iter().with_max_len(1).for_each(|&(p, _)| {
                     let (rec, _) = run_point(sweep, p, None, None, progress);
                     finish(&rec);
                 })
@@ -1130,14 +1283,21 @@ pub fn run_sweep(sweep: &Sweep, opts: &RunOptions, progress: &dyn SweepProgress)
             let chains: Vec<Vec<&Point>> = sweep
                 .chains()
                 .into_iter()
-                .map(|c| c.into_iter().filter(|p| mine.iter().any(|m| m.index == p.index)).collect::<Vec<_>>())
+                .map(|c| {
+                    c.into_iter()
+                        .filter(|p| mine.iter().any(|m| m.index == p.index))
+                        .collect::<Vec<_>>()
+                })
                 .filter(|c| !c.is_empty())
                 .collect();
             // Where each chain starts: after its finished prefix if the state file matches it,
             // else from its beginning (finished points are replayed without a new line).
             let mut plans = Vec::new();
             for chain in &chains {
-                let prefix = chain.iter().take_while(|p| done.contains_key(&p.index)).count();
+                let prefix = chain
+                    .iter()
+                    .take_while(|p| done.contains_key(&p.index))
+                    .count();
                 if prefix == chain.len() {
                     continue;
                 }
@@ -1169,11 +1329,22 @@ pub fn run_sweep(sweep: &Sweep, opts: &RunOptions, progress: &dyn SweepProgress)
                 }
                 plans.push((chain.clone(), start, path));
             }
-            let todo_points: usize = plans.iter().map(|(c, s, _)| c[s.0..].iter().filter(|p| !done.contains_key(&p.index)).count()).sum();
-            let work: u64 = plans.iter().map(|(c, s, _)| c[s.0..].iter().map(|p| work_of(p)).sum::<u64>()).sum();
+            let todo_points: usize = plans
+                .iter()
+                .map(|(c, s, _)| {
+                    c[s.0..]
+                        .iter()
+                        .filter(|p| !done.contains_key(&p.index))
+                        .count()
+                })
+                .sum();
+            let work: u64 = plans
+                .iter()
+                .map(|(c, s, _)| c[s.0..].iter().map(|p| work_of(p)).sum::<u64>())
+                .sum();
             progress.start(todo_points, work);
             pool.install(|| {
-                plans.into_par_iter().for_each(|(chain, (first, mut scene, mut from), path)| {
+                plans.into_par_iter().with_max_len(1).for_each(|(chain, (first, mut scene, mut from), path)| {
                     for p in &chain[first..] {
                         let (rec, next) = run_point(sweep, p, scene.clone(), from, progress);
                         match done.get(&p.index) {
@@ -1250,13 +1421,19 @@ pub struct MergeOutcome {
 /// byte for byte.
 pub fn merge(out: &Path, inputs: &[PathBuf]) -> Result<MergeOutcome, SweepError> {
     if inputs.is_empty() {
-        return Err(SweepError::Results { path: out.to_path_buf(), reason: "nothing to merge: give the shard files".into() });
+        return Err(SweepError::Results {
+            path: out.to_path_buf(),
+            reason: "nothing to merge: give the shard files".into(),
+        });
     }
     let mut all: Vec<(PointRecord, String, &Path)> = Vec::new();
     let mut partial_inputs = Vec::new();
     for path in inputs {
         if !path.exists() {
-            return Err(SweepError::Results { path: path.clone(), reason: "no such results file".into() });
+            return Err(SweepError::Results {
+                path: path.clone(),
+                reason: "no such results file".into(),
+            });
         }
         let f = read_results(path)?;
         if f.partial_bytes > 0 {
@@ -1301,5 +1478,9 @@ pub fn merge(out: &Path, inputs: &[PathBuf]) -> Result<MergeOutcome, SweepError>
     let tmp = PathBuf::from(tmp);
     std::fs::write(&tmp, text).map_err(io_err(&tmp))?;
     std::fs::rename(&tmp, out).map_err(io_err(out))?;
-    Ok(MergeOutcome { points: kept.len(), duplicates, partial_inputs })
+    Ok(MergeOutcome {
+        points: kept.len(),
+        duplicates,
+        partial_inputs,
+    })
 }
