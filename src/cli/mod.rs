@@ -5,6 +5,7 @@ mod bench;
 mod progress;
 mod regime;
 mod simulate;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -27,6 +28,9 @@ enum Command {
     /// The damping regime of an operating point, its margins to the boundaries and the b the
     /// scaling laws predict (instant, no simulation).
     Regime(regime::Args),
+    /// Sweep frequency × velocity amplitude (fast or slow cooling), resumable, shardable;
+    /// `sweep merge OUT IN…` merges shard files.
+    Sweep(sweep::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -70,6 +74,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Regime(args) => regime::run(args),
+        Command::Sweep(args) => sweep::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

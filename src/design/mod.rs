@@ -8,6 +8,7 @@ pub mod operating;
 pub mod regime;
 pub mod runner;
 pub mod spec;
+pub mod sweep;
 pub mod tune;
 pub mod units;
 
