@@ -2,6 +2,7 @@
 //! overrides), call the layers below, print. Errors become a message and a non-zero exit code.
 
 mod bench;
+mod convergence;
 mod progress;
 mod simulate;
 
@@ -23,6 +24,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Particle-steps per second of the core on named scenes.
     Bench(bench::Args),
+    /// Error of b against run time: statistical (cycles) and discretisation (steps per contact), with a recommendation.
+    Convergence(convergence::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -65,6 +68,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => simulate::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Convergence(args) => convergence::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

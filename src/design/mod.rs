@@ -1,5 +1,6 @@
 //! The design layer: design files, units, validation, operating point, regimes, tuning.
 pub mod bench;
+pub mod convergence;
 #[allow(clippy::module_inception)] // `design::design` holds the validated `Design` type
 pub mod design;
 pub mod load;

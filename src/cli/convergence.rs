@@ -1,0 +1,341 @@
+//! `damper convergence DESIGN.toml`: error of `b` against run time (statistical and
+//! discretisation), a table for each, a log–log chart, and the cheapest settings that reach a
+//! tolerance.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use comfy_table::{presets::UTF8_FULL, Table};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::Failure;
+use crate::design::convergence::{self, Convergence, ConvergenceSettings, Verdict};
+use crate::design::load::{load_design, Overrides};
+use crate::design::runner::Progress;
+use crate::report::charts::{self, Axis, ChartFiles, Marker, RefLine, Series, XyChart};
+
+/// Options of `damper convergence`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The design file (TOML).
+    pub design: PathBuf,
+    /// Largest acceptable relative error of b, each of statistical and discretisation
+    /// (`5%` or `0.05`).
+    #[arg(long, default_value = "5%")]
+    pub tolerance: String,
+    /// Folder for the chart (default `<report dir of the design>/convergence`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print one JSON object (SI units) instead of the tables.
+    #[arg(long)]
+    pub json: bool,
+    /// Steps per contact of the discretisation curve, comma-separated (the largest is the
+    /// reference).
+    #[arg(long, value_delimiter = ',', default_values_t = convergence::DEFAULT_STEPS_PER_CONTACT.to_vec())]
+    pub steps_per_contact: Vec<f64>,
+    /// Measured cycles of the long run, in multiples of the design's cycles_avg.
+    #[arg(long, default_value_t = convergence::DEFAULT_LENGTH_FACTOR)]
+    pub length_factor: usize,
+    /// Cycles averaged in each short run of the discretisation curve (default: cycles_avg).
+    #[arg(long)]
+    pub short_cycles: Option<usize>,
+    /// Driving frequency (replaces the file's), e.g. `20` (Hz) or `"20 Hz"`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub frequency: Option<String>,
+    /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "velocity_amplitude")]
+    pub amplitude: Option<String>,
+    /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub velocity_amplitude: Option<String>,
+    /// Driving cycles discarded before measuring.
+    #[arg(long)]
+    pub cycles_skip: Option<usize>,
+    /// Driving cycles averaged (the long run measures length-factor times as many).
+    #[arg(long)]
+    pub cycles_avg: Option<usize>,
+    /// Seed of the random initial state.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Number of grains (replaces the file's count or fill fraction).
+    #[arg(long)]
+    pub grains: Option<usize>,
+}
+
+impl Args {
+    fn overrides(&self) -> Overrides {
+        Overrides {
+            frequency: self.frequency.clone(),
+            amplitude: self.amplitude.clone(),
+            velocity_amplitude: self.velocity_amplitude.clone(),
+            cycles_skip: self.cycles_skip,
+            cycles_avg: self.cycles_avg,
+            seed: self.seed,
+            grains: self.grains,
+        }
+    }
+}
+
+/// Parses `5%`, `5 %` or `0.05` as a fraction.
+pub fn parse_tolerance(text: &str) -> Result<f64, String> {
+    let t = text.trim();
+    let (num, scale) = match t.strip_suffix('%') {
+        Some(n) => (n.trim(), 0.01),
+        None => (t, 1.0),
+    };
+    let v: f64 = num.parse().map_err(|_| format!("--tolerance {text:?}: give a fraction (0.05) or a percentage (5%)"))?;
+    let v = v * scale;
+    if v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err(format!("--tolerance {text:?}: must lie between 0 and 100 %"))
+    }
+}
+
+/// A bar for one run, cleared when dropped.
+struct RunBar(ProgressBar);
+
+impl Progress for RunBar {
+    fn advance(&mut self, done: u64, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(done);
+    }
+}
+
+impl Drop for RunBar {
+    fn drop(&mut self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<(), Failure> {
+    let tolerance = parse_tolerance(&args.tolerance).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
+    let design = load_design(&args.design, &args.overrides()).map_err(Failure::bad_input)?;
+    let settings = ConvergenceSettings {
+        tolerance,
+        length_factor: args.length_factor,
+        steps_per_contact: args.steps_per_contact.clone(),
+        short_cycles: args.short_cycles,
+    };
+    let show = !args.json && std::io::stderr().is_terminal();
+    let mut on_run = |label: &str| -> Box<dyn Progress> {
+        let bar = if show { ProgressBar::new(1) } else { ProgressBar::hidden() };
+        bar.set_style(
+            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% eta {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        bar.set_message(label.to_string());
+        Box::new(RunBar(bar))
+    };
+    let result = convergence::measure(&design, &settings, &mut on_run).map_err(|e| match e {
+        convergence::ConvergenceError::Settings(_) => Failure::bad_input(e),
+        convergence::ConvergenceError::Run { .. } => Failure::unstable(e),
+    })?;
+    let dir = args.out.clone().unwrap_or_else(|| design.report.dir.join("convergence"));
+    let files = write_chart(&result, &dir).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+    if args.json {
+        let mut v = serde_json::to_value(&result).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+        v["chart"] = serde_json::json!({ "png": files.png, "svg": files.svg });
+        println!("{v}");
+    } else {
+        print!("{}", text_report(&result));
+        println!("chart: {} (and .svg)", files.png.display());
+    }
+    Ok(())
+}
+
+/// The statistical curve as a table.
+pub fn stat_table(c: &Convergence) -> Table {
+    let s = &c.statistical;
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_header(vec!["cycles averaged", "b [1/s]", "± [1/s]", "relative error", "run time of the cycles [s]", "below tolerance"]);
+    for p in &s.points {
+        t.add_row(vec![
+            p.cycles.to_string(),
+            format!("{:.4}", p.b),
+            format!("{:.4}", p.b_stderr),
+            pct(p.rel_error),
+            format!("{:.3}", p.run_seconds),
+            yes_no(p.rel_error < c.tolerance),
+        ]);
+    }
+    t
+}
+
+/// The discretisation curve as a table.
+pub fn disc_table(c: &Convergence) -> Table {
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_header(vec![
+        "steps per contact",
+        "dt [s]",
+        "b [1/s]",
+        "± [1/s]",
+        "|b − b_ref| / b_ref",
+        "noise of the difference",
+        "energy balance error",
+        "wall time [s]",
+        "note",
+    ]);
+    for p in &c.discretisation.points {
+        let note = if p.reference {
+            "reference".to_string()
+        } else if p.within_noise {
+            "within the noise".to_string()
+        } else {
+            "resolved".to_string()
+        };
+        t.add_row(vec![
+            format!("{}", p.steps_per_contact),
+            format!("{:.3e}", p.dt),
+            format!("{:.4}", p.b),
+            p.b_stderr.map_or_else(|| "n/a".into(), |e| format!("{e:.4}")),
+            if p.reference { "0 (reference)".into() } else { pct(p.rel_diff) },
+            if p.reference { String::new() } else { pct(p.rel_noise) },
+            format!("{:.2e}", p.energy_balance_rel_error),
+            format!("{:.3}", p.wall_seconds),
+            note,
+        ]);
+    }
+    t
+}
+
+/// The whole text report: both tables, notes, the recommendation.
+pub fn text_report(c: &Convergence) -> String {
+    let s = &c.statistical;
+    let d = &c.discretisation;
+    let mut out = String::new();
+    out += &format!(
+        "Convergence of b for design \"{}\" ({} grains), tolerance {}\n\n",
+        c.design,
+        c.grains,
+        pct(c.tolerance)
+    );
+    out += &format!(
+        "(a) Statistical error against averaged cycles: one run of {} + {} cycles at {:.1} steps per contact, {:.2} s wall ({:.3} s per cycle)\n",
+        s.cycles_skip, s.cycles_measured, s.steps_per_contact, s.wall_seconds, s.seconds_per_cycle
+    );
+    out += &format!("{}\n", stat_table(c));
+    if let Some(k) = s.slope {
+        let shape = if (-0.8..=-0.2).contains(&k) {
+            "close to 1/sqrt(n)"
+        } else if k > -0.2 {
+            "flatter than 1/sqrt(n): the error estimate is still noisy or the run is not yet steady"
+        } else {
+            "steeper than 1/sqrt(n): short windows underestimate the correlations"
+        };
+        out += &format!("log–log slope of the error against cycles: {k:.2} ({shape})\n");
+    }
+    out += &format!(
+        "\n(b) Discretisation error against steps per contact: runs of {} + {} cycles, same seed, the finest as the reference\n",
+        d.cycles_skip, d.cycles_avg
+    );
+    out += &format!("{}\n", disc_table(c));
+    let noisy: Vec<String> = d
+        .points
+        .iter()
+        .filter(|p| p.within_noise)
+        .map(|p| format!("{}", p.steps_per_contact))
+        .collect();
+    out += "Trajectories at different dt decorrelate (the dynamics is chaotic), so each difference also holds statistical noise \
+            (column \"noise of the difference\" = combined error of both runs).\n";
+    if !noisy.is_empty() {
+        out += &format!(
+            "Within the noise (difference ≤ 2 × noise, not resolved): {} steps per contact.\n",
+            noisy.join(", ")
+        );
+    }
+    out += "\nRecommendation: ";
+    match &c.recommendation {
+        Verdict::Found(r) => {
+            out += &format!(
+                "cycles_avg = {}, steps_per_contact = {} (statistical error {}, discretisation error {}); \
+                 predicted run time {:.2} s for {} + {} cycles.\n",
+                r.cycles_avg,
+                r.steps_per_contact,
+                pct(r.stat_error),
+                pct(r.disc_error),
+                r.predicted_seconds,
+                s.cycles_skip,
+                r.cycles_avg
+            );
+        }
+        Verdict::NoneTested { reason } => {
+            out += &format!("none of the tested settings reaches {}: {reason}.\n", pct(c.tolerance));
+        }
+    }
+    out
+}
+
+/// Writes `convergence.png` and `convergence.svg` into `dir`.
+pub fn write_chart(c: &Convergence, dir: &Path) -> Result<ChartFiles, charts::ChartError> {
+    let mut chart = XyChart::new(
+        format!("Error of b against run time — {} ({} grains)", c.design, c.grains),
+        "run time [s]",
+        "relative error of b",
+    );
+    chart.x_axis = Axis::log();
+    chart.y_axis = Axis::log();
+    let stat: Vec<(f64, f64)> = c.statistical.points.iter().map(|p| (p.run_seconds, p.rel_error)).collect();
+    chart.series.push(
+        Series::new(
+            format!("statistical (averaged cycles {}…{})", first_n(c), last_n(c)),
+            stat,
+        )
+        .marker(Marker::Circle)
+        .with_line(),
+    );
+    let disc: Vec<(f64, f64)> = c
+        .discretisation
+        .points
+        .iter()
+        .filter(|p| !p.reference)
+        .map(|p| (p.wall_seconds, p.rel_diff))
+        .collect();
+    let spcs: Vec<String> = c.discretisation.points.iter().filter(|p| !p.reference).map(|p| format!("{}", p.steps_per_contact)).collect();
+    let reference = c.discretisation.points.iter().find(|p| p.reference).map(|p| p.steps_per_contact).unwrap_or(f64::NAN);
+    chart.series.push(
+        Series::new(format!("discretisation |Δb|/b_ref ({} steps/contact; ref {reference})", spcs.join(", ")), disc)
+            .marker(Marker::Square)
+            .with_line(),
+    );
+    let noise: Vec<(f64, f64)> = c
+        .discretisation
+        .points
+        .iter()
+        .filter(|p| !p.reference)
+        .map(|p| (p.wall_seconds, p.rel_noise))
+        .collect();
+    chart.series.push(
+        Series::new("statistical noise of each difference", noise).marker(Marker::Square).open().color(charts::palette(1)),
+    );
+    chart.ref_lines.push(RefLine::horizontal(c.tolerance, format!("tolerance {}", pct(c.tolerance))));
+    charts::save(&chart, dir, "convergence")
+}
+
+fn first_n(c: &Convergence) -> usize {
+    c.statistical.points.first().map_or(0, |p| p.cycles)
+}
+
+fn last_n(c: &Convergence) -> usize {
+    c.statistical.points.last().map_or(0, |p| p.cycles)
+}
+
+fn pct(x: f64) -> String {
+    if !x.is_finite() {
+        "n/a".into()
+    } else if x >= 0.1 {
+        format!("{:.0} %", 100.0 * x)
+    } else if x >= 0.01 {
+        format!("{:.1} %", 100.0 * x)
+    } else {
+        format!("{:.2} %", 100.0 * x)
+    }
+}
+
+fn yes_no(b: bool) -> String {
+    if b { "yes" } else { "no" }.into()
+}
