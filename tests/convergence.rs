@@ -79,6 +79,7 @@ fn stat(errors: &[(usize, f64)]) -> StatCurve {
             .map(|&(n, e)| StatPoint { cycles: n, b: 1.0, b_stderr: e, rel_error: e, run_seconds: 0.01 * n as f64 })
             .collect(),
         slope: None,
+        unsteady_reasons: vec![],
     }
 }
 
@@ -133,6 +134,30 @@ fn recommendation_picks_the_cheapest_passing_setting() {
     // Statistics pass, but only the reference is within 0.1 %: none (the reference is no candidate).
     let s_ok = stat(&[(4, 0.0005), (8, 0.0004)]);
     assert!(matches!(recommend(&s_ok, &d, 0.001), Verdict::NoneTested { .. }));
+    // A difference below the tolerance that is within a large noise is no pass: the bound
+    // max(|Δb|/b_ref, 2 × noise) is what counts.
+    let noisy = disc_curve(
+        [(20.0, 1.01, 0.1), (200.0, 1.0, 0.1)]
+            .iter()
+            .map(|&(spc, b, se)| ShortRun {
+                steps_per_contact: spc,
+                dt: 1e-3 / spc,
+                b,
+                b_stderr: Some(se),
+                energy_balance_rel_error: 1e-3,
+                wall_seconds: 1.0,
+                cycles: 20,
+            })
+            .collect(),
+        10,
+        10,
+    );
+    assert!(noisy.points[0].within_noise);
+    assert!((noisy.points[0].error_bound - 2.0 * 0.1 * 2f64.sqrt()).abs() < 1e-12);
+    match recommend(&s, &noisy, 0.05) {
+        Verdict::NoneTested { reason } => assert!(reason.contains("too noisy"), "{reason}"),
+        v => panic!("expected none, got {v:?}"),
+    }
 }
 
 #[test]

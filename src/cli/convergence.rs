@@ -176,6 +176,7 @@ pub fn disc_table(c: &Convergence) -> Table {
         "± [1/s]",
         "|b − b_ref| / b_ref",
         "noise of the difference",
+        "error bound",
         "energy balance error",
         "wall time [s]",
         "note",
@@ -195,6 +196,7 @@ pub fn disc_table(c: &Convergence) -> Table {
             p.b_stderr.map_or_else(|| "n/a".into(), |e| format!("{e:.4}")),
             if p.reference { "0 (reference)".into() } else { pct(p.rel_diff) },
             if p.reference { String::new() } else { pct(p.rel_noise) },
+            if p.reference { String::new() } else { pct(p.error_bound) },
             format!("{:.2e}", p.energy_balance_rel_error),
             format!("{:.3}", p.wall_seconds),
             note,
@@ -219,6 +221,9 @@ pub fn text_report(c: &Convergence) -> String {
         s.cycles_skip, s.cycles_measured, s.steps_per_contact, s.wall_seconds, s.seconds_per_cycle
     );
     out += &format!("{}\n", stat_table(c));
+    for r in &s.unsteady_reasons {
+        out += &format!("warning: the long run is not steady ({r}); discard more cycles (--cycles-skip)\n");
+    }
     if let Some(k) = s.slope {
         let shape = if (-0.8..=-0.2).contains(&k) {
             "close to 1/sqrt(n)"
@@ -241,7 +246,8 @@ pub fn text_report(c: &Convergence) -> String {
         .map(|p| format!("{}", p.steps_per_contact))
         .collect();
     out += "Trajectories at different dt decorrelate (the dynamics is chaotic), so each difference also holds statistical noise \
-            (column \"noise of the difference\" = combined error of both runs).\n";
+            (column \"noise of the difference\" = combined error of both runs); \
+            the error bound max(difference, 2 × noise) is what the recommendation uses. The energy balance error has no such noise.\n";
     if !noisy.is_empty() {
         out += &format!(
             "Within the noise (difference ≤ 2 × noise, not resolved): {} steps per contact.\n",

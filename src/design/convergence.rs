@@ -74,6 +74,9 @@ pub struct StatCurve {
     pub seconds_per_cycle: f64,
     /// Points at 4, 8, 16, … cycles (and the full length).
     pub points: Vec<StatPoint>,
+    /// Why the long run does not look steady (empty if it does): the curve is then less
+    /// trustworthy.
+    pub unsteady_reasons: Vec<String>,
     /// Slope of log(rel_error) against log(cycles) (−0.5 for uncorrelated cycles), if ≥ 2 points.
     pub slope: Option<f64>,
 }
@@ -96,6 +99,9 @@ pub struct DiscPoint {
     pub rel_noise: f64,
     /// Whether the difference is within twice its statistical error (not resolved).
     pub within_noise: bool,
+    /// What the runs can vouch for: `max(rel_diff, 2 rel_noise)` (0 for the reference). An
+    /// unresolved difference only says the discretisation error is below twice the noise.
+    pub error_bound: f64,
     /// Energy-balance error of the run.
     pub energy_balance_rel_error: f64,
     /// Wall time of the run (skip + average) [s].
@@ -232,7 +238,9 @@ pub fn stat_curve(
         })
         .collect();
     let slope = log_log_slope(&points.iter().map(|p| (p.cycles as f64, p.rel_error)).collect::<Vec<_>>());
+    let unsteady_reasons = Measurement::from_cycles(measured).map(|m| m.unsteady_reasons).unwrap_or_default();
     StatCurve {
+        unsteady_reasons,
         steps_per_contact,
         cycles_skip,
         cycles_measured: measured.len(),
@@ -290,6 +298,7 @@ pub fn disc_curve(mut runs: Vec<ShortRun>, cycles_skip: usize, cycles_avg: usize
                 rel_diff,
                 rel_noise,
                 within_noise: !is_ref && rel_diff <= 2.0 * rel_noise,
+                error_bound: if is_ref { 0.0 } else { rel_diff.max(2.0 * rel_noise) },
                 energy_balance_rel_error: r.energy_balance_rel_error,
                 wall_seconds: r.wall_seconds,
                 seconds_per_cycle: r.wall_seconds / r.cycles.max(1) as f64,
@@ -302,7 +311,7 @@ pub fn disc_curve(mut runs: Vec<ShortRun>, cycles_skip: usize, cycles_avg: usize
 
 /// The cheapest tested settings whose errors both fall below `tolerance`: the smallest averaged
 /// cycle count from which on every tested count passes, combined with every steps-per-contact
-/// setting that passes (the reference excluded: its own error is unknown); the pair with the least predicted wall time
+/// setting whose `error_bound` passes (the reference excluded: its own error is unknown); the pair with the least predicted wall time
 /// `(cycles_skip + n) × seconds_per_cycle(setting)` wins. The statistical error is taken as
 /// independent of the steps per contact.
 pub fn recommend(stat: &StatCurve, disc: &DiscCurve, tolerance: f64) -> Verdict {
@@ -314,7 +323,7 @@ pub fn recommend(stat: &StatCurve, disc: &DiscCurve, tolerance: f64) -> Verdict 
         .map(|(_, p)| p);
     // The reference's own error is not measured (it is zero by construction): it is no candidate.
     let passing_disc: Vec<&DiscPoint> =
-        disc.points.iter().filter(|p| !p.reference && p.rel_diff < tolerance).collect();
+        disc.points.iter().filter(|p| !p.reference && p.error_bound < tolerance).collect();
     let Some(n) = passing_n else {
         let reason = match stat.points.last() {
             Some(last) => {
@@ -340,15 +349,26 @@ pub fn recommend(stat: &StatCurve, disc: &DiscCurve, tolerance: f64) -> Verdict 
             cycles_avg: n.cycles,
             steps_per_contact: d.steps_per_contact,
             stat_error: n.rel_error,
-            disc_error: d.rel_diff,
+            disc_error: d.error_bound,
             predicted_seconds: t,
         }),
-        None => Verdict::NoneTested {
-            reason: format!(
-                "no tested steps per contact other than the reference gives b within {:.1} % of the reference",
-                100.0 * tolerance
-            ),
-        },
+        None => {
+            let min_noise = disc.points.iter().filter(|p| !p.reference).map(|p| 2.0 * p.rel_noise).fold(f64::INFINITY, f64::min);
+            let reason = if min_noise >= tolerance {
+                format!(
+                    "the short runs are too noisy to resolve the discretisation error (twice their noise is at least {:.1} %, \
+                     above the tolerance {:.1} %); average more cycles in them (--short-cycles)",
+                    100.0 * min_noise,
+                    100.0 * tolerance
+                )
+            } else {
+                format!(
+                    "no tested steps per contact other than the reference gives b within {:.1} % of the reference",
+                    100.0 * tolerance
+                )
+            };
+            Verdict::NoneTested { reason }
+        }
     }
 }
 
@@ -371,7 +391,7 @@ pub fn measure(
     let mut spcs = settings.steps_per_contact.clone();
     spcs.sort_by(f64::total_cmp);
     spcs.dedup();
-    if spcs.len() < 2 || spcs.iter().any(|s| !(*s >= super::load::MIN_STEPS_PER_CONTACT)) {
+    if spcs.len() < 2 || spcs.iter().any(|s| s.is_nan() || *s < super::load::MIN_STEPS_PER_CONTACT) {
         return Err(ConvergenceError::Settings(format!(
             "give at least two steps-per-contact settings, each ≥ {} (got {:?})",
             super::load::MIN_STEPS_PER_CONTACT,
