@@ -2,6 +2,7 @@
 //! overrides), call the layers below, print. Errors become a message and a non-zero exit code.
 
 mod bench;
+mod convergence;
 mod progress;
 mod regime;
 mod simulate;
@@ -31,6 +32,8 @@ enum Command {
     /// Sweep frequency × velocity amplitude (fast or slow cooling), resumable, shardable;
     /// `sweep merge OUT IN…` merges shard files.
     Sweep(sweep::Args),
+    /// Error of b against run time: statistical (cycles) and discretisation (steps per contact), with a recommendation.
+    Convergence(convergence::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -75,6 +78,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(args),
         Command::Regime(args) => regime::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Convergence(args) => convergence::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
