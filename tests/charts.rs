@@ -4,13 +4,15 @@
 use std::path::{Path, PathBuf};
 
 use granular_damper::report::charts::{
-    edges_from_centers, panel, render_svg, save, Arrow, Axis, ChartError, ChartFiles, Curve, Heatmap, LegendPlace,
-    Marker, MarkedPoint, RefLine, Scale, Series, VectorField, XyChart,
+    edges_from_centers, panel, render_svg, save, Arrow, Axis, ChartError, ChartFiles, Curve,
+    Heatmap, LegendPlace, MarkedPoint, Marker, RefLine, Scale, Series, VectorField, XyChart,
 };
 
 /// A fresh directory under the system temp dir, unique per test and process.
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granular-damper-charts-{}", std::process::id())).join(name);
+    let d = std::env::temp_dir()
+        .join(format!("granular-damper-charts-{}", std::process::id()))
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -30,7 +32,10 @@ fn png_size(path: &Path) -> (u32, u32) {
 fn check_files(files: &ChartFiles, size: (u32, u32), title: &str) {
     assert_eq!(png_size(&files.png), size);
     let svg = std::fs::read_to_string(&files.svg).unwrap();
-    assert!(svg.starts_with("<svg") || svg.contains("<svg"), "not an SVG");
+    assert!(
+        svg.starts_with("<svg") || svg.contains("<svg"),
+        "not an SVG"
+    );
     assert!(svg.contains(title), "SVG lacks the title {title:?}");
     assert!(svg.trim_end().ends_with("</svg>"));
 }
@@ -44,7 +49,10 @@ fn b_vs_aw() -> XyChart {
     let mut c = XyChart::new("Damping b vs Aω", "Aω [cm/s]", "b [1/s]");
     c.x_axis = Axis::log();
     c.y_axis = Axis::log();
-    for (i, (n, a)) in [(50.0, 40.0), (100.0, 70.0), (200.0, 120.0)].iter().enumerate() {
+    for (i, (n, a)) in [(50.0, 40.0), (100.0, 70.0), (200.0, 120.0)]
+        .iter()
+        .enumerate()
+    {
         let pts = power_law(*a, -1.0, &xs);
         let errs = pts.iter().map(|p| 0.08 * p.1).collect();
         let mut s = Series::new(format!("N = {n}"), pts).with_errors(errs);
@@ -52,7 +60,10 @@ fn b_vs_aw() -> XyChart {
             s = s.open();
         }
         c.series.push(s);
-        c.curves.push(Curve::dashed(format!("fit N = {n}: b ∝ (Aω)⁻¹"), power_law(*a, -1.0, &[4.0, 100.0])));
+        c.curves.push(Curve::dashed(
+            format!("fit N = {n}: b ∝ (Aω)⁻¹"),
+            power_law(*a, -1.0, &[4.0, 100.0]),
+        ));
     }
     c.ref_lines.push(RefLine::vertical(9.81, "Γ = 1"));
     c
@@ -74,16 +85,33 @@ fn xy_linear_with_lines_markers_and_custom_size() {
     let mut c = XyChart::new("Optimizer evaluations", "evaluation", "objective P [W]");
     c.width = 640;
     c.height = 480;
-    let pts: Vec<(f64, f64)> = (0..25).map(|i| (i as f64, 3.0 / (1.0 + i as f64) + 0.1 * (i as f64 * 1.7).sin())).collect();
-    c.series.push(Series::new("evaluated", pts.clone()).with_line());
-    let best: Vec<(f64, f64)> = pts.iter().scan(f64::INFINITY, |m, p| {
-        *m = m.min(p.1);
-        Some((p.0, *m))
-    }).collect();
-    c.series.push(Series::new("best so far", best).marker(Marker::TriangleRight).open().with_line());
+    let pts: Vec<(f64, f64)> = (0..25)
+        .map(|i| {
+            (
+                i as f64,
+                3.0 / (1.0 + i as f64) + 0.1 * (i as f64 * 1.7).sin(),
+            )
+        })
+        .collect();
+    c.series
+        .push(Series::new("evaluated", pts.clone()).with_line());
+    let best: Vec<(f64, f64)> = pts
+        .iter()
+        .scan(f64::INFINITY, |m, p| {
+            *m = m.min(p.1);
+            Some((p.0, *m))
+        })
+        .collect();
+    c.series.push(
+        Series::new("best so far", best)
+            .marker(Marker::TriangleRight)
+            .open()
+            .with_line(),
+    );
     c.ref_lines.push(RefLine::horizontal(0.3, "target"));
     for (k, m) in Marker::ALL.iter().enumerate() {
-        c.series.push(Series::new("", vec![(18.0 + k as f64, 2.5)]).marker(*m));
+        c.series
+            .push(Series::new("", vec![(18.0 + k as f64, 2.5)]).marker(*m));
     }
     let files = save(&c, &dir, "evals").unwrap();
     check_files(&files, (640, 480), "Optimizer evaluations");
@@ -96,9 +124,19 @@ fn xy_skips_and_counts_bad_values() {
     c.x_axis = Axis::log();
     c.series.push(Series::new(
         "s",
-        vec![(1.0, 1.0), (f64::NAN, 2.0), (2.0, f64::INFINITY), (-3.0, 1.0), (0.0, 1.0), (10.0, 3.0)],
+        vec![
+            (1.0, 1.0),
+            (f64::NAN, 2.0),
+            (2.0, f64::INFINITY),
+            (-3.0, 1.0),
+            (0.0, 1.0),
+            (10.0, 3.0),
+        ],
     ));
-    c.curves.push(Curve::solid("c", vec![(1.0, 1.0), (f64::NEG_INFINITY, 1.0), (10.0, 2.0)]));
+    c.curves.push(Curve::solid(
+        "c",
+        vec![(1.0, 1.0), (f64::NEG_INFINITY, 1.0), (10.0, 2.0)],
+    ));
     let files = save(&c, &dir, "bad").unwrap();
     check_files(&files, (900, 650), "Bad values");
     assert_eq!(files.stats.non_finite, 3);
@@ -108,7 +146,8 @@ fn xy_skips_and_counts_bad_values() {
     // explicit range: points outside are skipped and counted
     let mut c = XyChart::new("Clipped", "x", "y");
     c.x_axis = Axis::linear().with_range(0.0, 5.0);
-    c.series.push(Series::new("s", vec![(1.0, 1.0), (7.0, 1.0), (4.0, 2.0)]).with_line());
+    c.series
+        .push(Series::new("s", vec![(1.0, 1.0), (7.0, 1.0), (4.0, 2.0)]).with_line());
     let files = save(&c, &dir, "clipped").unwrap();
     assert_eq!(files.stats.outside_range, 1);
     assert_eq!(files.stats.drawn, 2);
@@ -122,7 +161,9 @@ fn xy_empty_gives_no_data_chart() {
     c.series.push(Series::new("t", vec![(f64::NAN, 1.0)]));
     let files = save(&c, &dir, "empty").unwrap();
     check_files(&files, (900, 650), "Nothing yet");
-    assert!(std::fs::read_to_string(&files.svg).unwrap().contains("no data"));
+    assert!(std::fs::read_to_string(&files.svg)
+        .unwrap()
+        .contains("no data"));
     let mut c = XyChart::new("Nothing on log", "x", "y");
     c.x_axis = Axis::log();
     c.y_axis = Axis::log();
@@ -134,19 +175,37 @@ fn xy_empty_gives_no_data_chart() {
 fn invalid_inputs_are_errors_not_panics() {
     let dir = out_dir("invalid");
     let mut c = XyChart::new("x", "x", "y");
-    c.series.push(Series::new("s", vec![(1.0, 1.0), (2.0, 2.0)]).with_errors(vec![0.1]));
+    c.series
+        .push(Series::new("s", vec![(1.0, 1.0), (2.0, 2.0)]).with_errors(vec![0.1]));
     assert!(matches!(save(&c, &dir, "a"), Err(ChartError::Invalid(_))));
     let mut c = XyChart::new("x", "x", "y");
     c.y_axis = Axis::log().with_range(-1.0, 10.0);
     assert!(matches!(save(&c, &dir, "b"), Err(ChartError::Invalid(_))));
     let c = XyChart::new("x", "x", "y");
-    assert!(matches!(save(&c, &dir, "../escape"), Err(ChartError::Invalid(_))));
+    assert!(matches!(
+        save(&c, &dir, "../escape"),
+        Err(ChartError::Invalid(_))
+    ));
     let mut c = XyChart::new("x", "x", "y");
     c.width = 0;
     assert!(matches!(save(&c, &dir, "c"), Err(ChartError::Invalid(_))));
-    let h = Heatmap::new("h", "x", "y", vec![0.0, 2.0, 1.0], vec![0.0, 1.0], vec![Some(1.0), Some(2.0)]);
+    let h = Heatmap::new(
+        "h",
+        "x",
+        "y",
+        vec![0.0, 2.0, 1.0],
+        vec![0.0, 1.0],
+        vec![Some(1.0), Some(2.0)],
+    );
     assert!(matches!(save(&h, &dir, "d"), Err(ChartError::Invalid(_))));
-    let h = Heatmap::new("h", "x", "y", vec![0.0, 1.0, 2.0], vec![0.0, 1.0], vec![Some(1.0)]);
+    let h = Heatmap::new(
+        "h",
+        "x",
+        "y",
+        vec![0.0, 1.0, 2.0],
+        vec![0.0, 1.0],
+        vec![Some(1.0)],
+    );
     assert!(matches!(save(&h, &dir, "e"), Err(ChartError::Invalid(_))));
     let mut p = panel(vec![], 3);
     p.columns = 0;
@@ -155,14 +214,26 @@ fn invalid_inputs_are_errors_not_panics() {
 
 fn phase_diagram() -> Heatmap {
     // b over A/L (log) and ω·sqrt(L/g) (log)
-    let xc: Vec<f64> = (0..24).map(|i| 10f64.powf(-2.0 + i as f64 * 2.0 / 23.0)).collect();
-    let yc: Vec<f64> = (0..18).map(|j| 10f64.powf(-0.5 + j as f64 * 1.5 / 17.0)).collect();
+    let xc: Vec<f64> = (0..24)
+        .map(|i| 10f64.powf(-2.0 + i as f64 * 2.0 / 23.0))
+        .collect();
+    let yc: Vec<f64> = (0..18)
+        .map(|j| 10f64.powf(-0.5 + j as f64 * 1.5 / 17.0))
+        .collect();
     let mut values = vec![];
     for (j, y) in yc.iter().enumerate() {
         for (i, x) in xc.iter().enumerate() {
             let gamma = x * y * y; // A ω² / g in these units
-            let v = if gamma < 1.0 { 0.02 * gamma } else { 1.0 / (x * y) };
-            values.push(if (i + j) % 11 == 3 && gamma < 0.5 { None } else { Some(v) });
+            let v = if gamma < 1.0 {
+                0.02 * gamma
+            } else {
+                1.0 / (x * y)
+            };
+            values.push(if (i + j) % 11 == 3 && gamma < 0.5 {
+                None
+            } else {
+                Some(v)
+            });
         }
     }
     values[5] = Some(f64::NAN);
@@ -178,14 +249,21 @@ fn phase_diagram() -> Heatmap {
     h.y_scale = Scale::Log10;
     h.color_label = "b·√(L/g)".into();
     let line = |g: f64| -> Vec<(f64, f64)> {
-        (0..40).map(|k| {
-            let y = 10f64.powf(-0.6 + k as f64 * 1.7 / 39.0);
-            (g / (y * y), y)
-        }).collect()
+        (0..40)
+            .map(|k| {
+                let y = 10f64.powf(-0.6 + k as f64 * 1.7 / 39.0);
+                (g / (y * y), y)
+            })
+            .collect()
     };
     h.overlays.push(Curve::solid("Γ = 1", line(1.0)));
     h.overlays.push(Curve::dashed("Γ = 4", line(4.0)));
-    h.points.push(MarkedPoint { x: 0.2, y: 3.0, label: "operating point".into(), marker: Marker::Diamond });
+    h.points.push(MarkedPoint {
+        x: 0.2,
+        y: 3.0,
+        label: "operating point".into(),
+        marker: Marker::Diamond,
+    });
     h
 }
 
@@ -198,7 +276,9 @@ fn heatmap_writes_files_and_counts_non_finite() {
     assert_eq!(files.stats.non_finite, 1);
     let missing = h.values.iter().filter(|v| v.is_none()).count();
     assert_eq!(files.stats.drawn, 24 * 18 - missing - 1);
-    assert!(std::fs::read_to_string(&files.svg).unwrap().contains("no value"));
+    assert!(std::fs::read_to_string(&files.svg)
+        .unwrap()
+        .contains("no value"));
 
     // linear axes, irregular grid, explicit value range, log colour scale with a non-positive value
     let mut h = Heatmap::new(
@@ -207,7 +287,16 @@ fn heatmap_writes_files_and_counts_non_finite() {
         "y [cm]",
         vec![0.0, 1.0, 1.5, 3.0, 6.0],
         vec![0.0, 0.5, 2.0],
-        vec![Some(1.0), Some(10.0), Some(100.0), Some(0.0), None, Some(3.0), Some(30.0), Some(300.0)],
+        vec![
+            Some(1.0),
+            Some(10.0),
+            Some(100.0),
+            Some(0.0),
+            None,
+            Some(3.0),
+            Some(30.0),
+            Some(300.0),
+        ],
     );
     h.color_scale = Scale::Log10;
     h.color_label = "P [W]".into();
@@ -223,7 +312,14 @@ fn heatmap_empty_gives_valid_file() {
     let h = Heatmap::new("Empty map", "x", "y", vec![], vec![], vec![]);
     let files = save(&h, &dir, "empty").unwrap();
     check_files(&files, (900, 650), "Empty map");
-    let h = Heatmap::new("All missing", "x", "y", vec![0.0, 1.0, 2.0], vec![0.0, 1.0], vec![None, Some(f64::NAN)]);
+    let h = Heatmap::new(
+        "All missing",
+        "x",
+        "y",
+        vec![0.0, 1.0, 2.0],
+        vec![0.0, 1.0],
+        vec![None, Some(f64::NAN)],
+    );
     let files = save(&h, &dir, "missing").unwrap();
     check_files(&files, (900, 650), "All missing");
     assert_eq!(files.stats.non_finite, 1);
@@ -236,8 +332,16 @@ fn rolls(amp: f64) -> Vec<Arrow> {
         for j in 0..12 {
             let x = 0.25 + i as f64 * 0.5;
             let y = 0.25 + j as f64 * 0.5;
-            let (kx, ky) = (std::f64::consts::PI * x / 5.0, std::f64::consts::PI * y / 6.0);
-            v.push(Arrow { x, y, vx: amp * kx.sin() * ky.cos(), vy: -amp * 6.0 / 5.0 * kx.cos() * ky.sin() });
+            let (kx, ky) = (
+                std::f64::consts::PI * x / 5.0,
+                std::f64::consts::PI * y / 6.0,
+            );
+            v.push(Arrow {
+                x,
+                y,
+                vx: amp * kx.sin() * ky.cos(),
+                vy: -amp * 6.0 / 5.0 * kx.cos() * ky.sin(),
+            });
         }
     }
     v
@@ -246,9 +350,20 @@ fn rolls(amp: f64) -> Vec<Arrow> {
 #[test]
 fn vector_field_writes_files_equal_aspect() {
     let dir = out_dir("field");
-    let mut f = VectorField::new("Cycle-averaged velocity", "x [cm]", "y [cm]", rolls(12.3), "cm/s");
+    let mut f = VectorField::new(
+        "Cycle-averaged velocity",
+        "x [cm]",
+        "y [cm]",
+        rolls(12.3),
+        "cm/s",
+    );
     f.bounds = Some((0.0, 10.0, 0.0, 6.0));
-    f.arrows.push(Arrow { x: 1.0, y: 1.0, vx: f64::NAN, vy: 0.0 });
+    f.arrows.push(Arrow {
+        x: 1.0,
+        y: 1.0,
+        vx: f64::NAN,
+        vy: 0.0,
+    });
     let files = save(&f, &dir, "rolls").unwrap();
     check_files(&files, (900, 650), "Cycle-averaged velocity");
     assert_eq!(files.stats.non_finite, 1);
@@ -295,15 +410,28 @@ fn svg_string_render() {
 #[test]
 fn error_vs_run_time_many_decades() {
     let dir = out_dir("err_time");
-    let mut c = XyChart::new("Statistical error vs run time", "run time T [s]", "relative error of b");
+    let mut c = XyChart::new(
+        "Statistical error vs run time",
+        "run time T [s]",
+        "relative error of b",
+    );
     c.x_axis = Axis::log();
     c.y_axis = Axis::log();
-    let pts: Vec<(f64, f64)> = (0..12).map(|k| {
-        let t = 10f64.powf(0.5 + k as f64 * 0.4);
-        (t, 0.3 / t.sqrt())
-    }).collect();
-    c.series.push(Series::new("batch-means error", pts).marker(Marker::Square).with_line());
-    c.curves.push(Curve::dashed("∝ T^(-1/2)", vec![(1.0, 0.3), (1e5, 0.3e-2 / 3.162)]));
+    let pts: Vec<(f64, f64)> = (0..12)
+        .map(|k| {
+            let t = 10f64.powf(0.5 + k as f64 * 0.4);
+            (t, 0.3 / t.sqrt())
+        })
+        .collect();
+    c.series.push(
+        Series::new("batch-means error", pts)
+            .marker(Marker::Square)
+            .with_line(),
+    );
+    c.curves.push(Curve::dashed(
+        "∝ T^(-1/2)",
+        vec![(1.0, 0.3), (1e5, 0.3e-2 / 3.162)],
+    ));
     c.ref_lines.push(RefLine::horizontal(0.01, "1 % target"));
     let files = save(&c, &dir, "err_time").unwrap();
     check_files(&files, (900, 650), "Statistical error vs run time");

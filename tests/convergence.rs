@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use granular_damper::design::convergence::{
-    cycle_counts, disc_curve, log_log_slope, measure, recommend, ConvergenceSettings, DiscCurve, ShortRun,
-    StatCurve, StatPoint, Verdict,
+    cycle_counts, disc_curve, log_log_slope, measure, recommend, ConvergenceSettings, DiscCurve,
+    ShortRun, StatCurve, StatPoint, Verdict,
 };
 use granular_damper::design::runner::Progress;
 use granular_damper::design::Design;
@@ -39,14 +39,23 @@ fn curves_on_a_tiny_scene() {
     // (a) one long run of 10 + 4×16 cycles, points at 4, 8, 16, 32, 64.
     let s = &c.statistical;
     assert_eq!(s.cycles_measured, 64);
-    assert_eq!(s.points.iter().map(|p| p.cycles).collect::<Vec<_>>(), vec![4, 8, 16, 32, 64]);
+    assert_eq!(
+        s.points.iter().map(|p| p.cycles).collect::<Vec<_>>(),
+        vec![4, 8, 16, 32, 64]
+    );
     for p in &s.points {
         assert!(p.rel_error.is_finite() && p.rel_error > 0.0, "{p:?}");
         assert!(p.run_seconds > 0.0);
     }
     let slope = s.slope.expect("slope from 5 points");
-    eprintln!("statistical slope {slope:.3}: {:?}", s.points.iter().map(|p| p.rel_error).collect::<Vec<_>>());
-    assert!((-0.8..=-0.2).contains(&slope), "error against cycles: log–log slope {slope}");
+    eprintln!(
+        "statistical slope {slope:.3}: {:?}",
+        s.points.iter().map(|p| p.rel_error).collect::<Vec<_>>()
+    );
+    assert!(
+        (-0.8..=-0.2).contains(&slope),
+        "error against cycles: log–log slope {slope}"
+    );
     // (b) the finest run is the reference, with zero error; the others are finite.
     let d = &c.discretisation;
     assert_eq!(d.points.len(), 3);
@@ -55,7 +64,10 @@ fn curves_on_a_tiny_scene() {
     assert_eq!(last.rel_diff, 0.0);
     for p in &d.points[..2] {
         assert!(!p.reference);
-        assert!(p.rel_diff.is_finite() && p.rel_noise.is_finite() && p.rel_noise > 0.0, "{p:?}");
+        assert!(
+            p.rel_diff.is_finite() && p.rel_noise.is_finite() && p.rel_noise > 0.0,
+            "{p:?}"
+        );
         assert!(p.energy_balance_rel_error.is_finite());
         assert!(p.wall_seconds > 0.0);
     }
@@ -76,7 +88,13 @@ fn stat(errors: &[(usize, f64)]) -> StatCurve {
         seconds_per_cycle: 0.01,
         points: errors
             .iter()
-            .map(|&(n, e)| StatPoint { cycles: n, b: 1.0, b_stderr: e, rel_error: e, run_seconds: 0.01 * n as f64 })
+            .map(|&(n, e)| StatPoint {
+                cycles: n,
+                b: 1.0,
+                b_stderr: e,
+                rel_error: e,
+                run_seconds: 0.01 * n as f64,
+            })
             .collect(),
         slope: None,
         unsteady_reasons: vec![],
@@ -106,8 +124,20 @@ fn recommendation_picks_the_cheapest_passing_setting() {
     // From 16 on not every count passes, so 64 is the smallest count from which on all pass.
     let s = stat(&[(4, 0.2), (8, 0.12), (16, 0.04), (32, 0.06), (64, 0.03)]);
     // Given in shuffled order; b_ref = 1.0 at 200. 20 → 10 % (fails), 35 → 4 %, 50 → 1 %, 100 → 0.5 %.
-    let d = disc(&[(50.0, 0.99, 0.05), (200.0, 1.0, 0.2), (20.0, 0.9, 0.02), (100.0, 1.005, 0.1), (35.0, 1.04, 0.035)]);
-    assert_eq!(d.points.iter().map(|p| p.steps_per_contact).collect::<Vec<_>>(), vec![20.0, 35.0, 50.0, 100.0, 200.0]);
+    let d = disc(&[
+        (50.0, 0.99, 0.05),
+        (200.0, 1.0, 0.2),
+        (20.0, 0.9, 0.02),
+        (100.0, 1.005, 0.1),
+        (35.0, 1.04, 0.035),
+    ]);
+    assert_eq!(
+        d.points
+            .iter()
+            .map(|p| p.steps_per_contact)
+            .collect::<Vec<_>>(),
+        vec![20.0, 35.0, 50.0, 100.0, 200.0]
+    );
     assert!(d.points[4].reference && d.points[4].rel_diff == 0.0);
     assert!((d.points[0].rel_diff - 0.1).abs() < 1e-12);
     match recommend(&s, &d, 0.05) {
@@ -133,7 +163,10 @@ fn recommendation_picks_the_cheapest_passing_setting() {
     }
     // Statistics pass, but only the reference is within 0.1 %: none (the reference is no candidate).
     let s_ok = stat(&[(4, 0.0005), (8, 0.0004)]);
-    assert!(matches!(recommend(&s_ok, &d, 0.001), Verdict::NoneTested { .. }));
+    assert!(matches!(
+        recommend(&s_ok, &d, 0.001),
+        Verdict::NoneTested { .. }
+    ));
     // A difference below the tolerance that is within a large noise is no pass: the bound
     // max(|Δb|/b_ref, 2 × noise) is what counts.
     let noisy = disc_curve(
@@ -165,13 +198,18 @@ fn cycle_counts_and_slope() {
     assert_eq!(cycle_counts(120), vec![4, 8, 16, 32, 64, 120]);
     assert_eq!(cycle_counts(64), vec![4, 8, 16, 32, 64]);
     assert!(cycle_counts(3).is_empty());
-    let pts: Vec<(f64, f64)> = [4.0, 8.0, 16.0, 32.0].iter().map(|&n: &f64| (n, 0.3 / n.sqrt())).collect();
+    let pts: Vec<(f64, f64)> = [4.0, 8.0, 16.0, 32.0]
+        .iter()
+        .map(|&n: &f64| (n, 0.3 / n.sqrt()))
+        .collect();
     assert!((log_log_slope(&pts).unwrap() + 0.5).abs() < 1e-12);
     assert_eq!(log_log_slope(&pts[..1]), None);
 }
 
 fn out_dir(name: &str) -> PathBuf {
-    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("convergence").join(name);
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("convergence")
+        .join(name);
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d
@@ -190,8 +228,24 @@ fn command_writes_chart_table_and_json() {
     let args = |json: bool| {
         let mut c = Command::new(env!("CARGO_BIN_EXE_damper"));
         c.arg("convergence").arg(&design);
-        c.args(["--frequency", "30", "--velocity-amplitude", "3", "--cycles-skip", "4", "--cycles-avg", "4"]);
-        c.args(["--steps-per-contact", "20,40", "--tolerance", "10%", "--out"]).arg(&chart_dir);
+        c.args([
+            "--frequency",
+            "30",
+            "--velocity-amplitude",
+            "3",
+            "--cycles-skip",
+            "4",
+            "--cycles-avg",
+            "4",
+        ]);
+        c.args([
+            "--steps-per-contact",
+            "20,40",
+            "--tolerance",
+            "10%",
+            "--out",
+        ])
+        .arg(&chart_dir);
         if json {
             c.arg("--json");
         }
@@ -199,16 +253,26 @@ fn command_writes_chart_table_and_json() {
     };
     let out = args(false);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(text.contains("Recommendation:"), "{text}");
     assert!(text.contains("reference"), "{text}");
     for ext in ["png", "svg"] {
         let f = chart_dir.join(format!("convergence.{ext}"));
-        let len = std::fs::metadata(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display())).len();
+        let len = std::fs::metadata(&f)
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()))
+            .len();
         assert!(len > 1000, "{} is {len} bytes", f.display());
     }
     let out = args(true);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     assert_eq!(v["tolerance"], 0.1);
     assert_eq!(v["statistical"]["points"].as_array().unwrap().len(), 3); // 4, 8, 16

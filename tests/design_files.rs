@@ -490,7 +490,12 @@ max_wall_time = "2 min"
     assert_eq!(t.max_simulations, 20);
     assert_eq!(t.max_wall_time, Some(120.0));
     assert_round_trip(&d);
-    let space = parse_design(&format!("gravity = 0\n{text}"), "space", &Overrides::default()).unwrap();
+    let space = parse_design(
+        &format!("gravity = 0\n{text}"),
+        "space",
+        &Overrides::default(),
+    )
+    .unwrap();
     assert_eq!(space.gravity, 0.0);
     assert_round_trip(&space);
 }

@@ -26,7 +26,10 @@ fn same_seed_gives_bit_identical_results() {
     let mut d = common::paper_design(20.0, 1.5, 400);
     d.run.seed = 7;
     let plan = runner::plan(&d).unwrap();
-    assert_eq!(runner::initial_scene(&plan).unwrap(), runner::initial_scene(&plan).unwrap());
+    assert_eq!(
+        runner::initial_scene(&plan).unwrap(),
+        runner::initial_scene(&plan).unwrap()
+    );
 }
 
 #[test]
@@ -40,6 +43,15 @@ fn different_seed_gives_a_different_state() {
     d.run.seed = 8;
     let s8 = runner::initial_scene(&runner::plan(&d).unwrap()).unwrap();
     // Every grain starts somewhere else (not just a permutation of one grain).
-    let same = s7.particles.pos.iter().zip(&s8.particles.pos).filter(|(p, q)| p == q).count();
-    assert!(same < 5, "{same} of 400 grains start at the same place for seeds 7 and 8");
+    let same = s7
+        .particles
+        .pos
+        .iter()
+        .zip(&s8.particles.pos)
+        .filter(|(p, q)| p == q)
+        .count();
+    assert!(
+        same < 5,
+        "{same} of 400 grains start at the same place for seeds 7 and 8"
+    );
 }

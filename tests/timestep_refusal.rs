@@ -11,7 +11,10 @@ fn automatic_dt_gives_the_requested_steps_per_contact() {
     let plan = runner::plan(&d).unwrap();
     // dt is shortened so that a period is a whole number of steps: at most one step's worth more.
     let spc = plan.timestep.steps_per_contact;
-    assert!((50.0..50.0 * (1.0 + 1.0 / plan.steps_per_cycle as f64) + 1e-9).contains(&spc), "{spc}");
+    assert!(
+        (50.0..50.0 * (1.0 + 1.0 / plan.steps_per_cycle as f64) + 1e-9).contains(&spc),
+        "{spc}"
+    );
     assert_eq!(plan.timestep.impact_speed, 12.0, "twice Aω = 6 m/s");
     let period = 1.0 / 20.0;
     assert!((plan.timestep.dt * plan.steps_per_cycle as f64 - period).abs() < 1e-15);
@@ -24,7 +27,12 @@ fn coarse_explicit_dt_is_refused_with_the_stable_step() {
     d.run.dt = Some(t_c / 10.0);
     match runner::plan(&d) {
         Err(CoreError::Refused(msg)) => {
-            assert!(msg.contains("run.dt") && msg.contains("steps per contact") && msg.contains("use dt <="), "{msg}");
+            assert!(
+                msg.contains("run.dt")
+                    && msg.contains("steps per contact")
+                    && msg.contains("use dt <="),
+                "{msg}"
+            );
         }
         other => panic!("a dt of 10 steps per contact was not refused: {other:?}"),
     }

@@ -24,7 +24,8 @@ mod common;
 
 use common::paper_law;
 use common::reference::{
-    collision, engine_collision, hertz_compression, hertz_duration, head_on, pair_of, ContactEnd, Target,
+    collision, engine_collision, head_on, hertz_compression, hertz_duration, pair_of, ContactEnd,
+    Target,
 };
 use granular_damper::core::material::ContactLaw;
 
@@ -33,7 +34,11 @@ const SPEEDS: [f64; 6] = [0.1, 0.3, 1.0, 3.0, 5.0, 10.0];
 
 /// The paper material without shear, so that only the normal law acts.
 fn frictionless() -> ContactLaw {
-    ContactLaw { gamma_s: 0.0, mu: 0.0, ..paper_law() }
+    ContactLaw {
+        gamma_s: 0.0,
+        mu: 0.0,
+        ..paper_law()
+    }
 }
 
 const TABLE: [(f64, f64, f64); 7] = [
@@ -53,9 +58,17 @@ fn reference_reproduces_published_restitution_table() {
     for &(psi, eps_overlap, eps_force) in &TABLE {
         let a = collision(psi, ContactEnd::Overlap, 1e-4).restitution;
         let b = collision(psi, ContactEnd::Force, 1e-4).restitution;
-        println!("ψ = {psi}: ξ=0 end {a:.6} (table {eps_overlap}), F=0 end {b:.6} (table {eps_force})");
-        assert!((a - eps_overlap).abs() < 1.5e-4, "ψ = {psi}: ε(ξ=0) = {a}, table {eps_overlap}");
-        assert!((b - eps_force).abs() < 1.5e-4, "ψ = {psi}: ε(F=0) = {b}, table {eps_force}");
+        println!(
+            "ψ = {psi}: ξ=0 end {a:.6} (table {eps_overlap}), F=0 end {b:.6} (table {eps_force})"
+        );
+        assert!(
+            (a - eps_overlap).abs() < 1.5e-4,
+            "ψ = {psi}: ε(ξ=0) = {a}, table {eps_overlap}"
+        );
+        assert!(
+            (b - eps_force).abs() < 1.5e-4,
+            "ψ = {psi}: ε(F=0) = {b}, table {eps_force}"
+        );
         // Clamping can only raise ε (it removes the attractive end of the force).
         assert!(b >= a - 1e-12);
     }
@@ -69,8 +82,14 @@ fn reference_is_converged_and_matches_elastic_hertz() {
         for end in [ContactEnd::Overlap, ContactEnd::Force] {
             let c1 = collision(psi, end, 2e-4);
             let c2 = collision(psi, end, 1e-4);
-            assert!((c1.restitution - c2.restitution).abs() < 1e-10, "ψ={psi} {end:?}: {c1:?} vs {c2:?}");
-            assert!((c1.duration - c2.duration).abs() < 1e-9, "ψ={psi} {end:?}: {c1:?} vs {c2:?}");
+            assert!(
+                (c1.restitution - c2.restitution).abs() < 1e-10,
+                "ψ={psi} {end:?}: {c1:?} vs {c2:?}"
+            );
+            assert!(
+                (c1.duration - c2.duration).abs() < 1e-9,
+                "ψ={psi} {end:?}: {c1:?} vs {c2:?}"
+            );
         }
     }
     // Elastic: ε = 1, duration 3.2181 τ (the constant is 4-digit rounded: ±5e-5 ⇒ 1e-4 tol.),
@@ -78,7 +97,10 @@ fn reference_is_converged_and_matches_elastic_hertz() {
     let e = collision(0.0, ContactEnd::Force, 1e-4);
     assert!((e.restitution - 1.0).abs() < 1e-10, "{e:?}");
     assert!((e.duration - 3.2181).abs() < 1e-4, "{e:?}");
-    assert!((e.max_compression - 1.25f64.powf(0.4)).abs() < 1e-8, "{e:?}");
+    assert!(
+        (e.max_compression - 1.25f64.powf(0.4)).abs() < 1e-8,
+        "{e:?}"
+    );
 }
 
 /// Runs the engine against the reference for one target and returns the largest |Δε| at
@@ -92,17 +114,28 @@ fn restitution_sweep(target: Target) -> (f64, f64) {
         // 3.37 steps of flight before contact: the onset falls between steps.
         let e50 = engine_collision(law, target, v, 50.0, 3.37, 0.0, 0.0).restitution;
         let e200 = engine_collision(law, target, v, 200.0, 3.37, 0.0, 0.0).restitution;
-        let (d50, d200) = ((e50 - reference.restitution).abs(), (e200 - reference.restitution).abs());
+        let (d50, d200) = (
+            (e50 - reference.restitution).abs(),
+            (e200 - reference.restitution).abs(),
+        );
         println!(
             "{target:?} v = {v:5.2} m/s ψ = {:.5}: reference {:.6}, engine@50 {e50:.6} (|Δ| {d50:.1e}), engine@200 {e200:.6} (|Δ| {d200:.1e})",
             reference.psi, reference.restitution
         );
         // 1e-3 at the engine's default 50 steps per contact: the physics notes' accuracy target
         // ("errors in ε of a few 1e-4 need about 50 steps per contact").
-        assert!(d50 < 1e-3, "{target:?} at {v} m/s, 50 steps: engine {e50}, reference {}", reference.restitution);
+        assert!(
+            d50 < 1e-3,
+            "{target:?} at {v} m/s, 50 steps: engine {e50}, reference {}",
+            reference.restitution
+        );
         // At 200 steps the error must be clearly smaller (second order: ~16× in theory; we ask
         // for 2e-4, the sqrt onset and the clamped end make the observed order lower).
-        assert!(d200 < 2e-4, "{target:?} at {v} m/s, 200 steps: engine {e200}, reference {}", reference.restitution);
+        assert!(
+            d200 < 2e-4,
+            "{target:?} at {v} m/s, 200 steps: engine {e200}, reference {}",
+            reference.restitution
+        );
         worst50 = worst50.max(d50);
         worst200 = worst200.max(d200);
     }
@@ -133,14 +166,24 @@ fn head_on_with_shear_on_is_the_same_collision() {
     for target in [Target::Grain, Target::Floor] {
         let a = engine_collision(paper_law(), target, 1.0, 50.0, 3.37, 0.0, 0.0);
         let b = engine_collision(frictionless(), target, 1.0, 50.0, 3.37, 0.0, 0.0);
-        assert!((a.restitution - b.restitution).abs() < 1e-12, "{target:?}: {} vs {}", a.restitution, b.restitution);
+        assert!(
+            (a.restitution - b.restitution).abs() < 1e-12,
+            "{target:?}: {} vs {}",
+            a.restitution,
+            b.restitution
+        );
         assert!(a.particles.omega.iter().all(|w| w.abs() < 1e-12));
     }
 }
 
 #[test]
 fn elastic_contact_duration_and_compression_match_hertz() {
-    let elastic = ContactLaw { y_star: 7.5e6, a: 0.0, gamma_s: 0.0, mu: 0.0 };
+    let elastic = ContactLaw {
+        y_star: 7.5e6,
+        a: 0.0,
+        gamma_s: 0.0,
+        mu: 0.0,
+    };
     for target in [Target::Grain, Target::Floor, Target::LeftWall] {
         let (r_eff, m_eff) = pair_of(target);
         for &v in &SPEEDS {
@@ -161,12 +204,25 @@ fn elastic_contact_duration_and_compression_match_hertz() {
                 "{target:?} v = {v:5.2}: t_c {t_c:.4e} s; steps×dt@200 {e_count:+.2e}, interpolated@50 {e_interp:+.2e}; ξ_max {xi_max:.4e} m: @200 {e_xi200:+.2e}, @50 {e_xi50:+.2e}; ε@50 {:.7}",
                 coarse.restitution
             );
-            assert!(e_count.abs() < 0.01, "{target:?} {v}: duration (count) off by {e_count}");
-            assert!(e_interp.abs() < 0.01, "{target:?} {v}: duration (interpolated) off by {e_interp}");
+            assert!(
+                e_count.abs() < 0.01,
+                "{target:?} {v}: duration (count) off by {e_count}"
+            );
+            assert!(
+                e_interp.abs() < 0.01,
+                "{target:?} {v}: duration (interpolated) off by {e_interp}"
+            );
             // 1 %: the sampled maximum misses the true one by at most (π/N)²/8 ≈ 0.05 % at 50.
-            assert!(e_xi200.abs() < 0.01 && e_xi50.abs() < 0.01, "{target:?} {v}: ξ_max off by {e_xi200} / {e_xi50}");
+            assert!(
+                e_xi200.abs() < 0.01 && e_xi50.abs() < 0.01,
+                "{target:?} {v}: ξ_max off by {e_xi200} / {e_xi50}"
+            );
             // Elastic: velocity Verlet gives back the speed to better than 1e-3 at 50 steps.
-            assert!((coarse.restitution - 1.0).abs() < 1e-3, "{target:?} {v}: elastic ε = {}", coarse.restitution);
+            assert!(
+                (coarse.restitution - 1.0).abs() < 1e-3,
+                "{target:?} {v}: elastic ε = {}",
+                coarse.restitution
+            );
         }
     }
 }

@@ -6,6 +6,7 @@
 
 mod common;
 
+use common::reference::hertz_duration;
 use granular_damper::core::container::Container;
 use granular_damper::core::drive::Drive;
 use granular_damper::core::init::{random_bed, InitialState};
@@ -13,7 +14,6 @@ use granular_damper::core::material::ContactLaw;
 use granular_damper::core::particles::sphere_mass;
 use granular_damper::core::scene::{Model, Scene};
 use granular_damper::core::simulation::{Limits, Simulation};
-use common::reference::hertz_duration;
 
 const GRAINS: usize = 150;
 const RADIUS: f64 = 0.01;
@@ -28,8 +28,17 @@ struct Run {
     steps: u64,
 }
 
-fn gas(law: ContactLaw, steps_per_contact: f64, physical_time: Option<f64>, steps: u64, seed: u64) -> (Run, f64) {
-    let container = Container { length: SIDE, height: Some(SIDE) };
+fn gas(
+    law: ContactLaw,
+    steps_per_contact: f64,
+    physical_time: Option<f64>,
+    steps: u64,
+    seed: u64,
+) -> (Run, f64) {
+    let container = Container {
+        length: SIDE,
+        height: Some(SIDE),
+    };
     let init = InitialState {
         grains: GRAINS,
         radius: RADIUS,
@@ -42,7 +51,11 @@ fn gas(law: ContactLaw, steps_per_contact: f64, physical_time: Option<f64>, step
     let particles = random_bed(&container, &init).unwrap();
     // dt from the Hertz time of the lightest pair at twice the largest speed present.
     let v_max = particles.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    let r_min = particles.radius.iter().copied().fold(f64::INFINITY, f64::min);
+    let r_min = particles
+        .radius
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
     let m_min = sphere_mass(r_min, DENSITY);
     let t_c = hertz_duration(law.y_star, 0.5 * r_min, 0.5 * m_min, 2.0 * v_max);
     let dt = t_c / steps_per_contact;
@@ -50,7 +63,13 @@ fn gas(law: ContactLaw, steps_per_contact: f64, physical_time: Option<f64>, step
         Some(t) => (t / dt).round() as u64,
         None => steps,
     };
-    let model = Model { grain_law: law, wall_law: law, container, drive: Drive::Fixed, gravity: 0.0 };
+    let model = Model {
+        grain_law: law,
+        wall_law: law,
+        container,
+        drive: Drive::Fixed,
+        gravity: 0.0,
+    };
     let mut scene = Scene::new(particles);
     let mut sim = Simulation::new(model, dt, &scene, Limits::default()).unwrap();
     let e0 = sim.last_record().energy();
@@ -66,11 +85,25 @@ fn gas(law: ContactLaw, steps_per_contact: f64, physical_time: Option<f64>, step
         was = now;
     }
     let end_dev = sim.last_record().energy() - e0;
-    (Run { e0, max_dev, end_dev, contacts, steps }, dt * steps as f64)
+    (
+        Run {
+            e0,
+            max_dev,
+            end_dev,
+            contacts,
+            steps,
+        },
+        dt * steps as f64,
+    )
 }
 
 fn elastic() -> ContactLaw {
-    ContactLaw { y_star: 7.5e6, a: 0.0, gamma_s: 0.0, mu: 0.0 }
+    ContactLaw {
+        y_star: 7.5e6,
+        a: 0.0,
+        gamma_s: 0.0,
+        mu: 0.0,
+    }
 }
 
 #[test]
@@ -85,12 +118,24 @@ fn grain_gas_conserves_energy() {
         run.end_dev / run.e0
     );
     // Enough collisions for the test to mean something (each grain collides many times).
-    assert!(run.contacts > 10 * GRAINS as u64, "only {} contacts", run.contacts);
+    assert!(
+        run.contacts > 10 * GRAINS as u64,
+        "only {} contacts",
+        run.contacts
+    );
     // 1e-4: with 100 steps per contact a single collision's energy error is ~1e-5 of the
     // pair's energy and returns to ~0 after it (symplectic scheme); a drift beyond 1e-4 of the
     // total after thousands of collisions would mean a non-conservative force or a bias.
-    assert!(run.end_dev.abs() < 1e-4 * run.e0, "energy drifted by {:.3e}", run.end_dev / run.e0);
-    assert!(run.max_dev < 1e-4 * run.e0, "energy deviated by {:.3e}", run.max_dev / run.e0);
+    assert!(
+        run.end_dev.abs() < 1e-4 * run.e0,
+        "energy drifted by {:.3e}",
+        run.end_dev / run.e0
+    );
+    assert!(
+        run.max_dev < 1e-4 * run.e0,
+        "energy deviated by {:.3e}",
+        run.max_dev / run.e0
+    );
 }
 
 #[test]
@@ -128,14 +173,36 @@ fn with_shear_energy_plus_dissipated_work_is_conserved() {
     // but energy + the work the shear dissipated (trapezoid rule over the steps, as the
     // engine's ledger does) is. 1e-4 of E0, as for the conservative gas (observed 7e-6): the
     // shear dissipates about half of E0 in this run, integrated to second order.
-    let law = ContactLaw { y_star: 7.5e6, a: 0.0, gamma_s: 30.0, mu: 0.5 };
-    let container = Container { length: SIDE, height: Some(SIDE) };
-    let init = InitialState { grains: GRAINS, radius: RADIUS, radius_spread: 0.1, density: DENSITY, region_height: SIDE, speed: 1.0, seed: 3 };
+    let law = ContactLaw {
+        y_star: 7.5e6,
+        a: 0.0,
+        gamma_s: 30.0,
+        mu: 0.5,
+    };
+    let container = Container {
+        length: SIDE,
+        height: Some(SIDE),
+    };
+    let init = InitialState {
+        grains: GRAINS,
+        radius: RADIUS,
+        radius_spread: 0.1,
+        density: DENSITY,
+        region_height: SIDE,
+        speed: 1.0,
+        seed: 3,
+    };
     let particles = random_bed(&container, &init).unwrap();
     let v_max = particles.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
     let m_min = sphere_mass(0.9 * RADIUS, DENSITY);
     let dt = hertz_duration(law.y_star, 0.45 * RADIUS, 0.5 * m_min, 2.0 * v_max) / 100.0;
-    let model = Model { grain_law: law, wall_law: law, container, drive: Drive::Fixed, gravity: 0.0 };
+    let model = Model {
+        grain_law: law,
+        wall_law: law,
+        container,
+        drive: Drive::Fixed,
+        gravity: 0.0,
+    };
     let mut scene = Scene::new(particles);
     let mut sim = Simulation::new(model, dt, &scene, Limits::default()).unwrap();
     let e0 = sim.last_record().energy();
@@ -143,12 +210,24 @@ fn with_shear_energy_plus_dissipated_work_is_conserved() {
     let (mut work, mut worst) = (0.0, 0.0f64);
     for _ in 0..100_000 {
         let r = sim.step(&mut scene).unwrap();
-        assert_eq!(r.sums.normal_grain + r.sums.normal_wall, 0.0, "a = 0 but normal damping dissipates");
+        assert_eq!(
+            r.sums.normal_grain + r.sums.normal_wall,
+            0.0,
+            "a = 0 but normal damping dissipates"
+        );
         work += 0.5 * dt * (p_prev + r.sums.dissipated());
         p_prev = r.sums.dissipated();
         worst = worst.max((r.energy() + work - e0).abs());
     }
-    println!("shear dissipated {:.3e} of E0; worst |E + W − E0|/E0 = {:.3e}", work / e0, worst / e0);
+    println!(
+        "shear dissipated {:.3e} of E0; worst |E + W − E0|/E0 = {:.3e}",
+        work / e0,
+        worst / e0
+    );
     assert!(work > 1e-3 * e0, "the shear did hardly anything: {work}");
-    assert!(worst < 1e-4 * e0, "E + W_diss deviates by {:.3e} E0", worst / e0);
+    assert!(
+        worst < 1e-4 * e0,
+        "E + W_diss deviates by {:.3e} E0",
+        worst / e0
+    );
 }

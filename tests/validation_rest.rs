@@ -25,7 +25,10 @@ fn pile_model() -> Model {
     Model {
         grain_law: paper_law(),
         wall_law: paper_law(),
-        container: Container { length: LENGTH, height: Some(HEIGHT) },
+        container: Container {
+            length: LENGTH,
+            height: Some(HEIGHT),
+        },
         drive: Drive::Fixed,
         gravity: G,
     }
@@ -54,7 +57,10 @@ fn poured() -> (Scene, f64) {
 /// The engine's energy guard switched off (see `resting_grains_do_not_trip_the_energy_guard`:
 /// it reports a pile at rest as unstable once its kinetic energy is ~1e-13 J).
 fn no_guard() -> Limits {
-    Limits { ledger_window: u64::MAX, ..Limits::default() }
+    Limits {
+        ledger_window: u64::MAX,
+        ..Limits::default()
+    }
 }
 
 #[test]
@@ -74,14 +80,20 @@ fn poured_pile_comes_to_rest_and_stays() {
         t += every as f64 * dt;
         let k = ke(sim.last_record());
         history.push((t, k));
-        println!("t = {t:.2} s: KE/(N m g R) = {k:.3e}, contacts {}", sim.last_record().sums.grain_contacts);
+        println!(
+            "t = {t:.2} s: KE/(N m g R) = {k:.3e}, contacts {}",
+            sim.last_record().sums.grain_contacts
+        );
     }
     let at_rest = history.last().unwrap().1;
     // At rest within 2.5 s: below 1e-6 m g R per grain (a speed ~ 4e-4 m/s, 1e-4 of the fall
     // speed). The pile's vibrations decay at about a ω₀²/2 ≈ 4 /s in amplitude on the resting
     // contacts (observed: KE falls ×3.5 every 0.25 s once settled, 1e-6 is crossed at ~1.7 s
     // and 5e-9 is reached at 2.5 s).
-    assert!(at_rest < 1e-6, "not at rest after 2.5 s: KE = {at_rest:.3e} m g R per grain");
+    assert!(
+        at_rest < 1e-6,
+        "not at rest after 2.5 s: KE = {at_rest:.3e} m g R per grain"
+    );
     // Phase 2: 1 more second. It stays at rest: the kinetic energy never climbs above 10× its
     // value at t = 2.5 s nor above the rest threshold (a creeping or self-exciting pile would).
     let mut worst = 0.0f64;
@@ -92,18 +104,31 @@ fn poured_pile_comes_to_rest_and_stays() {
         println!("t = {t:.2} s: KE/(N m g R) = {k:.3e}");
         worst = worst.max(k);
     }
-    assert!(worst < 1e-6 && worst < 10.0 * at_rest, "the pile did not stay at rest: KE rose to {worst:.3e} m g R per grain");
+    assert!(
+        worst < 1e-6 && worst < 10.0 * at_rest,
+        "the pile did not stay at rest: KE rose to {worst:.3e} m g R per grain"
+    );
     // What is left (observed: ~4.5e-8 m g R per grain, constant from t ≈ 3 s) is a rattler: one
     // grain rolling without slip on the floor in a cavity of the pile at ~1 mm/s (the model
     // has no rolling resistance, and at such speeds ε → 1). Printed for the record.
     let p = &scene.particles;
-    let fastest = (0..p.len()).max_by(|&a, &b| p.vel[a].norm().total_cmp(&p.vel[b].norm())).unwrap();
-    println!("fastest grain {fastest}: pos {:?} vel {:?} R Ω {:.3e}", p.pos[fastest], p.vel[fastest], p.omega[fastest] * p.radius[fastest]);
+    let fastest = (0..p.len())
+        .max_by(|&a, &b| p.vel[a].norm().total_cmp(&p.vel[b].norm()))
+        .unwrap();
+    println!(
+        "fastest grain {fastest}: pos {:?} vel {:?} R Ω {:.3e}",
+        p.pos[fastest],
+        p.vel[fastest],
+        p.omega[fastest] * p.radius[fastest]
+    );
     // The grains are in the lower part of the box, none above half the height.
     let top = scene.particles.pos.iter().map(|p| p.y).fold(0.0, f64::max);
     assert!(top < 0.5 * HEIGHT, "a grain rests at y = {top}");
     // The neighbour list on the pile.
-    assert_eq!(list_contacts(sim.neighbors(), &scene.particles), brute_force_contacts(&scene.particles));
+    assert_eq!(
+        list_contacts(sim.neighbors(), &scene.particles),
+        brute_force_contacts(&scene.particles)
+    );
 }
 
 #[test]
@@ -118,12 +143,24 @@ fn neighbour_list_matches_brute_force_on_the_pile_throughout() {
     for _ in 0..1000 {
         sim.run(&mut scene, 50, &mut ()).unwrap();
         let brute = brute_force_contacts(&scene.particles);
-        assert_eq!(list_contacts(sim.neighbors(), &scene.particles), brute, "at step {}", scene.step);
+        assert_eq!(
+            list_contacts(sim.neighbors(), &scene.particles),
+            brute,
+            "at step {}",
+            scene.step
+        );
         max_contacts = max_contacts.max(brute.len());
         checks += 1;
     }
-    println!("{checks} checks, up to {max_contacts} contacts, {} rebuilds", sim.neighbor_builds());
-    assert!(sim.neighbor_builds() > 50, "too few rebuilds ({}) to test them", sim.neighbor_builds());
+    println!(
+        "{checks} checks, up to {max_contacts} contacts, {} rebuilds",
+        sim.neighbor_builds()
+    );
+    assert!(
+        sim.neighbor_builds() > 50,
+        "too few rebuilds ({}) to test them",
+        sim.neighbor_builds()
+    );
     assert!(max_contacts > GRAINS, "too few contacts ({max_contacts})");
 }
 
@@ -144,7 +181,8 @@ fn dense_random(n: usize, side: f64, seed: u64) -> Particles {
         assert!(tries < 10_000_000, "could not place {n} grains");
         let r = RADIUS * (0.8 + 0.4 * rnd());
         let pos = Vec2::new(r + (side - 2.0 * r) * rnd(), r + (side - 2.0 * r) * rnd());
-        let ok = (0..p.len()).all(|j| (p.pos[j] - pos).norm() > p.radius[j] + r - 0.4 * r.min(p.radius[j]));
+        let ok = (0..p.len())
+            .all(|j| (p.pos[j] - pos).norm() > p.radius[j] + r - 0.4 * r.min(p.radius[j]));
         if ok {
             let vel = Vec2::new(rnd() - 0.5, rnd() - 0.5) * 4.0;
             p.push_sphere(pos, vel, r, DENSITY);
@@ -162,7 +200,10 @@ fn neighbour_list_matches_brute_force_on_a_dense_random_state() {
     let model = Model {
         grain_law: paper_law(),
         wall_law: paper_law(),
-        container: Container { length: side, height: Some(side) },
+        container: Container {
+            length: side,
+            height: Some(side),
+        },
         drive: Drive::Fixed,
         gravity: 0.0,
     };
@@ -176,10 +217,19 @@ fn neighbour_list_matches_brute_force_on_a_dense_random_state() {
     assert_eq!(list_contacts(sim.neighbors(), &scene.particles), initial);
     for _ in 0..1500 {
         sim.step(&mut scene).unwrap();
-        assert_eq!(list_contacts(sim.neighbors(), &scene.particles), brute_force_contacts(&scene.particles), "at step {}", scene.step);
+        assert_eq!(
+            list_contacts(sim.neighbors(), &scene.particles),
+            brute_force_contacts(&scene.particles),
+            "at step {}",
+            scene.step
+        );
     }
     println!("{} rebuilds in 1500 steps", sim.neighbor_builds());
-    assert!(sim.neighbor_builds() > 20, "too few rebuilds ({})", sim.neighbor_builds());
+    assert!(
+        sim.neighbor_builds() > 20,
+        "too few rebuilds ({})",
+        sim.neighbor_builds()
+    );
 }
 
 #[test]
@@ -202,12 +252,20 @@ fn resting_grains_do_not_trip_the_energy_guard() {
     let xi_eq = (1.5 * m * G / (law.y_star * RADIUS.sqrt())).powf(2.0 / 3.0);
     let mut p = Particles::default();
     for k in 0..10 {
-        p.push_sphere(Vec2::new(0.02 + 0.03 * k as f64, RADIUS - xi_eq), Vec2::zeros(), RADIUS, DENSITY);
+        p.push_sphere(
+            Vec2::new(0.02 + 0.03 * k as f64, RADIUS - xi_eq),
+            Vec2::zeros(),
+            RADIUS,
+            DENSITY,
+        );
     }
     let mut scene = Scene::new(p);
     let mut sim = Simulation::new(pile_model(), 2e-5, &scene, Limits::default()).unwrap();
     let result = sim.run(&mut scene, 20_000, &mut ());
-    assert!(result.is_ok(), "grains at rest were reported unstable: {result:?}");
+    assert!(
+        result.is_ok(),
+        "grains at rest were reported unstable: {result:?}"
+    );
     let k = sim.last_record().kinetic;
     assert!(k < 1e-20, "the resting row moved: KE = {k:.3e} J");
 }

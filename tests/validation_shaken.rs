@@ -26,11 +26,24 @@ fn check(frequency: f64, velocity_amplitude: f64, grains: usize) {
     // The two ways agree to 1 %: both are integrals of the same step records (trapezoid), so
     // their difference is the integrator's energy error over the window (~1e-4 at 50 steps per
     // contact), far below the paper's "a few per cent".
-    assert!(m.energy_balance_rel_error < 0.01, "balance error {}", m.energy_balance_rel_error);
+    assert!(
+        m.energy_balance_rel_error < 0.01,
+        "balance error {}",
+        m.energy_balance_rel_error
+    );
     // Channels add up to the total (they are the same sums split four ways): 1e-12 relative.
-    assert!((channel_sum - m.power_contacts).abs() <= 1e-12 * m.power_contacts, "{channel_sum} vs {}", m.power_contacts);
+    assert!(
+        (channel_sum - m.power_contacts).abs() <= 1e-12 * m.power_contacts,
+        "{channel_sum} vs {}",
+        m.power_contacts
+    );
     // Each channel is a dissipation: ≥ 0. Grains collide with each other and with the walls.
-    for c in [ch.normal_grain, ch.shear_grain, ch.normal_wall, ch.shear_wall] {
+    for c in [
+        ch.normal_grain,
+        ch.shear_grain,
+        ch.normal_wall,
+        ch.shear_wall,
+    ] {
         assert!(c >= 0.0 && c.is_finite());
     }
     assert!(ch.normal_grain > 0.0 && ch.normal_wall > 0.0);
@@ -41,7 +54,11 @@ fn check(frequency: f64, velocity_amplitude: f64, grains: usize) {
     // dissipation (the same integrator-error argument, cycle by cycle; discarded ones too).
     for (k, c) in out.cycles.iter().enumerate() {
         let rel = c.balance_residual().abs() / c.dissipated();
-        println!("cycle {k}: dissipated {:.4e} J, residual {:.2e} of it", c.dissipated(), rel);
+        println!(
+            "cycle {k}: dissipated {:.4e} J, residual {:.2e} of it",
+            c.dissipated(),
+            rel
+        );
         assert!(rel < 0.01, "cycle {k}: residual {rel}");
         assert_eq!(c.steps, plan.steps_per_cycle);
     }

@@ -15,7 +15,9 @@
 mod common;
 
 use common::paper_law;
-use common::reference::{engine_collision, EngineCollision, free_model, head_on, pair_of, Target, DENSITY, R};
+use common::reference::{
+    engine_collision, free_model, head_on, pair_of, EngineCollision, Target, DENSITY, R,
+};
 use granular_damper::core::contact::{contact, PairConstants};
 use granular_damper::core::math::{tangent, Vec2};
 use granular_damper::core::particles::{sphere_mass, Particles};
@@ -69,10 +71,16 @@ fn sliding_sphere_ends_rolling_at_five_sevenths() {
         // phase (rate k γ_S = 105 /s) bring the slip below 1e-10 v₀.
         let (v, omega, slip) = slide_on_floor(v0, 0.0, 0.4);
         let ratio = v / v0;
-        println!("v0 = {v0}: v/v0 = {ratio:.12} (5/7 = {:.12}), Ω = {omega:.6}, slip = {slip:.2e}", 5.0 / 7.0);
+        println!(
+            "v0 = {v0}: v/v0 = {ratio:.12} (5/7 = {:.12}), Ω = {omega:.6}, slip = {slip:.2e}",
+            5.0 / 7.0
+        );
         // The requested tolerance is 1 %; in this scheme m R v_x − I Ω is conserved exactly
         // (the same F_S kicks v and Ω), so we hold it to 1e-9.
-        assert!((ratio - 5.0 / 7.0).abs() < 1e-9, "v0 = {v0}: v/v0 = {ratio}");
+        assert!(
+            (ratio - 5.0 / 7.0).abs() < 1e-9,
+            "v0 = {v0}: v/v0 = {ratio}"
+        );
         // Rolling: v + R Ω → 0 (Ω is counter-clockwise, so rolling to +x has Ω < 0).
         assert!(slip.abs() < 1e-9 * v0.abs(), "v0 = {v0}: slip {slip}");
     }
@@ -82,7 +90,10 @@ fn sliding_sphere_ends_rolling_at_five_sevenths() {
 fn spinning_sphere_set_down_ends_at_two_sevenths() {
     let omega0 = 100.0; // R Ω₀ = 1 m/s
     let (v, omega, slip) = slide_on_floor(0.0, omega0, 0.4);
-    println!("Ω0 = {omega0}: v = {v:.12} (−2/7 R Ω0 = {:.12}), Ω = {omega}, slip = {slip:.2e}", -2.0 / 7.0 * R * omega0);
+    println!(
+        "Ω0 = {omega0}: v = {v:.12} (−2/7 R Ω0 = {:.12}), Ω = {omega}, slip = {slip:.2e}",
+        -2.0 / 7.0 * R * omega0
+    );
     // Same exact conservation as above (1e-9 relative).
     assert!((v + 2.0 / 7.0 * R * omega0).abs() < 1e-9 * R * omega0);
     assert!(slip.abs() < 1e-9 * R * omega0);
@@ -92,7 +103,10 @@ fn spinning_sphere_set_down_ends_at_two_sevenths() {
 fn rolling_sphere_keeps_rolling() {
     // Already rolling: v_rel = 0 exactly ⇒ no shear ⇒ v and Ω unchanged (to roundoff).
     let (v, omega, slip) = slide_on_floor(1.0, -1.0 / R, 0.05);
-    assert!((v - 1.0).abs() < 1e-12 && (omega + 1.0 / R).abs() < 1e-10 && slip.abs() < 1e-12, "{v} {omega} {slip}");
+    assert!(
+        (v - 1.0).abs() < 1e-12 && (omega + 1.0 / R).abs() < 1e-10 && slip.abs() < 1e-12,
+        "{v} {omega} {slip}"
+    );
 }
 
 /// Geometry of a touching pair at angle `theta`, overlap `xi`, centred at `c`.
@@ -120,12 +134,20 @@ fn co_rotating_pair_feels_no_shear_from_the_contact_function() {
         // rolls on itself like two points of one rigid body at the contact arms R): v_rel = 0.
         let c = contact::<true>(&law, pair, xi, n, t * (-2.0 * omega * R), 2.0 * R * omega);
         // |F_S| < 1e-12 F_N: the slip is zero up to the roundoff of t̂·t̂ = 1.
-        assert!(c.shear.abs() < 1e-12 * f_el, "θ = {theta}: F_S = {} vs F_N = {f_el}", c.shear);
+        assert!(
+            c.shear.abs() < 1e-12 * f_el,
+            "θ = {theta}: F_S = {} vs F_N = {f_el}",
+            c.shear
+        );
         assert!((c.force.dot(&n) - f_el).abs() < 1e-12 * f_el);
 
         // (b) Meshing gears: centres at rest, Ω_i = Ω, Ω_j = −Ω: the surfaces move together.
         let c = contact::<true>(&law, pair, xi, n, Vec2::zeros(), R * omega + R * -omega);
-        assert_eq!(c.shear, 0.0, "θ = {theta}: meshing gears feel F_S = {}", c.shear);
+        assert_eq!(
+            c.shear, 0.0,
+            "θ = {theta}: meshing gears feel F_S = {}",
+            c.shear
+        );
 
         // (c) The rigid rotation about the pair's centre: centre velocities Ω ẑ × (r − c), both
         // spins Ω. With the law's arms R (not R − ξ/2) the slip is Ω ξ, not 0: the shear is
@@ -142,7 +164,12 @@ fn co_rotating_pair_feels_no_shear_from_the_contact_function() {
             c.shear
         );
         let wrong_sign = contact::<true>(&law, pair, xi, n, v_i - v_j, R * omega - R * omega);
-        assert!(c.shear.abs() < 0.01 * wrong_sign.shear.abs(), "θ = {theta}: {} vs {}", c.shear, wrong_sign.shear);
+        assert!(
+            c.shear.abs() < 0.01 * wrong_sign.shear.abs(),
+            "θ = {theta}: {} vs {}",
+            c.shear,
+            wrong_sign.shear
+        );
     }
 }
 
@@ -183,10 +210,22 @@ fn co_rotating_pair_torques_stay_zero_in_the_engine() {
         // ~1e-17 of them, so the shear is ~1e-20 of the Coulomb scale: Ω unchanged to 1e-15
         // relative, and the energy the shear dissipates per step below 1e-20 of the stored
         // elastic energy at the start (4.4e-8 J).
-        assert!((p.omega[0] - omega).abs() <= 1e-15 * omega && (p.omega[1] + omega).abs() <= 1e-15 * omega, "step {step}: Ω = {:?}", p.omega);
-        assert!(r.sums.shear_grain * dt < 1e-20 * e0, "step {step}: shear power {}", r.sums.shear_grain);
+        assert!(
+            (p.omega[0] - omega).abs() <= 1e-15 * omega
+                && (p.omega[1] + omega).abs() <= 1e-15 * omega,
+            "step {step}: Ω = {:?}",
+            p.omega
+        );
+        assert!(
+            r.sums.shear_grain * dt < 1e-20 * e0,
+            "step {step}: shear power {}",
+            r.sums.shear_grain
+        );
     }
-    assert!(in_contact > 10, "the pair was in contact for only {in_contact} steps");
+    assert!(
+        in_contact > 10,
+        "the pair was in contact for only {in_contact} steps"
+    );
 
     // (b) Contact points co-moving (centre velocities ∓ΩR t̂, both spins Ω) and (c) the rigid
     // rotation about the pair's centre (centre velocities Ω ẑ × (r − c), both spins Ω). Once
@@ -196,9 +235,16 @@ fn co_rotating_pair_torques_stay_zero_in_the_engine() {
     // step), (c) < 2e-3 of it (the O(ξ) residue γ_S m_eff Ω ξ of the contact-function test,
     // 1.1e-3 of μ F_N here) — and equal on both grains (M_i = M_j = F_S R, to 1e-9 of the
     // change), over the whole run too.
-    for (case, bound) in [("co-moving contact points", 1e-6), ("rigid co-rotation", 2e-3)] {
+    for (case, bound) in [
+        ("co-moving contact points", 1e-6),
+        ("rigid co-rotation", 2e-3),
+    ] {
         let (ri, rj, n, d) = pair_geometry(0.7, xi);
-        let vi = if case == "rigid co-rotation" { Vec2::new(-n.y, n.x) * (omega * 0.5 * d) } else { tangent(n) * (-omega * R) };
+        let vi = if case == "rigid co-rotation" {
+            Vec2::new(-n.y, n.x) * (omega * 0.5 * d)
+        } else {
+            tangent(n) * (-omega * R)
+        };
         let mut p = Particles::default();
         p.push_sphere(ri, vi, R, DENSITY);
         p.push_sphere(rj, -vi, R, DENSITY);
@@ -207,14 +253,26 @@ fn co_rotating_pair_torques_stay_zero_in_the_engine() {
         let mut scene = Scene::new(p);
         let mut sim = Simulation::new(free_model(law, 0.0), dt, &scene, Limits::default()).unwrap();
         sim.step(&mut scene).unwrap();
-        let (d0, d1) = (scene.particles.omega[0] - omega, scene.particles.omega[1] - omega);
+        let (d0, d1) = (
+            scene.particles.omega[0] - omega,
+            scene.particles.omega[1] - omega,
+        );
         println!("{case}: first-step ΔΩ = {d0:.3e}, {d1:.3e} rad/s; wrong-sign step {wrong_step:.3e}; ratio {:.2e}", d0.abs() / wrong_step);
         assert!(d0.abs() < bound * wrong_step, "{case}: ΔΩ = {d0}");
-        assert!((d0 - d1).abs() <= 1e-9 * d0.abs() + 1e-15, "{case}: unequal torques {d0} vs {d1}");
+        assert!(
+            (d0 - d1).abs() <= 1e-9 * d0.abs() + 1e-15,
+            "{case}: unequal torques {d0} vs {d1}"
+        );
         for _ in 0..2000 {
             sim.step(&mut scene).unwrap();
-            let (d0, d1) = (scene.particles.omega[0] - omega, scene.particles.omega[1] - omega);
-            assert!((d0 - d1).abs() <= 1e-9 * d0.abs() + 1e-15, "{case}: unequal torques {d0} vs {d1}");
+            let (d0, d1) = (
+                scene.particles.omega[0] - omega,
+                scene.particles.omega[1] - omega,
+            );
+            assert!(
+                (d0 - d1).abs() <= 1e-9 * d0.abs() + 1e-15,
+                "{case}: unequal torques {d0} vs {d1}"
+            );
         }
     }
 }
@@ -227,7 +285,8 @@ fn slip(target: Target, e: &EngineCollision) -> f64 {
     let p = &e.separated;
     match target {
         Target::Grain => {
-            let d = (p.pos[0] - p.vel[0] * e.separation_lag) - (p.pos[1] - p.vel[1] * e.separation_lag);
+            let d =
+                (p.pos[0] - p.vel[0] * e.separation_lag) - (p.pos[1] - p.vel[1] * e.separation_lag);
             let t = tangent(d / d.norm());
             (p.vel[0] - p.vel[1]).dot(&t) + R * (p.omega[0] + p.omega[1])
         }
@@ -261,7 +320,10 @@ fn oblique_impact_viscous_branch() {
             // it), and the scheme applies it for (steps ending in contact) × dt, which differs
             // from the true duration by less than one step; the capped edges add ~1e-4.
             let tol = k * law.gamma_s * e.dt + 1e-4;
-            assert!(rel.abs() < tol, "{target:?} @{steps}: ratio {ratio}, expected {expected}, tol {tol:.1e}");
+            assert!(
+                rel.abs() < tol,
+                "{target:?} @{steps}: ratio {ratio}, expected {expected}, tol {tol:.1e}"
+            );
             // The normal restitution is untouched by the shear (1e-3 as in the head-on tests).
             assert!((e.restitution - reference.restitution).abs() < 1e-3);
         }
@@ -297,9 +359,15 @@ fn oblique_impact_coulomb_branch() {
             assert!(after * sign > 0.0);
             // With the engine's own ε the relation is exact in the scheme (the same F_N
             // impulse enters both the normal and the tangential kicks): 1e-9 relative.
-            assert!((after.abs() - (v_t - drop_engine)).abs() < 1e-9 * v_t, "{target:?}: {after}");
+            assert!(
+                (after.abs() - (v_t - drop_engine)).abs() < 1e-9 * v_t,
+                "{target:?}: {after}"
+            );
             // With the reference ε: the ε error (≤ 1e-3) times k μ v_n ⇒ ≤ 1.75e-4 m/s.
-            assert!((after.abs() - (v_t - drop_reference)).abs() < 1.75e-4, "{target:?}: {after}");
+            assert!(
+                (after.abs() - (v_t - drop_reference)).abs() < 1.75e-4,
+                "{target:?}: {after}"
+            );
         }
     }
 }
@@ -331,6 +399,8 @@ fn shear_never_increases_slip_in_contact_function() {
         assert!(c.shear * v_rel <= 0.0);
         assert!(c.shear.abs() <= law.gamma_s * pair.m_eff * v_rel.abs() * (1.0 + 1e-12));
         assert!(c.shear.abs() <= law.mu * f_n * (1.0 + 1e-12) + 1e-300);
-        assert!((c.power_shear - (c.shear * v_rel).abs()).abs() <= 1e-12 * c.power_shear.abs() + 1e-300);
+        assert!(
+            (c.power_shear - (c.shear * v_rel).abs()).abs() <= 1e-12 * c.power_shear.abs() + 1e-300
+        );
     }
 }

@@ -27,7 +27,8 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let base = parse_design(PAPER_PRESET, "paper", &Overrides::default()).map_err(Failure::bad_input)?;
+    let base =
+        parse_design(PAPER_PRESET, "paper", &Overrides::default()).map_err(Failure::bad_input)?;
     let scenes: Vec<_> = standard_scenes(&base, args.scaling)
         .into_iter()
         .filter(|s| args.scene.as_deref().is_none_or(|f| s.name.contains(f)))
@@ -36,9 +37,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
     for s in &scenes {
         let r = run_scene(s, args.steps).map_err(Failure::unstable)?;
         if args.json {
-            println!("{}", serde_json::to_string(&r).map_err(anyhow::Error::from)?);
+            println!(
+                "{}",
+                serde_json::to_string(&r).map_err(anyhow::Error::from)?
+            );
         } else {
-            eprintln!("{:<26} {:>10.3e} particle-steps/s", r.scene, r.particle_steps_per_second);
+            eprintln!(
+                "{:<26} {:>10.3e} particle-steps/s",
+                r.scene, r.particle_steps_per_second
+            );
         }
         results.push(r);
     }

@@ -43,7 +43,11 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<String>,
     /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "velocity_amplitude")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        conflicts_with = "velocity_amplitude"
+    )]
     pub amplitude: Option<String>,
     /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
     #[arg(long, allow_hyphen_values = true)]
@@ -83,12 +87,16 @@ pub fn parse_tolerance(text: &str) -> Result<f64, String> {
         Some(n) => (n.trim(), 0.01),
         None => (t, 1.0),
     };
-    let v: f64 = num.parse().map_err(|_| format!("--tolerance {text:?}: give a fraction (0.05) or a percentage (5%)"))?;
+    let v: f64 = num.parse().map_err(|_| {
+        format!("--tolerance {text:?}: give a fraction (0.05) or a percentage (5%)")
+    })?;
     let v = v * scale;
     if v > 0.0 && v < 1.0 {
         Ok(v)
     } else {
-        Err(format!("--tolerance {text:?}: must lie between 0 and 100 %"))
+        Err(format!(
+            "--tolerance {text:?}: must lie between 0 and 100 %"
+        ))
     }
 }
 
@@ -110,7 +118,8 @@ impl Drop for RunBar {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let tolerance = parse_tolerance(&args.tolerance).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
+    let tolerance =
+        parse_tolerance(&args.tolerance).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
     let design = load_design(&args.design, &args.overrides()).map_err(Failure::bad_input)?;
     let settings = ConvergenceSettings {
         tolerance,
@@ -120,7 +129,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
     };
     let show = !args.json && std::io::stderr().is_terminal();
     let mut on_run = |label: &str| -> Box<dyn Progress> {
-        let bar = if show { ProgressBar::new(1) } else { ProgressBar::hidden() };
+        let bar = if show {
+            ProgressBar::new(1)
+        } else {
+            ProgressBar::hidden()
+        };
         bar.set_style(
             ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% eta {eta}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar())
@@ -133,10 +146,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
         convergence::ConvergenceError::Settings(_) => Failure::bad_input(e),
         convergence::ConvergenceError::Run { .. } => Failure::unstable(e),
     })?;
-    let dir = args.out.clone().unwrap_or_else(|| design.report.dir.join("convergence"));
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| design.report.dir.join("convergence"));
     let files = write_chart(&result, &dir).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     if args.json {
-        let mut v = serde_json::to_value(&result).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+        let mut v =
+            serde_json::to_value(&result).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
         v["chart"] = serde_json::json!({ "png": files.png, "svg": files.svg });
         println!("{v}");
     } else {
@@ -151,7 +168,14 @@ pub fn stat_table(c: &Convergence) -> Table {
     let s = &c.statistical;
     let mut t = Table::new();
     t.load_style(UTF8_FULL);
-    t.set_header(vec!["cycles averaged", "b [1/s]", "± [1/s]", "relative error", "run time of the cycles [s]", "below tolerance"]);
+    t.set_header(vec![
+        "cycles averaged",
+        "b [1/s]",
+        "± [1/s]",
+        "relative error",
+        "run time of the cycles [s]",
+        "below tolerance",
+    ]);
     for p in &s.points {
         t.add_row(vec![
             p.cycles.to_string(),
@@ -193,10 +217,23 @@ pub fn disc_table(c: &Convergence) -> Table {
             format!("{}", p.steps_per_contact),
             format!("{:.3e}", p.dt),
             format!("{:.4}", p.b),
-            p.b_stderr.map_or_else(|| "n/a".into(), |e| format!("{e:.4}")),
-            if p.reference { "0 (reference)".into() } else { pct(p.rel_diff) },
-            if p.reference { String::new() } else { pct(p.rel_noise) },
-            if p.reference { String::new() } else { pct(p.error_bound) },
+            p.b_stderr
+                .map_or_else(|| "n/a".into(), |e| format!("{e:.4}")),
+            if p.reference {
+                "0 (reference)".into()
+            } else {
+                pct(p.rel_diff)
+            },
+            if p.reference {
+                String::new()
+            } else {
+                pct(p.rel_noise)
+            },
+            if p.reference {
+                String::new()
+            } else {
+                pct(p.error_bound)
+            },
             format!("{:.2e}", p.energy_balance_rel_error),
             format!("{:.3}", p.wall_seconds),
             note,
@@ -222,7 +259,9 @@ pub fn text_report(c: &Convergence) -> String {
     );
     out += &format!("{}\n", stat_table(c));
     for r in &s.unsteady_reasons {
-        out += &format!("warning: the long run is not steady ({r}); discard more cycles (--cycles-skip)\n");
+        out += &format!(
+            "warning: the long run is not steady ({r}); discard more cycles (--cycles-skip)\n"
+        );
     }
     if let Some(k) = s.slope {
         let shape = if (-0.8..=-0.2).contains(&k) {
@@ -270,7 +309,10 @@ pub fn text_report(c: &Convergence) -> String {
             );
         }
         Verdict::NoneTested { reason } => {
-            out += &format!("none of the tested settings reaches {}: {reason}.\n", pct(c.tolerance));
+            out += &format!(
+                "none of the tested settings reaches {}: {reason}.\n",
+                pct(c.tolerance)
+            );
         }
     }
     out
@@ -279,13 +321,21 @@ pub fn text_report(c: &Convergence) -> String {
 /// Writes `convergence.png` and `convergence.svg` into `dir`.
 pub fn write_chart(c: &Convergence, dir: &Path) -> Result<ChartFiles, charts::ChartError> {
     let mut chart = XyChart::new(
-        format!("Error of b against run time — {} ({} grains)", c.design, c.grains),
+        format!(
+            "Error of b against run time — {} ({} grains)",
+            c.design, c.grains
+        ),
         "run time [s]",
         "relative error of b",
     );
     chart.x_axis = Axis::log();
     chart.y_axis = Axis::log();
-    let stat: Vec<(f64, f64)> = c.statistical.points.iter().map(|p| (p.run_seconds, p.rel_error)).collect();
+    let stat: Vec<(f64, f64)> = c
+        .statistical
+        .points
+        .iter()
+        .map(|p| (p.run_seconds, p.rel_error))
+        .collect();
     chart.series.push(
         Series::new(
             format!("statistical (averaged cycles {}…{})", first_n(c), last_n(c)),
@@ -301,12 +351,30 @@ pub fn write_chart(c: &Convergence, dir: &Path) -> Result<ChartFiles, charts::Ch
         .filter(|p| !p.reference)
         .map(|p| (p.wall_seconds, p.rel_diff))
         .collect();
-    let spcs: Vec<String> = c.discretisation.points.iter().filter(|p| !p.reference).map(|p| format!("{}", p.steps_per_contact)).collect();
-    let reference = c.discretisation.points.iter().find(|p| p.reference).map(|p| p.steps_per_contact).unwrap_or(f64::NAN);
+    let spcs: Vec<String> = c
+        .discretisation
+        .points
+        .iter()
+        .filter(|p| !p.reference)
+        .map(|p| format!("{}", p.steps_per_contact))
+        .collect();
+    let reference = c
+        .discretisation
+        .points
+        .iter()
+        .find(|p| p.reference)
+        .map(|p| p.steps_per_contact)
+        .unwrap_or(f64::NAN);
     chart.series.push(
-        Series::new(format!("discretisation |Δb|/b_ref ({} steps/contact; ref {reference})", spcs.join(", ")), disc)
-            .marker(Marker::Square)
-            .with_line(),
+        Series::new(
+            format!(
+                "discretisation |Δb|/b_ref ({} steps/contact; ref {reference})",
+                spcs.join(", ")
+            ),
+            disc,
+        )
+        .marker(Marker::Square)
+        .with_line(),
     );
     let noise: Vec<(f64, f64)> = c
         .discretisation
@@ -316,9 +384,15 @@ pub fn write_chart(c: &Convergence, dir: &Path) -> Result<ChartFiles, charts::Ch
         .map(|p| (p.wall_seconds, p.rel_noise))
         .collect();
     chart.series.push(
-        Series::new("statistical noise of each difference", noise).marker(Marker::Square).open().color(charts::palette(1)),
+        Series::new("statistical noise of each difference", noise)
+            .marker(Marker::Square)
+            .open()
+            .color(charts::palette(1)),
     );
-    chart.ref_lines.push(RefLine::horizontal(c.tolerance, format!("tolerance {}", pct(c.tolerance))));
+    chart.ref_lines.push(RefLine::horizontal(
+        c.tolerance,
+        format!("tolerance {}", pct(c.tolerance)),
+    ));
     charts::save(&chart, dir, "convergence")
 }
 

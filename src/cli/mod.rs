@@ -50,10 +50,16 @@ pub struct Failure {
 
 impl Failure {
     fn bad_input(error: impl Into<anyhow::Error>) -> Self {
-        Failure { code: EXIT_BAD_INPUT, error: error.into() }
+        Failure {
+            code: EXIT_BAD_INPUT,
+            error: error.into(),
+        }
     }
     fn unstable(error: impl Into<anyhow::Error>) -> Self {
-        Failure { code: EXIT_UNSTABLE, error: error.into() }
+        Failure {
+            code: EXIT_UNSTABLE,
+            error: error.into(),
+        }
     }
 }
 

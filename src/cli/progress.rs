@@ -10,11 +10,17 @@ pub struct Bar(ProgressBar);
 impl Bar {
     /// A bar with a label, hidden unless `show`.
     pub fn new(label: &str, show: bool) -> Self {
-        let bar = if show { ProgressBar::new(1) } else { ProgressBar::hidden() };
+        let bar = if show {
+            ProgressBar::new(1)
+        } else {
+            ProgressBar::hidden()
+        };
         bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{msg} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
         );
         bar.set_message(label.to_string());
         Bar(bar)

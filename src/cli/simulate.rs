@@ -18,7 +18,11 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub frequency: Option<String>,
     /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "velocity_amplitude")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        conflicts_with = "velocity_amplitude"
+    )]
     pub amplitude: Option<String>,
     /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
     #[arg(long, allow_hyphen_values = true)]

@@ -27,7 +27,10 @@ impl PairConstants {
     /// Constants of a grain of radius `r` [m] and mass `m` [kg] against a flat wall.
     #[inline]
     pub fn wall(law: &ContactLaw, r: f64, m: f64) -> Self {
-        PairConstants { k_n: law.y_star * r.sqrt(), m_eff: m }
+        PairConstants {
+            k_n: law.y_star * r.sqrt(),
+            m_eff: m,
+        }
     }
 }
 
@@ -88,6 +91,12 @@ pub fn contact<const SHEAR: bool>(
             elastic_energy,
         }
     } else {
-        ContactForce { force: n * f_n, shear: 0.0, power_normal, power_shear: 0.0, elastic_energy }
+        ContactForce {
+            force: n * f_n,
+            shear: 0.0,
+            power_normal,
+            power_shear: 0.0,
+            elastic_energy,
+        }
     }
 }

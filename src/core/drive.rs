@@ -22,14 +22,24 @@ pub enum Drive {
 impl Drive {
     /// Sinusoidal drive from frequency `f` [Hz] and amplitude `A` [m].
     pub fn sinusoidal(frequency: f64, amplitude: f64) -> Self {
-        Drive::Sinusoidal { amplitude, omega: TAU * frequency, ramp: 0.0 }
+        Drive::Sinusoidal {
+            amplitude,
+            omega: TAU * frequency,
+            ramp: 0.0,
+        }
     }
 
     /// The same drive with its amplitude ramped up from zero over `ramp` [s].
     pub fn with_ramp(self, ramp: f64) -> Self {
         match self {
             Drive::Fixed => Drive::Fixed,
-            Drive::Sinusoidal { amplitude, omega, .. } => Drive::Sinusoidal { amplitude, omega, ramp },
+            Drive::Sinusoidal {
+                amplitude, omega, ..
+            } => Drive::Sinusoidal {
+                amplitude,
+                omega,
+                ramp,
+            },
         }
     }
 
@@ -38,9 +48,11 @@ impl Drive {
     pub fn position(&self, t: f64) -> f64 {
         match *self {
             Drive::Fixed => 0.0,
-            Drive::Sinusoidal { amplitude, omega, ramp } => {
-                amplitude * ramp_factor(t, ramp).0 * (omega * t).sin()
-            }
+            Drive::Sinusoidal {
+                amplitude,
+                omega,
+                ramp,
+            } => amplitude * ramp_factor(t, ramp).0 * (omega * t).sin(),
         }
     }
 
@@ -49,7 +61,11 @@ impl Drive {
     pub fn velocity(&self, t: f64) -> f64 {
         match *self {
             Drive::Fixed => 0.0,
-            Drive::Sinusoidal { amplitude, omega, ramp } => {
+            Drive::Sinusoidal {
+                amplitude,
+                omega,
+                ramp,
+            } => {
                 let (s, ds) = ramp_factor(t, ramp);
                 amplitude * (s * omega * (omega * t).cos() + ds * (omega * t).sin())
             }
@@ -68,7 +84,9 @@ impl Drive {
     pub fn velocity_amplitude(&self) -> f64 {
         match *self {
             Drive::Fixed => 0.0,
-            Drive::Sinusoidal { amplitude, omega, .. } => amplitude * omega,
+            Drive::Sinusoidal {
+                amplitude, omega, ..
+            } => amplitude * omega,
         }
     }
 }

@@ -99,8 +99,19 @@ pub fn force_pass<const SHEAR: bool, const LID: bool>(
         let dist = dist2.sqrt();
         let n = d / dist;
         let xi = pair.r_sum - dist;
-        let spin = if SHEAR { radius[i] * omega[i] + radius[j] * omega[j] } else { 0.0 };
-        let c = contact::<SHEAR>(input.grain_law, pair.constants, xi, n, vel[i] - vel[j], spin);
+        let spin = if SHEAR {
+            radius[i] * omega[i] + radius[j] * omega[j]
+        } else {
+            0.0
+        };
+        let c = contact::<SHEAR>(
+            input.grain_law,
+            pair.constants,
+            xi,
+            n,
+            vel[i] - vel[j],
+            spin,
+        );
         force[i] += c.force;
         force[j] -= c.force;
         if SHEAR {
@@ -126,8 +137,14 @@ pub fn force_pass<const SHEAR: bool, const LID: bool>(
         // Each wall: (compression, inward normal). At most two walls touch a grain at once.
         let mut touch = |xi: f64, n: Vec2, sums: &mut ForceSums| {
             let spin = if SHEAR { r * omega[i] } else { 0.0 };
-            let c: ContactForce =
-                contact::<SHEAR>(input.wall_law, input.wall_constants[i], xi, n, vel[i] - wall_vel, spin);
+            let c: ContactForce = contact::<SHEAR>(
+                input.wall_law,
+                input.wall_constants[i],
+                xi,
+                n,
+                vel[i] - wall_vel,
+                spin,
+            );
             force[i] += c.force;
             if SHEAR {
                 torque[i] += c.shear * r;

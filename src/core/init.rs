@@ -32,7 +32,8 @@ pub struct InitialState {
 /// Bed height at rest of `grains` disks of mean radius `radius` [m] in a box of length `length`
 /// [m], at [`RESTING_PACKING`] [m].
 pub fn bed_height(grains: usize, radius: f64, radius_spread: f64, length: f64) -> f64 {
-    let mean_area = std::f64::consts::PI * radius * radius * (1.0 + radius_spread * radius_spread / 3.0);
+    let mean_area =
+        std::f64::consts::PI * radius * radius * (1.0 + radius_spread * radius_spread / 3.0);
     grains as f64 * mean_area / (RESTING_PACKING * length)
 }
 
@@ -58,7 +59,15 @@ pub fn random_bed(container: &Container, init: &InitialState) -> Result<Particle
     }
     let rows_for = |h: f64| (((h - 2.0 * r_max) / row_height).floor() as usize) + 1;
     let sites_in = |rows: usize| {
-        (0..rows).map(|k| if k % 2 == 0 { per_row_even } else { per_row_odd(length, r_max, pitch) }).sum::<usize>()
+        (0..rows)
+            .map(|k| {
+                if k % 2 == 0 {
+                    per_row_even
+                } else {
+                    per_row_odd(length, r_max, pitch)
+                }
+            })
+            .sum::<usize>()
     };
     let mut rows = rows_for(init.region_height.max(pitch));
     while sites_in(rows) < init.grains {
@@ -100,7 +109,10 @@ pub fn random_bed(container: &Container, init: &InitialState) -> Result<Particle
     for (k, &r) in radii.iter().enumerate() {
         // Jitter inside the disk of radius (pitch/2 − r) around the site: no overlaps.
         let slack = (0.5 * pitch - r).max(0.0);
-        let (jr, ja) = (slack * rng.random::<f64>().sqrt(), std::f64::consts::TAU * rng.random::<f64>());
+        let (jr, ja) = (
+            slack * rng.random::<f64>().sqrt(),
+            std::f64::consts::TAU * rng.random::<f64>(),
+        );
         let mut pos = sites[k] + Vec2::new(jr * ja.cos(), jr * ja.sin());
         pos.x = pos.x.clamp(r, length - r);
         pos.y = pos.y.max(r);

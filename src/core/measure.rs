@@ -86,13 +86,18 @@ impl Measurement {
         let power_contacts_stderr = error_of_mean(&powers);
         let power_walls = sum(&|c| c.work_walls) / total_time;
         let energy_change_rate = (cycles[n - 1].energy_end - cycles[0].energy_start) / total_time;
-        let energy_balance_rel_error = (power_walls - energy_change_rate - power_contacts).abs() / power_contacts;
+        let energy_balance_rel_error =
+            (power_walls - energy_change_rate - power_contacts).abs() / power_contacts;
         let mv2: Vec<f64> = cycles.iter().map(|c| c.int_mv2 / c.duration).collect();
         let sum_mv2 = sum(&|c| c.int_mv2) / total_time;
         let half = n / 2;
         let (first, second) = (&mv2[..half.max(1)], &mv2[half..]);
         let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
-        let sum_mv2_drift = if n >= 2 { (mean(second) - mean(first)) / sum_mv2 } else { 0.0 };
+        let sum_mv2_drift = if n >= 2 {
+            (mean(second) - mean(first)) / sum_mv2
+        } else {
+            0.0
+        };
         let drift_sigma = if n >= 4 {
             let se = error_of_mean(&mv2).unwrap_or(0.0) / sum_mv2;
             sum_mv2_drift.abs() / (2.0 * se).max(1e-300)
@@ -132,7 +137,10 @@ impl Measurement {
             sum_mv2,
             sum_mv2_drift,
             mean_vbox2: sum(&|c| c.int_vbox2) / total_time,
-            max_overlap_ratio: cycles.iter().map(|c| c.max_overlap_ratio).fold(0.0, f64::max),
+            max_overlap_ratio: cycles
+                .iter()
+                .map(|c| c.max_overlap_ratio)
+                .fold(0.0, f64::max),
             steady: reasons.is_empty(),
             unsteady_reasons: reasons,
         })

@@ -118,11 +118,12 @@ impl NeighborList {
         // One padding column on each side: the stencil below never wraps into another row.
         let nx = ((x_max - x_min) / cell) as u64 + 3;
         self.keys.clear();
-        self.keys.extend(particles.pos.iter().enumerate().map(|(i, p)| {
-            let cx = ((p.x - x_min) / cell) as u64 + 1;
-            let cy = ((p.y - y_min) / cell) as u64;
-            (cy * nx + cx, i as u32)
-        }));
+        self.keys
+            .extend(particles.pos.iter().enumerate().map(|(i, p)| {
+                let cx = ((p.x - x_min) / cell) as u64 + 1;
+                let cy = ((p.y - y_min) / cell) as u64;
+                (cy * nx + cx, i as u32)
+            }));
         self.keys.sort_unstable();
         let (keys, pairs, skin) = (&self.keys, &mut self.pairs, self.skin);
         let mut upper = 0;
@@ -146,12 +147,18 @@ impl NeighborList {
             }
         }
     }
-
 }
 
 /// Adds `(i, j)` to `pairs` if they are within `R_i + R_j + skin`.
 #[inline]
-fn consider(pairs: &mut Vec<Pair>, skin: f64, particles: &Particles, law: &ContactLaw, i: u32, j: u32) {
+fn consider(
+    pairs: &mut Vec<Pair>,
+    skin: f64,
+    particles: &Particles,
+    law: &ContactLaw,
+    i: u32,
+    j: u32,
+) {
     {
         let (iu, ju) = (i as usize, j as usize);
         let r_sum = particles.radius[iu] + particles.radius[ju];
@@ -164,7 +171,12 @@ fn consider(pairs: &mut Vec<Pair>, skin: f64, particles: &Particles, law: &Conta
                 particles.mass[iu],
                 particles.mass[ju],
             );
-            pairs.push(Pair { i, j, r_sum, constants });
+            pairs.push(Pair {
+                i,
+                j,
+                r_sum,
+                constants,
+            });
         }
     }
 }

@@ -97,7 +97,10 @@ impl CycleRecorder {
             steps_per_cycle,
             dt,
             previous: initial,
-            current: CycleRecord { energy_start: initial.energy(), ..Default::default() },
+            current: CycleRecord {
+                energy_start: initial.energy(),
+                ..Default::default()
+            },
             cycles: Vec::with_capacity(capacity),
         }
     }
@@ -117,7 +120,10 @@ impl Observer for CycleRecorder {
             c.energy_end = record.energy();
             let done = *c;
             self.cycles.push(done);
-            self.current = CycleRecord { energy_start: done.energy_end, ..Default::default() };
+            self.current = CycleRecord {
+                energy_start: done.energy_end,
+                ..Default::default()
+            };
         }
         Ok(())
     }
@@ -160,7 +166,8 @@ impl VelocityField {
     pub fn velocity(&self, column: usize, row: usize) -> Option<Vec2> {
         let k = row * self.columns + column;
         let typical = self.mass.iter().sum::<f64>() / self.mass.len().max(1) as f64;
-        (self.mass[k] > 0.05 * typical && self.mass[k] > 0.0).then(|| self.momentum[k] / self.mass[k])
+        (self.mass[k] > 0.05 * typical && self.mass[k] > 0.0)
+            .then(|| self.momentum[k] / self.mass[k])
     }
 
     /// Largest cell speed `V` [m/s] (paper Fig. 2).

@@ -42,6 +42,10 @@ pub struct Scene {
 impl Scene {
     /// A scene at `t = 0`.
     pub fn new(particles: Particles) -> Self {
-        Scene { particles, time: 0.0, step: 0 }
+        Scene {
+            particles,
+            time: 0.0,
+            step: 0,
+        }
     }
 }

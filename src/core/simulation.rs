@@ -64,7 +64,10 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_overlap_ratio: 1.0, ledger_window: 1000 }
+        Limits {
+            max_overlap_ratio: 1.0,
+            ledger_window: 1000,
+        }
     }
 }
 
@@ -110,7 +113,9 @@ impl Simulation {
     /// Prepares to step `scene` with time step `dt` [s]; evaluates the forces at its time.
     pub fn new(model: Model, dt: f64, scene: &Scene, limits: Limits) -> Result<Self, CoreError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(CoreError::Refused(format!("time step dt = {dt} s must be positive")));
+            return Err(CoreError::Refused(format!(
+                "time step dt = {dt} s must be positive"
+            )));
         }
         let p = &scene.particles;
         let n = p.len();
@@ -120,8 +125,9 @@ impl Simulation {
             lid: model.container.height.is_some(),
             gravity: model.gravity != 0.0,
         };
-        let wall_constants =
-            (0..n).map(|i| PairConstants::wall(&model.wall_law, p.radius[i], p.mass[i])).collect();
+        let wall_constants = (0..n)
+            .map(|i| PairConstants::wall(&model.wall_law, p.radius[i], p.mass[i]))
+            .collect();
         let skin = if n > 0 { 0.3 * r_min } else { 0.0 };
         let mut sim = Simulation {
             model,
@@ -140,13 +146,19 @@ impl Simulation {
         };
         sim.neighbors.build(p, &model.grain_law);
         let sums = sim.forces(scene);
-        let (kinetic, rotational, sum_mv2_box) = sim.kinetic(scene, sim.model.drive.velocity(scene.time));
+        let (kinetic, rotational, sum_mv2_box) =
+            sim.kinetic(scene, sim.model.drive.velocity(scene.time));
         sim.last = StepRecord {
             time: scene.time,
             sums,
             kinetic,
             rotational,
-            potential: p.pos.iter().zip(&p.mass).map(|(x, m)| m * model.gravity * x.y).sum(),
+            potential: p
+                .pos
+                .iter()
+                .zip(&p.mass)
+                .map(|(x, m)| m * model.gravity * x.y)
+                .sum(),
             sum_mv2_box,
             box_velocity: model.drive.velocity(scene.time),
             box_position: model.drive.position(scene.time),
@@ -261,7 +273,9 @@ impl Simulation {
         }
         scene.time += dt;
         scene.step += 1;
-        let rebuilt = self.neighbors.update(p, &self.model.grain_law, max_v2.sqrt() * dt);
+        let rebuilt = self
+            .neighbors
+            .update(p, &self.model.grain_law, max_v2.sqrt() * dt);
         if rebuilt {
             self.check_inside(scene)?;
         }
@@ -305,7 +319,11 @@ impl Simulation {
             time: t,
             sums,
             kinetic: 0.5 * sum_mv2,
-            rotational: if S { 0.5 * sum_iw2 } else { self.last.rotational },
+            rotational: if S {
+                0.5 * sum_iw2
+            } else {
+                self.last.rotational
+            },
             potential,
             sum_mv2_box: sum_mv2 - 2.0 * vb * sum_mvx + vb * vb * self.total_mass,
             box_velocity: vb,
@@ -406,8 +424,14 @@ impl Simulation {
             let change = energy - l.energy_start;
             let budget = l.work_walls - l.work_dissipated;
             // Energies are differences of totals of order m g y: allow their roundoff.
-            let roundoff = 1e-10 * (record.potential.abs() + record.sums.elastic_energy + record.kinetic + record.rotational);
-            let scale = l.work_walls.abs() + l.work_dissipated + 0.01 * (record.kinetic + record.rotational);
+            let roundoff = 1e-10
+                * (record.potential.abs()
+                    + record.sums.elastic_energy
+                    + record.kinetic
+                    + record.rotational);
+            let scale = l.work_walls.abs()
+                + l.work_dissipated
+                + 0.01 * (record.kinetic + record.rotational);
             if change - budget > 0.1 * scale + roundoff + 1e-300 {
                 return Err(self.unstable(
                     scene,
@@ -418,7 +442,12 @@ impl Simulation {
                     ),
                 ));
             }
-            self.ledger = Ledger { steps: 0, energy_start: energy, work_walls: 0.0, work_dissipated: 0.0 };
+            self.ledger = Ledger {
+                steps: 0,
+                energy_start: energy,
+                work_walls: 0.0,
+                work_dissipated: 0.0,
+            };
         }
         Ok(())
     }
@@ -437,7 +466,10 @@ impl Simulation {
                 return Err(self.unstable(
                     scene,
                     i,
-                    format!("the grain left the box (at x = {:.4} m, y = {:.4} m)", x.x, x.y),
+                    format!(
+                        "the grain left the box (at x = {:.4} m, y = {:.4} m)",
+                        x.x, x.y
+                    ),
                 ));
             }
         }

@@ -26,7 +26,13 @@ pub struct TimeStep {
 
 /// Shortest contact time: the lightest pair (two grains of radius `r_min` [m]) and a grain of
 /// that radius on a wall, at relative speed `impact_speed` [m/s] [s].
-pub fn shortest_contact(grain: &ContactLaw, wall: &ContactLaw, r_min: f64, density: f64, impact_speed: f64) -> f64 {
+pub fn shortest_contact(
+    grain: &ContactLaw,
+    wall: &ContactLaw,
+    r_min: f64,
+    density: f64,
+    impact_speed: f64,
+) -> f64 {
     let m = sphere_mass(r_min, density);
     let pair = hertz_contact_time(grain.y_star, 0.5 * r_min, 0.5 * m, impact_speed);
     let on_wall = hertz_contact_time(wall.y_star, r_min, m, impact_speed);
@@ -68,5 +74,11 @@ pub fn plan(
         dt = t / k;
         k as u64
     });
-    Ok(TimeStep { dt, contact_time, impact_speed, steps_per_contact: contact_time / dt, steps_per_cycle })
+    Ok(TimeStep {
+        dt,
+        contact_time,
+        impact_speed,
+        steps_per_contact: contact_time / dt,
+        steps_per_cycle,
+    })
 }

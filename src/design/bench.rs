@@ -54,19 +54,39 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
         d.mechanism.frequency = 20.0;
         d.mechanism.amplitude = velocity_amplitude / (std::f64::consts::TAU * 20.0);
         d.run.ramp_cycles = (warmup as f64 / 2.0).min(d.run.cycles_skip as f64);
-        BenchScene { name: name.into(), description: description.into(), design: d, warmup_cycles: warmup }
+        BenchScene {
+            name: name.into(),
+            description: description.into(),
+            design: d,
+            warmup_cycles: warmup,
+        }
     };
     let mut scenes = vec![
         at("paper-600", "paper scene, 20 Hz, Aω = 600 cm/s", 6.0, 10),
         at("dense-100", "dense fluid, 20 Hz, Aω = 100 cm/s", 1.0, 10),
-        at("gas-700", "gas, 20 Hz, Aω = 700 cm/s (above 2.1 sqrt(L g))", 7.0, 10),
+        at(
+            "gas-700",
+            "gas, 20 Hz, Aω = 700 cm/s (above 2.1 sqrt(L g))",
+            7.0,
+            10,
+        ),
         at("rest-1", "bed at rest, 20 Hz, Aω = 1 cm/s", 0.01, 10),
     ];
-    let mut frictionless = at("dense-100-frictionless", "dense-100 with μ = 0 (no shear, no rotation)", 1.0, 10);
+    let mut frictionless = at(
+        "dense-100-frictionless",
+        "dense-100 with μ = 0 (no shear, no rotation)",
+        1.0,
+        10,
+    );
     frictionless.design.damper.grain_law.mu = 0.0;
     frictionless.design.damper.wall_law.mu = 0.0;
     scenes.push(frictionless);
-    let mut field = at("dense-100-field", "dense-100 with velocity-field sampling on", 1.0, 10);
+    let mut field = at(
+        "dense-100-field",
+        "dense-100 with velocity-field sampling on",
+        1.0,
+        10,
+    );
     field.design.run.velocity_field = Some((40, 20));
     scenes.push(field);
     if scaling {
@@ -90,7 +110,11 @@ pub fn run_scene(scene: &BenchScene, steps: u64) -> Result<BenchResult, CoreErro
     let p = plan(&scene.design)?;
     let mut state = initial_scene(&p)?;
     let mut sim = Simulation::new(p.model, p.timestep.dt, &state, p.limits)?;
-    sim.run(&mut state, p.steps_per_cycle * scene.warmup_cycles as u64, &mut ())?;
+    sim.run(
+        &mut state,
+        p.steps_per_cycle * scene.warmup_cycles as u64,
+        &mut (),
+    )?;
     let sampler = scene.design.run.velocity_field.map(|(c, r)| {
         let every = (p.steps_per_cycle / super::runner::FIELD_SAMPLES_PER_CYCLE).max(1);
         crate::core::observe::VelocityField::new(c, r, p.model.container.length, 1.0, every)
@@ -111,7 +135,8 @@ pub fn run_scene(scene: &BenchScene, steps: u64) -> Result<BenchResult, CoreErro
         wall_seconds: wall,
         particle_steps_per_second: n as f64 * steps as f64 / wall.max(1e-9),
         contacts_per_grain: sim.last_record().sums.grain_contacts as f64 / n.max(1) as f64,
-        rebuilds_per_100_steps: 100.0 * (sim.neighbor_builds() - builds) as f64 / steps.max(1) as f64,
+        rebuilds_per_100_steps: 100.0 * (sim.neighbor_builds() - builds) as f64
+            / steps.max(1) as f64,
         memory_bytes: state.particles.memory_bytes() + sim.memory_bytes(),
     })
 }

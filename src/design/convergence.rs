@@ -200,8 +200,11 @@ pub fn cycle_counts(total: usize) -> Vec<usize> {
 
 /// Least-squares slope of `ln y` against `ln x` over positive points; `None` below 2 points.
 pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
-    let p: Vec<(f64, f64)> =
-        points.iter().filter(|(x, y)| *x > 0.0 && *y > 0.0).map(|(x, y)| (x.ln(), y.ln())).collect();
+    let p: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(x, y)| *x > 0.0 && *y > 0.0)
+        .map(|(x, y)| (x.ln(), y.ln()))
+        .collect();
     if p.len() < 2 {
         return None;
     }
@@ -237,8 +240,15 @@ pub fn stat_curve(
             })
         })
         .collect();
-    let slope = log_log_slope(&points.iter().map(|p| (p.cycles as f64, p.rel_error)).collect::<Vec<_>>());
-    let unsteady_reasons = Measurement::from_cycles(measured).map(|m| m.unsteady_reasons).unwrap_or_default();
+    let slope = log_log_slope(
+        &points
+            .iter()
+            .map(|p| (p.cycles as f64, p.rel_error))
+            .collect::<Vec<_>>(),
+    );
+    let unsteady_reasons = Measurement::from_cycles(measured)
+        .map(|m| m.unsteady_reasons)
+        .unwrap_or_default();
     StatCurve {
         unsteady_reasons,
         steps_per_contact,
@@ -274,7 +284,11 @@ pub struct ShortRun {
 pub fn disc_curve(mut runs: Vec<ShortRun>, cycles_skip: usize, cycles_avg: usize) -> DiscCurve {
     runs.sort_by(|a, b| a.steps_per_contact.total_cmp(&b.steps_per_contact));
     let Some(reference) = runs.last().cloned() else {
-        return DiscCurve { cycles_skip, cycles_avg, points: vec![] };
+        return DiscCurve {
+            cycles_skip,
+            cycles_avg,
+            points: vec![],
+        };
     };
     let last = runs.len() - 1;
     let points = runs
@@ -288,7 +302,10 @@ pub fn disc_curve(mut runs: Vec<ShortRun>, cycles_skip: usize, cycles_avg: usize
             } else {
                 let s = r.b_stderr.unwrap_or(f64::NAN);
                 let s_ref = reference.b_stderr.unwrap_or(f64::NAN);
-                ((r.b - reference.b).abs() / b_ref, (s * s + s_ref * s_ref).sqrt() / b_ref)
+                (
+                    (r.b - reference.b).abs() / b_ref,
+                    (s * s + s_ref * s_ref).sqrt() / b_ref,
+                )
             };
             DiscPoint {
                 steps_per_contact: r.steps_per_contact,
@@ -298,7 +315,11 @@ pub fn disc_curve(mut runs: Vec<ShortRun>, cycles_skip: usize, cycles_avg: usize
                 rel_diff,
                 rel_noise,
                 within_noise: !is_ref && rel_diff <= 2.0 * rel_noise,
-                error_bound: if is_ref { 0.0 } else { rel_diff.max(2.0 * rel_noise) },
+                error_bound: if is_ref {
+                    0.0
+                } else {
+                    rel_diff.max(2.0 * rel_noise)
+                },
                 energy_balance_rel_error: r.energy_balance_rel_error,
                 wall_seconds: r.wall_seconds,
                 seconds_per_cycle: r.wall_seconds / r.cycles.max(1) as f64,
@@ -306,7 +327,11 @@ pub fn disc_curve(mut runs: Vec<ShortRun>, cycles_skip: usize, cycles_avg: usize
             }
         })
         .collect();
-    DiscCurve { cycles_skip, cycles_avg, points }
+    DiscCurve {
+        cycles_skip,
+        cycles_avg,
+        points,
+    }
 }
 
 /// The cheapest tested settings whose errors both fall below `tolerance`: the smallest averaged
@@ -322,8 +347,11 @@ pub fn recommend(stat: &StatCurve, disc: &DiscCurve, tolerance: f64) -> Verdict 
         .find(|(i, _)| stat.points[*i..].iter().all(|p| p.rel_error < tolerance))
         .map(|(_, p)| p);
     // The reference's own error is not measured (it is zero by construction): it is no candidate.
-    let passing_disc: Vec<&DiscPoint> =
-        disc.points.iter().filter(|p| !p.reference && p.error_bound < tolerance).collect();
+    let passing_disc: Vec<&DiscPoint> = disc
+        .points
+        .iter()
+        .filter(|p| !p.reference && p.error_bound < tolerance)
+        .collect();
     let Some(n) = passing_n else {
         let reason = match stat.points.last() {
             Some(last) => {
@@ -336,13 +364,21 @@ pub fn recommend(stat: &StatCurve, disc: &DiscCurve, tolerance: f64) -> Verdict 
                     100.0 * tolerance
                 )
             }
-            None => "the statistical error of b could not be estimated (fewer than 4 measured cycles)".into(),
+            None => {
+                "the statistical error of b could not be estimated (fewer than 4 measured cycles)"
+                    .into()
+            }
         };
         return Verdict::NoneTested { reason };
     };
     let best = passing_disc
         .iter()
-        .map(|d| (d, (stat.cycles_skip + n.cycles) as f64 * d.seconds_per_cycle))
+        .map(|d| {
+            (
+                d,
+                (stat.cycles_skip + n.cycles) as f64 * d.seconds_per_cycle,
+            )
+        })
         .min_by(|a, b| a.1.total_cmp(&b.1));
     match best {
         Some((d, t)) => Verdict::Found(Recommendation {
@@ -353,7 +389,12 @@ pub fn recommend(stat: &StatCurve, disc: &DiscCurve, tolerance: f64) -> Verdict 
             predicted_seconds: t,
         }),
         None => {
-            let min_noise = disc.points.iter().filter(|p| !p.reference).map(|p| 2.0 * p.rel_noise).fold(f64::INFINITY, f64::min);
+            let min_noise = disc
+                .points
+                .iter()
+                .filter(|p| !p.reference)
+                .map(|p| 2.0 * p.rel_noise)
+                .fold(f64::INFINITY, f64::min);
             let reason = if min_noise >= tolerance {
                 format!(
                     "the short runs are too noisy to resolve the discretisation error (twice their noise is at least {:.1} %, \
@@ -386,12 +427,18 @@ pub fn measure(
         )));
     }
     if settings.length_factor == 0 {
-        return Err(ConvergenceError::Settings("length factor must be at least 1".into()));
+        return Err(ConvergenceError::Settings(
+            "length factor must be at least 1".into(),
+        ));
     }
     let mut spcs = settings.steps_per_contact.clone();
     spcs.sort_by(f64::total_cmp);
     spcs.dedup();
-    if spcs.len() < 2 || spcs.iter().any(|s| s.is_nan() || *s < super::load::MIN_STEPS_PER_CONTACT) {
+    if spcs.len() < 2
+        || spcs
+            .iter()
+            .any(|s| s.is_nan() || *s < super::load::MIN_STEPS_PER_CONTACT)
+    {
         return Err(ConvergenceError::Settings(format!(
             "give at least two steps-per-contact settings, each ≥ {} (got {:?})",
             super::load::MIN_STEPS_PER_CONTACT,
@@ -411,7 +458,10 @@ pub fn measure(
         d.run.dt = None;
         d.run.cycles_avg = avg;
         d.run.velocity_field = None;
-        let err = |source| ConvergenceError::Run { steps_per_contact: spc, source };
+        let err = |source| ConvergenceError::Run {
+            steps_per_contact: spc,
+            source,
+        };
         let plan = runner::plan(&d).map_err(err)?;
         let mut p = on_run(&format!("{spc} steps/contact, {} cycles", skip + avg));
         runner::run(&plan, None, &mut *p).map_err(err)
@@ -421,7 +471,12 @@ pub fn measure(
     let design_spc = design.run.steps_per_contact;
     let long_avg = settings.length_factor * design.run.cycles_avg.max(MIN_CYCLES);
     let long = run_one(design_spc, long_avg, on_run)?;
-    let statistical = stat_curve(&long.cycles, skip, long.timestep.steps_per_contact, long.wall_seconds);
+    let statistical = stat_curve(
+        &long.cycles,
+        skip,
+        long.timestep.steps_per_contact,
+        long.wall_seconds,
+    );
 
     // (b) Short runs; the one at the design's setting is the start of the long run (same seed,
     // same dt: the same trajectory), so it is taken from there.

@@ -784,33 +784,34 @@ fn validate_tune(
             "tuning the fill fraction needs a closed box (damper.box_height a length); an open box allows box_length",
         ));
     }
-    let fill_fraction_bounds = match (t.variable.tunes_fill(), t.fill_fraction_bounds) {
-        (true, None) => {
-            return Err(conflict(
+    let fill_fraction_bounds =
+        match (t.variable.tunes_fill(), t.fill_fraction_bounds) {
+            (true, None) => return Err(conflict(
                 "[tune]",
                 "tuning the fill fraction needs fill_fraction_bounds = [lo, hi], 0 < lo < hi ≤ 1",
-            ))
-        }
-        (false, Some(_)) => return Err(conflict(
-            "[tune]",
-            format!(
+            )),
+            (false, Some(_)) => {
+                return Err(conflict(
+                    "[tune]",
+                    format!(
                 "fill_fraction_bounds given, but variable = \"{}\" does not tune the fill fraction",
                 t.variable.as_str()
             ),
-        )),
-        (false, None) => None,
-        (true, Some([lo, hi])) => {
-            let ok = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
-            if !(ok(lo) && ok(hi) && lo < hi) {
-                return Err(invalid(
-                    "tune.fill_fraction_bounds",
-                    format!("[{lo}, {hi}]"),
-                    "give [lo, hi] with 0 < lo < hi ≤ 1 (fill fractions)",
-                ));
+                ))
             }
-            Some((lo, hi))
-        }
-    };
+            (false, None) => None,
+            (true, Some([lo, hi])) => {
+                let ok = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
+                if !(ok(lo) && ok(hi) && lo < hi) {
+                    return Err(invalid(
+                        "tune.fill_fraction_bounds",
+                        format!("[{lo}, {hi}]"),
+                        "give [lo, hi] with 0 < lo < hi ≤ 1 (fill fractions)",
+                    ));
+                }
+                Some((lo, hi))
+            }
+        };
     let box_length_bounds = match (t.variable.tunes_length(), &t.box_length_bounds) {
         (true, None) => {
             return Err(conflict(

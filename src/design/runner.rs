@@ -52,8 +52,12 @@ impl RunPlan {
 pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
     let d = &design.damper;
     let m = &design.mechanism;
-    let drive = Drive::sinusoidal(m.frequency, m.amplitude).with_ramp(design.run.ramp_cycles / m.frequency);
-    let container = Container { length: d.box_length, height: d.box_height };
+    let drive =
+        Drive::sinusoidal(m.frequency, m.amplitude).with_ramp(design.run.ramp_cycles / m.frequency);
+    let container = Container {
+        length: d.box_length,
+        height: d.box_height,
+    };
     let bed = bed_height(d.grains, d.radius, d.radius_spread, d.box_length);
     let region = match d.box_height {
         Some(h) => (2.0 * bed).min(h),
@@ -69,12 +73,30 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
         seed: design.run.seed,
     };
     let fall = (2.0 * design.gravity * region).sqrt();
-    let impact = drive.velocity_amplitude().max(3.0 * design.run.initial_speed).max(fall);
+    let impact = drive
+        .velocity_amplitude()
+        .max(3.0 * design.run.initial_speed)
+        .max(fall);
     let r_min = d.radius * (1.0 - d.radius_spread);
     let contact = shortest_contact(&d.grain_law, &d.wall_law, r_min, d.density, 2.0 * impact);
-    let timestep = plan_dt(contact, 2.0 * impact, design.run.steps_per_contact, design.run.dt, drive.period())?;
-    let model = Model { grain_law: d.grain_law, wall_law: d.wall_law, container, drive, gravity: design.gravity };
-    let field = design.run.velocity_field.map(|(c, r)| (c, r, d.box_height.unwrap_or(2.0 * bed)));
+    let timestep = plan_dt(
+        contact,
+        2.0 * impact,
+        design.run.steps_per_contact,
+        design.run.dt,
+        drive.period(),
+    )?;
+    let model = Model {
+        grain_law: d.grain_law,
+        wall_law: d.wall_law,
+        container,
+        drive,
+        gravity: design.gravity,
+    };
+    let field = design
+        .run
+        .velocity_field
+        .map(|(c, r)| (c, r, d.box_height.unwrap_or(2.0 * bed)));
     Ok(RunPlan {
         model,
         initial,
@@ -83,7 +105,10 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
         cycles_skip: design.run.cycles_skip,
         cycles_avg: design.run.cycles_avg,
         field,
-        limits: Limits { max_overlap_ratio: design.run.max_overlap, ..Limits::default() },
+        limits: Limits {
+            max_overlap_ratio: design.run.max_overlap,
+            ..Limits::default()
+        },
     })
 }
 
@@ -142,18 +167,29 @@ impl<P: Progress + ?Sized> Observer for Ticker<'_, P> {
 
 /// The initial state of a plan.
 pub fn initial_scene(plan: &RunPlan) -> Result<Scene, CoreError> {
-    Ok(Scene::new(random_bed(&plan.model.container, &plan.initial)?))
+    Ok(Scene::new(random_bed(
+        &plan.model.container,
+        &plan.initial,
+    )?))
 }
 
 /// Runs `plan` from `start` (or its random initial state): discards, then measures.
-pub fn run<P: Progress + ?Sized>(plan: &RunPlan, start: Option<Scene>, progress: &mut P) -> Result<RunOutput, CoreError> {
+pub fn run<P: Progress + ?Sized>(
+    plan: &RunPlan,
+    start: Option<Scene>,
+    progress: &mut P,
+) -> Result<RunOutput, CoreError> {
     // A run that continues from a previous state (slow cooling) starts at full amplitude.
     let mut model = plan.model;
     if start.is_some() {
         model.drive = model.drive.with_ramp(0.0);
     }
     let mut scene = match start {
-        Some(s) => Scene { time: 0.0, step: 0, ..s },
+        Some(s) => Scene {
+            time: 0.0,
+            step: 0,
+            ..s
+        },
         None => initial_scene(plan)?,
     };
     let grains = scene.particles.len();
@@ -161,8 +197,14 @@ pub fn run<P: Progress + ?Sized>(plan: &RunPlan, start: Option<Scene>, progress:
     let mut sim = Simulation::new(model, dt, &scene, plan.limits)?;
     let total = plan.total_steps();
     let cycles_total = plan.cycles_skip + plan.cycles_avg;
-    let mut recorder = CycleRecorder::new(plan.steps_per_cycle, dt, *sim.last_record(), cycles_total);
-    let mut ticker = Ticker { progress, every: (total / 200).max(1), done: 0, total };
+    let mut recorder =
+        CycleRecorder::new(plan.steps_per_cycle, dt, *sim.last_record(), cycles_total);
+    let mut ticker = Ticker {
+        progress,
+        every: (total / 200).max(1),
+        done: 0,
+        total,
+    };
     let started = Instant::now();
     let skip_steps = plan.steps_per_cycle * plan.cycles_skip as u64;
     sim.run(&mut scene, skip_steps, &mut (&mut recorder, &mut ticker))?;
@@ -171,7 +213,11 @@ pub fn run<P: Progress + ?Sized>(plan: &RunPlan, start: Option<Scene>, progress:
         Some((c, r, h)) => {
             let every = (plan.steps_per_cycle / FIELD_SAMPLES_PER_CYCLE).max(1);
             let mut field = VelocityField::new(c, r, plan.model.container.length, h, every);
-            sim.run(&mut scene, avg_steps, &mut (&mut recorder, (&mut ticker, &mut field)))?;
+            sim.run(
+                &mut scene,
+                avg_steps,
+                &mut (&mut recorder, (&mut ticker, &mut field)),
+            )?;
             Some(field)
         }
         None => {

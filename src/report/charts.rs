@@ -193,11 +193,17 @@ pub struct Axis {
 impl Axis {
     /// Linear, automatic range.
     pub fn linear() -> Self {
-        Axis { scale: Scale::Linear, range: None }
+        Axis {
+            scale: Scale::Linear,
+            range: None,
+        }
     }
     /// Log10, automatic range.
     pub fn log() -> Self {
-        Axis { scale: Scale::Log10, range: None }
+        Axis {
+            scale: Scale::Log10,
+            range: None,
+        }
     }
     /// The same axis with an explicit range.
     pub fn with_range(mut self, min: f64, max: f64) -> Self {
@@ -253,7 +259,10 @@ pub fn save<C: Chart>(chart: &C, dir: &Path, stem: &str) -> Result<ChartFiles, C
     let (w, h) = chart.size();
     check_size(w, h)?;
     ensure_registered().map_err(ChartError::Font)?;
-    std::fs::create_dir_all(dir).map_err(|source| ChartError::Io { path: dir.to_path_buf(), source })?;
+    std::fs::create_dir_all(dir).map_err(|source| ChartError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     let png = dir.join(format!("{stem}.png"));
     let svg = dir.join(format!("{stem}.svg"));
     // The SVG pass goes to memory first: a chart that cannot be drawn leaves no files behind.
@@ -265,7 +274,10 @@ pub fn save<C: Chart>(chart: &C, dir: &Path, stem: &str) -> Result<ChartFiles, C
         root.present().map_err(de)?;
         s
     };
-    std::fs::write(&svg, svg_text).map_err(|source| ChartError::Io { path: svg.clone(), source })?;
+    std::fs::write(&svg, svg_text).map_err(|source| ChartError::Io {
+        path: svg.clone(),
+        source,
+    })?;
     Ok(ChartFiles { png, svg, stats })
 }
 
@@ -313,7 +325,15 @@ pub struct Series {
 impl Series {
     /// Filled markers, automatic shape and colour, no line, no error bars.
     pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Series { name: name.into(), points, y_err: vec![], marker: None, filled: true, color: None, line: false }
+        Series {
+            name: name.into(),
+            points,
+            y_err: vec![],
+            marker: None,
+            filled: true,
+            color: None,
+            line: false,
+        }
     }
     /// Adds symmetric y error bars (one per point).
     pub fn with_errors(mut self, y_err: Vec<f64>) -> Self {
@@ -359,11 +379,21 @@ pub struct Curve {
 impl Curve {
     /// Solid curve.
     pub fn solid(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Curve { name: name.into(), points, dashed: false, color: None }
+        Curve {
+            name: name.into(),
+            points,
+            dashed: false,
+            color: None,
+        }
     }
     /// Dashed curve.
     pub fn dashed(name: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
-        Curve { name: name.into(), points, dashed: true, color: None }
+        Curve {
+            name: name.into(),
+            points,
+            dashed: true,
+            color: None,
+        }
     }
     /// Sets the colour.
     pub fn color(mut self, c: Rgb) -> Self {
@@ -397,11 +427,21 @@ pub struct RefLine {
 impl RefLine {
     /// Dashed vertical line x = `at`.
     pub fn vertical(at: f64, label: impl Into<String>) -> Self {
-        RefLine { orientation: Orientation::Vertical, at, label: label.into(), dashed: true }
+        RefLine {
+            orientation: Orientation::Vertical,
+            at,
+            label: label.into(),
+            dashed: true,
+        }
     }
     /// Dashed horizontal line y = `at`.
     pub fn horizontal(at: f64, label: impl Into<String>) -> Self {
-        RefLine { orientation: Orientation::Horizontal, at, label: label.into(), dashed: true }
+        RefLine {
+            orientation: Orientation::Horizontal,
+            at,
+            label: label.into(),
+            dashed: true,
+        }
     }
 }
 
@@ -435,7 +475,11 @@ pub struct XyChart {
 
 impl XyChart {
     /// Empty chart with linear axes, automatic ranges, 900×650 px.
-    pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
         XyChart {
             title: title.into(),
             x_label: x_label.into(),
@@ -456,7 +500,10 @@ impl Chart for XyChart {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
-    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<DrawStats, ChartError> {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<DrawStats, ChartError> {
         draw_xy(self, area)
     }
 }
@@ -560,7 +607,11 @@ pub fn edges_from_centers(centers: &[f64], scale: Scale) -> Vec<f64> {
     match t.len() {
         0 => {}
         1 => {
-            let half = if scale == Scale::Log10 || t[0] == 0.0 { 0.5 } else { 0.1 * t[0].abs() };
+            let half = if scale == Scale::Log10 || t[0] == 0.0 {
+                0.5
+            } else {
+                0.1 * t[0].abs()
+            };
             e.push(t[0] - half);
             e.push(t[0] + half);
         }
@@ -579,7 +630,10 @@ impl Chart for Heatmap {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
-    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<DrawStats, ChartError> {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<DrawStats, ChartError> {
         draw_heatmap(self, area)
     }
 }
@@ -656,7 +710,10 @@ impl Chart for VectorField {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
-    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<DrawStats, ChartError> {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<DrawStats, ChartError> {
         draw_field(self, area, None)
     }
 }
@@ -698,7 +755,10 @@ impl Chart for Panel {
     fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
-    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<DrawStats, ChartError> {
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<DrawStats, ChartError> {
         draw_panel(self, area)
     }
 }
@@ -821,7 +881,15 @@ impl Plan {
         } else {
             ((-step_e + extra).max(0) as usize, None)
         };
-        Plan { scale: Scale::Linear, lo, hi, bold, light, decimals, sci }
+        Plan {
+            scale: Scale::Linear,
+            lo,
+            hi,
+            bold,
+            light,
+            decimals,
+            sci,
+        }
     }
 
     fn log(range: (f64, f64), auto: bool) -> Plan {
@@ -899,14 +967,28 @@ impl Plan {
         }
         // Powers of ten for every label once any label would need one (no "0.001" next to "10⁻⁴").
         let pow = bold.iter().any(|t| t.abs() >= 3.99);
-        Plan { scale: Scale::Log10, lo, hi, bold, light, decimals: 0, sci: pow.then_some(0) }
+        Plan {
+            scale: Scale::Log10,
+            lo,
+            hi,
+            bold,
+            light,
+            decimals: 0,
+            sci: pow.then_some(0),
+        }
     }
 
     /// Plans an axis from an explicit range (data units) or the transformed data extent.
-    fn new(scale: Scale, explicit: Option<(f64, f64)>, extent: Option<(f64, f64)>) -> Result<Plan, ChartError> {
+    fn new(
+        scale: Scale,
+        explicit: Option<(f64, f64)>,
+        extent: Option<(f64, f64)>,
+    ) -> Result<Plan, ChartError> {
         if let Some((a, b)) = explicit {
             if !ok_on(scale, a) || !ok_on(scale, b) || a == b {
-                return Err(ChartError::Invalid(format!("axis range ({a}, {b}) is unusable on a {scale:?} axis")));
+                return Err(ChartError::Invalid(format!(
+                    "axis range ({a}, {b}) is unusable on a {scale:?} axis"
+                )));
             }
             let (a, b) = (fwd(scale, a.min(b)), fwd(scale, a.max(b)));
             return Ok(match scale {
@@ -958,10 +1040,17 @@ impl Plan {
                 }
             }
             Scale::Linear => {
-                let step = self.bold.windows(2).map(|w| w[1] - w[0]).next().unwrap_or(1.0);
+                let step = self
+                    .bold
+                    .windows(2)
+                    .map(|w| w[1] - w[0])
+                    .next()
+                    .unwrap_or(1.0);
                 let t = if t.abs() < 1e-6 * step { 0.0 } else { t };
                 match self.sci {
-                    Some(e) if t != 0.0 => format!("{:.*}×10{}", self.decimals, t / 10f64.powi(e), sup(e)),
+                    Some(e) if t != 0.0 => {
+                        format!("{:.*}×10{}", self.decimals, t / 10f64.powi(e), sup(e))
+                    }
                     Some(_) => "0".to_string(),
                     None => format!("{:.*}", self.decimals, t),
                 }
@@ -974,9 +1063,18 @@ fn snap125(t: f64, up: bool) -> f64 {
     let k = t.floor();
     let cands = [0.0, 2f64.log10(), 5f64.log10(), 1.0, 1.0 + 2f64.log10()];
     if up {
-        cands.iter().map(|c| k + c).find(|v| *v >= t - 1e-12).unwrap_or(k + 1.0)
+        cands
+            .iter()
+            .map(|c| k + c)
+            .find(|v| *v >= t - 1e-12)
+            .unwrap_or(k + 1.0)
     } else {
-        cands.iter().rev().map(|c| k + c).find(|v| *v <= t + 1e-12).unwrap_or(k)
+        cands
+            .iter()
+            .rev()
+            .map(|c| k + c)
+            .find(|v| *v <= t + 1e-12)
+            .unwrap_or(k)
     }
 }
 
@@ -1002,7 +1100,10 @@ struct Theme {
 }
 impl Theme {
     fn for_area(w: u32, h: u32) -> Theme {
-        let s = (w as f64 / 900.0).min(h as f64 / 650.0).sqrt().clamp(0.75, 2.0);
+        let s = (w as f64 / 900.0)
+            .min(h as f64 / 650.0)
+            .sqrt()
+            .clamp(0.75, 2.0);
         Theme { s }
     }
     fn px(&self, v: f64) -> i32 {
@@ -1026,15 +1127,26 @@ fn font(size: f64, bold: bool) -> FontDesc<'static> {
     FontDesc::new(
         FontFamily::Name(FAMILY),
         size,
-        if bold { FontStyle::Bold } else { FontStyle::Normal },
+        if bold {
+            FontStyle::Bold
+        } else {
+            FontStyle::Normal
+        },
     )
 }
 
 fn text_style<'a>(size: f64, bold: bool, color: &'a RGBColor, h: HPos, v: VPos) -> TextStyle<'a> {
-    TextStyle::from(font(size, bold)).color(color).pos(Pos::new(h, v))
+    TextStyle::from(font(size, bold))
+        .color(color)
+        .pos(Pos::new(h, v))
 }
 
-fn text_size<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, s: &str, size: f64, bold: bool) -> Result<(i32, i32), ChartError> {
+fn text_size<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    s: &str,
+    size: f64,
+    bold: bool,
+) -> Result<(i32, i32), ChartError> {
     if s.is_empty() {
         return Ok((0, 0));
     }
@@ -1074,10 +1186,12 @@ struct Frame {
 
 impl Frame {
     fn px(&self, x: f64) -> f64 {
-        self.l + (fwd(self.xp.scale, x) - self.xp.lo) / (self.xp.hi - self.xp.lo) * (self.r - self.l)
+        self.l
+            + (fwd(self.xp.scale, x) - self.xp.lo) / (self.xp.hi - self.xp.lo) * (self.r - self.l)
     }
     fn py(&self, y: f64) -> f64 {
-        self.b - (fwd(self.yp.scale, y) - self.yp.lo) / (self.yp.hi - self.yp.lo) * (self.b - self.t)
+        self.b
+            - (fwd(self.yp.scale, y) - self.yp.lo) / (self.yp.hi - self.yp.lo) * (self.b - self.t)
     }
     fn to_px(&self, p: (f64, f64)) -> (f64, f64) {
         (self.px(p.0), self.py(p.1))
@@ -1095,12 +1209,21 @@ fn ip(p: (f64, f64)) -> (i32, i32) {
 }
 
 /// Liang–Barsky clipping of segment a–b to the rectangle (l, t, r, b) in pixel space.
-fn clip(a: (f64, f64), b: (f64, f64), rect: (f64, f64, f64, f64)) -> Option<((f64, f64), (f64, f64))> {
+fn clip(
+    a: (f64, f64),
+    b: (f64, f64),
+    rect: (f64, f64, f64, f64),
+) -> Option<((f64, f64), (f64, f64))> {
     let (l, t, r, bo) = rect;
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let mut u0: f64 = 0.0;
     let mut u1: f64 = 1.0;
-    for (p, q) in [(-dx, a.0 - l), (dx, r - a.0), (-dy, a.1 - t), (dy, bo - a.1)] {
+    for (p, q) in [
+        (-dx, a.0 - l),
+        (dx, r - a.0),
+        (-dy, a.1 - t),
+        (dy, bo - a.1),
+    ] {
         if p == 0.0 {
             if q < 0.0 {
                 return None;
@@ -1117,7 +1240,10 @@ fn clip(a: (f64, f64), b: (f64, f64), rect: (f64, f64, f64, f64)) -> Option<((f6
     if u0 > u1 {
         return None;
     }
-    Some(((a.0 + u0 * dx, a.1 + u0 * dy), (a.0 + u1 * dx, a.1 + u1 * dy)))
+    Some((
+        (a.0 + u0 * dx, a.1 + u0 * dy),
+        (a.0 + u1 * dx, a.1 + u1 * dy),
+    ))
 }
 
 /// Splits a pixel polyline into runs clipped to the rectangle.
@@ -1160,9 +1286,16 @@ fn draw_runs<DB: DrawingBackend>(
 ) -> Result<(), ChartError> {
     for run in runs {
         if dashed {
-            scr.draw(&DashedPathElement::new(run.clone(), th.px(9.0), th.px(6.0), style)).map_err(de)?;
+            scr.draw(&DashedPathElement::new(
+                run.clone(),
+                th.px(9.0),
+                th.px(6.0),
+                style,
+            ))
+            .map_err(de)?;
         } else {
-            scr.draw(&PathElement::new(run.clone(), style)).map_err(de)?;
+            scr.draw(&PathElement::new(run.clone(), style))
+                .map_err(de)?;
         }
     }
     Ok(())
@@ -1202,17 +1335,30 @@ fn draw_marker<DB: DrawingBackend>(
     outline: RGBColor,
     th: &Theme,
 ) -> Result<(), ChartError> {
-    let poly: Vec<(i32, i32)> = marker_polygon(m, r).into_iter().map(|(x, y)| ip((c.0 + x, c.1 + y))).collect();
+    let poly: Vec<(i32, i32)> = marker_polygon(m, r)
+        .into_iter()
+        .map(|(x, y)| ip((c.0 + x, c.1 + y)))
+        .collect();
     let fill = if filled { color } else { WHITE };
-    scr.draw(&Polygon::new(poly.clone(), fill.filled())).map_err(de)?;
+    scr.draw(&Polygon::new(poly.clone(), fill.filled()))
+        .map_err(de)?;
     let mut ring = poly;
     ring.push(ring[0]);
     let edge = if filled { outline } else { color };
-    let wdt = if filled { 1 } else { (1.8 * th.s).round().max(1.0) as u32 };
-    scr.draw(&PathElement::new(ring, edge.stroke_width(wdt))).map_err(de)
+    let wdt = if filled {
+        1
+    } else {
+        (1.8 * th.s).round().max(1.0) as u32
+    };
+    scr.draw(&PathElement::new(ring, edge.stroke_width(wdt)))
+        .map_err(de)
 }
 
-fn no_data<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, f: &Frame, th: &Theme) -> Result<(), ChartError> {
+fn no_data<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    f: &Frame,
+    th: &Theme,
+) -> Result<(), ChartError> {
     put_text(
         scr,
         "no data",
@@ -1226,12 +1372,25 @@ fn no_data<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, f: &Frame, th: &The
 }
 
 /// Draws the title band and returns the area below it.
-fn title_band<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, title: &str, th: &Theme) -> Result<DrawingArea<DB, Shift>, ChartError> {
+fn title_band<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    th: &Theme,
+) -> Result<DrawingArea<DB, Shift>, ChartError> {
     let (w, h) = area.dim_in_pixel();
     let band = th.px(44.0).min(h as i32 / 4);
     let (x0, y0) = area.get_base_pixel();
     let scr = area.use_screen_coord();
-    put_text(&scr, title, (x0 + w as i32 / 2, y0 + band / 2 + th.px(3.0)), th.title(), true, BLACK, HPos::Center, VPos::Center)?;
+    put_text(
+        &scr,
+        title,
+        (x0 + w as i32 / 2, y0 + band / 2 + th.px(3.0)),
+        th.title(),
+        true,
+        BLACK,
+        HPos::Center,
+        VPos::Center,
+    )?;
     Ok(area.clone().shrink((0, band), (w, h as i32 - band)))
 }
 
@@ -1248,7 +1407,11 @@ impl Ranged for TickAxis {
     type ValueType = f64;
     fn map(&self, v: &f64, limit: (i32, i32)) -> i32 {
         let u = (v - self.lo) / (self.hi - self.lo);
-        let u = if u.is_finite() { u.clamp(-10.0, 10.0) } else { 0.0 };
+        let u = if u.is_finite() {
+            u.clamp(-10.0, 10.0)
+        } else {
+            0.0
+        };
         limit.0 + (u * (limit.1 - limit.0) as f64).round() as i32
     }
     fn key_points<H: KeyPointHint>(&self, hint: H) -> Vec<f64> {
@@ -1287,8 +1450,18 @@ fn axes<DB: DrawingBackend>(
     let (_, tick_h) = text_size(body, "0", th.tick(), false)?;
     let y_area = ytick_w + desc_h + th.px(22.0);
     let x_area = tick_h + desc_h + th.px(24.0);
-    let xr = TickAxis { lo: xp.lo, hi: xp.hi, bold: xp.bold.clone(), light: xp.light.clone() };
-    let yr = TickAxis { lo: yp.lo, hi: yp.hi, bold: yp.bold.clone(), light: yp.light.clone() };
+    let xr = TickAxis {
+        lo: xp.lo,
+        hi: xp.hi,
+        bold: xp.bold.clone(),
+        light: xp.light.clone(),
+    };
+    let yr = TickAxis {
+        lo: yp.lo,
+        hi: yp.hi,
+        bold: yp.bold.clone(),
+        light: yp.light.clone(),
+    };
     let mut builder = ChartBuilder::on(body);
     builder
         .margin_top(th.px(8.0))
@@ -1317,12 +1490,26 @@ fn axes<DB: DrawingBackend>(
     mesh.draw().map_err(de)?;
     let tl = cc.backend_coord(&(xp.lo, yp.hi));
     let br = cc.backend_coord(&(xp.hi, yp.lo));
-    Ok(Frame { l: tl.0 as f64, t: tl.1 as f64, r: br.0 as f64, b: br.1 as f64, xp: xp.clone(), yp: yp.clone() })
+    Ok(Frame {
+        l: tl.0 as f64,
+        t: tl.1 as f64,
+        r: br.0 as f64,
+        b: br.1 as f64,
+        xp: xp.clone(),
+        yp: yp.clone(),
+    })
 }
 
-fn frame_box<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, f: &Frame) -> Result<(), ChartError> {
+fn frame_box<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    f: &Frame,
+) -> Result<(), ChartError> {
     let (l, t, r, b) = (f.l as i32, f.t as i32, f.r as i32, f.b as i32);
-    scr.draw(&PathElement::new(vec![(l, t), (r, t), (r, b), (l, b), (l, t)], BLACK.stroke_width(1))).map_err(de)
+    scr.draw(&PathElement::new(
+        vec![(l, t), (r, t), (r, b), (l, b), (l, t)],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(de)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1331,8 +1518,18 @@ fn frame_box<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, f: &Frame) -> Res
 
 #[derive(Clone)]
 enum Glyph {
-    Marker { m: Marker, filled: bool, color: RGBColor, line: bool, err: bool },
-    Line { color: RGBColor, dashed: bool, halo: bool },
+    Marker {
+        m: Marker,
+        filled: bool,
+        color: RGBColor,
+        line: bool,
+        err: bool,
+    },
+    Line {
+        color: RGBColor,
+        dashed: bool,
+        halo: bool,
+    },
     Missing,
 }
 
@@ -1344,7 +1541,11 @@ struct Entry {
 const MISSING_FILL: RGBColor = RGBColor(250, 200, 200);
 const MISSING_HATCH: RGBColor = RGBColor(190, 60, 60);
 
-fn hatch<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, rect: (f64, f64, f64, f64), th: &Theme) -> Result<(), ChartError> {
+fn hatch<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    rect: (f64, f64, f64, f64),
+    th: &Theme,
+) -> Result<(), ChartError> {
     let (l, t, r, b) = rect;
     let sp = (7.0 * th.s).max(5.0);
     // lines x - y = c, c on a global lattice so neighbouring cells join up
@@ -1356,46 +1557,97 @@ fn hatch<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, rect: (f64, f64, f64,
         let z = (b + c, b);
         if let Some((p, q)) = clip(a, z, rect) {
             if (p.0 - q.0).abs() + (p.1 - q.1).abs() > 0.5 {
-                scr.draw(&PathElement::new(vec![ip(p), ip(q)], MISSING_HATCH.stroke_width(1))).map_err(de)?;
+                scr.draw(&PathElement::new(
+                    vec![ip(p), ip(q)],
+                    MISSING_HATCH.stroke_width(1),
+                ))
+                .map_err(de)?;
             }
         }
     }
     Ok(())
 }
 
-fn draw_glyph<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, g: &Glyph, x: f64, y: f64, gw: f64, th: &Theme) -> Result<(), ChartError> {
+fn draw_glyph<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    g: &Glyph,
+    x: f64,
+    y: f64,
+    gw: f64,
+    th: &Theme,
+) -> Result<(), ChartError> {
     match g {
-        Glyph::Marker { m, filled, color, line, err } => {
+        Glyph::Marker {
+            m,
+            filled,
+            color,
+            line,
+            err,
+        } => {
             if *line {
-                scr.draw(&PathElement::new(vec![ip((x, y)), ip((x + gw, y))], color.stroke_width(th.px(1.6).max(1) as u32)))
-                    .map_err(de)?;
+                scr.draw(&PathElement::new(
+                    vec![ip((x, y)), ip((x + gw, y))],
+                    color.stroke_width(th.px(1.6).max(1) as u32),
+                ))
+                .map_err(de)?;
             }
             let cx = x + gw / 2.0;
             if *err {
                 let e = 9.0 * th.s;
                 let cap = 4.0 * th.s;
                 let st = color.stroke_width(1);
-                scr.draw(&PathElement::new(vec![ip((cx, y - e)), ip((cx, y + e))], st)).map_err(de)?;
+                scr.draw(&PathElement::new(
+                    vec![ip((cx, y - e)), ip((cx, y + e))],
+                    st,
+                ))
+                .map_err(de)?;
                 for yy in [y - e, y + e] {
-                    scr.draw(&PathElement::new(vec![ip((cx - cap, yy)), ip((cx + cap, yy))], st)).map_err(de)?;
+                    scr.draw(&PathElement::new(
+                        vec![ip((cx - cap, yy)), ip((cx + cap, yy))],
+                        st,
+                    ))
+                    .map_err(de)?;
                 }
             }
             draw_marker(scr, (cx, y), *m, *filled, *color, 5.0 * th.s, BLACK, th)
         }
-        Glyph::Line { color, dashed, halo } => {
+        Glyph::Line {
+            color,
+            dashed,
+            halo,
+        } => {
             let run = vec![vec![ip((x, y)), ip((x + gw, y))]];
             if *halo {
-                draw_runs(scr, &run, WHITE.stroke_width(th.px(5.0).max(3) as u32), false, th)?;
+                draw_runs(
+                    scr,
+                    &run,
+                    WHITE.stroke_width(th.px(5.0).max(3) as u32),
+                    false,
+                    th,
+                )?;
             }
-            draw_runs(scr, &run, color.stroke_width(th.px(2.2).max(1) as u32), *dashed, th)
+            draw_runs(
+                scr,
+                &run,
+                color.stroke_width(th.px(2.2).max(1) as u32),
+                *dashed,
+                th,
+            )
         }
         Glyph::Missing => {
             let h = 7.0 * th.s;
             let rect = (x + 4.0, y - h, x + gw - 4.0, y + h);
-            scr.draw(&Rectangle::new([ip((rect.0, rect.1)), ip((rect.2, rect.3))], MISSING_FILL.filled())).map_err(de)?;
+            scr.draw(&Rectangle::new(
+                [ip((rect.0, rect.1)), ip((rect.2, rect.3))],
+                MISSING_FILL.filled(),
+            ))
+            .map_err(de)?;
             hatch(scr, rect, th)?;
-            scr.draw(&Rectangle::new([ip((rect.0, rect.1)), ip((rect.2, rect.3))], RGBColor(120, 120, 120).stroke_width(1)))
-                .map_err(de)
+            scr.draw(&Rectangle::new(
+                [ip((rect.0, rect.1)), ip((rect.2, rect.3))],
+                RGBColor(120, 120, 120).stroke_width(1),
+            ))
+            .map_err(de)
         }
     }
 }
@@ -1407,7 +1659,11 @@ struct LegendGeom {
     gw: f64,
 }
 
-fn legend_geom<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, entries: &[Entry], th: &Theme) -> Result<LegendGeom, ChartError> {
+fn legend_geom<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    entries: &[Entry],
+    th: &Theme,
+) -> Result<LegendGeom, ChartError> {
     let mut tw = 0;
     for e in entries {
         tw = tw.max(text_size(scr, &e.label, th.note(), false)?.0);
@@ -1415,7 +1671,12 @@ fn legend_geom<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, entries: &[Entr
     let row = 24.0 * th.s;
     let gw = 34.0 * th.s;
     let pad = 8.0 * th.s;
-    Ok(LegendGeom { w: pad * 2.0 + gw + 8.0 * th.s + tw as f64, h: pad * 2.0 + row * entries.len() as f64, row, gw })
+    Ok(LegendGeom {
+        w: pad * 2.0 + gw + 8.0 * th.s + tw as f64,
+        h: pad * 2.0 + row * entries.len() as f64,
+        row,
+        gw,
+    })
 }
 
 fn draw_legend_box<DB: DrawingBackend>(
@@ -1426,13 +1687,30 @@ fn draw_legend_box<DB: DrawingBackend>(
     y: f64,
     th: &Theme,
 ) -> Result<(), ChartError> {
-    scr.draw(&Rectangle::new([ip((x, y)), ip((x + g.w, y + g.h))], WHITE.mix(0.88).filled())).map_err(de)?;
-    scr.draw(&Rectangle::new([ip((x, y)), ip((x + g.w, y + g.h))], RGBColor(150, 150, 150).stroke_width(1))).map_err(de)?;
+    scr.draw(&Rectangle::new(
+        [ip((x, y)), ip((x + g.w, y + g.h))],
+        WHITE.mix(0.88).filled(),
+    ))
+    .map_err(de)?;
+    scr.draw(&Rectangle::new(
+        [ip((x, y)), ip((x + g.w, y + g.h))],
+        RGBColor(150, 150, 150).stroke_width(1),
+    ))
+    .map_err(de)?;
     let pad = 8.0 * th.s;
     for (i, e) in entries.iter().enumerate() {
         let cy = y + pad + g.row * (i as f64 + 0.5);
         draw_glyph(scr, &e.glyph, x + pad, cy, g.gw, th)?;
-        put_text(scr, &e.label, ip((x + pad + g.gw + 8.0 * th.s, cy)), th.note(), false, BLACK, HPos::Left, VPos::Center)?;
+        put_text(
+            scr,
+            &e.label,
+            ip((x + pad + g.gw + 8.0 * th.s, cy)),
+            th.note(),
+            false,
+            BLACK,
+            HPos::Left,
+            VPos::Center,
+        )?;
     }
     Ok(())
 }
@@ -1460,13 +1738,20 @@ fn place_legend<DB: DrawingBackend>(
         }
     };
     let chosen = if place == LegendPlace::Auto {
-        let order = [LegendPlace::UpperRight, LegendPlace::UpperLeft, LegendPlace::LowerRight, LegendPlace::LowerLeft];
+        let order = [
+            LegendPlace::UpperRight,
+            LegendPlace::UpperLeft,
+            LegendPlace::LowerRight,
+            LegendPlace::LowerLeft,
+        ];
         let mut best = (usize::MAX, LegendPlace::UpperRight);
         for p in order {
             let (x, y) = corner(p);
             let n = occupied
                 .iter()
-                .filter(|q| q.0 >= x - 6.0 && q.0 <= x + g.w + 6.0 && q.1 >= y - 6.0 && q.1 <= y + g.h + 6.0)
+                .filter(|q| {
+                    q.0 >= x - 6.0 && q.0 <= x + g.w + 6.0 && q.1 >= y - 6.0 && q.1 <= y + g.h + 6.0
+                })
                 .count();
             if n < best.0 {
                 best = (n, p);
@@ -1487,7 +1772,10 @@ fn densify(pts: &[(f64, f64)], out: &mut Vec<(f64, f64)>) {
         let n = (d / 8.0).ceil().clamp(1.0, 400.0) as usize;
         for k in 0..n {
             let u = k as f64 / n as f64;
-            out.push((w[0].0 + u * (w[1].0 - w[0].0), w[0].1 + u * (w[1].1 - w[0].1)));
+            out.push((
+                w[0].0 + u * (w[1].0 - w[0].0),
+                w[0].1 + u * (w[1].1 - w[0].1),
+            ));
         }
     }
     if let Some(p) = pts.last() {
@@ -1499,7 +1787,10 @@ fn densify(pts: &[(f64, f64)], out: &mut Vec<(f64, f64)>) {
 // XY drawing
 // ---------------------------------------------------------------------------------------------
 
-fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Result<DrawStats, ChartError> {
+fn draw_xy<DB: DrawingBackend>(
+    c: &XyChart,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<DrawStats, ChartError> {
     ensure_registered().map_err(ChartError::Font)?;
     for s in &c.series {
         if !s.y_err.is_empty() && s.y_err.len() != s.points.len() {
@@ -1568,7 +1859,11 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
     }
     let mut refs: Vec<&RefLine> = vec![];
     for r in &c.ref_lines {
-        let s = if r.orientation == Orientation::Vertical { xs } else { ys };
+        let s = if r.orientation == Orientation::Vertical {
+            xs
+        } else {
+            ys
+        };
         if usable(s, r.at, &mut st) {
             if r.orientation == Orientation::Vertical {
                 ex.add(fwd(xs, r.at));
@@ -1578,13 +1873,27 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
             refs.push(r);
         }
     }
-    let any_data = series_pts.iter().any(|v| !v.is_empty()) || curve_pts.iter().any(|v| v.len() >= 2);
-    let (ex, ey) = if any_data { (ex, ey) } else { (Extent::default(), Extent::default()) };
+    let any_data =
+        series_pts.iter().any(|v| !v.is_empty()) || curve_pts.iter().any(|v| v.len() >= 2);
+    let (ex, ey) = if any_data {
+        (ex, ey)
+    } else {
+        (Extent::default(), Extent::default())
+    };
     let xp = Plan::new(xs, c.x_axis.range, ex.0)?;
     let yp = Plan::new(ys, c.y_axis.range, ey.0)?;
 
     let body = title_band(area, &c.title, &th)?;
-    let f = axes(&body, &xp, &yp, &c.x_label, &c.y_label, &th, th.px(24.0), true)?;
+    let f = axes(
+        &body,
+        &xp,
+        &yp,
+        &c.x_label,
+        &c.y_label,
+        &th,
+        th.px(24.0),
+        true,
+    )?;
     let scr = area.use_screen_coord();
     let rect = f.rect();
     let mut occupied: Vec<(f64, f64)> = vec![];
@@ -1600,7 +1909,13 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
             st.outside_range += 1;
             continue;
         }
-        draw_runs(&scr, &clip_polyline(&[a, b], rect), ref_col.stroke_width(th.px(1.5).max(1) as u32), r.dashed, &th)?;
+        draw_runs(
+            &scr,
+            &clip_polyline(&[a, b], rect),
+            ref_col.stroke_width(th.px(1.5).max(1) as u32),
+            r.dashed,
+            &th,
+        )?;
         if !r.label.is_empty() {
             let (tw, tht) = text_size(&scr, &r.label, th.note(), false)?;
             let gap = 5.0 * th.s;
@@ -1628,12 +1943,30 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
                 VPos::Top => pos.1,
                 _ => pos.1 - tht as f64,
             };
-            scr.draw(&Rectangle::new([ip((x0 - 2.0, y0 - 1.0)), ip((x0 + tw as f64 + 2.0, y0 + tht as f64 + 1.0))], WHITE.mix(0.85).filled()))
-                .map_err(de)?;
-            put_text(&scr, &r.label, ip(pos), th.note(), false, RGBColor(70, 70, 70), hp, vp)?;
+            scr.draw(&Rectangle::new(
+                [
+                    ip((x0 - 2.0, y0 - 1.0)),
+                    ip((x0 + tw as f64 + 2.0, y0 + tht as f64 + 1.0)),
+                ],
+                WHITE.mix(0.85).filled(),
+            ))
+            .map_err(de)?;
+            put_text(
+                &scr,
+                &r.label,
+                ip(pos),
+                th.note(),
+                false,
+                RGBColor(70, 70, 70),
+                hp,
+                vp,
+            )?;
             for i in 0..=4 {
                 for j in 0..=2 {
-                    occupied.push((x0 + tw as f64 * i as f64 / 4.0, y0 + tht as f64 * j as f64 / 2.0));
+                    occupied.push((
+                        x0 + tw as f64 * i as f64 / 4.0,
+                        y0 + tht as f64 * j as f64 / 2.0,
+                    ));
                 }
             }
         }
@@ -1645,13 +1978,26 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
         let col = cv.color.unwrap_or(palette(i)).c();
         let px: Vec<(f64, f64)> = pts.iter().map(|p| f.to_px(*p)).collect();
         let runs = clip_polyline(&px, rect);
-        draw_runs(&scr, &runs, col.stroke_width(th.px(2.0).max(1) as u32), cv.dashed, &th)?;
+        draw_runs(
+            &scr,
+            &runs,
+            col.stroke_width(th.px(2.0).max(1) as u32),
+            cv.dashed,
+            &th,
+        )?;
         for r in &runs {
             let fr: Vec<(f64, f64)> = r.iter().map(|p| (p.0 as f64, p.1 as f64)).collect();
             densify(&fr, &mut occupied);
         }
         if !cv.name.is_empty() {
-            entries.push(Entry { label: cv.name.clone(), glyph: Glyph::Line { color: col, dashed: cv.dashed, halo: false } });
+            entries.push(Entry {
+                label: cv.name.clone(),
+                glyph: Glyph::Line {
+                    color: col,
+                    dashed: cv.dashed,
+                    halo: false,
+                },
+            });
         }
     }
 
@@ -1663,7 +2009,13 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
         let m = s.marker.unwrap_or(Marker::ALL[i % Marker::ALL.len()]);
         let px: Vec<(f64, f64)> = pts.iter().map(|p| f.to_px((p.x, p.y))).collect();
         if s.line && px.len() >= 2 {
-            draw_runs(&scr, &clip_polyline(&px, rect), col.stroke_width(th.px(1.6).max(1) as u32), false, &th)?;
+            draw_runs(
+                &scr,
+                &clip_polyline(&px, rect),
+                col.stroke_width(th.px(1.6).max(1) as u32),
+                false,
+                &th,
+            )?;
             densify(&px, &mut occupied);
         }
         let cap = 4.0 * th.s;
@@ -1675,16 +2027,25 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
             if let Some(e) = p.e {
                 if e > 0.0 {
                     let top = f.py(p.y + e);
-                    let (bot, has_low) = if ok_on(ys, p.y - e) { (f.py(p.y - e), true) } else { (f.b, false) };
+                    let (bot, has_low) = if ok_on(ys, p.y - e) {
+                        (f.py(p.y - e), true)
+                    } else {
+                        (f.b, false)
+                    };
                     let stl = col.stroke_width(th.px(1.2).max(1) as u32);
                     if let Some((a, b)) = clip((q.0, bot), (q.0, top), rect) {
-                        scr.draw(&PathElement::new(vec![ip(a), ip(b)], stl)).map_err(de)?;
+                        scr.draw(&PathElement::new(vec![ip(a), ip(b)], stl))
+                            .map_err(de)?;
                         occupied.push(a);
                         occupied.push(b);
                     }
                     for (yy, show) in [(top, true), (bot, has_low)] {
                         if show && yy >= f.t - 0.5 && yy <= f.b + 0.5 {
-                            scr.draw(&PathElement::new(vec![ip((q.0 - cap, yy)), ip((q.0 + cap, yy))], stl)).map_err(de)?;
+                            scr.draw(&PathElement::new(
+                                vec![ip((q.0 - cap, yy)), ip((q.0 + cap, yy))],
+                                stl,
+                            ))
+                            .map_err(de)?;
                         }
                     }
                 }
@@ -1700,7 +2061,13 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
         if !s.name.is_empty() {
             series_entries.push(Entry {
                 label: s.name.clone(),
-                glyph: Glyph::Marker { m, filled: s.filled, color: col, line: s.line, err: pts.iter().any(|p| p.e.is_some()) },
+                glyph: Glyph::Marker {
+                    m,
+                    filled: s.filled,
+                    color: col,
+                    line: s.line,
+                    err: pts.iter().any(|p| p.e.is_some()),
+                },
             });
         }
     }
@@ -1720,10 +2087,14 @@ fn draw_xy<DB: DrawingBackend>(c: &XyChart, area: &DrawingArea<DB, Shift>) -> Re
 
 fn check_edges(name: &str, e: &[f64], s: Scale) -> Result<(), ChartError> {
     if e.iter().any(|v| !ok_on(s, *v)) {
-        return Err(ChartError::Invalid(format!("{name}: edges must be finite (and > 0 on a log axis)")));
+        return Err(ChartError::Invalid(format!(
+            "{name}: edges must be finite (and > 0 on a log axis)"
+        )));
     }
     if e.windows(2).any(|w| w[1] <= w[0]) {
-        return Err(ChartError::Invalid(format!("{name}: edges must be strictly increasing")));
+        return Err(ChartError::Invalid(format!(
+            "{name}: edges must be strictly increasing"
+        )));
     }
     Ok(())
 }
@@ -1734,7 +2105,10 @@ fn grey(t: f64) -> RGBColor {
     RGBColor(g, g, g)
 }
 
-fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) -> Result<DrawStats, ChartError> {
+fn draw_heatmap<DB: DrawingBackend>(
+    c: &Heatmap,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<DrawStats, ChartError> {
     ensure_registered().map_err(ChartError::Font)?;
     let nx = c.x_edges.len().saturating_sub(1);
     let ny = c.y_edges.len().saturating_sub(1);
@@ -1743,7 +2117,10 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
         check_edges("x_edges", &c.x_edges, c.x_scale)?;
         check_edges("y_edges", &c.y_edges, c.y_scale)?;
         if c.values.len() != nx * ny {
-            return Err(ChartError::Invalid(format!("{} values for {nx}×{ny} cells", c.values.len())));
+            return Err(ChartError::Invalid(format!(
+                "{} values for {nx}×{ny} cells",
+                c.values.len()
+            )));
         }
     }
     let (w, h) = area.dim_in_pixel();
@@ -1784,7 +2161,14 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
     for (i, o) in c.overlays.iter().enumerate() {
         if !o.name.is_empty() {
             let col = o.color.unwrap_or(palette(i + 1)).c();
-            entries.push(Entry { label: o.name.clone(), glyph: Glyph::Line { color: col, dashed: o.dashed, halo: true } });
+            entries.push(Entry {
+                label: o.name.clone(),
+                glyph: Glyph::Line {
+                    color: col,
+                    dashed: o.dashed,
+                    halo: true,
+                },
+            });
         }
     }
     let point_col = |i: usize| palette(i + 1 + c.overlays.len()).c();
@@ -1792,12 +2176,21 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
         if !p.label.is_empty() {
             entries.push(Entry {
                 label: p.label.clone(),
-                glyph: Glyph::Marker { m: p.marker, filled: true, color: point_col(i), line: false, err: false },
+                glyph: Glyph::Marker {
+                    m: p.marker,
+                    filled: true,
+                    color: point_col(i),
+                    line: false,
+                    err: false,
+                },
             });
         }
     }
     if any_missing && !empty {
-        entries.push(Entry { label: "no value".into(), glyph: Glyph::Missing });
+        entries.push(Entry {
+            label: "no value".into(),
+            glyph: Glyph::Missing,
+        });
     }
 
     let body = title_band(area, &c.title, &th)?;
@@ -1807,7 +2200,9 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
     let row_h = 24.0 * th.s;
     let mut widths = vec![];
     for e in &entries {
-        widths.push(gw + 8.0 * th.s + text_size(&body, &e.label, th.note(), false)?.0 as f64 + 22.0 * th.s);
+        widths.push(
+            gw + 8.0 * th.s + text_size(&body, &e.label, th.note(), false)?.0 as f64 + 22.0 * th.s,
+        );
     }
     let avail = bw as f64 - 40.0 * th.s;
     let mut rows: Vec<Vec<usize>> = vec![];
@@ -1822,7 +2217,11 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
         }
         cur_w += wd;
     }
-    let legend_h = if rows.is_empty() { 0 } else { (rows.len() as f64 * row_h + 10.0 * th.s).round() as i32 };
+    let legend_h = if rows.is_empty() {
+        0
+    } else {
+        (rows.len() as f64 * row_h + 10.0 * th.s).round() as i32
+    };
     // Colour bar strip
     let mut ctw = 0;
     for t in &cplan.bold {
@@ -1830,14 +2229,35 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
     }
     let (_, desc_h) = text_size(&body, "Ay", th.desc(), false)?;
     let bar_w = 22.0 * th.s;
-    let cb_w = (18.0 * th.s + bar_w + 8.0 * th.s + ctw as f64 + 12.0 * th.s + desc_h as f64 + 10.0 * th.s).round() as i32;
-    let plot_area = body.clone().shrink((0, 0), (bw as i32 - cb_w, bh as i32 - legend_h));
+    let cb_w =
+        (18.0 * th.s + bar_w + 8.0 * th.s + ctw as f64 + 12.0 * th.s + desc_h as f64 + 10.0 * th.s)
+            .round() as i32;
+    let plot_area = body
+        .clone()
+        .shrink((0, 0), (bw as i32 - cb_w, bh as i32 - legend_h));
 
-    let xr = if empty { None } else { Some((c.x_edges[0], c.x_edges[nx])) };
-    let yr = if empty { None } else { Some((c.y_edges[0], c.y_edges[ny])) };
+    let xr = if empty {
+        None
+    } else {
+        Some((c.x_edges[0], c.x_edges[nx]))
+    };
+    let yr = if empty {
+        None
+    } else {
+        Some((c.y_edges[0], c.y_edges[ny]))
+    };
     let xp = Plan::new(c.x_scale, xr, None)?;
     let yp = Plan::new(c.y_scale, yr, None)?;
-    let f = axes(&plot_area, &xp, &yp, &c.x_label, &c.y_label, &th, th.px(6.0), false)?;
+    let f = axes(
+        &plot_area,
+        &xp,
+        &yp,
+        &c.x_label,
+        &c.y_label,
+        &th,
+        th.px(6.0),
+        false,
+    )?;
     let scr = area.use_screen_coord();
     let rect = f.rect();
 
@@ -1851,12 +2271,18 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
                 let (y0, y1) = (ypx[j + 1], ypx[j]);
                 match vals[j * nx + i] {
                     Some(t) => {
-                        let u = if vhi > vlo { (t - vlo) / (vhi - vlo) } else { 1.0 };
-                        scr.draw(&Rectangle::new([(x0, y0), (x1, y1)], grey(u).filled())).map_err(de)?;
+                        let u = if vhi > vlo {
+                            (t - vlo) / (vhi - vlo)
+                        } else {
+                            1.0
+                        };
+                        scr.draw(&Rectangle::new([(x0, y0), (x1, y1)], grey(u).filled()))
+                            .map_err(de)?;
                         st.drawn += 1;
                     }
                     None => {
-                        scr.draw(&Rectangle::new([(x0, y0), (x1, y1)], MISSING_FILL.filled())).map_err(de)?;
+                        scr.draw(&Rectangle::new([(x0, y0), (x1, y1)], MISSING_FILL.filled()))
+                            .map_err(de)?;
                         hatch(&scr, (x0 as f64, y0 as f64, x1 as f64, y1 as f64), &th)?;
                     }
                 }
@@ -1874,8 +2300,20 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
             }
         }
         let runs = clip_polyline(&px, rect);
-        draw_runs(&scr, &runs, WHITE.stroke_width(th.px(5.0).max(3) as u32), false, &th)?;
-        draw_runs(&scr, &runs, col.stroke_width(th.px(2.2).max(1) as u32), o.dashed, &th)?;
+        draw_runs(
+            &scr,
+            &runs,
+            WHITE.stroke_width(th.px(5.0).max(3) as u32),
+            false,
+            &th,
+        )?;
+        draw_runs(
+            &scr,
+            &runs,
+            col.stroke_width(th.px(2.2).max(1) as u32),
+            o.dashed,
+            &th,
+        )?;
     }
     // Marked points
     for (i, p) in c.points.iter().enumerate() {
@@ -1887,9 +2325,38 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
             st.outside_range += 1;
             continue;
         }
-        draw_marker(&scr, q, p.marker, true, point_col(i), 8.0 * th.s, WHITE, &th)?;
-        draw_marker(&scr, q, p.marker, false, WHITE, 9.5 * th.s, WHITE, &Theme { s: th.s * 0.6 })
-            .and_then(|_| draw_marker(&scr, q, p.marker, true, point_col(i), 7.5 * th.s, BLACK, &th))?;
+        draw_marker(
+            &scr,
+            q,
+            p.marker,
+            true,
+            point_col(i),
+            8.0 * th.s,
+            WHITE,
+            &th,
+        )?;
+        draw_marker(
+            &scr,
+            q,
+            p.marker,
+            false,
+            WHITE,
+            9.5 * th.s,
+            WHITE,
+            &Theme { s: th.s * 0.6 },
+        )
+        .and_then(|_| {
+            draw_marker(
+                &scr,
+                q,
+                p.marker,
+                true,
+                point_col(i),
+                7.5 * th.s,
+                BLACK,
+                &th,
+            )
+        })?;
     }
     if empty || vals.iter().all(|v| v.is_none()) {
         no_data(&scr, &f, &th)?;
@@ -1904,24 +2371,50 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
         let y0 = f.b - (f.b - f.t) * k as f64 / nstrip as f64;
         let y1 = f.b - (f.b - f.t) * (k + 1) as f64 / nstrip as f64;
         let u = (k as f64 + 0.5) / nstrip as f64;
-        scr.draw(&Rectangle::new([ip((bx0, y1)), ip((bx1, y0))], grey(u).filled())).map_err(de)?;
+        scr.draw(&Rectangle::new(
+            [ip((bx0, y1)), ip((bx1, y0))],
+            grey(u).filled(),
+        ))
+        .map_err(de)?;
     }
-    scr.draw(&Rectangle::new([ip((bx0, f.t)), ip((bx1, f.b))], BLACK.stroke_width(1))).map_err(de)?;
+    scr.draw(&Rectangle::new(
+        [ip((bx0, f.t)), ip((bx1, f.b))],
+        BLACK.stroke_width(1),
+    ))
+    .map_err(de)?;
     let grey_txt = RGBColor(60, 60, 60);
     for t in &cplan.bold {
         if vhi <= vlo {
             break;
         }
         let y = f.b - (t - vlo) / (vhi - vlo) * (f.b - f.t);
-        scr.draw(&PathElement::new(vec![ip((bx1, y)), ip((bx1 + 5.0 * th.s, y))], BLACK.stroke_width(1))).map_err(de)?;
-        put_text(&scr, &cplan.label(*t), ip((bx1 + 8.0 * th.s, y)), th.tick(), false, grey_txt, HPos::Left, VPos::Center)?;
+        scr.draw(&PathElement::new(
+            vec![ip((bx1, y)), ip((bx1 + 5.0 * th.s, y))],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(de)?;
+        put_text(
+            &scr,
+            &cplan.label(*t),
+            ip((bx1 + 8.0 * th.s, y)),
+            th.tick(),
+            false,
+            grey_txt,
+            HPos::Left,
+            VPos::Center,
+        )?;
     }
     if !c.color_label.is_empty() {
         let x = bx1 + 8.0 * th.s + ctw as f64 + 12.0 * th.s + desc_h as f64 / 2.0;
         let st_t = TextStyle::from(font(th.desc(), false).transform(FontTransform::Rotate270))
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Center));
-        scr.draw(&Text::new(c.color_label.clone(), ip((x, (f.t + f.b) / 2.0)), st_t)).map_err(de)?;
+        scr.draw(&Text::new(
+            c.color_label.clone(),
+            ip((x, (f.t + f.b) / 2.0)),
+            st_t,
+        ))
+        .map_err(de)?;
     }
 
     // Legend strip
@@ -1935,7 +2428,16 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
             for &i in row {
                 let e = &entries[i];
                 draw_glyph(&scr, &e.glyph, x, cy, gw, &th)?;
-                put_text(&scr, &e.label, ip((x + gw + 8.0 * th.s, cy)), th.note(), false, BLACK, HPos::Left, VPos::Center)?;
+                put_text(
+                    &scr,
+                    &e.label,
+                    ip((x + gw + 8.0 * th.s, cy)),
+                    th.note(),
+                    false,
+                    BLACK,
+                    HPos::Left,
+                    VPos::Center,
+                )?;
                 x += widths[i];
             }
         }
@@ -1950,7 +2452,10 @@ fn draw_heatmap<DB: DrawingBackend>(c: &Heatmap, area: &DrawingArea<DB, Shift>) 
 fn auto_cell(arrows: &[Arrow]) -> Option<f64> {
     let mut best: Option<f64> = None;
     for coord in [0usize, 1] {
-        let mut v: Vec<f64> = arrows.iter().map(|a| if coord == 0 { a.x } else { a.y }).collect();
+        let mut v: Vec<f64> = arrows
+            .iter()
+            .map(|a| if coord == 0 { a.x } else { a.y })
+            .collect();
         v.sort_by(|a, b| a.total_cmp(b));
         let span = v.last().copied().unwrap_or(0.0) - v.first().copied().unwrap_or(0.0);
         for w in v.windows(2) {
@@ -1963,12 +2468,24 @@ fn auto_cell(arrows: &[Arrow]) -> Option<f64> {
     best
 }
 
-fn draw_arrow<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, a: (f64, f64), b: (f64, f64), col: RGBColor, th: &Theme) -> Result<(), ChartError> {
+fn draw_arrow<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    a: (f64, f64),
+    b: (f64, f64),
+    col: RGBColor,
+    th: &Theme,
+) -> Result<(), ChartError> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let len = (dx * dx + dy * dy).sqrt();
     let stl = col.stroke_width(th.px(1.4).max(1) as u32);
     if len < 1.5 {
-        return scr.draw(&Circle::new(ip(((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0)), 1, col.filled())).map_err(de);
+        return scr
+            .draw(&Circle::new(
+                ip(((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0)),
+                1,
+                col.filled(),
+            ))
+            .map_err(de);
     }
     let head = (0.35 * len).min(9.0 * th.s).max(2.5);
     let (ux, uy) = (dx / len, dy / len);
@@ -1976,11 +2493,17 @@ fn draw_arrow<DB: DrawingBackend>(scr: &DrawingArea<DB, Shift>, a: (f64, f64), b
     let wing = head * 0.45;
     let p1 = (back.0 - uy * wing, back.1 + ux * wing);
     let p2 = (back.0 + uy * wing, back.1 - ux * wing);
-    scr.draw(&PathElement::new(vec![ip(a), ip(back)], stl)).map_err(de)?;
-    scr.draw(&Polygon::new(vec![ip(b), ip(p1), ip(p2)], col.filled())).map_err(de)
+    scr.draw(&PathElement::new(vec![ip(a), ip(back)], stl))
+        .map_err(de)?;
+    scr.draw(&Polygon::new(vec![ip(b), ip(p1), ip(p2)], col.filled()))
+        .map_err(de)
 }
 
-fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>, common_ref: Option<f64>) -> Result<DrawStats, ChartError> {
+fn draw_field<DB: DrawingBackend>(
+    c: &VectorField,
+    area: &DrawingArea<DB, Shift>,
+    common_ref: Option<f64>,
+) -> Result<DrawStats, ChartError> {
     ensure_registered().map_err(ChartError::Font)?;
     let (w, h) = area.dim_in_pixel();
     let th = Theme::for_area(w, h);
@@ -2001,12 +2524,19 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
     let bounds = match c.bounds {
         Some((x0, x1, y0, y1)) => {
             if ![x0, x1, y0, y1].iter().all(|v| v.is_finite()) || x1 <= x0 || y1 <= y0 {
-                return Err(ChartError::Invalid(format!("box bounds ({x0}, {x1}, {y0}, {y1})")));
+                return Err(ChartError::Invalid(format!(
+                    "box bounds ({x0}, {x1}, {y0}, {y1})"
+                )));
             }
             (x0, x1, y0, y1)
         }
         None if !arrows.is_empty() => {
-            let mut e = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+            let mut e = (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            );
             for a in &arrows {
                 e = (e.0.min(a.x), e.1.max(a.x), e.2.min(a.y), e.3.max(a.y));
             }
@@ -2017,8 +2547,13 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
         None => (0.0, 1.0, 0.0, 1.0),
     };
     let cell = cell.unwrap_or(((bounds.1 - bounds.0).max(bounds.3 - bounds.2)) / 10.0);
-    let vmax = arrows.iter().map(|a| a.vx.hypot(a.vy)).fold(0.0f64, f64::max);
-    let reference = common_ref.or(c.reference.filter(|r| r.is_finite() && *r > 0.0)).unwrap_or(vmax);
+    let vmax = arrows
+        .iter()
+        .map(|a| a.vx.hypot(a.vy))
+        .fold(0.0f64, f64::max);
+    let reference = common_ref
+        .or(c.reference.filter(|r| r.is_finite() && *r > 0.0))
+        .unwrap_or(vmax);
 
     // Title, plot and scale note are laid out as one block, centred vertically.
     let band = th.px(44.0).min(h as i32 / 4);
@@ -2028,7 +2563,12 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
     let note_h = th.px(30.0);
     // Equal aspect: choose the body sub-rectangle so the plot area has the box's aspect.
     let pad = 0.03 * (bounds.1 - bounds.0).max(bounds.3 - bounds.2);
-    let (xlo, xhi, ylo, yhi) = (bounds.0 - pad, bounds.1 + pad, bounds.2 - pad, bounds.3 + pad);
+    let (xlo, xhi, ylo, yhi) = (
+        bounds.0 - pad,
+        bounds.1 + pad,
+        bounds.2 - pad,
+        bounds.3 + pad,
+    );
     let xp = Plan::linear((xlo, xhi), false);
     let yp = Plan::linear((ylo, yhi), false);
     // Probe the label sizes with a first frame on the full body, then shrink.
@@ -2042,19 +2582,35 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
         }
         let (_, dh) = text_size(&probe_area, "Ay", th.desc(), false)?;
         let (_, tkh) = text_size(&probe_area, "0", th.tick(), false)?;
-        (ytw + dh + th.px(22.0) + th.px(6.0) + th.px(16.0), tkh + dh + th.px(24.0) + th.px(8.0) + th.px(6.0))
+        (
+            ytw + dh + th.px(22.0) + th.px(6.0) + th.px(16.0),
+            tkh + dh + th.px(24.0) + th.px(8.0) + th.px(6.0),
+        )
     };
     let (extra_w, extra_h) = probe;
     let pw = (bw as i32 - extra_w).max(20) as f64;
     let ph = (avail_h - extra_h).max(20) as f64;
     let aspect = (xhi - xlo) / (yhi - ylo);
-    let (uw, uh) = if pw / ph > aspect { (ph * aspect, ph) } else { (pw, pw / aspect) };
+    let (uw, uh) = if pw / ph > aspect {
+        (ph * aspect, ph)
+    } else {
+        (pw, pw / aspect)
+    };
     let sub_w = (uw.round() as i32 + extra_w).min(bw as i32);
     let sub_h = (uh.round() as i32 + extra_h).min(avail_h);
     let off_x = (bw as i32 - sub_w) / 2;
     let off_y = (avail_h - sub_h) / 2;
     let sub = body.clone().shrink((off_x, off_y), (sub_w, sub_h));
-    let f = axes(&sub, &xp, &yp, &c.x_label, &c.y_label, &th, th.px(16.0), true)?;
+    let f = axes(
+        &sub,
+        &xp,
+        &yp,
+        &c.x_label,
+        &c.y_label,
+        &th,
+        th.px(16.0),
+        true,
+    )?;
     let scr = area.use_screen_coord();
     put_text(
         &scr,
@@ -2070,8 +2626,16 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
     // The box
     let (bl, bt) = ip(f.to_px((bounds.0, bounds.3)));
     let (br, bb) = ip(f.to_px((bounds.1, bounds.2)));
-    scr.draw(&Rectangle::new([(bl, bt), (br, bb)], RGBColor(252, 252, 252).filled())).map_err(de)?;
-    scr.draw(&Rectangle::new([(bl, bt), (br, bb)], BLACK.stroke_width(th.px(2.0).max(1) as u32))).map_err(de)?;
+    scr.draw(&Rectangle::new(
+        [(bl, bt), (br, bb)],
+        RGBColor(252, 252, 252).filled(),
+    ))
+    .map_err(de)?;
+    scr.draw(&Rectangle::new(
+        [(bl, bt), (br, bb)],
+        BLACK.stroke_width(th.px(2.0).max(1) as u32),
+    ))
+    .map_err(de)?;
 
     let col = RGBColor(20, 20, 20);
     let ppu = (f.r - f.l) / (xhi - xlo); // pixels per data unit (same both ways)
@@ -2081,9 +2645,19 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
             st.outside_range += 1;
             continue;
         }
-        let k = if reference > 0.0 { cell / reference * ppu } else { 0.0 };
+        let k = if reference > 0.0 {
+            cell / reference * ppu
+        } else {
+            0.0
+        };
         let (dx, dy) = (a.vx * k, -a.vy * k);
-        draw_arrow(&scr, (q.0 - dx / 2.0, q.1 - dy / 2.0), (q.0 + dx / 2.0, q.1 + dy / 2.0), col, &th)?;
+        draw_arrow(
+            &scr,
+            (q.0 - dx / 2.0, q.1 - dy / 2.0),
+            (q.0 + dx / 2.0, q.1 + dy / 2.0),
+            col,
+            &th,
+        )?;
         st.drawn += 1;
     }
     if arrows.is_empty() {
@@ -2093,15 +2667,31 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
     // Scale statement under the plot
     let (ax, ay) = body.get_base_pixel();
     let y = ay as f64 + off_y as f64 + sub_h as f64 + note_h as f64 / 2.0;
-    let unit = if c.unit.is_empty() { String::new() } else { format!(" {}", c.unit) };
+    let unit = if c.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", c.unit)
+    };
     let txt = if arrows.is_empty() {
         String::new()
     } else if reference <= 0.0 {
         "all vectors are zero".to_string()
     } else if common_ref.is_some() {
-        format!("= {}{} (all panels); max here {}{}", fmt_sig(reference), unit, fmt_sig(vmax), unit)
+        format!(
+            "= {}{} (all panels); max here {}{}",
+            fmt_sig(reference),
+            unit,
+            fmt_sig(vmax),
+            unit
+        )
     } else if c.reference.is_some() {
-        format!("= {}{} (one cell); longest = {}{}", fmt_sig(reference), unit, fmt_sig(vmax), unit)
+        format!(
+            "= {}{} (one cell); longest = {}{}",
+            fmt_sig(reference),
+            unit,
+            fmt_sig(vmax),
+            unit
+        )
     } else {
         format!("longest arrow = {}{}", fmt_sig(reference), unit)
     };
@@ -2113,12 +2703,24 @@ fn draw_field<DB: DrawingBackend>(c: &VectorField, area: &DrawingArea<DB, Shift>
         if alen > 0.0 {
             draw_arrow(&scr, (x0, y), (x0 + alen, y), col, &th)?;
         }
-        put_text(&scr, &txt, ip((x0 + alen + 10.0 * th.s, y)), th.note(), false, BLACK, HPos::Left, VPos::Center)?;
+        put_text(
+            &scr,
+            &txt,
+            ip((x0 + alen + 10.0 * th.s, y)),
+            th.note(),
+            false,
+            BLACK,
+            HPos::Left,
+            VPos::Center,
+        )?;
     }
     Ok(st)
 }
 
-fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> Result<DrawStats, ChartError> {
+fn draw_panel<DB: DrawingBackend>(
+    p: &Panel,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<DrawStats, ChartError> {
     ensure_registered().map_err(ChartError::Font)?;
     if p.columns == 0 {
         return Err(ChartError::Invalid("panel with 0 columns".into()));
@@ -2126,7 +2728,11 @@ fn draw_panel<DB: DrawingBackend>(p: &Panel, area: &DrawingArea<DB, Shift>) -> R
     let (w, h) = area.dim_in_pixel();
     let th = Theme::for_area(w.min(900), h.min(650));
     let mut st = DrawStats::default();
-    let body = if p.title.is_empty() { area.clone() } else { title_band(area, &p.title, &th)? };
+    let body = if p.title.is_empty() {
+        area.clone()
+    } else {
+        title_band(area, &p.title, &th)?
+    };
     if p.fields.is_empty() {
         let (x0, y0) = body.get_base_pixel();
         let (bw, bh) = body.dim_in_pixel();
@@ -2191,7 +2797,11 @@ mod tests {
         let p = Plan::new(Scale::Linear, Some((0.0, 1.0)), None).unwrap();
         assert_eq!(p.label(0.2), "0.2");
         let q = Plan::new(Scale::Linear, Some((0.0, 3e-5)), None).unwrap();
-        assert!(q.label(q.bold[1]).contains("×10⁻⁵"), "{}", q.label(q.bold[1]));
+        assert!(
+            q.label(q.bold[1]).contains("×10⁻⁵"),
+            "{}",
+            q.label(q.bold[1])
+        );
     }
 
     #[test]

@@ -15,7 +15,11 @@ pub const BALANCE_WARNING: f64 = 0.01;
 /// Warnings a run's numbers deserve, in words.
 pub fn warnings(out: &RunOutput) -> Vec<String> {
     let m = &out.measurement;
-    let mut w: Vec<String> = m.unsteady_reasons.iter().map(|r| format!("not steady: {r}")).collect();
+    let mut w: Vec<String> = m
+        .unsteady_reasons
+        .iter()
+        .map(|r| format!("not steady: {r}"))
+        .collect();
     if m.max_overlap_ratio > OVERLAP_WARNING {
         w.push(format!(
             "grains were compressed by up to {:.0} % of their radius: the Hertz contact model is meant for small overlaps (< {:.0} %); \
@@ -42,36 +46,136 @@ pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
     let mech = &design.mechanism;
     let omega = std::f64::consts::TAU * mech.frequency;
     let rows: Vec<(&str, String, String, &str)> = vec![
-        ("frequency f", format!("{:.4}", mech.frequency), String::new(), "Hz"),
-        ("velocity amplitude Aω", format!("{:.4}", mech.amplitude * omega), String::new(), "m/s"),
-        ("Γ = Aω²/g", format!("{:.3}", gamma(design)), String::new(), ""),
-        ("damping parameter b", format!("{:.4}", m.b), opt(m.b_stderr), "1/s"),
-        ("b (box frame)", format!("{:.4}", m.b_box_frame), String::new(), "1/s"),
-        ("dissipated power (contacts)", format!("{:.4}", m.power_contacts), opt(m.power_contacts_stderr), "W"),
-        ("  normal damping, grain–grain", format!("{:.4}", m.channels.normal_grain), String::new(), "W"),
-        ("  shear, grain–grain", format!("{:.4}", m.channels.shear_grain), String::new(), "W"),
-        ("  normal damping, grain–wall", format!("{:.4}", m.channels.normal_wall), String::new(), "W"),
-        ("  shear, grain–wall", format!("{:.4}", m.channels.shear_wall), String::new(), "W"),
-        ("power injected by walls", format!("{:.4}", m.power_walls), String::new(), "W"),
-        ("change of grain energy", format!("{:.4}", m.energy_change_rate), String::new(), "W"),
-        ("energy balance error", format!("{:.2e}", m.energy_balance_rel_error), String::new(), ""),
+        (
+            "frequency f",
+            format!("{:.4}", mech.frequency),
+            String::new(),
+            "Hz",
+        ),
+        (
+            "velocity amplitude Aω",
+            format!("{:.4}", mech.amplitude * omega),
+            String::new(),
+            "m/s",
+        ),
+        (
+            "Γ = Aω²/g",
+            format!("{:.3}", gamma(design)),
+            String::new(),
+            "",
+        ),
+        (
+            "damping parameter b",
+            format!("{:.4}", m.b),
+            opt(m.b_stderr),
+            "1/s",
+        ),
+        (
+            "b (box frame)",
+            format!("{:.4}", m.b_box_frame),
+            String::new(),
+            "1/s",
+        ),
+        (
+            "dissipated power (contacts)",
+            format!("{:.4}", m.power_contacts),
+            opt(m.power_contacts_stderr),
+            "W",
+        ),
+        (
+            "  normal damping, grain–grain",
+            format!("{:.4}", m.channels.normal_grain),
+            String::new(),
+            "W",
+        ),
+        (
+            "  shear, grain–grain",
+            format!("{:.4}", m.channels.shear_grain),
+            String::new(),
+            "W",
+        ),
+        (
+            "  normal damping, grain–wall",
+            format!("{:.4}", m.channels.normal_wall),
+            String::new(),
+            "W",
+        ),
+        (
+            "  shear, grain–wall",
+            format!("{:.4}", m.channels.shear_wall),
+            String::new(),
+            "W",
+        ),
+        (
+            "power injected by walls",
+            format!("{:.4}", m.power_walls),
+            String::new(),
+            "W",
+        ),
+        (
+            "change of grain energy",
+            format!("{:.4}", m.energy_change_rate),
+            String::new(),
+            "W",
+        ),
+        (
+            "energy balance error",
+            format!("{:.2e}", m.energy_balance_rel_error),
+            String::new(),
+            "",
+        ),
         ("Σ m v²", format!("{:.4}", m.sum_mv2), String::new(), "J"),
-        ("Σ m v² drift (2nd vs 1st half)", format!("{:+.3}", m.sum_mv2_drift), String::new(), ""),
+        (
+            "Σ m v² drift (2nd vs 1st half)",
+            format!("{:+.3}", m.sum_mv2_drift),
+            String::new(),
+            "",
+        ),
         ("steady", m.steady.to_string(), String::new(), ""),
-        ("max overlap / radius", format!("{:.3}", m.max_overlap_ratio), String::new(), ""),
+        (
+            "max overlap / radius",
+            format!("{:.3}", m.max_overlap_ratio),
+            String::new(),
+            "",
+        ),
         ("grains", out.grains.to_string(), String::new(), ""),
         ("cycles averaged", m.cycles.to_string(), String::new(), ""),
-        ("time step dt", format!("{:.3e}", out.timestep.dt), String::new(), "s"),
-        ("steps per contact", format!("{:.1}", out.timestep.steps_per_contact), String::new(), ""),
+        (
+            "time step dt",
+            format!("{:.3e}", out.timestep.dt),
+            String::new(),
+            "s",
+        ),
+        (
+            "steps per contact",
+            format!("{:.1}", out.timestep.steps_per_contact),
+            String::new(),
+            "",
+        ),
         ("steps", out.steps.to_string(), String::new(), ""),
-        ("wall time", format!("{:.2}", out.wall_seconds), String::new(), "s"),
-        ("particle-steps per second", format!("{:.3e}", out.particle_steps_per_second), String::new(), "1/s"),
+        (
+            "wall time",
+            format!("{:.2}", out.wall_seconds),
+            String::new(),
+            "s",
+        ),
+        (
+            "particle-steps per second",
+            format!("{:.3e}", out.particle_steps_per_second),
+            String::new(),
+            "1/s",
+        ),
     ];
     for (q, v, e, u) in rows {
         t.add_row(vec![q.to_string(), v, e, u.to_string()]);
     }
     if let Some(f) = &out.field {
-        t.add_row(vec!["max convective speed V".into(), format!("{:.4}", f.max_speed()), String::new(), "m/s".into()]);
+        t.add_row(vec![
+            "max convective speed V".into(),
+            format!("{:.4}", f.max_speed()),
+            String::new(),
+            "m/s".into(),
+        ]);
     }
     t
 }
@@ -131,7 +235,16 @@ pub fn simulation_json(design: &Design, out: &RunOutput) -> serde_json::Value {
 pub fn bench_table(scenes: &[BenchScene], results: &[BenchResult]) -> Table {
     let mut t = Table::new();
     t.load_style(UTF8_FULL);
-    t.set_header(vec!["scene", "what", "N", "threads", "particle-steps/s", "contacts/grain", "rebuilds/100 steps", "memory"]);
+    t.set_header(vec![
+        "scene",
+        "what",
+        "N",
+        "threads",
+        "particle-steps/s",
+        "contacts/grain",
+        "rebuilds/100 steps",
+        "memory",
+    ]);
     for (s, r) in scenes.iter().zip(results) {
         t.add_row(vec![
             r.scene.clone(),

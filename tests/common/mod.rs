@@ -6,7 +6,12 @@ use granular_damper::design::{parse_design, Design, Overrides};
 
 /// The paper's material in SI: Y* = 7.5e7 dyn/cm² = 7.5e6 Pa, γ_n = 7e2 cgs ⇒ a = 9.333e-6 s.
 pub fn paper_law() -> ContactLaw {
-    ContactLaw { y_star: 7.5e6, a: 700.0 / 7.5e7, gamma_s: 30.0, mu: 0.5 }
+    ContactLaw {
+        y_star: 7.5e6,
+        a: 700.0 / 7.5e7,
+        gamma_s: 30.0,
+        mu: 0.5,
+    }
 }
 
 /// The paper preset shipped in `designs/paper.toml`.

@@ -52,8 +52,14 @@ type State = [f64; 2];
 
 fn rk4(f: &dyn Fn(f64, State) -> State, x: f64, y: State, h: f64) -> State {
     let k1 = f(x, y);
-    let k2 = f(x + 0.5 * h, [y[0] + 0.5 * h * k1[0], y[1] + 0.5 * h * k1[1]]);
-    let k3 = f(x + 0.5 * h, [y[0] + 0.5 * h * k2[0], y[1] + 0.5 * h * k2[1]]);
+    let k2 = f(
+        x + 0.5 * h,
+        [y[0] + 0.5 * h * k1[0], y[1] + 0.5 * h * k1[1]],
+    );
+    let k3 = f(
+        x + 0.5 * h,
+        [y[0] + 0.5 * h * k2[0], y[1] + 0.5 * h * k2[1]],
+    );
     let k4 = f(x + h, [y[0] + h * k3[0], y[1] + h * k3[1]]);
     [
         y[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -112,7 +118,11 @@ pub fn collision(psi: f64, end: ContactEnd, h: f64) -> Collision {
         let next = rk4(&fb, t, yb, h);
         if end == ContactEnd::Force && force_b(t + h, next) < 0.0 {
             let (dh, y_end) = bisect_event(&fb, &force_b, t, yb, h);
-            return Collision { restitution: -y_end[1], duration: t + dh, max_compression: x_max };
+            return Collision {
+                restitution: -y_end[1],
+                duration: t + dh,
+                max_compression: x_max,
+            };
         }
         yb = next;
         t += h;
@@ -131,12 +141,20 @@ pub fn collision(psi: f64, end: ContactEnd, h: f64) -> Collision {
         let next = rk4(&fa, s, yc, step);
         if end == ContactEnd::Force && psi > 0.0 && force_c(s + step, next) < 0.0 {
             let (_, y_end) = bisect_event(&fa, &force_c, s, yc, step);
-            return Collision { restitution: -y_end[0], duration: y_end[1], max_compression: x_max };
+            return Collision {
+                restitution: -y_end[0],
+                duration: y_end[1],
+                max_compression: x_max,
+            };
         }
         yc = next;
         s += step;
         if s <= 0.0 {
-            return Collision { restitution: -yc[0], duration: yc[1], max_compression: x_max };
+            return Collision {
+                restitution: -yc[0],
+                duration: yc[1],
+                max_compression: x_max,
+            };
         }
     }
 }
@@ -167,7 +185,12 @@ pub struct HeadOn {
 pub fn head_on(law: &ContactLaw, r_eff: f64, m_eff: f64, v: f64) -> HeadOn {
     let (tau, psi) = scales(law, r_eff, m_eff, v);
     let c = collision(psi, ContactEnd::Force, 1e-4);
-    HeadOn { psi, restitution: c.restitution, duration: c.duration * tau, max_compression: c.max_compression * v * tau }
+    HeadOn {
+        psi,
+        restitution: c.restitution,
+        duration: c.duration * tau,
+        max_compression: c.max_compression * v * tau,
+    }
 }
 
 /// Elastic Hertz contact duration `3.2181 (m_eff/ρ)^{2/5} v^{-1/5}` [s].
@@ -197,7 +220,10 @@ pub fn free_model(law: ContactLaw, gravity: f64) -> Model {
     Model {
         grain_law: law,
         wall_law: law,
-        container: Container { length: BIG, height: None },
+        container: Container {
+            length: BIG,
+            height: None,
+        },
         drive: Drive::Fixed,
         gravity,
     }
@@ -266,8 +292,18 @@ pub fn engine_collision(
     let n = match target {
         Target::Grain => {
             // Grain 0 on the right moving −x, grain 1 on the left moving +x; n = +x.
-            p.push_sphere(Vec2::new(c + R + 0.5 * gap, c), Vec2::new(-0.5 * v, -0.5 * tangential), R, DENSITY);
-            p.push_sphere(Vec2::new(c - R - 0.5 * gap, c), Vec2::new(0.5 * v, 0.5 * tangential), R, DENSITY);
+            p.push_sphere(
+                Vec2::new(c + R + 0.5 * gap, c),
+                Vec2::new(-0.5 * v, -0.5 * tangential),
+                R,
+                DENSITY,
+            );
+            p.push_sphere(
+                Vec2::new(c - R - 0.5 * gap, c),
+                Vec2::new(0.5 * v, 0.5 * tangential),
+                R,
+                DENSITY,
+            );
             Vec2::new(1.0, 0.0)
         }
         Target::Floor => {
@@ -277,7 +313,12 @@ pub fn engine_collision(
         }
         Target::LeftWall => {
             // t̂ = (0, −1).
-            p.push_sphere(Vec2::new(R + gap, c), Vec2::new(-v, -tangential), R, DENSITY);
+            p.push_sphere(
+                Vec2::new(R + gap, c),
+                Vec2::new(-v, -tangential),
+                R,
+                DENSITY,
+            );
             Vec2::new(1.0, 0.0)
         }
     };
@@ -296,7 +337,8 @@ pub fn engine_collision(
     };
     let before = rel_normal(&p);
     let mut scene = Scene::new(p);
-    let mut sim = Simulation::new(free_model(law, 0.0), dt, &scene, Limits::default()).expect("simulation");
+    let mut sim =
+        Simulation::new(free_model(law, 0.0), dt, &scene, Limits::default()).expect("simulation");
     let (mut contact_steps, mut max_xi) = (0u64, 0.0f64);
     let (mut t_in, mut t_out) = (f64::NAN, f64::NAN);
     let mut xi_prev = xi(&scene.particles);
@@ -327,7 +369,10 @@ pub fn engine_collision(
             }
         }
     }
-    assert!(t_out.is_finite(), "the collision did not end within {max_steps} steps");
+    assert!(
+        t_out.is_finite(),
+        "the collision did not end within {max_steps} steps"
+    );
     let after = rel_normal(&scene.particles);
     EngineCollision {
         dt,
