@@ -191,7 +191,7 @@ impl VelocityField {
 
 impl Observer for VelocityField {
     fn observe(&mut self, scene: &Scene, record: &StepRecord) -> Result<(), CoreError> {
-        if scene.step % self.every != 0 {
+        if !scene.step.is_multiple_of(self.every) {
             return Ok(());
         }
         self.samples += 1;

@@ -744,7 +744,7 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
         return Err(invalid(
             ctx.name("run.ramp_cycles"),
             ramp_cycles,
-            &format!("the ramp must lie within the discarded cycles: 0 ≤ ramp_cycles ≤ cycles_skip = {cycles_skip}"),
+            format!("the ramp must lie within the discarded cycles: 0 ≤ ramp_cycles ≤ cycles_skip = {cycles_skip}"),
         ));
     }
     let max_overlap = r.max_overlap.unwrap_or(1.0);
@@ -753,7 +753,7 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
         return Err(invalid(
             ctx.name("run.max_overlap"),
             max_overlap,
-            &format!("the stop limit on compression is a fraction of the radius in (0, {geometric}] (default 1.0)"),
+            format!("the stop limit on compression is a fraction of the radius in (0, {geometric}] (default 1.0)"),
         ));
     }
     Ok(RunSettings {

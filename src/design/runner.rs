@@ -158,7 +158,7 @@ struct Ticker<'a, P: Progress + ?Sized> {
 impl<P: Progress + ?Sized> Observer for Ticker<'_, P> {
     fn observe(&mut self, _: &Scene, _: &StepRecord) -> Result<(), CoreError> {
         self.done += 1;
-        if self.done % self.every == 0 || self.done == self.total {
+        if self.done.is_multiple_of(self.every) || self.done == self.total {
             self.progress.advance(self.done, self.total);
         }
         Ok(())
