@@ -6,11 +6,12 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use comfy_table::{presets::UTF8_FULL, Table};
-use indicatif::{ProgressBar, ProgressStyle};
 
+use super::point::{PointArgs, RunArgs};
+use super::progress::Bar;
 use super::Failure;
 use crate::design::convergence::{self, Convergence, ConvergenceSettings, Verdict};
-use crate::design::load::{load_design, Overrides};
+use crate::design::load::load_design;
 use crate::design::runner::Progress;
 use crate::report::charts::{self, Axis, ChartFiles, Marker, RefLine, Series, XyChart};
 
@@ -39,45 +40,12 @@ pub struct Args {
     /// Cycles averaged in each short run of the discretisation curve (default: cycles_avg).
     #[arg(long)]
     pub short_cycles: Option<usize>,
-    /// Driving frequency (replaces the file's), e.g. `20` (Hz) or `"20 Hz"`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub frequency: Option<String>,
-    /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        conflicts_with = "velocity_amplitude"
-    )]
-    pub amplitude: Option<String>,
-    /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub velocity_amplitude: Option<String>,
-    /// Driving cycles discarded before measuring.
-    #[arg(long)]
-    pub cycles_skip: Option<usize>,
-    /// Driving cycles averaged (the long run measures length-factor times as many).
-    #[arg(long)]
-    pub cycles_avg: Option<usize>,
-    /// Seed of the random initial state.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Number of grains (replaces the file's count or fill fraction).
-    #[arg(long)]
-    pub grains: Option<usize>,
-}
-
-impl Args {
-    fn overrides(&self) -> Overrides {
-        Overrides {
-            frequency: self.frequency.clone(),
-            amplitude: self.amplitude.clone(),
-            velocity_amplitude: self.velocity_amplitude.clone(),
-            cycles_skip: self.cycles_skip,
-            cycles_avg: self.cycles_avg,
-            seed: self.seed,
-            grains: self.grains,
-        }
-    }
+    /// The operating point.
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// The run (the long run measures length-factor times cycles_avg).
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Parses `5%`, `5 %` or `0.05` as a fraction.
@@ -100,27 +68,12 @@ pub fn parse_tolerance(text: &str) -> Result<f64, String> {
     }
 }
 
-/// A bar for one run, cleared when dropped.
-struct RunBar(ProgressBar);
-
-impl Progress for RunBar {
-    fn advance(&mut self, done: u64, total: u64) {
-        self.0.set_length(total);
-        self.0.set_position(done);
-    }
-}
-
-impl Drop for RunBar {
-    fn drop(&mut self) {
-        self.0.finish_and_clear();
-    }
-}
-
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
     let tolerance =
         parse_tolerance(&args.tolerance).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
-    let design = load_design(&args.design, &args.overrides()).map_err(Failure::bad_input)?;
+    let design =
+        load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
     let settings = ConvergenceSettings {
         tolerance,
         length_factor: args.length_factor,
@@ -128,20 +81,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         short_cycles: args.short_cycles,
     };
     let show = !args.json && std::io::stderr().is_terminal();
-    let mut on_run = |label: &str| -> Box<dyn Progress> {
-        let bar = if show {
-            ProgressBar::new(1)
-        } else {
-            ProgressBar::hidden()
-        };
-        bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:40}] {percent:>3}% eta {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
-        );
-        bar.set_message(label.to_string());
-        Box::new(RunBar(bar))
-    };
+    let mut on_run = |label: &str| -> Box<dyn Progress> { Box::new(Bar::new(label, show)) };
     let result = convergence::measure(&design, &settings, &mut on_run).map_err(|e| match e {
         convergence::ConvergenceError::Settings(_) => Failure::bad_input(e),
         convergence::ConvergenceError::Run { .. } => Failure::unstable(e),

@@ -3,6 +3,7 @@
 
 mod bench;
 mod convergence;
+mod point;
 mod progress;
 mod regime;
 mod simulate;

@@ -7,8 +7,9 @@ use anyhow::anyhow;
 use comfy_table::{presets::UTF8_FULL, ContentArrangement, Table};
 use serde_json::{json, Value};
 
+use super::point::PointArgs;
 use super::Failure;
-use crate::design::load::{flags, load_design, Overrides, DEFAULT_GRAVITY};
+use crate::design::load::{flags, load_design, DEFAULT_GRAVITY};
 use crate::design::operating::{self, OperatingPoint};
 use crate::design::regime::{classify, sig, Boundary, Calibration, Classification};
 use crate::design::units::{parse_cli_quantity, Kind};
@@ -19,19 +20,9 @@ pub struct Args {
     /// The design file (TOML). Without it, give --frequency, --amplitude (or
     /// --velocity-amplitude), --box-length and --radius.
     pub design: Option<PathBuf>,
-    /// Driving frequency (replaces the file's), e.g. `20` (Hz) or `"20 Hz"`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub frequency: Option<String>,
-    /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        conflicts_with = "velocity_amplitude"
-    )]
-    pub amplitude: Option<String>,
-    /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub velocity_amplitude: Option<String>,
+    /// The operating point (overrides the file's, or the quick point without a file).
+    #[command(flatten)]
+    pub point: PointArgs,
     /// Box length L along the shaking (without a design file), e.g. `"20 cm"`.
     #[arg(long, allow_hyphen_values = true, conflicts_with = "design")]
     pub box_length: Option<String>,
@@ -65,20 +56,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
 
 fn operating_point(args: &Args) -> anyhow::Result<OperatingPoint> {
     if let Some(path) = &args.design {
-        let overrides = Overrides {
-            frequency: args.frequency.clone(),
-            amplitude: args.amplitude.clone(),
-            velocity_amplitude: args.velocity_amplitude.clone(),
-            ..Overrides::default()
-        };
-        let design = load_design(path, &overrides)?;
+        let design = load_design(path, &args.point.overrides())?;
         return Ok(OperatingPoint::from_design(&design));
     }
     let missing: Vec<&str> = [
-        (flags::FREQUENCY, args.frequency.is_none()),
+        (flags::FREQUENCY, args.point.frequency.is_none()),
         (
             "--amplitude or --velocity-amplitude",
-            args.amplitude.is_none() && args.velocity_amplitude.is_none(),
+            args.point.amplitude.is_none() && args.point.velocity_amplitude.is_none(),
         ),
         (BOX_LENGTH, args.box_length.is_none()),
         (RADIUS, args.radius.is_none()),
@@ -106,14 +91,14 @@ fn operating_point(args: &Args) -> anyhow::Result<OperatingPoint> {
             ))
         }
     };
-    let frequency = positive(flags::FREQUENCY, &args.frequency, Kind::Frequency)?;
+    let frequency = positive(flags::FREQUENCY, &args.point.frequency, Kind::Frequency)?;
     let omega = operating::omega(frequency);
-    let amplitude = if args.amplitude.is_some() {
-        positive(flags::AMPLITUDE, &args.amplitude, Kind::Length)?
+    let amplitude = if args.point.amplitude.is_some() {
+        positive(flags::AMPLITUDE, &args.point.amplitude, Kind::Length)?
     } else {
         positive(
             flags::VELOCITY_AMPLITUDE,
-            &args.velocity_amplitude,
+            &args.point.velocity_amplitude,
             Kind::Velocity,
         )? / omega
     };

@@ -3,9 +3,10 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
+use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
-use crate::design::load::{load_design, Overrides};
+use crate::design::load::load_design;
 use crate::design::runner;
 use crate::report::tables;
 
@@ -14,53 +15,21 @@ use crate::report::tables;
 pub struct Args {
     /// The design file (TOML).
     pub design: PathBuf,
-    /// Driving frequency (replaces the file's), e.g. `20` (Hz) or `"20 Hz"`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub frequency: Option<String>,
-    /// Displacement amplitude A, e.g. `0.004` (m) or `"4 mm"`.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        conflicts_with = "velocity_amplitude"
-    )]
-    pub amplitude: Option<String>,
-    /// Velocity amplitude Aω, e.g. `6` (m/s) or `"600 cm/s"`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub velocity_amplitude: Option<String>,
-    /// Driving cycles discarded before measuring.
-    #[arg(long)]
-    pub cycles_skip: Option<usize>,
-    /// Driving cycles averaged.
-    #[arg(long)]
-    pub cycles_avg: Option<usize>,
-    /// Seed of the random initial state.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Number of grains (replaces the file's count or fill fraction).
-    #[arg(long)]
-    pub grains: Option<usize>,
+    /// The operating point.
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// The run.
+    #[command(flatten)]
+    pub run: RunArgs,
     /// Print one JSON object (SI units) instead of the table.
     #[arg(long)]
     pub json: bool,
 }
 
-impl Args {
-    fn overrides(&self) -> Overrides {
-        Overrides {
-            frequency: self.frequency.clone(),
-            amplitude: self.amplitude.clone(),
-            velocity_amplitude: self.velocity_amplitude.clone(),
-            cycles_skip: self.cycles_skip,
-            cycles_avg: self.cycles_avg,
-            seed: self.seed,
-            grains: self.grains,
-        }
-    }
-}
-
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let design = load_design(&args.design, &args.overrides()).map_err(Failure::bad_input)?;
+    let design =
+        load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
     let plan = runner::plan(&design).map_err(Failure::unstable)?;
     let mut bar = Bar::new(&design.name, !args.json && std::io::stderr().is_terminal());
     let out = runner::run(&plan, None, &mut bar);

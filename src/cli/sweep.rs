@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use comfy_table::{presets::UTF8_FULL, Table};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 use super::Failure;
 use crate::design::sweep::{
@@ -254,18 +254,7 @@ struct Bars {
 
 impl Bars {
     fn new(show: bool) -> Self {
-        let bar = if show {
-            ProgressBar::new(1)
-        } else {
-            ProgressBar::hidden()
-        };
-        bar.set_style(
-            ProgressStyle::with_template(
-                "sweep {msg} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
+        let bar = super::progress::styled(show, "sweep ");
         Bars {
             bar,
             show,
