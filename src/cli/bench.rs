@@ -20,6 +20,9 @@ pub struct Args {
     /// Also the scaling scenes (N = 10⁴ and 10⁵ grains; slow).
     #[arg(long)]
     pub scaling: bool,
+    /// Driving cycles run before timing (default: each scene's own, about 10).
+    #[arg(long)]
+    pub warmup: Option<usize>,
     /// Print JSON lines instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -35,7 +38,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .collect();
     let mut results = Vec::new();
     for s in &scenes {
-        let r = run_scene(s, args.steps).map_err(Failure::unstable)?;
+        let r = run_scene(s, args.steps, args.warmup).map_err(Failure::unstable)?;
         if args.json {
             println!(
                 "{}",

@@ -3,7 +3,7 @@
 //! power by channel, power injected by the walls, elastic energy, largest overlap), so a
 //! measurement costs no second pass.
 
-use super::contact::{contact, ContactForce, PairConstants};
+use super::contact::{contact, PairConstants};
 use super::material::ContactLaw;
 use super::math::Vec2;
 use super::neighbors::Pair;
@@ -131,17 +131,43 @@ pub fn force_pass<const SHEAR: bool, const LID: bool>(
 
     let w = input.walls;
     let wall_vel = Vec2::new(w.velocity, 0.0);
+    let right = w.left + w.length;
     let mut wall_fx = 0.0;
-    for i in 0..pos.len() {
+    let n = pos.len();
+    let (vel, omega, radius, constants) = (
+        &vel[..n],
+        &omega[..n],
+        &radius[..n],
+        &input.wall_constants[..n],
+    );
+    let (force, torque) = (&mut force[..n], &mut torque[..]);
+    for i in 0..n {
         let (p, r) = (pos[i], radius[i]);
+        // Most grains touch no wall: one combined test skips them.
+        let clear = p.x - w.left > r && right - p.x > r && p.y > r && (!LID || w.lid - p.y > r);
+        if clear {
+            continue;
+        }
         // Each wall: (compression, inward normal). At most two walls touch a grain at once.
-        let mut touch = |xi: f64, n: Vec2, sums: &mut ForceSums| {
+        let walls = [
+            (r - (p.x - w.left), Vec2::new(1.0, 0.0)),
+            (r - (right - p.x), Vec2::new(-1.0, 0.0)),
+            (r - p.y, Vec2::new(0.0, 1.0)),
+            (
+                if LID { r - (w.lid - p.y) } else { -1.0 },
+                Vec2::new(0.0, -1.0),
+            ),
+        ];
+        for (xi, normal) in walls {
+            if xi <= 0.0 {
+                continue;
+            }
             let spin = if SHEAR { r * omega[i] } else { 0.0 };
-            let c: ContactForce = contact::<SHEAR>(
+            let c = contact::<SHEAR>(
                 input.wall_law,
-                input.wall_constants[i],
+                constants[i],
                 xi,
-                n,
+                normal,
                 vel[i] - wall_vel,
                 spin,
             );
@@ -154,27 +180,9 @@ pub fn force_pass<const SHEAR: bool, const LID: bool>(
             sums.shear_wall += c.power_shear;
             sums.elastic_energy += c.elastic_energy;
             sums.wall_contacts += 1;
-            if xi / r > sums.max_overlap_ratio {
+            if xi > sums.max_overlap_ratio * r {
                 sums.max_overlap_ratio = xi / r;
                 sums.max_overlap_grain = i as u32;
-            }
-        };
-        let xi_left = r - (p.x - w.left);
-        if xi_left > 0.0 {
-            touch(xi_left, Vec2::new(1.0, 0.0), &mut sums);
-        }
-        let xi_right = r - (w.left + w.length - p.x);
-        if xi_right > 0.0 {
-            touch(xi_right, Vec2::new(-1.0, 0.0), &mut sums);
-        }
-        let xi_floor = r - p.y;
-        if xi_floor > 0.0 {
-            touch(xi_floor, Vec2::new(0.0, 1.0), &mut sums);
-        }
-        if LID {
-            let xi_lid = r - (w.lid - p.y);
-            if xi_lid > 0.0 {
-                touch(xi_lid, Vec2::new(0.0, -1.0), &mut sums);
             }
         }
     }

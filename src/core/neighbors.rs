@@ -23,9 +23,18 @@ pub struct Pair {
 
 /// Verlet neighbour list: every pair closer than `R_i + R_j + skin` at the last build.
 /// Valid while no grain has moved more than `skin / 2` since then.
+///
+/// The skin adapts at each rebuild (deterministically, from counts only): a larger skin means
+/// fewer rebuilds but more candidate pairs. With `k` steps between rebuilds, `P` candidate
+/// pairs and `C` contacts, the cost per step is about `(P − C) + c N / k` pair checks, and both
+/// `P − C` and `k` grow about linearly with the skin, so the best skin is near
+/// `s·sqrt(c N / (k (P − C)))`. A dense bed keeps a thin skin, a gas of fast grains a thick one.
 #[derive(Debug, Clone)]
 pub struct NeighborList {
     skin: f64,
+    skin_min: f64,
+    skin_max: f64,
+    steps_since_build: u64,
     pairs: Vec<Pair>,
     keys: Vec<(u64, u32)>,
     reference: Vec<Vec2>,
@@ -35,10 +44,14 @@ pub struct NeighborList {
 }
 
 impl NeighborList {
-    /// An empty list with the given `skin` [m]; storage for `n` grains is reserved.
+    /// An empty list with the given initial `skin` [m], adapted within `[skin/6, 6 skin]`;
+    /// storage for `n` grains is reserved.
     pub fn new(skin: f64, n: usize) -> Self {
         NeighborList {
             skin,
+            skin_min: skin / 6.0,
+            skin_max: 6.0 * skin,
+            steps_since_build: 0,
             pairs: Vec::with_capacity(4 * n + 16),
             keys: Vec::with_capacity(n),
             reference: Vec::with_capacity(n),
@@ -72,9 +85,17 @@ impl NeighborList {
 
     /// Records that no grain moved farther than `max_step` [m] in the last step, and
     /// rebuilds the list if grains may have moved more than half the skin since the last
-    /// build. The bound is cheap; when it trips, the exact displacements decide.
+    /// build. The bound is cheap; when it trips, the exact displacements decide. `contacts` is
+    /// the number of grain–grain contacts of the last force pass (it steers the skin).
     #[inline]
-    pub fn update(&mut self, particles: &Particles, law: &ContactLaw, max_step: f64) -> bool {
+    pub fn update(
+        &mut self,
+        particles: &Particles,
+        law: &ContactLaw,
+        max_step: f64,
+        contacts: u32,
+    ) -> bool {
+        self.steps_since_build += 1;
         self.displacement_bound += max_step;
         if self.displacement_bound <= 0.5 * self.skin {
             return false;
@@ -92,13 +113,27 @@ impl NeighborList {
                 return false;
             }
         }
+        self.adapt_skin(particles.len(), contacts);
         self.build(particles, law);
         true
+    }
+
+    /// Relative cost of rebuilding per grain, in candidate-pair checks (sort, bins, stencil).
+    const REBUILD_COST: f64 = 12.0;
+
+    fn adapt_skin(&mut self, n: usize, contacts: u32) {
+        let k = self.steps_since_build.max(1) as f64;
+        let spare = (self.pairs.len() as f64 - contacts as f64).max(1.0);
+        let factor = (Self::REBUILD_COST * n as f64 / (k * spare))
+            .sqrt()
+            .clamp(0.7, 1.4);
+        self.skin = (self.skin * factor).clamp(self.skin_min, self.skin_max);
     }
 
     /// Rebuilds the list from the current positions.
     pub fn build(&mut self, particles: &Particles, law: &ContactLaw) {
         self.builds += 1;
+        self.steps_since_build = 0;
         self.pairs.clear();
         self.reference.clear();
         self.reference.extend_from_slice(&particles.pos);
@@ -117,14 +152,31 @@ impl NeighborList {
         }
         // One padding column on each side: the stencil below never wraps into another row.
         let nx = ((x_max - x_min) / cell) as u64 + 3;
-        self.keys.clear();
-        self.keys
-            .extend(particles.pos.iter().enumerate().map(|(i, p)| {
-                let cx = ((p.x - x_min) / cell) as u64 + 1;
-                let cy = ((p.y - y_min) / cell) as u64;
-                (cy * nx + cx, i as u32)
-            }));
-        self.keys.sort_unstable();
+        let key = |p: &Vec2| {
+            let cx = ((p.x - x_min) / cell) as u64 + 1;
+            let cy = ((p.y - y_min) / cell) as u64;
+            cy * nx + cx
+        };
+        if self.keys.len() == n {
+            // The previous order is nearly sorted for the new keys: insertion sort is about
+            // O(N) then; fall back to a full sort if it would take long.
+            for slot in self.keys.iter_mut() {
+                slot.0 = key(&particles.pos[slot.1 as usize]);
+            }
+            if !insertion_sort_bounded(&mut self.keys, 8 * n) {
+                self.keys.sort_unstable();
+            }
+        } else {
+            self.keys.clear();
+            self.keys.extend(
+                particles
+                    .pos
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| (key(p), i as u32)),
+            );
+            self.keys.sort_unstable();
+        }
         let (keys, pairs, skin) = (&self.keys, &mut self.pairs, self.skin);
         let mut upper = 0;
         for a in 0..n {
@@ -147,6 +199,26 @@ impl NeighborList {
             }
         }
     }
+}
+
+/// Sorts `v` by insertion, giving up (returning `false`, `v` a permutation of itself) after
+/// `budget` element moves.
+fn insertion_sort_bounded(v: &mut [(u64, u32)], budget: usize) -> bool {
+    let mut moves = 0;
+    for a in 1..v.len() {
+        let x = v[a];
+        let mut b = a;
+        while b > 0 && v[b - 1] > x {
+            v[b] = v[b - 1];
+            b -= 1;
+            moves += 1;
+        }
+        v[b] = x;
+        if moves > budget {
+            return false;
+        }
+    }
+    true
 }
 
 /// Adds `(i, j)` to `pairs` if they are within `R_i + R_j + skin`.

@@ -249,33 +249,45 @@ impl Simulation {
         let n = p.len();
         let mut max_v2: f64 = 0.0;
         let mut potential = 0.0;
-        // Stage 1: half kick, predicted velocity, drift.
-        for i in 0..n {
-            let mut a = self.force[i] * p.inv_mass[i];
-            if G {
-                a.y -= g;
-            }
-            let v0 = p.vel[i];
-            let vh = v0 + a * half;
-            self.vel_pred[i] = v0 + a * dt;
-            p.vel[i] = vh;
-            p.pos[i] += vh * dt;
-            max_v2 = max_v2.max(vh.norm_squared());
-            if G {
-                potential += p.mass[i] * g * p.pos[i].y;
+        // Stage 1: half kick, predicted velocity, drift. Every column is sliced to `n` first,
+        // so the compiler drops the bounds checks.
+        {
+            let (force, inv_mass, mass) = (&self.force[..n], &p.inv_mass[..n], &p.mass[..n]);
+            let (vel, pos, vel_pred) = (&mut p.vel[..n], &mut p.pos[..n], &mut self.vel_pred[..n]);
+            for i in 0..n {
+                let mut a = force[i] * inv_mass[i];
+                if G {
+                    a.y -= g;
+                }
+                let v0 = vel[i];
+                let vh = v0 + a * half;
+                vel_pred[i] = v0 + a * dt;
+                vel[i] = vh;
+                pos[i] += vh * dt;
+                max_v2 = max_v2.max(vh.norm_squared());
+                if G {
+                    potential += mass[i] * g * pos[i].y;
+                }
             }
             if S {
-                let alpha = self.torque[i] * p.inv_inertia[i];
-                let w0 = p.omega[i];
-                p.omega[i] = w0 + alpha * half;
-                self.omega_pred[i] = w0 + alpha * dt;
+                let (torque, inv_inertia) = (&self.torque[..n], &p.inv_inertia[..n]);
+                let (omega, omega_pred) = (&mut p.omega[..n], &mut self.omega_pred[..n]);
+                for i in 0..n {
+                    let alpha = torque[i] * inv_inertia[i];
+                    let w0 = omega[i];
+                    omega[i] = w0 + alpha * half;
+                    omega_pred[i] = w0 + alpha * dt;
+                }
             }
         }
         scene.time += dt;
         scene.step += 1;
-        let rebuilt = self
-            .neighbors
-            .update(p, &self.model.grain_law, max_v2.sqrt() * dt);
+        let rebuilt = self.neighbors.update(
+            p,
+            &self.model.grain_law,
+            max_v2.sqrt() * dt,
+            self.last.sums.grain_contacts,
+        );
         if rebuilt {
             self.check_inside(scene)?;
         }
@@ -298,20 +310,29 @@ impl Simulation {
         let mut sum_mv2 = 0.0;
         let mut sum_mvx = 0.0;
         let mut sum_iw2 = 0.0;
-        for i in 0..n {
-            let mut a = self.force[i] * p.inv_mass[i];
-            if G {
-                a.y -= g;
+        {
+            let (force, inv_mass, mass) = (&self.force[..n], &p.inv_mass[..n], &p.mass[..n]);
+            let vel = &mut p.vel[..n];
+            for i in 0..n {
+                let mut a = force[i] * inv_mass[i];
+                if G {
+                    a.y -= g;
+                }
+                let v = vel[i] + a * half;
+                vel[i] = v;
+                let m = mass[i];
+                sum_mv2 += m * v.norm_squared();
+                sum_mvx += m * v.x;
             }
-            let v = p.vel[i] + a * half;
-            p.vel[i] = v;
-            let m = p.mass[i];
-            sum_mv2 += m * v.norm_squared();
-            sum_mvx += m * v.x;
             if S {
-                let w = p.omega[i] + self.torque[i] * p.inv_inertia[i] * half;
-                p.omega[i] = w;
-                sum_iw2 += 0.4 * m * p.radius[i] * p.radius[i] * w * w;
+                let (torque, inv_inertia, radius) =
+                    (&self.torque[..n], &p.inv_inertia[..n], &p.radius[..n]);
+                let omega = &mut p.omega[..n];
+                for i in 0..n {
+                    let w = omega[i] + torque[i] * inv_inertia[i] * half;
+                    omega[i] = w;
+                    sum_iw2 += 0.4 * mass[i] * radius[i] * radius[i] * w * w;
+                }
             }
         }
         let vb = walls.velocity;

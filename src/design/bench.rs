@@ -106,13 +106,17 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
 }
 
 /// Runs `scene`: warm-up, then `steps` timed steps (a single thread).
-pub fn run_scene(scene: &BenchScene, steps: u64) -> Result<BenchResult, CoreError> {
+pub fn run_scene(
+    scene: &BenchScene,
+    steps: u64,
+    warmup_cycles: Option<usize>,
+) -> Result<BenchResult, CoreError> {
     let p = plan(&scene.design)?;
     let mut state = initial_scene(&p)?;
     let mut sim = Simulation::new(p.model, p.timestep.dt, &state, p.limits)?;
     sim.run(
         &mut state,
-        p.steps_per_cycle * scene.warmup_cycles as u64,
+        p.steps_per_cycle * warmup_cycles.unwrap_or(scene.warmup_cycles) as u64,
         &mut (),
     )?;
     let sampler = scene.design.run.velocity_field.map(|(c, r)| {
