@@ -47,10 +47,37 @@ fn curves_on_a_tiny_scene() {
         assert!(p.rel_error.is_finite() && p.rel_error > 0.0, "{p:?}");
         assert!(p.run_seconds > 0.0);
     }
-    let slope = s.slope.expect("slope from 5 points");
+    // One trajectory's error estimates are themselves noisy (its slope scatters by ±0.5), so the
+    // 1/sqrt(n) law is checked on the geometric mean of the errors over four seeds, from 8 cycles
+    // on: with 4 cycles the correlation time cannot be estimated and the error comes out low
+    // (seen: 1.9 % at 4 cycles against 3.0 % at 8 on this scene).
+    let mut log_mean = vec![0.0; s.points.len()];
+    let seeds = [1u64, 2, 3, 4];
+    for &seed in &seeds {
+        let mut d = design.clone();
+        d.run.seed = seed;
+        let stat_only = ConvergenceSettings {
+            steps_per_contact: vec![20.0, 50.0],
+            ..settings.clone()
+        };
+        let curve = measure(&d, &stat_only, &mut quiet)
+            .expect("tiny scene runs")
+            .statistical;
+        for (acc, p) in log_mean.iter_mut().zip(&curve.points) {
+            *acc += p.rel_error.ln() / seeds.len() as f64;
+        }
+    }
+    let errors: Vec<(f64, f64)> = s
+        .points
+        .iter()
+        .zip(&log_mean)
+        .filter(|(p, _)| p.cycles >= 8)
+        .map(|(p, l)| (p.cycles as f64, l.exp()))
+        .collect();
+    let slope = log_log_slope(&errors).expect("slope from 5 points");
     eprintln!(
-        "statistical slope {slope:.3}: {:?}",
-        s.points.iter().map(|p| p.rel_error).collect::<Vec<_>>()
+        "statistical slope over {} seeds {slope:.3}: {errors:?}",
+        seeds.len()
     );
     assert!(
         (-0.8..=-0.2).contains(&slope),
