@@ -12,7 +12,7 @@ pub enum CoreError {
         step: u64,
         /// Time [s].
         time: f64,
-        /// Grain concerned (index).
+        /// Grain concerned (its stable id, `Particles::id`).
         grain: usize,
         /// What went wrong.
         cause: String,

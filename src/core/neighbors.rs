@@ -66,6 +66,23 @@ impl NeighborList {
         &self.pairs
     }
 
+    /// The grains in cell order after the last build (a permutation of `0..N`): row by row,
+    /// left to right. Re-sorting the grains in this order keeps neighbours close in memory.
+    pub fn cell_order(&self, out: &mut Vec<u32>) {
+        out.clear();
+        out.extend(self.keys.iter().map(|k| k.1));
+    }
+
+    /// After the grains were re-sorted into [`cell_order`](Self::cell_order): renumbers the
+    /// stored order to match and rebuilds the pairs with the new indices.
+    pub fn rebuild_after_reorder(&mut self, particles: &Particles, law: &ContactLaw) {
+        for (k, slot) in self.keys.iter_mut().enumerate() {
+            slot.1 = k as u32;
+        }
+        self.builds -= 1;
+        self.build(particles, law);
+    }
+
     /// Number of rebuilds so far.
     pub fn builds(&self) -> u64 {
         self.builds

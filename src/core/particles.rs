@@ -19,6 +19,9 @@ pub struct Particles {
     pub inv_mass: Vec<f64>,
     /// `1/I` with `I = (2/5) m R²` (solid sphere) [1/(kg m²)].
     pub inv_inertia: Vec<f64>,
+    /// Stable identity of each grain (its index when it was added): the columns may be
+    /// re-sorted in space for memory locality, and errors name grains by this id.
+    pub id: Vec<u32>,
 }
 
 impl Particles {
@@ -42,6 +45,20 @@ impl Particles {
         self.mass.push(mass);
         self.inv_mass.push(1.0 / mass);
         self.inv_inertia.push(1.0 / (0.4 * mass * radius * radius));
+        self.id.push(self.id.len() as u32);
+    }
+
+    /// Reorders every column so that grain `k` becomes the former grain `order[k]`.
+    /// `order` must be a permutation of `0..len`; `scratch` buffers avoid allocation.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
+        permute_column(&mut self.pos, order, &mut scratch.vectors);
+        permute_column(&mut self.vel, order, &mut scratch.vectors);
+        permute_column(&mut self.omega, order, &mut scratch.scalars);
+        permute_column(&mut self.radius, order, &mut scratch.scalars);
+        permute_column(&mut self.mass, order, &mut scratch.scalars);
+        permute_column(&mut self.inv_mass, order, &mut scratch.scalars);
+        permute_column(&mut self.inv_inertia, order, &mut scratch.scalars);
+        permute_column(&mut self.id, order, &mut scratch.ids);
     }
 
     /// Total mass [kg].
@@ -59,10 +76,40 @@ impl Particles {
                 + self.inv_mass.capacity()
                 + self.inv_inertia.capacity())
                 * 8
+            + self.id.capacity() * 4
     }
 }
 
 /// Mass of a solid sphere `(4/3) π R³ ρ` [kg].
 pub fn sphere_mass(radius: f64, density: f64) -> f64 {
     4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * density
+}
+
+/// Scratch buffers for [`Particles::permute`] and the workspace columns permuted with it.
+#[derive(Debug, Clone, Default)]
+pub struct PermuteScratch {
+    /// For vector columns.
+    pub vectors: Vec<Vec2>,
+    /// For scalar columns.
+    pub scalars: Vec<f64>,
+    /// For id columns.
+    pub ids: Vec<u32>,
+}
+
+impl PermuteScratch {
+    /// Buffers for `n` grains.
+    pub fn with_capacity(n: usize) -> Self {
+        PermuteScratch {
+            vectors: Vec::with_capacity(n),
+            scalars: Vec::with_capacity(n),
+            ids: Vec::with_capacity(n),
+        }
+    }
+}
+
+/// `column[k] = old column[order[k]]`, through `scratch` (no allocation once it has capacity).
+pub fn permute_column<T: Copy>(column: &mut [T], order: &[u32], scratch: &mut Vec<T>) {
+    scratch.clear();
+    scratch.extend(order.iter().map(|&k| column[k as usize]));
+    column.copy_from_slice(scratch);
 }

@@ -12,6 +12,7 @@ use super::forces::{force_pass, ForceInput, ForceSums, WallState};
 use super::math::Vec2;
 use super::neighbors::NeighborList;
 use super::observe::Observer;
+use super::particles::{permute_column, PermuteScratch};
 use super::scene::{Model, Scene};
 
 /// What one step leaves for the measurements: all scalars, no per-grain data.
@@ -46,6 +47,12 @@ impl StepRecord {
         2.0 * self.kinetic
     }
 }
+
+/// Grains from which the columns are re-sorted into cell order now and then: below it the whole
+/// state sits in the cache anyway (and small test scenes keep their grain indices).
+pub const REORDER_MIN_GRAINS: usize = 4096;
+/// Re-sort every this many neighbour rebuilds.
+pub const REORDER_EVERY_BUILDS: u64 = 16;
 
 /// Overlap ratio at which the contact geometry itself breaks (a grain passes through a wall or
 /// two centres meet): no limit may be set above it.
@@ -104,6 +111,9 @@ pub struct Simulation {
     omega_pred: Vec<f64>,
     wall_constants: Vec<PairConstants>,
     neighbors: NeighborList,
+    order: Vec<u32>,
+    scratch: PermuteScratch,
+    wall_scratch: Vec<PairConstants>,
     total_mass: f64,
     last: StepRecord,
     ledger: Ledger,
@@ -140,6 +150,9 @@ impl Simulation {
             omega_pred: p.omega.clone(),
             wall_constants,
             neighbors: NeighborList::new(skin, n),
+            order: Vec::with_capacity(if n >= REORDER_MIN_GRAINS { n } else { 0 }),
+            scratch: PermuteScratch::with_capacity(if n >= REORDER_MIN_GRAINS { n } else { 0 }),
+            wall_scratch: Vec::with_capacity(if n >= REORDER_MIN_GRAINS { n } else { 0 }),
             total_mass: p.total_mass(),
             last: StepRecord::default(),
             ledger: Ledger::default(),
@@ -290,6 +303,9 @@ impl Simulation {
         );
         if rebuilt {
             self.check_inside(scene)?;
+            if n >= REORDER_MIN_GRAINS && self.neighbors.builds() % REORDER_EVERY_BUILDS == 0 {
+                self.reorder(scene);
+            }
         }
         let t = scene.time;
         let walls = self.walls(t);
@@ -354,6 +370,22 @@ impl Simulation {
         self.check(scene, &record)?;
         self.last = record;
         Ok(())
+    }
+
+    /// Re-sorts the grains (and the per-grain workspace) into cell order for memory locality.
+    fn reorder(&mut self, scene: &mut Scene) {
+        self.neighbors.cell_order(&mut self.order);
+        let p = &mut scene.particles;
+        p.permute(&self.order, &mut self.scratch);
+        permute_column(&mut self.force, &self.order, &mut self.scratch.vectors);
+        permute_column(&mut self.torque, &self.order, &mut self.scratch.scalars);
+        permute_column(
+            &mut self.wall_constants,
+            &self.order,
+            &mut self.wall_scratch,
+        );
+        self.neighbors
+            .rebuild_after_reorder(p, &self.model.grain_law);
     }
 
     fn walls(&self, t: f64) -> WallState {
@@ -497,7 +529,13 @@ impl Simulation {
         Ok(())
     }
 
-    fn unstable(&self, scene: &Scene, grain: usize, cause: String) -> CoreError {
+    /// The error for grain at column `index` (named by its stable id).
+    fn unstable(&self, scene: &Scene, index: usize, cause: String) -> CoreError {
+        let grain = scene
+            .particles
+            .id
+            .get(index)
+            .map_or(index, |&id| id as usize);
         CoreError::Unstable {
             step: scene.step,
             time: scene.time,

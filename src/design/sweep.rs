@@ -993,6 +993,9 @@ struct ChainState {
     /// point failed); `None`: no state yet (all points so far failed).
     state_of: Option<f64>,
     particles: Option<[Vec<u64>; 9]>,
+    /// The grains' stable ids in column order (absent in older files: `0..N`).
+    #[serde(default)]
+    ids: Option<Vec<u32>>,
 }
 
 /// Folder of the slow-cooling states of a results file: `<output>.states/`.
@@ -1041,7 +1044,20 @@ fn decode(c: &[Vec<u64>; 9]) -> Option<Particles> {
         mass: f(&c[6]),
         inv_mass: f(&c[7]),
         inv_inertia: f(&c[8]),
+        id: (0..n as u32).collect(),
     })
+}
+
+/// The decoded state with its stored ids, if they fit.
+fn decode_state(state: &ChainState) -> Option<Particles> {
+    let mut p = decode(state.particles.as_ref()?)?;
+    if let Some(ids) = &state.ids {
+        if ids.len() != p.len() {
+            return None;
+        }
+        p.id = ids.clone();
+    }
+    Some(p)
 }
 
 fn write_state(path: &Path, state: &ChainState) -> Result<(), SweepError> {
@@ -1311,7 +1327,7 @@ pub fn run_sweep(
                                 && same(s.frequency, last.frequency)
                                 && s.design_hash == last.design_hash =>
                         {
-                            let scene = s.particles.as_ref().and_then(decode).map(Scene::new);
+                            let scene = decode_state(&s).map(Scene::new);
                             if s.particles.is_some() && scene.is_none() {
                                 progress.note(&format!("{}: unreadable state, the chain replays", path.display()));
                             } else {
@@ -1369,6 +1385,7 @@ pub fn run_sweep(
                             design_hash: p.design_hash.clone(),
                             state_of: from,
                             particles: scene.as_ref().map(|s| encode(&s.particles)),
+                            ids: scene.as_ref().map(|s| s.particles.id.clone()),
                         };
                         if let Err(e) = write_state(&path, &state) {
                             keep_error(e);
