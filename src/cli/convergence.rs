@@ -40,6 +40,10 @@ pub struct Args {
     /// Cycles averaged in each short run of the discretisation curve (default: cycles_avg).
     #[arg(long)]
     pub short_cycles: Option<usize>,
+    /// Instead of the two curves: run the design at each softening factor of Y*
+    /// (comma-separated, e.g. `1,10,100`) and show b ± error, dt and run time per factor.
+    #[arg(long, value_delimiter = ',')]
+    pub softening: Vec<f64>,
     /// The operating point.
     #[command(flatten)]
     pub point: PointArgs,
@@ -74,6 +78,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
         parse_tolerance(&args.tolerance).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
     let design =
         load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
+    if !args.softening.is_empty() {
+        return softening_check(&design, &args.softening, args.json);
+    }
     let settings = ConvergenceSettings {
         tolerance,
         length_factor: args.length_factor,
@@ -358,4 +365,59 @@ fn pct(x: f64) -> String {
 
 fn yes_no(b: bool) -> String {
     if b { "yes" } else { "no" }.into()
+}
+
+/// `--softening k1,k2,…`: b ± error, dt, steps and run time per softening factor.
+fn softening_check(
+    design: &crate::design::Design,
+    factors: &[f64],
+    json: bool,
+) -> Result<(), Failure> {
+    if let Some(k) = factors.iter().find(|k| !(k.is_finite() && **k >= 1.0)) {
+        return Err(Failure::bad_input(anyhow::anyhow!(
+            "--softening {k}: each factor must be a number ≥ 1 (1 = the material as given)"
+        )));
+    }
+    let show = !json && std::io::stderr().is_terminal();
+    let mut on_run = |label: &str| -> Box<dyn Progress> { Box::new(Bar::new(label, show)) };
+    let points = crate::design::softening::check(design, factors, &mut on_run);
+    if json {
+        let v = serde_json::json!({ "design": design.name, "softening": points });
+        println!("{v}");
+        return Ok(());
+    }
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_header(vec![
+        "softening", "Y* [Pa]", "dt [s]", "steps", "b [1/s]", "± [1/s]", "change of b",
+        "noise of the change", "max overlap / R", "balance", "wall time [s]",
+    ]);
+    let f = |x: Option<f64>, p: &dyn Fn(f64) -> String| x.map_or_else(|| "–".to_string(), p);
+    for p in &points {
+        t.add_row(vec![
+            format!("{}", p.factor),
+            format!("{:.3e}", p.y_star),
+            f(p.dt, &|x| format!("{x:.3e}")),
+            p.steps.map_or_else(|| "–".into(), |n| n.to_string()),
+            match &p.error {
+                Some(e) => format!("refused/stopped: {e}"),
+                None => f(p.b, &|x| format!("{x:.4}")),
+            },
+            f(p.b_stderr, &|x| format!("{x:.4}")),
+            f(p.rel_change, &|x| format!("{:+.1} %", 100.0 * x)),
+            f(p.rel_noise, &|x| format!("{:.1} %", 100.0 * x)),
+            f(p.max_overlap_ratio, &|x| format!("{x:.3}")),
+            f(p.energy_balance_rel_error, &|x| format!("{x:.1e}")),
+            format!("{:.2}", p.wall_seconds),
+        ]);
+    }
+    println!(
+        "Softening check for design \"{}\": Y* ÷ k with a·k^(2/5) (restitution unchanged); \
+         the smallest factor that ran is the reference\n{t}",
+        design.name
+    );
+    println!(
+        "A change within twice its noise is not resolved: the softening then costs less than that in b."
+    );
+    Ok(())
 }

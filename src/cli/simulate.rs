@@ -21,15 +21,61 @@ pub struct Args {
     /// The run.
     #[command(flatten)]
     pub run: RunArgs,
+    /// Fidelity and tolerance.
+    #[command(flatten)]
+    pub fidelity: FidelityArgs,
     /// Print one JSON object (SI units) instead of the table.
     #[arg(long)]
     pub json: bool,
 }
 
+/// `--fidelity` and `--tolerance` (simulate, sweep).
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct FidelityArgs {
+    /// Fidelity preset: draft (10 % on b, 35 steps per contact), standard (5 %, 50), final
+    /// (2 %, 100); replaces the file's fidelity, tolerance and steps per contact.
+    #[arg(long)]
+    pub fidelity: Option<String>,
+    /// Keep averaging cycles until the relative error of b is below this (`5%` or `0.05`) or
+    /// the budget (run.max_cycles, run.max_wall_time, run.max_steps) is spent.
+    #[arg(long)]
+    pub tolerance: Option<String>,
+}
+
+impl FidelityArgs {
+    /// Applies the flags to a loaded design.
+    pub fn apply(&self, design: &mut crate::design::Design) -> Result<(), Failure> {
+        let (fidelity, tolerance) = self.parse()?;
+        crate::design::fidelity::apply_cli(&mut design.run, fidelity, tolerance);
+        Ok(())
+    }
+
+    /// The flags' preset and tolerance (a fraction), checked.
+    pub fn parse(
+        &self,
+    ) -> Result<(Option<crate::design::fidelity::Fidelity>, Option<f64>), Failure> {
+        let bad = |e: String| Failure::bad_input(anyhow::anyhow!(e));
+        let fidelity = self
+            .fidelity
+            .as_deref()
+            .map(crate::design::fidelity::Fidelity::parse)
+            .transpose()
+            .map_err(bad)?;
+        let tolerance = self
+            .tolerance
+            .as_deref()
+            .map(super::convergence::parse_tolerance)
+            .transpose()
+            .map_err(bad)?;
+        Ok((fidelity, tolerance))
+    }
+}
+
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let design =
+    let mut design =
         load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
+    args.fidelity.apply(&mut design)?;
     let plan = runner::plan(&design).map_err(Failure::unstable)?;
     let mut bar = Bar::new(&design.name, !args.json && std::io::stderr().is_terminal());
     let out = runner::run(&plan, None, &mut bar);

@@ -36,6 +36,9 @@ pub struct Args {
     /// List the points (of the shard) and their planned steps, run nothing.
     #[arg(long)]
     list: bool,
+    /// Fidelity and tolerance of every point.
+    #[command(flatten)]
+    fidelity: super::simulate::FidelityArgs,
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -85,7 +88,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .map(str::parse::<Shard>)
         .transpose()
         .map_err(Failure::bad_input)?;
-    let sw = sweep::load_sweep(path).map_err(Failure::bad_input)?;
+    let mut sw = sweep::load_sweep(path).map_err(Failure::bad_input)?;
+    let (fidelity, tolerance) = args.fidelity.parse()?;
+    if fidelity.is_some() || tolerance.is_some() {
+        sw.set_fidelity(fidelity, tolerance);
+    }
     if args.jobs == Some(0) {
         return Err(Failure::bad_input(anyhow::anyhow!(
             "--jobs 0: give at least 1 thread"

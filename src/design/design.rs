@@ -63,6 +63,13 @@ pub struct Damper {
     pub grain_law: ContactLaw,
     /// Contact law grain–wall (wall = grain of infinite radius and mass).
     pub wall_law: ContactLaw,
+    /// Softening factor `k` (1 = none): `grain_law` and `wall_law` are the material's laws with
+    /// `Y*/k` and `a·k^{2/5}` (same restitution), see `design::softening`.
+    pub softening: f64,
+    /// The grain–grain law before softening (as the material gives it).
+    pub grain_law_unsoftened: ContactLaw,
+    /// The grain–wall law before softening.
+    pub wall_law_unsoftened: ContactLaw,
 }
 
 /// Settings of a simulation run.
@@ -87,6 +94,17 @@ pub struct RunSettings {
     pub ramp_cycles: f64,
     /// Compression, as a fraction of the smaller radius, at which a run stops with an error.
     pub max_overlap: f64,
+    /// The fidelity preset named in the file, if any (its values are in `tolerance` and
+    /// `steps_per_contact`).
+    pub fidelity: Option<super::fidelity::Fidelity>,
+    /// Relative error of `b` at which averaging stops (`None`: exactly `cycles_avg` cycles).
+    pub tolerance: Option<f64>,
+    /// With a tolerance: most averaged cycles.
+    pub max_cycles: usize,
+    /// With a tolerance: wall-clock budget of the averaging [s].
+    pub max_wall_time: Option<f64>,
+    /// Most time steps a run may plan; longer runs are refused before they start.
+    pub max_steps: u64,
 }
 
 /// The variable(s) the tuner changes.
@@ -292,8 +310,14 @@ impl Design {
         }
         let _ = writeln!(
             t,
-            "wall_material = {} # Pa, s, 1/s, -",
-            law_table(None, &d.wall_law)
+            "wall_material = {} # Pa, s, 1/s, - (before softening)",
+            law_table(None, &d.wall_law_unsoftened)
+        );
+        let _ = writeln!(
+            t,
+            "softening = {} # Y* divided by it, a multiplied by its 2/5 power (effective Y* = {} Pa)",
+            num(d.softening),
+            d.grain_law.y_star
         );
         let _ = writeln!(t, "\n[damper.grains]");
         match d.fill_fraction() {
@@ -309,8 +333,8 @@ impl Design {
         let _ = writeln!(t, "density = {} # kg/m^3", num(d.density));
         let _ = writeln!(
             t,
-            "material = {} # Pa, s, 1/s, -",
-            law_table(Some(&d.material_name), &d.grain_law)
+            "material = {} # Pa, s, 1/s, - (before softening)",
+            law_table(Some(&d.material_name), &d.grain_law_unsoftened)
         );
         let _ = writeln!(t, "\n[run]");
         let _ = writeln!(t, "cycles_skip = {}", r.cycles_skip);
@@ -326,6 +350,17 @@ impl Design {
         }
         let _ = writeln!(t, "ramp_cycles = {}", num(r.ramp_cycles));
         let _ = writeln!(t, "max_overlap = {}", num(r.max_overlap));
+        if let Some(f) = r.fidelity {
+            let _ = writeln!(t, "fidelity = {}", quoted(f.as_str()));
+        }
+        if let Some(tol) = r.tolerance {
+            let _ = writeln!(t, "tolerance = {} # relative error of b", num(tol));
+        }
+        let _ = writeln!(t, "max_cycles = {}", r.max_cycles);
+        if let Some(w) = r.max_wall_time {
+            let _ = writeln!(t, "max_wall_time = {} # s", num(w));
+        }
+        let _ = writeln!(t, "max_steps = {}", r.max_steps);
         if let Some(tu) = &self.tune {
             let _ = writeln!(t, "\n[tune]");
             let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));

@@ -466,7 +466,7 @@ fn validate_damper(spec: &DesignSpec, ctx: &Ctx) -> Result<Damper, DesignError> 
             field: "damper.grains.material".into(),
             source,
         })?;
-    let wall_law = match &d.wall_material {
+    let wall_law_unsoftened = match &d.wall_material {
         None => grain_law,
         Some(w) => resolve_material(w, "damper.wall_material", ctx)?
             .contact_law(radius, mass)
@@ -476,6 +476,12 @@ fn validate_damper(spec: &DesignSpec, ctx: &Ctx) -> Result<Damper, DesignError> 
             })?,
     };
 
+    let softening = finite_in(
+        "damper.softening",
+        d.softening.unwrap_or(1.0),
+        |k| k >= 1.0,
+        "the softening factor divides Y* of grains and walls: give a number ≥ 1 (1 = none; 10…1000 are usual for steel or glass)",
+    )?;
     Ok(Damper {
         box_length,
         box_height,
@@ -484,8 +490,11 @@ fn validate_damper(spec: &DesignSpec, ctx: &Ctx) -> Result<Damper, DesignError> 
         radius_spread: spread,
         density,
         material_name: grain_material.name,
-        grain_law,
-        wall_law,
+        grain_law: super::softening::soften(&grain_law, softening),
+        wall_law: super::softening::soften(&wall_law_unsoftened, softening),
+        softening,
+        grain_law_unsoftened: grain_law,
+        wall_law_unsoftened,
     })
 }
 
@@ -709,9 +718,12 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
         ));
     }
     let cycles_avg = to_usize(&ctx.name("run.cycles_avg"), cycles_avg)?;
+    let fidelity = r.fidelity;
     let steps_per_contact = finite_in(
         "run.steps_per_contact",
-        r.steps_per_contact.unwrap_or(50.0),
+        r.steps_per_contact
+            .or(fidelity.map(|f| f.steps_per_contact()))
+            .unwrap_or(50.0),
         |x| x >= MIN_STEPS_PER_CONTACT,
         "time steps per contact must be at least 20 (about 50 keep restitution errors at a few 1e-4)",
     )?;
@@ -756,7 +768,44 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
             format!("the stop limit on compression is a fraction of the radius in (0, {geometric}] (default 1.0)"),
         ));
     }
+    let tolerance = match r.tolerance.or(fidelity.map(|f| f.tolerance())) {
+        None => None,
+        Some(t) => Some(finite_in(
+            "run.tolerance",
+            t,
+            |t| t > 0.0 && t < 1.0,
+            "the tolerance is a relative error of b in (0, 1), e.g. 0.05 for 5 %",
+        )?),
+    };
+    let max_cycles = match r.max_cycles {
+        Some(n) => to_usize("run.max_cycles", n)?,
+        None => super::fidelity::DEFAULT_MAX_CYCLES_FACTOR * cycles_avg,
+    };
+    if max_cycles < cycles_avg {
+        return Err(invalid(
+            "run.max_cycles",
+            max_cycles,
+            format!("the budget of averaged cycles must be at least cycles_avg = {cycles_avg}"),
+        ));
+    }
+    let max_wall_time = match &r.max_wall_time {
+        Some(q) => Some(ctx.positive("run.max_wall_time", q)?),
+        None => None,
+    };
+    let max_steps = r.max_steps.unwrap_or(super::runner::DEFAULT_MAX_STEPS);
+    if max_steps == 0 {
+        return Err(invalid(
+            "run.max_steps",
+            0,
+            "the step budget must be at least 1 (default 1e8)",
+        ));
+    }
     Ok(RunSettings {
+        fidelity,
+        tolerance,
+        max_cycles,
+        max_wall_time,
+        max_steps,
         max_overlap,
         cycles_skip,
         cycles_avg,

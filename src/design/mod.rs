@@ -3,11 +3,13 @@ pub mod bench;
 pub mod convergence;
 #[allow(clippy::module_inception)] // `design::design` holds the validated `Design` type
 pub mod design;
+pub mod fidelity;
 pub mod load;
 pub mod materials;
 pub mod operating;
 pub mod regime;
 pub mod runner;
+pub mod softening;
 pub mod spec;
 pub mod sweep;
 pub mod tune;

@@ -10,13 +10,20 @@ use crate::core::measure::Measurement;
 use crate::core::observe::{CycleRecord, CycleRecorder, Observer, VelocityField};
 use crate::core::scene::{Model, Scene};
 use crate::core::simulation::{Limits, Simulation, StepRecord};
+use crate::core::restitution::hertz_max_compression;
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 use crate::core::CoreError;
 
 use super::design::Design;
+use super::fidelity::{next_batch, StopReason};
 
 /// Samples of the velocity field per driving cycle.
 pub const FIELD_SAMPLES_PER_CYCLE: u64 = 32;
+/// Default budget of time steps a run may plan (`run.max_steps`): 1e8 steps are about an hour
+/// for 1000 grains at [`NOMINAL_PARTICLE_STEPS_PER_SECOND`].
+pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
+/// Speed of the core assumed in run-time estimates (README "Benchmark": 3–6e7 on one core).
+pub const NOMINAL_PARTICLE_STEPS_PER_SECOND: f64 = 3e7;
 
 /// Everything needed to run one design point, derived from the design.
 #[derive(Debug, Clone)]
@@ -37,6 +44,17 @@ pub struct RunPlan {
     pub field: Option<(usize, usize, f64)>,
     /// Limits that stop the run.
     pub limits: Limits,
+    /// Relative error of `b` to reach by averaging more cycles, if any.
+    pub tolerance: Option<f64>,
+    /// With a tolerance: most averaged cycles.
+    pub max_cycles: usize,
+    /// With a tolerance: wall-clock budget of the averaging [s].
+    pub max_wall_time: Option<f64>,
+    /// Most time steps the run may take.
+    pub max_steps: u64,
+    /// Pre-flight estimate of the largest compression over the smallest radius: elastic Hertz
+    /// head-on impact at the planned impact speed, grain pair and grain on wall.
+    pub overlap_estimate: f64,
 }
 
 impl RunPlan {
@@ -86,6 +104,53 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
         design.run.dt,
         drive.period(),
     )?;
+    // Pre-flight 1: the compression of the planned impacts must stay within run.max_overlap.
+    let m_min = crate::core::particles::sphere_mass(r_min, d.density);
+    let xi_pair = hertz_max_compression(d.grain_law.y_star, 0.5 * r_min, 0.5 * m_min, 2.0 * impact);
+    let xi_wall = hertz_max_compression(d.wall_law.y_star, r_min, m_min, 2.0 * impact);
+    let overlap_estimate = xi_pair.max(xi_wall) / r_min;
+    let limit = design.run.max_overlap;
+    if !(overlap_estimate <= limit) {
+        let k_ok = limit / overlap_estimate; // ξ ∝ (v²/Y*)^{2/5}
+        return Err(CoreError::Refused(format!(
+            "the grains would leave the contact model: at the planned impact speed of {:.3} m/s (twice the largest of Aω, \
+             3 × the initial rms speed and the fall speed) a head-on Hertz collision of the smallest grains (radius {r_min:.3e} m, \
+             Y* = {:.3e} Pa{}) compresses them by about {overlap_estimate:.2} of their radius, above run.max_overlap = {limit}. \
+             Lower Aω (and run.initial_speed) so that the impact speed is at most about {:.3} m/s, use stiffer grains{}, \
+             or (outside the Hertz range, at your risk) raise run.max_overlap (at most {})",
+            2.0 * impact,
+            d.grain_law.y_star.min(d.wall_law.y_star),
+            if d.softening != 1.0 { format!(", softened by {}", d.softening) } else { String::new() },
+            2.0 * impact * k_ok.powf(1.25),
+            if d.softening > 1.0 { " or less softening" } else { "" },
+            crate::core::simulation::MAX_OVERLAP_GEOMETRIC
+        )));
+    }
+    // Pre-flight 2: the step count must stay within run.max_steps.
+    let cycles = (design.run.cycles_skip + design.run.cycles_avg) as u64;
+    let planned = timestep.steps_per_cycle.unwrap_or(1).saturating_mul(cycles);
+    if planned > design.run.max_steps {
+        let particle_steps = planned as f64 * d.grains as f64;
+        let k_more = (planned as f64 / design.run.max_steps as f64).powf(2.5);
+        return Err(CoreError::Refused(format!(
+            "too long for the step budget: this run needs dt <= {:.3e} s ({:.0} steps per contact of {:.3e} s at {:.3} m/s, \
+             Y* = {:.3e} Pa); at {:.0} steps per contact its {cycles} cycles of {} steps take about {planned:.3e} steps \
+             ({particle_steps:.2e} particle-steps, {} at ~{:.0e} particle-steps/s), above run.max_steps = {:.3e}. \
+             Soften the grains ([damper] softening = {}: dt grows as k^(2/5)), run fewer cycles, use fewer steps per \
+             contact (at least 20), or raise run.max_steps",
+            timestep.dt,
+            timestep.steps_per_contact,
+            timestep.contact_time,
+            timestep.impact_speed,
+            d.grain_law.y_star.min(d.wall_law.y_star),
+            timestep.steps_per_contact,
+            timestep.steps_per_cycle.unwrap_or(1),
+            duration(particle_steps / NOMINAL_PARTICLE_STEPS_PER_SECOND),
+            NOMINAL_PARTICLE_STEPS_PER_SECOND,
+            design.run.max_steps as f64,
+            nice_up(d.softening * k_more),
+        )));
+    }
     let model = Model {
         grain_law: d.grain_law,
         wall_law: d.wall_law,
@@ -109,7 +174,38 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
             max_overlap_ratio: design.run.max_overlap,
             ..Limits::default()
         },
+        tolerance: design.run.tolerance,
+        max_cycles: design.run.max_cycles.max(design.run.cycles_avg),
+        max_wall_time: design.run.max_wall_time,
+        max_steps: design.run.max_steps,
+        overlap_estimate,
     })
+}
+
+/// A duration in words: seconds, minutes, hours or days.
+fn duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.1} s")
+    } else if seconds < 7200.0 {
+        format!("{:.0} min", seconds / 60.0)
+    } else if seconds < 172_800.0 {
+        format!("{:.1} h", seconds / 3600.0)
+    } else {
+        format!("{:.0} days", seconds / 86400.0)
+    }
+}
+
+/// The next of 1, 2, 5, 10, 20, 50, … at or above `x`.
+fn nice_up(x: f64) -> f64 {
+    let mut k = 1.0;
+    loop {
+        for m in [1.0, 2.0, 5.0] {
+            if k * m >= x {
+                return k * m;
+            }
+        }
+        k *= 10.0;
+    }
 }
 
 /// What a run produced.
@@ -135,6 +231,12 @@ pub struct RunOutput {
     pub field: Option<VelocityField>,
     /// The final state (the start of the next point in slow cooling).
     pub final_scene: Scene,
+    /// The tolerance on the relative error of `b` the run averaged towards, if any.
+    pub tolerance: Option<f64>,
+    /// With a tolerance: whether `b_stderr / b` fell below it.
+    pub tolerance_met: Option<bool>,
+    /// Why the averaging stopped.
+    pub stopped_because: StopReason,
 }
 
 /// Progress of a run, for a progress bar.
@@ -208,38 +310,77 @@ pub fn run<P: Progress + ?Sized>(
     let started = Instant::now();
     let skip_steps = plan.steps_per_cycle * plan.cycles_skip as u64;
     sim.run(&mut scene, skip_steps, &mut (&mut recorder, &mut ticker))?;
-    let avg_steps = plan.steps_per_cycle * plan.cycles_avg as u64;
-    let field = match plan.field {
-        Some((c, r, h)) => {
-            let every = (plan.steps_per_cycle / FIELD_SAMPLES_PER_CYCLE).max(1);
-            let mut field = VelocityField::new(c, r, plan.model.container.length, h, every);
-            sim.run(
-                &mut scene,
-                avg_steps,
-                &mut (&mut recorder, (&mut ticker, &mut field)),
-            )?;
-            Some(field)
+    let mut field = plan.field.map(|(c, r, h)| {
+        let every = (plan.steps_per_cycle / FIELD_SAMPLES_PER_CYCLE).max(1);
+        VelocityField::new(c, r, plan.model.container.length, h, every)
+    });
+    // Averages `cycles` more cycles, continuing the same simulation.
+    let mut average = |sim: &mut Simulation,
+                       scene: &mut Scene,
+                       recorder: &mut CycleRecorder,
+                       ticker: &mut Ticker<'_, P>,
+                       cycles: usize|
+     -> Result<(), CoreError> {
+        let steps = plan.steps_per_cycle * cycles as u64;
+        match field.as_mut() {
+            Some(f) => sim.run(scene, steps, &mut (&mut *recorder, (&mut *ticker, f))),
+            None => sim.run(scene, steps, &mut (&mut *recorder, &mut *ticker)),
         }
-        None => {
-            sim.run(&mut scene, avg_steps, &mut (&mut recorder, &mut ticker))?;
-            None
-        }
+    };
+    average(&mut sim, &mut scene, &mut recorder, &mut ticker, plan.cycles_avg)?;
+    let mut steps = total;
+    let mut measured = plan.cycles_avg;
+    let measure = |cycles: &[CycleRecord]| {
+        Measurement::from_cycles(&cycles[plan.cycles_skip.min(cycles.len())..])
+    };
+    let (stopped_because, tolerance_met) = match plan.tolerance {
+        None => (StopReason::CyclesAvg, None),
+        Some(tol) => loop {
+            let rel = measure(&recorder.cycles)
+                .and_then(|m| m.b_stderr.map(|e| e / m.b.abs()))
+                .unwrap_or(f64::INFINITY);
+            if rel < tol {
+                break (StopReason::ToleranceMet, Some(true));
+            }
+            if measured >= plan.max_cycles {
+                break (StopReason::MaxCycles, Some(false));
+            }
+            if plan
+                .max_wall_time
+                .is_some_and(|w| started.elapsed().as_secs_f64() >= w)
+            {
+                break (StopReason::MaxWallTime, Some(false));
+            }
+            let room_steps = plan.max_steps.saturating_sub(steps) / plan.steps_per_cycle.max(1);
+            if room_steps == 0 {
+                break (StopReason::MaxSteps, Some(false));
+            }
+            let room = (plan.max_cycles - measured).min(room_steps as usize);
+            let more = next_batch(measured, rel, tol, room);
+            ticker.total += plan.steps_per_cycle * more as u64;
+            average(&mut sim, &mut scene, &mut recorder, &mut ticker, more)?;
+            measured += more;
+            steps += plan.steps_per_cycle * more as u64;
+        },
     };
     let wall_seconds = started.elapsed().as_secs_f64();
     let cycles = recorder.cycles;
-    let measurement = Measurement::from_cycles(&cycles[plan.cycles_skip.min(cycles.len())..]).ok_or_else(|| {
+    let measurement = measure(&cycles).ok_or_else(|| {
         CoreError::Refused("no energy was dissipated in the measured cycles: nothing to measure (is the box shaken?)".into())
     })?;
     Ok(RunOutput {
         measurement,
         cycles,
         timestep: plan.timestep,
-        steps: total,
+        steps,
         grains,
         wall_seconds,
-        particle_steps_per_second: grains as f64 * total as f64 / wall_seconds.max(1e-9),
+        particle_steps_per_second: grains as f64 * steps as f64 / wall_seconds.max(1e-9),
         neighbor_builds: sim.neighbor_builds(),
         field,
         final_scene: scene,
+        tolerance: plan.tolerance,
+        tolerance_met,
+        stopped_because,
     })
 }

@@ -102,6 +102,9 @@ pub struct DamperSpec {
     pub wall_material: Option<MaterialSpec>,
     /// `[damper.grains]`.
     pub grains: GrainsSpec,
+    /// Divide `Y*` of grains and walls by this factor (≥ 1; default 1 = none), keeping the
+    /// restitution (the standard DEM remedy for stiff materials; see `design::softening`).
+    pub softening: Option<f64>,
 }
 
 /// `[damper.grains]`: exactly one of `count` and `fill_fraction`.
@@ -204,6 +207,17 @@ pub struct RunSpec {
     pub ramp_cycles: Option<f64>,
     /// Compression (fraction of the smaller radius) at which a run stops (1.0).
     pub max_overlap: Option<f64>,
+    /// A fidelity preset: `"draft"`, `"standard"` or `"final"` (sets `tolerance` and
+    /// `steps_per_contact` unless they are given too).
+    pub fidelity: Option<super::fidelity::Fidelity>,
+    /// Relative error of `b` to reach by averaging more cycles (e.g. 0.05).
+    pub tolerance: Option<f64>,
+    /// With a tolerance: most averaged cycles (8 × cycles_avg).
+    pub max_cycles: Option<u64>,
+    /// With a tolerance: wall-clock budget of the averaging [s] (none).
+    pub max_wall_time: Option<Time>,
+    /// Most time steps a run may plan (1e8); a longer run is refused before it starts.
+    pub max_steps: Option<u64>,
 }
 
 /// `[tune]`.

@@ -607,6 +607,19 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
 }
 
 impl Sweep {
+    /// Applies command-line fidelity settings to every point (see
+    /// [`fidelity::apply_cli`](super::fidelity::apply_cli)); the design hashes follow.
+    pub fn set_fidelity(
+        &mut self,
+        fidelity: Option<super::fidelity::Fidelity>,
+        tolerance: Option<f64>,
+    ) {
+        for p in &mut self.points {
+            super::fidelity::apply_cli(&mut p.design.run, fidelity, tolerance);
+            p.design_hash = format!("{:016x}", fnv1a(p.design.to_resolved_toml().as_bytes()));
+        }
+    }
+
     /// The slow-cooling chains: for each frequency, its points in descending amplitude.
     pub fn chains(&self) -> Vec<Vec<&Point>> {
         let mut chains: Vec<Vec<&Point>> = vec![Vec::new(); self.frequencies.len()];
@@ -771,6 +784,15 @@ pub struct PointRecord {
     pub design_hash: String,
     /// Version of the tool that wrote the line.
     pub version: String,
+    /// The tolerance on the relative error of `b`, if the point averaged towards one.
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// With a tolerance: whether it was met.
+    #[serde(default)]
+    pub tolerance_met: Option<bool>,
+    /// Why the averaging stopped (`tolerance_met`, `max_cycles`, … or `cycles_avg`).
+    #[serde(default)]
+    pub stopped_because: Option<String>,
 }
 
 impl PointRecord {
@@ -881,6 +903,9 @@ fn record(
         wall_seconds,
         design_hash: p.design_hash.clone(),
         version: TOOL_VERSION.to_string(),
+        tolerance: d.run.tolerance,
+        tolerance_met: None,
+        stopped_because: None,
     };
     match result {
         Ok((_, out)) => {
@@ -899,6 +924,9 @@ fn record(
             r.grains = out.grains;
             r.dt = fin(out.timestep.dt);
             r.steps = Some(out.steps);
+            r.cycles_avg = m.cycles;
+            r.tolerance_met = out.tolerance_met;
+            r.stopped_because = Some(out.stopped_because.as_str().to_string());
         }
         Err((plan, error)) => {
             r.status = Status::Failed;

@@ -28,6 +28,14 @@ pub fn warnings(out: &RunOutput) -> Vec<String> {
             100.0 * OVERLAP_WARNING
         ));
     }
+    if out.tolerance_met == Some(false) {
+        w.push(format!(
+            "b has a relative error of {:.1} %, above the tolerance {:.1} %: {}",
+            100.0 * m.b_stderr.map_or(f64::NAN, |e| e / m.b.abs()),
+            100.0 * out.tolerance.unwrap_or(f64::NAN),
+            out.stopped_because.describe()
+        ));
+    }
     if m.energy_balance_rel_error > BALANCE_WARNING {
         w.push(format!(
             "the two measurements of the dissipated power disagree by {:.2} %: raise steps_per_contact",
@@ -141,6 +149,34 @@ pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
         ("grains", out.grains.to_string(), String::new(), ""),
         ("cycles averaged", m.cycles.to_string(), String::new(), ""),
         (
+            "averaging stopped",
+            match out.tolerance {
+                Some(t) => format!(
+                    "{} (tolerance {:.1} %)",
+                    out.stopped_because.describe(),
+                    100.0 * t
+                ),
+                None => out.stopped_because.describe().to_string(),
+            },
+            String::new(),
+            "",
+        ),
+        (
+            "softening of Y*",
+            if design.damper.softening == 1.0 {
+                "none".to_string()
+            } else {
+                format!(
+                    "÷{} (Y* {:.3e} → {:.3e} Pa, same restitution)",
+                    design.damper.softening,
+                    design.damper.grain_law_unsoftened.y_star,
+                    design.damper.grain_law.y_star
+                )
+            },
+            String::new(),
+            "",
+        ),
+        (
             "time step dt",
             format!("{:.3e}", out.timestep.dt),
             String::new(),
@@ -228,6 +264,13 @@ pub fn simulation_json(design: &Design, out: &RunOutput) -> serde_json::Value {
         "seed": design.run.seed,
         "wall_seconds": out.wall_seconds,
         "particle_steps_per_second": out.particle_steps_per_second,
+        "fidelity": design.run.fidelity.map(|f| f.as_str()),
+        "tolerance": out.tolerance,
+        "tolerance_met": out.tolerance_met,
+        "stopped_because": out.stopped_because.as_str(),
+        "softening": design.damper.softening,
+        "y_star": design.damper.grain_law.y_star,
+        "y_star_unsoftened": design.damper.grain_law_unsoftened.y_star,
     })
 }
 
