@@ -90,6 +90,8 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
         speed: design.run.initial_speed,
         seed: design.run.seed,
     };
+    // Pre-flight 0: the grains must fit the box when scattered for the start.
+    random_bed(&container, &initial)?;
     let fall = (2.0 * design.gravity * region).sqrt();
     let impact = drive
         .velocity_amplitude()
