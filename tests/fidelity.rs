@@ -38,7 +38,11 @@ fn run(d: &Design) -> runner::RunOutput {
 
 #[test]
 fn presets_set_tolerance_and_steps_per_contact_and_explicit_keys_win() {
-    for (f, tol, spc) in [("draft", 0.10, 35.0), ("standard", 0.05, 50.0), ("final", 0.02, 100.0)] {
+    for (f, tol, spc) in [
+        ("draft", 0.10, 35.0),
+        ("standard", 0.05, 50.0),
+        ("final", 0.02, 100.0),
+    ] {
         let d = tiny(&format!("fidelity = \"{f}\""));
         assert_eq!(d.run.tolerance, Some(tol), "{f}");
         assert_eq!(d.run.steps_per_contact, spc, "{f}");
@@ -46,11 +50,19 @@ fn presets_set_tolerance_and_steps_per_contact_and_explicit_keys_win() {
         assert_eq!(d.run.max_cycles, 8 * 4, "default budget 8 × cycles_avg");
     }
     let d = tiny("fidelity = \"final\"\ntolerance = 0.2\nsteps_per_contact = 40");
-    assert_eq!((d.run.tolerance, d.run.steps_per_contact), (Some(0.2), 40.0));
+    assert_eq!(
+        (d.run.tolerance, d.run.steps_per_contact),
+        (Some(0.2), 40.0)
+    );
     let d = tiny("");
-    assert_eq!(d.run.tolerance, None, "no fidelity, no tolerance: fixed cycles as before");
+    assert_eq!(
+        d.run.tolerance, None,
+        "no fidelity, no tolerance: fixed cycles as before"
+    );
     // The resolved file reads back to the same design (fidelity, tolerance, budgets).
-    let d = tiny("fidelity = \"draft\"\nmax_cycles = 12\nmax_wall_time = \"1 min\"\nmax_steps = 123456789");
+    let d = tiny(
+        "fidelity = \"draft\"\nmax_cycles = 12\nmax_wall_time = \"1 min\"\nmax_steps = 123456789",
+    );
     let back = parse_design(&d.to_resolved_toml(), "x", &Overrides::default()).unwrap();
     assert_eq!(back, d);
     for (bad, field) in [
@@ -59,7 +71,9 @@ fn presets_set_tolerance_and_steps_per_contact_and_explicit_keys_win() {
         ("max_steps = 0", "run.max_steps"),
         ("fidelity = \"ultra\"", "fidelity"),
     ] {
-        let e = parse_design(&tiny_text(bad), "x", &Overrides::default()).unwrap_err().to_string();
+        let e = parse_design(&tiny_text(bad), "x", &Overrides::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(field), "{bad}: {e}");
     }
 }
@@ -81,7 +95,10 @@ fn tight_tolerance_runs_to_the_cycle_budget_and_says_so() {
     assert_eq!(out.tolerance_met, Some(false));
     assert_eq!(out.measurement.cycles, 11);
     assert_eq!(out.cycles.len(), 2 + 11);
-    assert_eq!(out.steps, 13 * runner::plan(&tiny("")).unwrap().steps_per_cycle);
+    assert_eq!(
+        out.steps,
+        13 * runner::plan(&tiny("")).unwrap().steps_per_cycle
+    );
     // A step budget that leaves room for 3 more cycles only.
     let spc = runner::plan(&tiny("")).unwrap().steps_per_cycle;
     let out = run(&tiny(&format!("tolerance = 1e-4\nmax_steps = {}", spc * 9)));

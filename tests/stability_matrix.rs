@@ -68,48 +68,144 @@ fn design(edits: &[(&str, &str)]) -> Design {
 }
 
 const CASES: &[Case] = &[
-    Case { name: "Y* x1 (paper, 7.5e6 Pa)", edits: &[], expect: Outcome::Runs },
+    Case {
+        name: "Y* x1 (paper, 7.5e6 Pa)",
+        edits: &[],
+        expect: Outcome::Runs,
+    },
     Case {
         name: "Y* x100 (7.5e8 Pa)",
-        edits: &[("material", r#"material = { y_star = 7.5e8, a = 9.333e-6, gamma_s = 30.0, mu = 0.5 }"#)],
+        edits: &[(
+            "material",
+            r#"material = { y_star = 7.5e8, a = 9.333e-6, gamma_s = 30.0, mu = 0.5 }"#,
+        )],
         expect: Outcome::Runs,
     },
     Case {
         name: "Y* x1e4 (7.5e10 Pa)",
-        edits: &[("material", r#"material = { y_star = 7.5e10, a = 9.333e-6, gamma_s = 30.0, mu = 0.5 }"#)],
+        edits: &[(
+            "material",
+            r#"material = { y_star = 7.5e10, a = 9.333e-6, gamma_s = 30.0, mu = 0.5 }"#,
+        )],
         expect: Outcome::Runs,
     },
-    Case { name: "steel preset (Y* 2.2e11 Pa)", edits: &[("material", r#"material = "steel""#), ("density", "density = 7850.0")], expect: Outcome::Runs },
-    Case { name: "glass preset (Y* 7.4e10 Pa)", edits: &[("material", r#"material = "glass""#), ("density", "density = 2500.0")], expect: Outcome::Runs },
-    Case { name: "steel, softening = 100", edits: &[("material", r#"material = "steel""#), ("density", "density = 7850.0"), ("softening", "[damper]|softening = 100")], expect: Outcome::Runs },
-    Case { name: "Γ = 0.1", edits: &[("velocity_amplitude", "acceleration = 0.1")], expect: Outcome::Runs },
-    Case { name: "Γ = 1", edits: &[("velocity_amplitude", "acceleration = 1.0")], expect: Outcome::Runs },
-    Case { name: "Γ = 10", edits: &[("velocity_amplitude", "acceleration = 10.0")], expect: Outcome::Runs },
-    Case { name: "Γ = 100", edits: &[("velocity_amplitude", "acceleration = 100.0")], expect: Outcome::Runs },
-    Case { name: "Aω = 30 m/s, paper grains", edits: &[("velocity_amplitude", "velocity_amplitude = 30.0")], expect: Outcome::Refused },
-    Case { name: "Aω = 30 m/s, steel", edits: &[("velocity_amplitude", "velocity_amplitude = 30.0"), ("material", r#"material = "steel""#), ("density", "density = 7850.0")], expect: Outcome::Runs },
-    Case { name: "f = 1 kHz, Aω = 1 m/s", edits: &[("frequency", "frequency = 1000.0")], expect: Outcome::Runs },
-    Case { name: "A = 1e-3 R (5 µm), 20 Hz", edits: &[("velocity_amplitude", "amplitude = 5e-6")], expect: Outcome::Runs },
-    Case { name: "single grain", edits: &[("count", "count = 1")], expect: Outcome::Runs },
+    Case {
+        name: "steel preset (Y* 2.2e11 Pa)",
+        edits: &[
+            ("material", r#"material = "steel""#),
+            ("density", "density = 7850.0"),
+        ],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "glass preset (Y* 7.4e10 Pa)",
+        edits: &[
+            ("material", r#"material = "glass""#),
+            ("density", "density = 2500.0"),
+        ],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "steel, softening = 100",
+        edits: &[
+            ("material", r#"material = "steel""#),
+            ("density", "density = 7850.0"),
+            ("softening", "[damper]|softening = 100"),
+        ],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "Γ = 0.1",
+        edits: &[("velocity_amplitude", "acceleration = 0.1")],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "Γ = 1",
+        edits: &[("velocity_amplitude", "acceleration = 1.0")],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "Γ = 10",
+        edits: &[("velocity_amplitude", "acceleration = 10.0")],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "Γ = 100",
+        edits: &[("velocity_amplitude", "acceleration = 100.0")],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "Aω = 30 m/s, paper grains",
+        edits: &[("velocity_amplitude", "velocity_amplitude = 30.0")],
+        expect: Outcome::Refused,
+    },
+    Case {
+        name: "Aω = 30 m/s, steel",
+        edits: &[
+            ("velocity_amplitude", "velocity_amplitude = 30.0"),
+            ("material", r#"material = "steel""#),
+            ("density", "density = 7850.0"),
+        ],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "f = 1 kHz, Aω = 1 m/s",
+        edits: &[("frequency", "frequency = 1000.0")],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "A = 1e-3 R (5 µm), 20 Hz",
+        edits: &[("velocity_amplitude", "amplitude = 5e-6")],
+        expect: Outcome::Runs,
+    },
+    Case {
+        name: "single grain",
+        edits: &[("count", "count = 1")],
+        expect: Outcome::Runs,
+    },
     Case {
         name: "closed box, fill 0.75 (the fullest the scattered start allows here)",
-        edits: &[("box_height", "box_height = 0.06"), ("count", "fill_fraction = 0.75")],
+        edits: &[
+            ("box_height", "box_height = 0.06"),
+            ("count", "fill_fraction = 0.75"),
+        ],
         expect: Outcome::Runs,
     },
     Case {
         name: "nearly full closed box (fill 0.95)",
-        edits: &[("box_height", "box_height = 0.06"), ("count", "fill_fraction = 0.95")],
+        edits: &[
+            ("box_height", "box_height = 0.06"),
+            ("count", "fill_fraction = 0.95"),
+        ],
         expect: Outcome::Refused,
     },
-    Case { name: "2:1 size ratio (spread 1/3)", edits: &[("radius_spread", "radius_spread = 0.3333333333333333")], expect: Outcome::Runs },
+    Case {
+        name: "2:1 size ratio (spread 1/3)",
+        edits: &[("radius_spread", "radius_spread = 0.3333333333333333")],
+        expect: Outcome::Runs,
+    },
     Case {
         name: "steel R = 0.5 mm at 1 Hz, 30+30 cycles",
-        edits: &[("material", r#"material = "steel""#), ("density", "density = 7850.0"), ("radius ", "radius = 0.0005"), ("box_length", "box_length = 0.01"), ("frequency", "frequency = 1.0"), ("velocity_amplitude", "velocity_amplitude = 0.3"), ("cycles_skip", "cycles_skip = 30"), ("cycles_avg", "cycles_avg = 30")],
+        edits: &[
+            ("material", r#"material = "steel""#),
+            ("density", "density = 7850.0"),
+            ("radius ", "radius = 0.0005"),
+            ("box_length", "box_length = 0.01"),
+            ("frequency", "frequency = 1.0"),
+            ("velocity_amplitude", "velocity_amplitude = 0.3"),
+            ("cycles_skip", "cycles_skip = 30"),
+            ("cycles_avg", "cycles_avg = 30"),
+        ],
         expect: Outcome::Refused,
     },
     Case {
         name: "paper grains, Aω = 6 m/s, max_overlap 0.5",
-        edits: &[("velocity_amplitude", "velocity_amplitude = 6.0"), ("max_overlap", "[run]|max_overlap = 0.5"), ("count", "count = 60"), ("cycles_avg", "cycles_avg = 10")],
+        edits: &[
+            ("velocity_amplitude", "velocity_amplitude = 6.0"),
+            ("max_overlap", "[run]|max_overlap = 0.5"),
+            ("count", "count = 60"),
+            ("cycles_avg", "cycles_avg = 10"),
+        ],
         expect: Outcome::Stopped,
     },
 ];
@@ -127,7 +223,10 @@ fn run_case(c: &Case) -> Row {
     let t0 = Instant::now();
     let (outcome, detail) = match runner::plan(&d) {
         Err(CoreError::Refused(msg)) => {
-            if !["raise", "Soften", "Lower", "use fewer"].iter().any(|w| msg.contains(w)) {
+            if !["raise", "Soften", "Lower", "use fewer"]
+                .iter()
+                .any(|w| msg.contains(w))
+            {
                 failures.push(format!("refusal without a suggestion: {msg}"));
             }
             (Outcome::Refused, msg)
@@ -152,12 +251,20 @@ fn run_case(c: &Case) -> Row {
                 .iter()
                 .all(|x| x.is_finite())
                     && m.b_stderr.is_none_or(f64::is_finite)
-                    && out.final_scene.particles.pos.iter().all(|p| p.x.is_finite() && p.y.is_finite());
+                    && out
+                        .final_scene
+                        .particles
+                        .pos
+                        .iter()
+                        .all(|p| p.x.is_finite() && p.y.is_finite());
                 if !finite {
                     failures.push("a non-finite value in the measurement or the state".into());
                 }
                 if !(m.energy_balance_rel_error < 0.01) {
-                    failures.push(format!("energy balance {:.2e} ≥ 1 %", m.energy_balance_rel_error));
+                    failures.push(format!(
+                        "energy balance {:.2e} ≥ 1 %",
+                        m.energy_balance_rel_error
+                    ));
                 }
                 if !(m.max_overlap_ratio <= d.run.max_overlap) {
                     failures.push(format!("overlap {} above its limit", m.max_overlap_ratio));
@@ -177,8 +284,19 @@ fn run_case(c: &Case) -> Row {
                     ),
                 )
             }
-            Err(CoreError::Unstable { step, time, grain, cause, advice }) => {
-                if cause.is_empty() || advice.is_empty() || !(time > 0.0) || step == 0 || grain >= d.damper.grains {
+            Err(CoreError::Unstable {
+                step,
+                time,
+                grain,
+                cause,
+                advice,
+            }) => {
+                if cause.is_empty()
+                    || advice.is_empty()
+                    || !(time > 0.0)
+                    || step == 0
+                    || grain >= d.damper.grains
+                {
                     failures.push("guard stop without step, time, grain, cause and advice".into());
                 }
                 (
@@ -195,7 +313,12 @@ fn run_case(c: &Case) -> Row {
     if outcome != c.expect {
         failures.push(format!("expected {:?}, got {outcome:?}", c.expect));
     }
-    Row { name: c.name, outcome, detail, failures }
+    Row {
+        name: c.name,
+        outcome,
+        detail,
+        failures,
+    }
 }
 
 #[test]
@@ -211,7 +334,11 @@ fn stability_matrix() {
         };
         println!("| {} | {outcome} | {} |", r.name, r.detail);
     }
-    println!("matrix: {} cases in {:.1} s", rows.len(), t0.elapsed().as_secs_f64());
+    println!(
+        "matrix: {} cases in {:.1} s",
+        rows.len(),
+        t0.elapsed().as_secs_f64()
+    );
     let bad: Vec<String> = rows
         .iter()
         .flat_map(|r| r.failures.iter().map(move |f| format!("{}: {f}", r.name)))

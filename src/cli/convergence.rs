@@ -389,8 +389,17 @@ fn softening_check(
     let mut t = Table::new();
     t.load_style(UTF8_FULL);
     t.set_header(vec![
-        "softening", "Y* [Pa]", "dt [s]", "steps", "b [1/s]", "± [1/s]", "change of b",
-        "noise of the change", "max overlap / R", "balance", "wall time [s]",
+        "softening",
+        "Y* [Pa]",
+        "dt [s]",
+        "steps",
+        "b [1/s]",
+        "± [1/s]",
+        "change of b",
+        "noise of the change",
+        "max overlap / R",
+        "balance",
+        "wall time [s]",
     ]);
     let f = |x: Option<f64>, p: &dyn Fn(f64) -> String| x.map_or_else(|| "–".to_string(), p);
     for p in &points {

@@ -106,9 +106,15 @@ impl StopReason {
         match self {
             StopReason::CyclesAvg => "averaged the cycles_avg cycles (no tolerance set)",
             StopReason::ToleranceMet => "the relative error of b fell below the tolerance",
-            StopReason::MaxCycles => "budget of averaged cycles (run.max_cycles) spent before the tolerance was met",
-            StopReason::MaxWallTime => "wall-time budget (run.max_wall_time) spent before the tolerance was met",
-            StopReason::MaxSteps => "step budget (run.max_steps) spent before the tolerance was met",
+            StopReason::MaxCycles => {
+                "budget of averaged cycles (run.max_cycles) spent before the tolerance was met"
+            }
+            StopReason::MaxWallTime => {
+                "wall-time budget (run.max_wall_time) spent before the tolerance was met"
+            }
+            StopReason::MaxSteps => {
+                "step budget (run.max_steps) spent before the tolerance was met"
+            }
         }
     }
 }

@@ -8,9 +8,9 @@ use crate::core::drive::Drive;
 use crate::core::init::{bed_height, random_bed, InitialState};
 use crate::core::measure::Measurement;
 use crate::core::observe::{CycleRecord, CycleRecorder, Observer, VelocityField};
+use crate::core::restitution::hertz_max_compression;
 use crate::core::scene::{Model, Scene};
 use crate::core::simulation::{Limits, Simulation, StepRecord};
-use crate::core::restitution::hertz_max_compression;
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 use crate::core::CoreError;
 
@@ -329,7 +329,13 @@ pub fn run<P: Progress + ?Sized>(
             None => sim.run(scene, steps, &mut (&mut *recorder, &mut *ticker)),
         }
     };
-    average(&mut sim, &mut scene, &mut recorder, &mut ticker, plan.cycles_avg)?;
+    average(
+        &mut sim,
+        &mut scene,
+        &mut recorder,
+        &mut ticker,
+        plan.cycles_avg,
+    )?;
     let mut steps = total;
     let mut measured = plan.cycles_avg;
     let measure = |cycles: &[CycleRecord]| {
