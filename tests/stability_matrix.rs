@@ -4,6 +4,9 @@
 //! stopped by a guard that names step, time, grain and cause (and then nothing is measured).
 //! `cargo test --release --test stability_matrix -- --nocapture` prints the table.
 
+// `!(x < y)` on purpose: it also catches NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::time::Instant;
 
 use granular_damper::core::CoreError;

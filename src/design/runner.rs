@@ -67,6 +67,7 @@ impl RunPlan {
 /// Derives the run plan: the model, the initial state, and `dt` from the Hertz time of the
 /// lightest pair at twice the largest expected impact speed (the drive's `Aω`, three times the
 /// initial rms speed, or the fall from the top of the initial region, whichever is largest).
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x <= y)` also refuses NaN
 pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
     let d = &design.damper;
     let m = &design.mechanism;
