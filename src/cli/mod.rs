@@ -3,6 +3,7 @@
 
 mod bench;
 mod convergence;
+mod figures;
 mod point;
 mod progress;
 mod regime;
@@ -35,6 +36,8 @@ enum Command {
     Sweep(sweep::Args),
     /// Error of b against run time: statistical (cycles) and discretisation (steps per contact), with a recommendation.
     Convergence(convergence::Args),
+    /// The paper's figures, fitted constants and report from sweep results files (no simulation).
+    Figures(figures::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -86,6 +89,7 @@ pub fn main() -> ExitCode {
         Command::Regime(args) => regime::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Convergence(args) => convergence::run(args),
+        Command::Figures(args) => figures::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -6,6 +6,7 @@ pub mod design;
 pub mod load;
 pub mod materials;
 pub mod operating;
+pub mod paper;
 pub mod regime;
 pub mod runner;
 pub mod spec;

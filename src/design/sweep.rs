@@ -48,6 +48,7 @@ use super::load::{parse_design, DesignError, Overrides};
 use super::runner::{self, Progress};
 use super::units::{Frequency, Length, QuantityError, Velocity};
 use crate::core::math::Vec2;
+use crate::core::observe::VelocityField;
 use crate::core::particles::Particles;
 use crate::core::scene::Scene;
 
@@ -752,6 +753,16 @@ pub struct PointRecord {
     pub max_overlap_ratio: Option<f64>,
     /// Largest cell speed `V` of the cycle-averaged velocity field [m/s], if sampled.
     pub max_convective_speed: Option<f64>,
+    /// The cycle-averaged velocity field itself (box frame), if sampled; absent in lines written
+    /// before it was recorded (and for points without `velocity_field`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_field: Option<FieldRecord>,
+    /// Inner box length `L` [m] of the point's design; absent in older lines.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub box_length: Option<f64>,
+    /// Mean grain radius `R` [m] of the point's design; absent in older lines.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
     /// Grains.
     pub grains: usize,
     /// Time step [s].
@@ -771,6 +782,48 @@ pub struct PointRecord {
     pub design_hash: String,
     /// Version of the tool that wrote the line.
     pub version: String,
+}
+
+/// A cycle-averaged velocity field as stored in a results line: mean grain velocity relative to
+/// the box [m/s] on a `columns × rows` grid over `[0, length] × [0, height]`, row-major with row 0
+/// at the floor (`vx[row * columns + column]`); `null` where grains (almost) never were.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FieldRecord {
+    /// Columns of the grid.
+    pub columns: usize,
+    /// Rows of the grid.
+    pub rows: usize,
+    /// Box length covered [m].
+    pub length: f64,
+    /// Height covered [m].
+    pub height: f64,
+    /// x components [m/s].
+    pub vx: Vec<Option<f64>>,
+    /// y components [m/s].
+    pub vy: Vec<Option<f64>>,
+}
+
+impl FieldRecord {
+    /// Copies a sampled field.
+    pub fn from_field(f: &VelocityField) -> Self {
+        let mut vx = Vec::with_capacity(f.columns * f.rows);
+        let mut vy = Vec::with_capacity(f.columns * f.rows);
+        for r in 0..f.rows {
+            for c in 0..f.columns {
+                let v = f.velocity(c, r);
+                vx.push(v.and_then(|v| fin(v.x)));
+                vy.push(v.and_then(|v| fin(v.y)));
+            }
+        }
+        FieldRecord {
+            columns: f.columns,
+            rows: f.rows,
+            length: f.length,
+            height: f.height,
+            vx,
+            vy,
+        }
+    }
 }
 
 impl PointRecord {
@@ -872,6 +925,9 @@ fn record(
         unsteady_reasons: Vec::new(),
         max_overlap_ratio: None,
         max_convective_speed: None,
+        velocity_field: None,
+        box_length: Some(d.damper.box_length),
+        radius: Some(d.damper.radius),
         grains: d.damper.grains,
         dt: None,
         steps: None,
@@ -896,6 +952,7 @@ fn record(
             r.unsteady_reasons = m.unsteady_reasons.clone();
             r.max_overlap_ratio = fin(m.max_overlap_ratio);
             r.max_convective_speed = out.field.as_ref().and_then(|f| fin(f.max_speed()));
+            r.velocity_field = out.field.as_ref().map(FieldRecord::from_field);
             r.grains = out.grains;
             r.dt = fin(out.timestep.dt);
             r.steps = Some(out.steps);

@@ -1,0 +1,143 @@
+//! `damper figures RESULTS.jsonl… --out reports/paper`: the paper's figures, fits and report from
+//! sweep results files (no simulation); `--calibration FILE` also writes our fitted constants in
+//! the format of `designs/calibration.toml`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, Context};
+
+use super::Failure;
+use crate::design::paper::{self, Fallback};
+use crate::design::regime::Calibration;
+use crate::design::sweep::{read_results, PointRecord};
+use crate::design::units::{parse_cli_quantity, Kind};
+use crate::report::paper_figures::{self, ReadmeContext};
+
+/// Options of `damper figures`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Results files of `damper sweep` (JSON lines), e.g. the fast, slow and fields sweeps.
+    #[arg(required = true)]
+    pub results: Vec<PathBuf>,
+    /// Output directory for the figures (PNG, SVG) and README.md.
+    #[arg(long, default_value = "reports/paper")]
+    pub out: PathBuf,
+    /// Also write a calibration file (the format of designs/calibration.toml) with our fitted
+    /// C_l, C_g, k_cr and their uncertainties.
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
+    /// Box length L for results lines that do not record it (older files), e.g. "1 m".
+    #[arg(long, allow_hyphen_values = true)]
+    pub box_length: Option<String>,
+    /// Mean grain radius R for results lines that do not record it, e.g. "1 cm".
+    #[arg(long, allow_hyphen_values = true)]
+    pub radius: Option<String>,
+}
+
+fn sweep_command(name: &str) -> String {
+    let candidate = Path::new("designs/sweeps").join(format!("{name}.toml"));
+    if candidate.exists() {
+        format!("damper sweep {}", candidate.display())
+    } else {
+        format!("damper sweep {name}.toml   # the sweep file named {name}")
+    }
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> Result<(), Failure> {
+    let fallback = Fallback {
+        box_length: args
+            .box_length
+            .as_deref()
+            .map(|t| parse_cli_quantity("--box-length", t, Kind::Length))
+            .transpose()
+            .map_err(Failure::bad_input)?,
+        radius: args
+            .radius
+            .as_deref()
+            .map(|t| parse_cli_quantity("--radius", t, Kind::Length))
+            .transpose()
+            .map_err(Failure::bad_input)?,
+    };
+    let mut records: Vec<PointRecord> = Vec::new();
+    for path in &args.results {
+        if !path.exists() {
+            return Err(Failure::bad_input(anyhow!(
+                "{}: no such results file (run the sweep first: damper sweep SWEEP.toml)",
+                path.display()
+            )));
+        }
+        let f = read_results(path).map_err(Failure::bad_input)?;
+        if f.partial_bytes > 0 {
+            eprintln!(
+                "warning: {} ends in a partial line (a killed run's); it was left out",
+                path.display()
+            );
+        }
+        records.extend(f.records);
+    }
+    if records.is_empty() {
+        return Err(Failure::bad_input(anyhow!("the results files hold no points")));
+    }
+    records.sort_by(|a, b| a.order(b));
+    let points = paper::paper_points(&records, fallback).map_err(Failure::bad_input)?;
+    let prior = Calibration::embedded();
+    let numbers = paper::derive(&records, &points, prior);
+    let files = paper_figures::write_figures(&args.out, &records, &points, &numbers, prior)
+        .context("writing the figures")?;
+    let inputs: Vec<String> = args.results.iter().map(|p| p.display().to_string()).collect();
+    let mut names: Vec<String> = records.iter().map(|r| r.sweep.clone()).collect();
+    names.sort();
+    names.dedup();
+    let mut cmd = format!("damper figures {} --out {}", inputs.join(" "), args.out.display());
+    if let Some(c) = &args.calibration {
+        cmd.push_str(&format!(" --calibration {}", c.display()));
+    }
+    let ctx = ReadmeContext {
+        inputs: inputs.clone(),
+        figures_command: cmd,
+        sweep_commands: names.iter().map(|n| sweep_command(n)).collect(),
+    };
+    let sources = paper_figures::field_sources(&records);
+    let text = paper_figures::readme(&ctx, &records, &numbers, &sources);
+    let readme = args.out.join("README.md");
+    std::fs::write(&readme, text).with_context(|| format!("writing {}", readme.display()))?;
+    if let Some(path) = &args.calibration {
+        let text = paper::calibration_toml(&numbers, prior, &inputs);
+        // Refuse to write what the tool could not read back.
+        Calibration::parse(&text).map_err(|e| anyhow!("the calibration written would not parse: {e}"))?;
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("calibration written to {}", path.display());
+    }
+    let c = &numbers.counts;
+    println!(
+        "{} points ({} good, {} flagged, {} failed) from {} file(s) → {} figures and {}",
+        c.total,
+        c.good,
+        c.flagged,
+        c.failed,
+        args.results.len(),
+        files.len(),
+        readme.display()
+    );
+    let l = &numbers.laws;
+    let show = |f: Option<paper::Fitted>| {
+        f.map_or("not measured".to_string(), |f| {
+            format!("{} ({} points)", paper_figures::pm(f.value, f.stderr), f.n)
+        })
+    };
+    println!("C_l = {}   (paper 0.45)", show(l.c_l));
+    println!("C_g = {}   (paper 0.1)", show(l.c_g));
+    match &numbers.onset {
+        Some(o) => println!(
+            "(Aω)_cr = {} cm/s, k_cr = {}   (paper ≈ 60 cm/s)",
+            paper_figures::pm(100.0 * o.value, Some(100.0 * o.stderr)),
+            paper_figures::pm(o.k_cr, Some(o.k_cr_stderr))
+        ),
+        None => println!("(Aω)_cr not measured (no V bracketing V = {} Aω)", paper::ONSET_FRACTION),
+    }
+    Ok(())
+}

@@ -1,0 +1,902 @@
+//! The paper's figures and the `reports/paper/README.md` text, from sweep results and the numbers
+//! of [`crate::design::paper`]. Everything here builds chart descriptions (plain data) and text;
+//! [`write_figures`] saves them as PNG and SVG.
+//!
+//! Figures (stems):
+//! * `fig1_velocity_fields`: cycle-averaged velocity fields at 20 Hz, Aω = 1900, 1250, 600, 100,
+//!   15 cm/s (arrows, one scale for all panels); a point that failed or was not run is a panel
+//!   saying "not available: <why>";
+//! * `fig2_convective_speed`: the largest cell speed `V` against `Aω`, one marker per frequency;
+//! * `fig3a_b_vs_velocity`: `b` against `Aω`, log–log, fast cooling open, slow filled, one marker
+//!   per frequency, with the fitted laws (solid) and the paper's (dashed);
+//! * `fig3b_b_vs_gamma`: `b` against `Γ`, with the glass line;
+//! * `fig4a_phase_diagram`: `b` in grey scale over `ω sqrt(L/g)` and `A/L`, with the lines
+//!   `Γ = 1`, `Aω = (Aω)_cr`, `Aω = 2.1 sqrt(L g)` and the triple-point amplitude `A = L`;
+//! * `fig4b_regime_map`: the regimes of our calibration over the same plane.
+//!
+//! Flagged points are drawn hollow grey in their own legend entries with their counts (circles:
+//! steady but overlap above 0.1 radius; squares: not steady); failed points have no `b` and are
+//! counted in the title.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::charts::{
+    edges_from_centers, palette, panel, save, Arrow, Axis, ChartError, ChartFiles, Curve, Heatmap,
+    Marker, Panel, RefLine, Rgb, Scale, Series, VectorField, XyChart,
+};
+use crate::design::operating::OperatingPoint;
+use crate::design::paper::{
+    published, Branch, Counts, FitPoints, PaperNumbers, PaperPoint, Quality, Rms, ONSET_FRACTION,
+    OVERLAP_LIMIT,
+};
+use crate::design::regime::{classify_with, sig, Calibration, Regime};
+use crate::design::sweep::{PointRecord, Protocol, Status};
+
+/// Frequency of the velocity fields of Fig. 1 [Hz].
+pub const FIELD_FREQUENCY: f64 = 20.0;
+/// Velocity amplitudes of the fields of Fig. 1 [m/s] (the paper's a–e).
+pub const FIELD_VELOCITIES: [f64; 5] = [19.0, 12.5, 6.0, 1.0, 0.15];
+/// Frequencies of Fig. 2 in the paper [Hz] (others present are drawn too).
+pub const V_FREQUENCIES: [f64; 5] = [5.0, 10.0, 20.0, 40.0, 80.0];
+
+/// Colour of flagged points.
+pub const FLAGGED: Rgb = Rgb(150, 150, 150);
+
+/// The figure stems, in the order they are written.
+pub const STEMS: [&str; 6] = [
+    "fig1_velocity_fields",
+    "fig2_convective_speed",
+    "fig3a_b_vs_velocity",
+    "fig3b_b_vs_gamma",
+    "fig4a_phase_diagram",
+    "fig4b_regime_map",
+];
+
+/// The paper's marker of a frequency (its Figs. 2–3), else a shape by order.
+pub fn frequency_marker(f: f64, order: usize) -> Marker {
+    let table = [
+        (2.5, Marker::TriangleLeft),
+        (5.0, Marker::Diamond),
+        (10.0, Marker::Square),
+        (20.0, Marker::Circle),
+        (40.0, Marker::TriangleRight),
+        (80.0, Marker::TriangleUp),
+    ];
+    table
+        .iter()
+        .find(|(g, _)| (g - f).abs() < 1e-6 * f.max(1.0))
+        .map(|t| t.1)
+        .unwrap_or(Marker::ALL[(order + 4) % Marker::ALL.len()])
+}
+
+fn freq_key(f: f64) -> u64 {
+    (f * 1e6).round() as u64
+}
+
+fn fmt_f(f: f64) -> String {
+    sig(f, 3).trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// Distinct frequencies of the points, ascending.
+fn frequencies(points: &[PaperPoint]) -> Vec<f64> {
+    let mut m = BTreeMap::new();
+    for p in points {
+        m.insert(freq_key(p.frequency), p.frequency);
+    }
+    m.into_values().collect()
+}
+
+fn flag_note(c: &Counts) -> String {
+    let mut parts = vec![];
+    if c.flagged > 0 {
+        parts.push(format!("{} flagged (grey)", c.flagged));
+    }
+    if c.failed > 0 {
+        parts.push(format!("{} failed (no b, not drawn)", c.failed));
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(" — {}", parts.join(", "))
+    }
+}
+
+/// Series of `b` (or `V`) per frequency and protocol; flagged points in one grey series.
+fn series_by_frequency(
+    points: &[PaperPoint],
+    value: impl Fn(&PaperPoint) -> Option<(f64, f64, Option<f64>)>,
+    flagged_drawn: bool,
+) -> Vec<Series> {
+    let freqs = frequencies(points);
+    let mut out = vec![];
+    for (i, &f) in freqs.iter().enumerate() {
+        for protocol in [Protocol::Fast, Protocol::Slow] {
+            let sel: Vec<_> = points
+                .iter()
+                .filter(|p| freq_key(p.frequency) == freq_key(f) && p.protocol == protocol)
+                .filter(|p| p.good() || !flagged_drawn && !matches!(p.quality, Quality::Failed(_)))
+                .filter_map(&value)
+                .collect();
+            if sel.is_empty() {
+                continue;
+            }
+            let pts = sel.iter().map(|(x, y, _)| (*x, *y)).collect();
+            let errs = sel.iter().map(|(_, _, e)| e.unwrap_or(f64::NAN)).collect();
+            let mut s = Series::new(format!("{} Hz, {}", fmt_f(f), protocol.as_str()), pts)
+                .with_errors(errs)
+                .marker(frequency_marker(f, i))
+                .color(palette(i));
+            if protocol == Protocol::Fast {
+                s = s.open();
+            }
+            out.push(s);
+        }
+    }
+    if flagged_drawn {
+        let unsteady = |p: &PaperPoint| matches!(p.quality, Quality::Flagged { unsteady: true, .. });
+        let overlap = |p: &PaperPoint| {
+            matches!(p.quality, Quality::Flagged { unsteady: false, overlap: Some(_) })
+        };
+        for (name, marker, pick) in [
+            (
+                format!("overlap > {OVERLAP_LIMIT} R, steady"),
+                Marker::Circle,
+                &overlap as &dyn Fn(&PaperPoint) -> bool,
+            ),
+            ("not steady".to_string(), Marker::Square, &unsteady),
+        ] {
+            let sel: Vec<_> = points.iter().filter(|p| pick(p)).filter_map(&value).collect();
+            if !sel.is_empty() {
+                out.push(
+                    Series::new(
+                        format!("{name} ({})", sel.len()),
+                        sel.iter().map(|(x, y, _)| (*x, *y)).collect(),
+                    )
+                    .marker(marker)
+                    .open()
+                    .color(FLAGGED),
+                );
+            }
+        }
+    }
+    out
+}
+
+fn geomspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| lo * (hi / lo).powf(k as f64 / (n - 1).max(1) as f64))
+        .collect()
+}
+
+/// Fig. 3a: `b` against `Aω` [cm/s] with the fitted and the paper's laws.
+pub fn b_vs_velocity(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
+    let mut c = XyChart::new(
+        format!("b vs Aω{}", flag_note(&numbers.counts)),
+        "Aω [cm/s]",
+        "b [1/s]",
+    );
+    c.x_axis = Axis::log();
+    c.y_axis = Axis::log();
+    c.height = 720;
+    c.width = 1000;
+    c.series = series_by_frequency(
+        points,
+        |p| Some((100.0 * p.velocity_amplitude, p.b?, p.b_stderr)),
+        true,
+    );
+    let laws = &numbers.laws;
+    let branch_range = |want: Branch| -> Option<(f64, f64, &PaperPoint)> {
+        let sel: Vec<&PaperPoint> = points
+            .iter()
+            .zip(&laws.branch)
+            .filter(|(_, b)| **b == want)
+            .map(|(p, _)| p)
+            .collect();
+        let lo = sel.iter().map(|p| p.velocity_amplitude).fold(f64::INFINITY, f64::min);
+        let hi = sel.iter().map(|p| p.velocity_amplitude).fold(0.0, f64::max);
+        sel.first().map(|p| (lo, hi, *p))
+    };
+    if let (Some(cl), Some((lo, hi, p))) = (laws.c_l, branch_range(Branch::Fluid)) {
+        let g = p.gravity;
+        let xs = geomspace(lo / 1.3, hi * 1.3, 20);
+        c.curves.push(
+            Curve::solid(
+                format!("fit C_l g/(Aω), C_l = {}", pm(cl.value, cl.stderr)),
+                xs.iter().map(|v| (100.0 * v, cl.value * g / v)).collect(),
+            )
+            .color(Rgb(0, 0, 0)),
+        );
+        c.curves.push(
+            Curve::dashed(
+                format!("paper C_l = {}", published::C_L),
+                xs.iter().map(|v| (100.0 * v, published::C_L * g / v)).collect(),
+            )
+            .color(Rgb(120, 120, 120)),
+        );
+    }
+    if let (Some(cg), Some((lo, hi, p))) = (laws.c_g, branch_range(Branch::Gas)) {
+        let l = p.box_length;
+        let xs = geomspace(lo / 1.3, hi * 1.3, 20);
+        c.curves.push(
+            Curve::solid(
+                format!("fit C_g Aω/L, C_g = {}", pm(cg.value, cg.stderr)),
+                xs.iter().map(|v| (100.0 * v, cg.value * v / l)).collect(),
+            )
+            .color(Rgb(0, 0, 0)),
+        );
+        c.curves.push(
+            Curve::dashed(
+                format!("paper C_g = {}", published::C_G),
+                xs.iter().map(|v| (100.0 * v, published::C_G * v / l)).collect(),
+            )
+            .color(Rgb(120, 120, 120)),
+        );
+    }
+    c
+}
+
+/// Fig. 3b: `b` against `Γ` with the glass line.
+pub fn b_vs_gamma(points: &[PaperPoint], numbers: &PaperNumbers, glass: f64) -> XyChart {
+    let mut c = XyChart::new(
+        format!("b vs Γ{}", flag_note(&numbers.counts)),
+        "Γ = Aω²/g",
+        "b [1/s]",
+    );
+    c.x_axis = Axis::log();
+    c.y_axis = Axis::log();
+    c.height = 720;
+    c.width = 1000;
+    c.series = series_by_frequency(points, |p| Some((p.gamma, p.b?, p.b_stderr)), true);
+    c.ref_lines.push(RefLine::vertical(glass, format!("Γ = {glass}")));
+    c
+}
+
+/// Fig. 2: `V` [cm/s] against `Aω` [cm/s], with the onset criterion and the onsets.
+pub fn convective_speed(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
+    let with_v: Vec<PaperPoint> = points.iter().filter(|p| p.v_max.is_some_and(|v| v > 0.0)).cloned().collect();
+    let mut c = XyChart::new(
+        "Maximum convective speed V vs Aω",
+        "Aω [cm/s]",
+        "V [cm/s]",
+    );
+    c.x_axis = Axis::log();
+    c.y_axis = Axis::log();
+    c.width = 1000;
+    c.height = 720;
+    // V needs no steady b: flagged points that ran are drawn normally here.
+    c.series = series_by_frequency(
+        &with_v
+            .iter()
+            .map(|p| PaperPoint {
+                quality: if matches!(p.quality, Quality::Failed(_)) {
+                    p.quality.clone()
+                } else {
+                    Quality::Good
+                },
+                ..p.clone()
+            })
+            .collect::<Vec<_>>(),
+        |p| Some((100.0 * p.velocity_amplitude, 100.0 * p.v_max?, None)),
+        false,
+    );
+    if !with_v.is_empty() {
+        let lo = with_v.iter().map(|p| p.velocity_amplitude).fold(f64::INFINITY, f64::min);
+        let hi = with_v.iter().map(|p| p.velocity_amplitude).fold(0.0, f64::max);
+        c.curves.push(
+            Curve::dashed(
+                format!("V = {ONSET_FRACTION} Aω (onset criterion)"),
+                vec![
+                    (100.0 * lo, 100.0 * ONSET_FRACTION * lo),
+                    (100.0 * hi, 100.0 * ONSET_FRACTION * hi),
+                ],
+            )
+            .color(Rgb(120, 120, 120)),
+        );
+    }
+    if let Some(o) = &numbers.onset {
+        c.ref_lines.push(RefLine::vertical(
+            100.0 * o.value,
+            format!("ours (Aω)_cr = {} cm/s", sig(100.0 * o.value, 2)),
+        ));
+    }
+    c.ref_lines
+        .push(RefLine::vertical(100.0 * published::ONSET, "paper 60 cm/s"));
+    c
+}
+
+fn short(s: &str, n: usize) -> String {
+    let first = s.lines().next().unwrap_or("");
+    if first.chars().count() <= n {
+        first.to_string()
+    } else {
+        format!("{}…", first.chars().take(n).collect::<String>())
+    }
+}
+
+/// What Fig. 1 shows for each target `Aω`: the record used, or why there is none.
+pub fn field_sources(records: &[PointRecord]) -> Vec<(f64, Result<&PointRecord, String>)> {
+    FIELD_VELOCITIES
+        .iter()
+        .map(|&v| {
+            let near = |r: &&PointRecord| {
+                (r.frequency - FIELD_FREQUENCY).abs() < 1e-6
+                    && (r.velocity_amplitude / v - 1.0).abs() < 0.03
+            };
+            let cands: Vec<&PointRecord> = records.iter().filter(near).collect();
+            let with = cands
+                .iter()
+                .filter(|r| r.status == Status::Ok && r.velocity_field.is_some())
+                .min_by_key(|r| r.protocol != Protocol::Fast);
+            let out = match (with, cands.first()) {
+                (Some(r), _) => Ok(*r),
+                (None, None) => Err("not in the results".to_string()),
+                (None, Some(_)) => Err(cands
+                    .iter()
+                    .find(|r| r.status == Status::Failed)
+                    .map(|r| r.error.clone().unwrap_or_else(|| "failed".into()))
+                    .unwrap_or_else(|| "the field was not sampled (set velocity_field)".into())),
+            };
+            (v, out)
+        })
+        .collect()
+}
+
+/// Fig. 1: the five velocity fields (positions in cm, velocities in cm/s, box frame).
+pub fn velocity_fields(records: &[PointRecord]) -> Panel {
+    let mut fields = vec![];
+    for (i, (v, src)) in field_sources(records).into_iter().enumerate() {
+        let letter = (b'a' + i as u8) as char;
+        let f = match src {
+            Ok(r) => {
+                let fr = r.velocity_field.as_ref().expect("chosen with a field");
+                let (dx, dy) = (fr.length / fr.columns as f64, fr.height / fr.rows as f64);
+                let mut arrows = vec![];
+                for row in 0..fr.rows {
+                    for col in 0..fr.columns {
+                        let k = row * fr.columns + col;
+                        if let (Some(vx), Some(vy)) = (fr.vx[k], fr.vy[k]) {
+                            arrows.push(Arrow {
+                                x: 100.0 * (col as f64 + 0.5) * dx,
+                                y: 100.0 * (row as f64 + 0.5) * dy,
+                                vx: 100.0 * vx,
+                                vy: 100.0 * vy,
+                            });
+                        }
+                    }
+                }
+                let mut f = VectorField::new(
+                    format!(
+                        "{letter}) Aω = {} cm/s{}",
+                        sig(100.0 * v, 3),
+                        if r.steady == Some(false) { " (unsteady)" } else { "" }
+                    ),
+                    "x [cm]",
+                    "y [cm]",
+                    arrows,
+                    "cm/s",
+                );
+                f.bounds = Some((0.0, 100.0 * fr.length, 0.0, 100.0 * fr.height));
+                f.cell = Some(100.0 * dx.min(dy));
+                f
+            }
+            Err(why) => VectorField::new(
+                format!("{letter}) Aω = {} cm/s: not available: {}", sig(100.0 * v, 3), short(&why, 38)),
+                "x [cm]",
+                "y [cm]",
+                vec![],
+                "cm/s",
+            ),
+        };
+        fields.push(f);
+    }
+    let mut p = panel(fields, 3);
+    p.title = format!(
+        "Cycle-averaged velocity fields at f = {} Hz (box frame)",
+        fmt_f(FIELD_FREQUENCY)
+    );
+    p.width = 1500;
+    p.height = 2 * 470 + 60;
+    p
+}
+
+/// The geometry the dimensionless planes are drawn in: `(L, g, R)` of the first point.
+fn geometry(points: &[PaperPoint]) -> Option<(f64, f64, f64)> {
+    points.first().map(|p| (p.box_length, p.gravity, p.radius))
+}
+
+/// Interpolates `ln b` over `ln A` within one frequency's sorted good points.
+fn interp_column(col: &[(f64, f64)], a: f64) -> Option<f64> {
+    let la = a.ln();
+    if col.len() == 1 {
+        return ((col[0].0 - la).abs() < 0.05).then_some(col[0].1.exp());
+    }
+    for w in col.windows(2) {
+        if w[0].0 <= la && la <= w[1].0 {
+            let t = if w[1].0 > w[0].0 {
+                (la - w[0].0) / (w[1].0 - w[0].0)
+            } else {
+                0.0
+            };
+            return Some(((1.0 - t) * w[0].1 + t * w[1].1).exp());
+        }
+    }
+    None
+}
+
+fn boundary_overlays(
+    x_lo: f64,
+    x_hi: f64,
+    geo: (f64, f64, f64),
+    onset: f64,
+    fluid_gas_ours: Option<f64>,
+    glass: f64,
+    triple: f64,
+) -> Vec<Curve> {
+    let (l, g, _) = geo;
+    let xs = geomspace(x_lo, x_hi, 40);
+    let line = |k: f64, pow: i32| xs.iter().map(|x| (*x, k / x.powi(pow))).collect::<Vec<_>>();
+    let slg = (l * g).sqrt();
+    let mut v = vec![
+        Curve::solid(format!("Γ = {glass}"), line(glass, 2)).color(Rgb(213, 94, 0)),
+        Curve::dashed(
+            format!("Aω = (Aω)_cr = {} cm/s", sig(100.0 * onset, 2)),
+            line(onset / slg, 1),
+        )
+        .color(Rgb(0, 90, 170)),
+        Curve::solid("Aω = 2.1 √(Lg) (paper)", line(published::MINIMUM_IN_SQRT_LG, 1))
+            .color(Rgb(0, 150, 110)),
+    ];
+    if let Some(m) = fluid_gas_ours {
+        v.push(
+            Curve::dashed(format!("Aω = {} √(Lg) (ours)", sig(m, 2)), line(m, 1))
+                .color(Rgb(0, 150, 110)),
+        );
+    }
+    v.push(
+        Curve::dashed(format!("A = {triple} L (triple point)"), xs.iter().map(|x| (*x, triple)).collect())
+            .color(Rgb(204, 121, 167)),
+    );
+    v
+}
+
+/// The onset used on the maps: ours, else the prior's.
+fn onset_for_maps(numbers: &PaperNumbers, prior: &Calibration, geo: (f64, f64, f64)) -> f64 {
+    numbers
+        .onset
+        .as_ref()
+        .map(|o| o.value)
+        .unwrap_or(prior.k_cr.value * (geo.2 * geo.1).sqrt())
+}
+
+/// Fig. 4a: `b` as grey scale over `ω sqrt(L/g)` (columns: the frequencies) and `A/L` (rows:
+/// log-spaced), good points only, interpolated in `ln b` over `ln A` within each frequency (both
+/// protocols pooled; steady points, overlap-flagged ones included, as in the fits); cells outside a frequency's measured amplitudes have no value.
+pub fn phase_diagram(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibration) -> Heatmap {
+    let good: Vec<&PaperPoint> = points
+        .iter()
+        .filter(|p| FitPoints::Steady.admits(p) && p.b.is_some())
+        .collect();
+    let title = format!(
+        "b over the (ω, A) plane (steady points; white = highest){}",
+        flag_note(&numbers.counts)
+    );
+    let (Some(geo), false) = (geometry(points), good.is_empty()) else {
+        return Heatmap::new(title, "ω √(L/g)", "A / L", vec![0.1, 1.0], vec![0.1, 1.0], vec![None]);
+    };
+    let mut cols: BTreeMap<u64, (f64, Vec<(f64, f64)>)> = BTreeMap::new();
+    for p in &good {
+        let e = cols
+            .entry(freq_key(p.frequency))
+            .or_insert((p.dimensionless_frequency(), vec![]));
+        e.1.push((p.dimensionless_amplitude().ln(), p.b.unwrap().ln()));
+    }
+    for (_, c) in cols.values_mut() {
+        c.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let xc: Vec<f64> = cols.values().map(|c| c.0).collect();
+    let x_edges = edges_from_centers(&xc, Scale::Log10);
+    let a_lo = good.iter().map(|p| p.dimensionless_amplitude()).fold(f64::INFINITY, f64::min);
+    let a_hi = good.iter().map(|p| p.dimensionless_amplitude()).fold(0.0, f64::max);
+    let (a_lo, a_hi) = if a_hi > a_lo * 1.01 { (a_lo, a_hi) } else { (a_lo / 2.0, a_lo * 2.0) };
+    let rows = 40;
+    let y_edges = geomspace(a_lo, a_hi, rows + 1);
+    let mut values = vec![];
+    for j in 0..rows {
+        let a = (y_edges[j] * y_edges[j + 1]).sqrt();
+        for (_, col) in cols.values() {
+            values.push(interp_column(col, a));
+        }
+    }
+    let mut h = Heatmap::new(title, "ω √(L/g)", "A / L", x_edges.clone(), y_edges, values);
+    h.x_scale = Scale::Log10;
+    h.y_scale = Scale::Log10;
+    h.color_scale = Scale::Log10;
+    h.color_label = "b [1/s]".into();
+    h.width = 1000;
+    h.height = 800;
+    h.overlays = boundary_overlays(
+        x_edges[0],
+        x_edges[x_edges.len() - 1],
+        geo,
+        onset_for_maps(numbers, prior, geo),
+        numbers.laws.minimum().map(|m| m.0),
+        prior.glass_gamma.value,
+        prior.triple_amplitude.value,
+    );
+    h
+}
+
+/// Our calibration: the prior with the fitted constants in place (values only).
+pub fn our_calibration(numbers: &PaperNumbers, prior: &Calibration) -> Calibration {
+    let mut c = prior.clone();
+    if let Some(f) = numbers.laws.c_l {
+        c.c_l.value = f.value;
+    }
+    if let Some(f) = numbers.laws.c_g {
+        c.c_g.value = f.value;
+    }
+    if let Some(o) = &numbers.onset {
+        c.k_cr.value = o.k_cr;
+    }
+    c
+}
+
+/// Fig. 4b: the regime of each cell of a fine grid over the same plane, from our calibration
+/// (`1` glassy solid, `2` non-glassy solid, `3` convective fluid, `4` gas).
+pub fn regime_map(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibration) -> Heatmap {
+    let title = "Regimes (our calibration): 1 glassy solid · 2 solid · 3 convective fluid · 4 gas";
+    let Some(geo) = geometry(points) else {
+        return Heatmap::new(title, "ω √(L/g)", "A / L", vec![0.1, 1.0], vec![0.1, 1.0], vec![None]);
+    };
+    let (l, g, r) = geo;
+    let cal = our_calibration(numbers, prior);
+    let xs: Vec<f64> = points.iter().map(|p| p.dimensionless_frequency()).collect();
+    let ys: Vec<f64> = points.iter().map(|p| p.dimensionless_amplitude()).collect();
+    let (x_lo, x_hi) = (
+        xs.iter().copied().fold(f64::INFINITY, f64::min) / 2.0,
+        xs.iter().copied().fold(0.0, f64::max) * 2.0,
+    );
+    let (y_lo, y_hi) = (
+        ys.iter().copied().fold(f64::INFINITY, f64::min) / 2.0,
+        ys.iter().copied().fold(0.0, f64::max) * 2.0,
+    );
+    let (nx, ny) = (80, 80);
+    let x_edges = geomspace(x_lo, x_hi, nx + 1);
+    let y_edges = geomspace(y_lo, y_hi, ny + 1);
+    let mut values = vec![];
+    for j in 0..ny {
+        let a = (y_edges[j] * y_edges[j + 1]).sqrt() * l;
+        for i in 0..nx {
+            let w = (x_edges[i] * x_edges[i + 1]).sqrt() * (g / l).sqrt();
+            let f = w / std::f64::consts::TAU;
+            let code = OperatingPoint::new(f, a, l, r, g)
+                .ok()
+                .map(|op| match classify_with(&op, &cal).regime {
+                    Regime::SolidGlassy => 1.0,
+                    Regime::Solid => 2.0,
+                    Regime::ConvectiveFluid => 3.0,
+                    Regime::Gas | Regime::NoGravity => 4.0,
+                });
+            values.push(code);
+        }
+    }
+    let mut h = Heatmap::new(title, "ω √(L/g)", "A / L", x_edges, y_edges, values);
+    h.x_scale = Scale::Log10;
+    h.y_scale = Scale::Log10;
+    h.color_label = "regime".into();
+    h.value_range = Some((0.5, 4.5));
+    h.width = 1000;
+    h.height = 800;
+    h.overlays = boundary_overlays(
+        x_lo,
+        x_hi,
+        geo,
+        onset_for_maps(numbers, prior, geo),
+        numbers.laws.minimum().map(|m| m.0),
+        prior.glass_gamma.value,
+        prior.triple_amplitude.value,
+    );
+    h
+}
+
+/// Writes every figure into `dir` (PNG and SVG). Returns the stems with their files.
+pub fn write_figures(
+    dir: &Path,
+    records: &[PointRecord],
+    points: &[PaperPoint],
+    numbers: &PaperNumbers,
+    prior: &Calibration,
+) -> Result<Vec<(&'static str, ChartFiles)>, ChartError> {
+    let glass = prior.glass_gamma.value;
+    Ok(vec![
+        (STEMS[0], save(&velocity_fields(records), dir, STEMS[0])?),
+        (STEMS[1], save(&convective_speed(points, numbers), dir, STEMS[1])?),
+        (STEMS[2], save(&b_vs_velocity(points, numbers), dir, STEMS[2])?),
+        (STEMS[3], save(&b_vs_gamma(points, numbers, glass), dir, STEMS[3])?),
+        (STEMS[4], save(&phase_diagram(points, numbers, prior), dir, STEMS[4])?),
+        (STEMS[5], save(&regime_map(points, numbers, prior), dir, STEMS[5])?),
+    ])
+}
+
+/// `v ± e` with two significant digits of the error.
+pub fn pm(v: f64, e: Option<f64>) -> String {
+    match e {
+        Some(e) if e.is_finite() && e > 0.0 => {
+            let d = (-(e.log10().floor()) + 1.0).max(0.0) as usize;
+            format!("{v:.d$} ± {e:.d$}")
+        }
+        _ => format!("{} (error not estimable)", sig(v, 3)),
+    }
+}
+
+fn rms_text(r: Option<Rms>) -> String {
+    match r {
+        Some(r) => format!("{:.2} ({} points)", r.rms, r.n),
+        None => "not measured".into(),
+    }
+}
+
+/// What the README says about how the results were made.
+#[derive(Debug, Clone, Default)]
+pub struct ReadmeContext {
+    /// The results files, as given on the command line.
+    pub inputs: Vec<String>,
+    /// The command that regenerated this directory.
+    pub figures_command: String,
+    /// Sweep files that produce the inputs (for the commands), best guess from the sweep names.
+    pub sweep_commands: Vec<String>,
+}
+
+/// The text of `reports/paper/README.md`.
+pub fn readme(
+    ctx: &ReadmeContext,
+    records: &[PointRecord],
+    numbers: &PaperNumbers,
+    sources: &[(f64, Result<&PointRecord, String>)],
+) -> String {
+    let mut s = String::new();
+    let c = &numbers.counts;
+    let l = &numbers.laws;
+    let nm = "not measured".to_string();
+    let _ = writeln!(s, "# Reproducing Salueña, Pöschel & Esipov (1999) with our core\n");
+    let _ = writeln!(
+        s,
+        "This directory is generated by `damper figures` from sweep results; do not edit it by hand \
+         (the discussion section below is the exception: copy it over after regenerating). The \
+         paper is C. Salueña, T. Pöschel, S. E. Esipov, *Dissipative properties of vibrated \
+         granular materials*, Phys. Rev. E 59, 4422 (1999). Its system parameters (grain count, \
+         radii, density, box height) are not in our copy; the scene we simulate \
+         (`designs/paper.toml`) is our choice, not the paper's, and so are the sweep grids and the \
+         rules below that turn the results into numbers.\n"
+    );
+    let _ = writeln!(s, "## Numbers: the paper and ours\n");
+    let _ = writeln!(s, "| quantity | paper | ours |\n|---|---|---|");
+    let fitted = |f: Option<crate::design::paper::Fitted>, what: &str| match f {
+        Some(f) => format!("{} ({} {what} points)", pm(f.value, f.stderr), f.n),
+        None => nm.clone(),
+    };
+    let _ = writeln!(s, "| C_l in b = C_l g/(Aω) (convective fluid) | {} | {} |", published::C_L, fitted(l.c_l, "fluid"));
+    let _ = writeln!(s, "| C_g in b = C_g Aω/L (gas) | {} | {} |", published::C_G, fitted(l.c_g, "gas"));
+    let ls = &numbers.laws_strict;
+    let _ = writeln!(s, "| C_l, good points only (overlap ≤ {OVERLAP_LIMIT} R) | {} | {} |", published::C_L, fitted(ls.c_l, "fluid"));
+    let _ = writeln!(s, "| C_g, good points only (overlap ≤ {OVERLAP_LIMIT} R) | {} | {} |", published::C_G, fitted(ls.c_g, "gas"));
+    let _ = writeln!(
+        s,
+        "| minimum of b, (Aω)_G = √(C_l/C_g) √(L g), in units of √(L g) | {} | {} |",
+        published::MINIMUM_IN_SQRT_LG,
+        l.minimum().map_or(nm.clone(), |(m, e)| pm(m, e))
+    );
+    let _ = writeln!(
+        s,
+        "| lowest measured b, at Aω / √(L g) | (not given) | {} |",
+        numbers.lowest_b.map_or(nm.clone(), |(u, f, v)| format!(
+            "{} (f = {} Hz, Aω = {} cm/s)",
+            sig(u, 2),
+            fmt_f(f),
+            sig(100.0 * v, 3)
+        ))
+    );
+    let _ = writeln!(
+        s,
+        "| fluid–gas split of the fitted points, Aω / √(L g) | (not given) | {} |",
+        l.split_u.map_or(nm.clone(), |u| sig(u, 2))
+    );
+    let _ = writeln!(
+        s,
+        "| onset of convection (Aω)_cr | ≈ 60 cm/s | {} |",
+        numbers.onset.as_ref().map_or(nm.clone(), |o| format!(
+            "{} cm/s ({} frequencies)",
+            pm(100.0 * o.value, Some(100.0 * o.stderr)),
+            o.per_frequency.len()
+        ))
+    );
+    let _ = writeln!(
+        s,
+        "| k_cr = (Aω)_cr / √(R g) | ≈ {} (60 cm/s at R ≈ 1 cm; the radius is our reading) | {} |",
+        published::K_CR,
+        numbers
+            .onset
+            .as_ref()
+            .map_or(nm.clone(), |o| pm(o.k_cr, Some(o.k_cr_stderr)))
+    );
+    let sc = &numbers.scatter;
+    let _ = writeln!(
+        s,
+        "| rms ln(b_fast / b_slow), Γ < 1 | large: fast-cooling b scatters strongly (glass) | {} |",
+        rms_text(sc.fast_vs_slow_below)
+    );
+    let _ = writeln!(
+        s,
+        "| rms ln(b_fast / b_slow), Γ ≥ 1 | small: both follow one smooth curve | {} |",
+        rms_text(sc.fast_vs_slow_above)
+    );
+    let _ = writeln!(
+        s,
+        "| roughness of ln b along Aω, fast / slow, Γ < 1 | fast rough, slow smooth | {} / {} |",
+        rms_text(sc.roughness[0]),
+        rms_text(sc.roughness[2])
+    );
+    let _ = writeln!(
+        s,
+        "| roughness of ln b along Aω, fast / slow, Γ ≥ 1 | both smooth | {} / {} |\n",
+        rms_text(sc.roughness[1]),
+        rms_text(sc.roughness[3])
+    );
+    let _ = writeln!(
+        s,
+        "Points: {} in all, {} good, {} flagged ({} not steady, {} with overlap > {} R; a point \
+         may be both), {} failed. Flagged points are drawn hollow grey (circles: overlap, \
+         squares: not steady); steady points with a large overlap are fitted in the headline rows \
+         and left out in the \"good points only\" rows; unsteady points are never fitted; failed \
+         points have no b and are not drawn.\n",
+        c.total, c.good, c.flagged, c.unsteady, c.overlapping, OVERLAP_LIMIT, c.failed
+    );
+    let _ = writeln!(s, "### How the numbers are made\n");
+    let _ = writeln!(
+        s,
+        "* **Good points**: status ok, steady window, largest overlap ≤ {OVERLAP_LIMIT} of the \
+         smaller radius.\n\
+         * **C_l and C_g**: steady points (or good points only, where said) with Γ ≥ 1 and Aω ≥ (Aω)_cr (here {} cm/s, {}) are \
+         candidates; points with A above the triple point (A > L) are gas. In box units \
+         (u = Aω/√(Lg), β = b √(L/g)) the fluid law is β = C_l/u and the gas law β = C_g u. The \
+         fluid–gas boundary is fitted: the split in u with the least squared residual of ln β of \
+         the two laws (each side at least two points), against one law over all points, compared \
+         per degree of freedom. Each constant is the geometric-mean least-squares fit, its error \
+         from the scatter about the law. The minimum of b is where the two fitted laws meet, \
+         √(C_l/C_g) √(Lg), its error propagated from both constants.\n\
+         * **(Aω)_cr**: for each frequency with V sampled, the geometric mean of the last Aω with \
+         V < {ONSET_FRACTION} Aω and the first with V ≥ {ONSET_FRACTION} Aω; pooled as a \
+         geometric mean over frequencies, the error combining their scatter and the bracket \
+         widths.{}\n\
+         * **Fast against slow**: each good fast point against the slow chain of its frequency, \
+         interpolated in ln b over ln Aω; roughness is the rms deviation of ln b from the line \
+         through a point's two neighbours (same protocol and frequency, all on one side of Γ = 1).\n",
+        sig(100.0 * l.onset_used.0, 3),
+        l.onset_used.1,
+        numbers.onset.as_ref().map_or(String::new(), |o| {
+            if o.unbracketed.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " Frequencies that do not bracket it: {}.",
+                    o.unbracketed
+                        .iter()
+                        .map(|(f, why)| format!("{} Hz ({why})", fmt_f(*f)))
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                )
+            }
+        })
+    );
+    let _ = writeln!(s, "## Figures\n");
+    let _ = writeln!(
+        s,
+        "1. ![velocity fields](fig1_velocity_fields.png) Cycle-averaged velocity fields at 20 Hz, box \
+         frame, one arrow scale for all panels ([SVG](fig1_velocity_fields.svg)). Sources:"
+    );
+    for (v, src) in sources {
+        let _ = match src {
+            Ok(r) => writeln!(
+                s,
+                "   * Aω = {} cm/s: {} cooling, {}",
+                sig(100.0 * v, 3),
+                r.protocol.as_str(),
+                if r.steady == Some(false) { "not steady" } else { "steady" }
+            ),
+            Err(why) => writeln!(s, "   * Aω = {} cm/s: not available: {}", sig(100.0 * v, 3), why.lines().next().unwrap_or("")),
+        };
+    }
+    let _ = writeln!(
+        s,
+        "2. ![V vs Aω](fig2_convective_speed.png) Largest cell speed V of the cycle-averaged field \
+         against Aω ([SVG](fig2_convective_speed.svg)); dashed: the onset criterion V = {ONSET_FRACTION} Aω.\n\
+         3. ![b vs Aω](fig3a_b_vs_velocity.png) b against Aω, fast cooling open, slow filled; solid \
+         lines our fits over the points they were fitted to, dashed the paper's constants \
+         ([SVG](fig3a_b_vs_velocity.svg)).\n   \
+         ![b vs Γ](fig3b_b_vs_gamma.png) b against Γ ([SVG](fig3b_b_vs_gamma.svg)).\n\
+         4. ![phase diagram](fig4a_phase_diagram.png) b in grey scale (white highest) over \
+         ω√(L/g) and A/L, interpolated along each frequency between steady points \
+         ([SVG](fig4a_phase_diagram.svg)).\n   \
+         ![regime map](fig4b_regime_map.png) The regimes of our calibration (the paper's \
+         glass line and triple point, our C_l, C_g, k_cr where measured) \
+         ([SVG](fig4b_regime_map.svg)).\n\
+         \n{} flagged point(s) drawn hollow grey in Figs. 3; {} failed point(s) not drawn.\n",
+        c.flagged, c.failed
+    );
+    let failed: Vec<&PointRecord> = records.iter().filter(|r| r.status == Status::Failed).collect();
+    if !failed.is_empty() {
+        let _ = writeln!(s, "Failed points:\n");
+        for r in failed {
+            let _ = writeln!(
+                s,
+                "* {} {} Hz, Aω = {} cm/s: {}",
+                r.protocol.as_str(),
+                fmt_f(r.frequency),
+                sig(100.0 * r.velocity_amplitude, 3),
+                r.error.as_deref().unwrap_or("?").lines().next().unwrap_or("")
+            );
+        }
+        s.push('\n');
+    }
+    let _ = writeln!(s, "## Regenerate\n\n```sh");
+    for cmd in &ctx.sweep_commands {
+        let _ = writeln!(s, "{cmd}");
+    }
+    let _ = writeln!(s, "{}\n```\n", ctx.figures_command);
+    let _ = writeln!(
+        s,
+        "The sweeps resume where they stopped; `damper figures` only reads results files (no \
+         simulation) and rewrites this directory.\n"
+    );
+    let _ = writeln!(s, "## Run time and machine\n");
+    let mut by_sweep: BTreeMap<String, (usize, f64, u64, String, usize)> = BTreeMap::new();
+    for r in records {
+        let e = by_sweep
+            .entry(format!("{} ({})", r.sweep, r.protocol.as_str()))
+            .or_insert((0, 0.0, 0, r.version.clone(), r.grains));
+        e.0 += 1;
+        e.1 += r.wall_seconds;
+        e.2 += r.steps.unwrap_or(0) * r.grains as u64;
+    }
+    let _ = writeln!(s, "| sweep | points | grains | Σ wall_seconds | particle-steps | tool version |\n|---|---|---|---|---|---|");
+    for (k, (n, w, ps, v, g)) in &by_sweep {
+        let _ = writeln!(s, "| {k} | {n} | {g} | {w:.0} s ({:.1} core-h) | {:.2e} | {v} |", w / 3600.0, *ps as f64);
+    }
+    let total: f64 = records.iter().map(|r| r.wall_seconds).sum();
+    let _ = writeln!(
+        s,
+        "\nΣ wall_seconds is the time of each point summed (core-seconds: points run in parallel); \
+         in all {total:.0} s. The results lines record no machine name: \
+         MACHINE (fill in: CPU, cores, whether shared).\n"
+    );
+    let _ = writeln!(s, "## Discussion\n");
+    let _ = writeln!(
+        s,
+        "*The lead fills this section in after the full sweeps; what follows is the structure and \
+         what is known before them.*\n\n\
+         * **Our choices.** The scene (1000 grains of radius 0.9–1.1 cm, density 1 g/cm³, open \
+         top, the random initial state, the time step) is our preset in `designs/paper.toml`, not \
+         the paper's, whose parameter footnote is missing from our copy. The fluid branch of b \
+         should barely depend on the top boundary; the gas branch depends on it strongly (a lid at \
+         200 cm gave a gas branch about four times the paper's in a trial). TODO: compare C_l, \
+         C_g with the paper.\n\
+         * **Soft grains at high speed.** With the paper's Y* = 7.5e7 dyn/cm² collisions at Aω of \
+         several m/s compress grains past their radius; such points fail or are flagged and are \
+         not fitted, so the gas branch rests on the points below that. TODO: how many gas points \
+         survive, and whether C_g is determined by them.\n\
+         * **Steadiness.** The paper's 30 + 30 cycles are not enough for the open box in the gas \
+         regime (hundreds of cycles needed); unsteady points are flagged. TODO: the count, and \
+         whether a longer run changes b.\n\
+         * **Onset of convection.** (Aω)_cr depends on the onset criterion (V ≥ {ONSET_FRACTION} Aω, \
+         ours) and on the grid spacing of Aω. TODO: compare with ≈ 60 cm/s.\n\
+         * **Glass.** TODO: whether fast cooling scatters below Γ = 1 and slow cooling stays smooth \
+         (the scatter rows of the table).\n\
+         * **Sensitivity to the unknown parameters.** TODO: a short study of how C_l, C_g, k_cr \
+         move with the grain count, radius, density and box height (small sweeps with \
+         `[overrides]`).\n"
+    );
+    let _ = writeln!(s, "Inputs: {}.", ctx.inputs.join(", "));
+    s
+}
