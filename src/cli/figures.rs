@@ -77,7 +77,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
         records.extend(f.records);
     }
     if records.is_empty() {
-        return Err(Failure::bad_input(anyhow!("the results files hold no points")));
+        return Err(Failure::bad_input(anyhow!(
+            "the results files hold no points"
+        )));
     }
     records.sort_by(|a, b| a.order(b));
     let points = paper::paper_points(&records, fallback).map_err(Failure::bad_input)?;
@@ -85,11 +87,19 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let numbers = paper::derive(&records, &points, prior);
     let files = paper_figures::write_figures(&args.out, &records, &points, &numbers, prior)
         .context("writing the figures")?;
-    let inputs: Vec<String> = args.results.iter().map(|p| p.display().to_string()).collect();
+    let inputs: Vec<String> = args
+        .results
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
     let mut names: Vec<String> = records.iter().map(|r| r.sweep.clone()).collect();
     names.sort();
     names.dedup();
-    let mut cmd = format!("damper figures {} --out {}", inputs.join(" "), args.out.display());
+    let mut cmd = format!(
+        "damper figures {} --out {}",
+        inputs.join(" "),
+        args.out.display()
+    );
     if let Some(c) = &args.calibration {
         cmd.push_str(&format!(" --calibration {}", c.display()));
     }
@@ -105,7 +115,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if let Some(path) = &args.calibration {
         let text = paper::calibration_toml(&numbers, prior, &inputs);
         // Refuse to write what the tool could not read back.
-        Calibration::parse(&text).map_err(|e| anyhow!("the calibration written would not parse: {e}"))?;
+        Calibration::parse(&text)
+            .map_err(|e| anyhow!("the calibration written would not parse: {e}"))?;
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         }
@@ -137,7 +148,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
             paper_figures::pm(100.0 * o.value, Some(100.0 * o.stderr)),
             paper_figures::pm(o.k_cr, Some(o.k_cr_stderr))
         ),
-        None => println!("(Aω)_cr not measured (no V bracketing V = {} Aω)", paper::ONSET_FRACTION),
+        None => println!(
+            "(Aω)_cr not measured (no V bracketing V = {} Aω)",
+            paper::ONSET_FRACTION
+        ),
     }
     Ok(())
 }

@@ -400,7 +400,10 @@ pub fn fit_laws(
     let mut eligible = Vec::new(); // (point index, ln u, ln β, forced gas)
     for (i, p) in points.iter().enumerate() {
         let Some(beta) = p.beta() else { continue };
-        if !which.admits(p) || p.gamma < prior.glass_gamma.value || p.velocity_amplitude < onset_of(p) {
+        if !which.admits(p)
+            || p.gamma < prior.glass_gamma.value
+            || p.velocity_amplitude < onset_of(p)
+        {
             continue;
         }
         let forced = p.amplitude > prior.triple_amplitude.value * p.box_length;
@@ -514,10 +517,10 @@ pub struct Onset {
 }
 
 /// Groups the indices of `points` by frequency (bit pattern of the rounded value).
-fn by_frequency<'a>(
-    points: &'a [PaperPoint],
+fn by_frequency(
+    points: &[PaperPoint],
     keep: impl Fn(&PaperPoint) -> bool,
-) -> BTreeMap<u64, Vec<&'a PaperPoint>> {
+) -> BTreeMap<u64, Vec<&PaperPoint>> {
     let mut m: BTreeMap<u64, Vec<&PaperPoint>> = BTreeMap::new();
     for p in points.iter().filter(|p| keep(p)) {
         let key = (p.frequency * 1e6).round() as u64;
@@ -540,7 +543,8 @@ pub fn onset(points: &[PaperPoint]) -> Option<Onset> {
     for pts in groups.values() {
         let f = pts[0].frequency;
         // Average the protocols at the same Aω: take them in order, both count.
-        let above = |p: &PaperPoint| p.v_max.unwrap_or(0.0) >= ONSET_FRACTION * p.velocity_amplitude;
+        let above =
+            |p: &PaperPoint| p.v_max.unwrap_or(0.0) >= ONSET_FRACTION * p.velocity_amplitude;
         match pts.iter().position(|p| above(p)) {
             None => unbracketed.push((
                 f,
@@ -651,10 +655,12 @@ fn interp_ln_b(pts: &[&PaperPoint], v: f64) -> Option<f64> {
     None
 }
 
-/// The scatter of fast against slow cooling (good points only).
+/// The scatter of fast against slow cooling (steady points, as the headline fits).
 pub fn cooling_scatter(points: &[PaperPoint], glass_gamma: f64) -> CoolingScatter {
-    let slow = by_frequency(points, |p| p.good() && p.protocol == Protocol::Slow);
-    let fast = by_frequency(points, |p| p.good() && p.protocol == Protocol::Fast);
+    let keep =
+        |p: &PaperPoint, pr| FitPoints::Steady.admits(p) && p.b.is_some() && p.protocol == pr;
+    let slow = by_frequency(points, |p| keep(p, Protocol::Slow));
+    let fast = by_frequency(points, |p| keep(p, Protocol::Fast));
     let (mut below, mut above) = (Vec::new(), Vec::new());
     for (key, fpts) in &fast {
         let Some(spts) = slow.get(key) else { continue };
@@ -723,8 +729,18 @@ pub struct PaperNumbers {
 /// Derives every number from the records (glass line and triple point from `prior`).
 pub fn derive(records: &[PointRecord], points: &[PaperPoint], prior: &Calibration) -> PaperNumbers {
     let onset = onset(points);
-    let laws = fit_laws(points, prior, onset.as_ref().map(|o| o.value), FitPoints::Steady);
-    let laws_strict = fit_laws(points, prior, onset.as_ref().map(|o| o.value), FitPoints::Strict);
+    let laws = fit_laws(
+        points,
+        prior,
+        onset.as_ref().map(|o| o.value),
+        FitPoints::Steady,
+    );
+    let laws_strict = fit_laws(
+        points,
+        prior,
+        onset.as_ref().map(|o| o.value),
+        FitPoints::Strict,
+    );
     let lowest_b = points
         .iter()
         .zip(&laws.branch)
@@ -754,10 +770,16 @@ pub fn calibration_toml(numbers: &PaperNumbers, prior: &Calibration, files: &[St
     let source = format!("our sweeps: {}", files.join(", "));
     let mut s = String::new();
     s.push_str("# Constants of the regime map and of the scaling laws of b, fitted by\n");
-    s.push_str("# `damper figures` (src/design/paper.rs documents the rules) from the results files\n");
-    s.push_str("# named in `source`. Constants the sweeps do not measure keep the previous values.\n\n");
+    s.push_str(
+        "# `damper figures` (src/design/paper.rs documents the rules) from the results files\n",
+    );
+    s.push_str(
+        "# named in `source`. Constants the sweeps do not measure keep the previous values.\n\n",
+    );
     s.push_str(&format!("source = {}\n", toml_str(&source)));
-    let mut section = |name: &str, fitted: Option<(f64, Option<f64>, String)>, prior_c: &super::regime::Constant| {
+    let mut section = |name: &str,
+                       fitted: Option<(f64, Option<f64>, String)>,
+                       prior_c: &super::regime::Constant| {
         s.push_str(&format!("\n[{name}]\n"));
         match fitted {
             Some((v, rel, how)) => {
@@ -782,7 +804,10 @@ pub fn calibration_toml(numbers: &PaperNumbers, prior: &Calibration, files: &[St
                 ));
                 s.push_str(&format!(
                     "source = {}\n",
-                    toml_str(&format!("not measured in our sweeps; kept: {}", prior_c.source))
+                    toml_str(&format!(
+                        "not measured in our sweeps; kept: {}",
+                        prior_c.source
+                    ))
                 ));
             }
         }
@@ -790,14 +815,24 @@ pub fn calibration_toml(numbers: &PaperNumbers, prior: &Calibration, files: &[St
     let l = &numbers.laws;
     section(
         "c_l",
-        l.c_l
-            .map(|f| (f.value, f.rel(), format!("fit of b = C_l g/(Aω) to {} fluid points", f.n))),
+        l.c_l.map(|f| {
+            (
+                f.value,
+                f.rel(),
+                format!("fit of b = C_l g/(Aω) to {} fluid points", f.n),
+            )
+        }),
         &prior.c_l,
     );
     section(
         "c_g",
-        l.c_g
-            .map(|f| (f.value, f.rel(), format!("fit of b = C_g Aω/L to {} gas points", f.n))),
+        l.c_g.map(|f| {
+            (
+                f.value,
+                f.rel(),
+                format!("fit of b = C_g Aω/L to {} gas points", f.n),
+            )
+        }),
         &prior.c_g,
     );
     section(

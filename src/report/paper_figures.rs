@@ -76,7 +76,10 @@ fn freq_key(f: f64) -> u64 {
 }
 
 fn fmt_f(f: f64) -> String {
-    sig(f, 3).trim_end_matches('0').trim_end_matches('.').to_string()
+    sig(f, 3)
+        .trim_end_matches('0')
+        .trim_end_matches('.')
+        .to_string()
 }
 
 /// Distinct frequencies of the points, ascending.
@@ -135,9 +138,16 @@ fn series_by_frequency(
         }
     }
     if flagged_drawn {
-        let unsteady = |p: &PaperPoint| matches!(p.quality, Quality::Flagged { unsteady: true, .. });
+        let unsteady =
+            |p: &PaperPoint| matches!(p.quality, Quality::Flagged { unsteady: true, .. });
         let overlap = |p: &PaperPoint| {
-            matches!(p.quality, Quality::Flagged { unsteady: false, overlap: Some(_) })
+            matches!(
+                p.quality,
+                Quality::Flagged {
+                    unsteady: false,
+                    overlap: Some(_)
+                }
+            )
         };
         for (name, marker, pick) in [
             (
@@ -147,7 +157,11 @@ fn series_by_frequency(
             ),
             ("not steady".to_string(), Marker::Square, &unsteady),
         ] {
-            let sel: Vec<_> = points.iter().filter(|p| pick(p)).filter_map(&value).collect();
+            let sel: Vec<_> = points
+                .iter()
+                .filter(|p| pick(p))
+                .filter_map(&value)
+                .collect();
             if !sel.is_empty() {
                 out.push(
                     Series::new(
@@ -194,7 +208,10 @@ pub fn b_vs_velocity(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
             .filter(|(_, b)| **b == want)
             .map(|(p, _)| p)
             .collect();
-        let lo = sel.iter().map(|p| p.velocity_amplitude).fold(f64::INFINITY, f64::min);
+        let lo = sel
+            .iter()
+            .map(|p| p.velocity_amplitude)
+            .fold(f64::INFINITY, f64::min);
         let hi = sel.iter().map(|p| p.velocity_amplitude).fold(0.0, f64::max);
         sel.first().map(|p| (lo, hi, *p))
     };
@@ -211,7 +228,9 @@ pub fn b_vs_velocity(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
         c.curves.push(
             Curve::dashed(
                 format!("paper C_l = {}", published::C_L),
-                xs.iter().map(|v| (100.0 * v, published::C_L * g / v)).collect(),
+                xs.iter()
+                    .map(|v| (100.0 * v, published::C_L * g / v))
+                    .collect(),
             )
             .color(Rgb(120, 120, 120)),
         );
@@ -229,7 +248,9 @@ pub fn b_vs_velocity(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
         c.curves.push(
             Curve::dashed(
                 format!("paper C_g = {}", published::C_G),
-                xs.iter().map(|v| (100.0 * v, published::C_G * v / l)).collect(),
+                xs.iter()
+                    .map(|v| (100.0 * v, published::C_G * v / l))
+                    .collect(),
             )
             .color(Rgb(120, 120, 120)),
         );
@@ -249,18 +270,19 @@ pub fn b_vs_gamma(points: &[PaperPoint], numbers: &PaperNumbers, glass: f64) -> 
     c.height = 720;
     c.width = 1000;
     c.series = series_by_frequency(points, |p| Some((p.gamma, p.b?, p.b_stderr)), true);
-    c.ref_lines.push(RefLine::vertical(glass, format!("Γ = {glass}")));
+    c.ref_lines
+        .push(RefLine::vertical(glass, format!("Γ = {glass}")));
     c
 }
 
 /// Fig. 2: `V` [cm/s] against `Aω` [cm/s], with the onset criterion and the onsets.
 pub fn convective_speed(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
-    let with_v: Vec<PaperPoint> = points.iter().filter(|p| p.v_max.is_some_and(|v| v > 0.0)).cloned().collect();
-    let mut c = XyChart::new(
-        "Maximum convective speed V vs Aω",
-        "Aω [cm/s]",
-        "V [cm/s]",
-    );
+    let with_v: Vec<PaperPoint> = points
+        .iter()
+        .filter(|p| p.v_max.is_some_and(|v| v > 0.0))
+        .cloned()
+        .collect();
+    let mut c = XyChart::new("Maximum convective speed V vs Aω", "Aω [cm/s]", "V [cm/s]");
     c.x_axis = Axis::log();
     c.y_axis = Axis::log();
     c.width = 1000;
@@ -282,8 +304,14 @@ pub fn convective_speed(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChar
         false,
     );
     if !with_v.is_empty() {
-        let lo = with_v.iter().map(|p| p.velocity_amplitude).fold(f64::INFINITY, f64::min);
-        let hi = with_v.iter().map(|p| p.velocity_amplitude).fold(0.0, f64::max);
+        let lo = with_v
+            .iter()
+            .map(|p| p.velocity_amplitude)
+            .fold(f64::INFINITY, f64::min);
+        let hi = with_v
+            .iter()
+            .map(|p| p.velocity_amplitude)
+            .fold(0.0, f64::max);
         c.curves.push(
             Curve::dashed(
                 format!("V = {ONSET_FRACTION} Aω (onset criterion)"),
@@ -370,7 +398,11 @@ pub fn velocity_fields(records: &[PointRecord]) -> Panel {
                     format!(
                         "{letter}) Aω = {} cm/s{}",
                         sig(100.0 * v, 3),
-                        if r.steady == Some(false) { " (unsteady)" } else { "" }
+                        if r.steady == Some(false) {
+                            " (unsteady)"
+                        } else {
+                            ""
+                        }
                     ),
                     "x [cm]",
                     "y [cm]",
@@ -382,7 +414,11 @@ pub fn velocity_fields(records: &[PointRecord]) -> Panel {
                 f
             }
             Err(why) => VectorField::new(
-                format!("{letter}) Aω = {} cm/s: not available: {}", sig(100.0 * v, 3), short(&why, 38)),
+                format!(
+                    "{letter}) Aω = {} cm/s: not available: {}",
+                    sig(100.0 * v, 3),
+                    short(&why, 38)
+                ),
                 "x [cm]",
                 "y [cm]",
                 vec![],
@@ -445,8 +481,11 @@ fn boundary_overlays(
             line(onset / slg, 1),
         )
         .color(Rgb(0, 90, 170)),
-        Curve::solid("Aω = 2.1 √(Lg) (paper)", line(published::MINIMUM_IN_SQRT_LG, 1))
-            .color(Rgb(0, 150, 110)),
+        Curve::solid(
+            "Aω = 2.1 √(Lg) (paper)",
+            line(published::MINIMUM_IN_SQRT_LG, 1),
+        )
+        .color(Rgb(0, 150, 110)),
     ];
     if let Some(m) = fluid_gas_ours {
         v.push(
@@ -455,8 +494,11 @@ fn boundary_overlays(
         );
     }
     v.push(
-        Curve::dashed(format!("A = {triple} L (triple point)"), xs.iter().map(|x| (*x, triple)).collect())
-            .color(Rgb(204, 121, 167)),
+        Curve::dashed(
+            format!("A = {triple} L (triple point)"),
+            xs.iter().map(|x| (*x, triple)).collect(),
+        )
+        .color(Rgb(204, 121, 167)),
     );
     v
 }
@@ -473,7 +515,11 @@ fn onset_for_maps(numbers: &PaperNumbers, prior: &Calibration, geo: (f64, f64, f
 /// Fig. 4a: `b` as grey scale over `ω sqrt(L/g)` (columns: the frequencies) and `A/L` (rows:
 /// log-spaced), good points only, interpolated in `ln b` over `ln A` within each frequency (both
 /// protocols pooled; steady points, overlap-flagged ones included, as in the fits); cells outside a frequency's measured amplitudes have no value.
-pub fn phase_diagram(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibration) -> Heatmap {
+pub fn phase_diagram(
+    points: &[PaperPoint],
+    numbers: &PaperNumbers,
+    prior: &Calibration,
+) -> Heatmap {
     let good: Vec<&PaperPoint> = points
         .iter()
         .filter(|p| FitPoints::Steady.admits(p) && p.b.is_some())
@@ -483,7 +529,14 @@ pub fn phase_diagram(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Cali
         flag_note(&numbers.counts)
     );
     let (Some(geo), false) = (geometry(points), good.is_empty()) else {
-        return Heatmap::new(title, "ω √(L/g)", "A / L", vec![0.1, 1.0], vec![0.1, 1.0], vec![None]);
+        return Heatmap::new(
+            title,
+            "ω √(L/g)",
+            "A / L",
+            vec![0.1, 1.0],
+            vec![0.1, 1.0],
+            vec![None],
+        );
     };
     let mut cols: BTreeMap<u64, (f64, Vec<(f64, f64)>)> = BTreeMap::new();
     for p in &good {
@@ -497,9 +550,19 @@ pub fn phase_diagram(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Cali
     }
     let xc: Vec<f64> = cols.values().map(|c| c.0).collect();
     let x_edges = edges_from_centers(&xc, Scale::Log10);
-    let a_lo = good.iter().map(|p| p.dimensionless_amplitude()).fold(f64::INFINITY, f64::min);
-    let a_hi = good.iter().map(|p| p.dimensionless_amplitude()).fold(0.0, f64::max);
-    let (a_lo, a_hi) = if a_hi > a_lo * 1.01 { (a_lo, a_hi) } else { (a_lo / 2.0, a_lo * 2.0) };
+    let a_lo = good
+        .iter()
+        .map(|p| p.dimensionless_amplitude())
+        .fold(f64::INFINITY, f64::min);
+    let a_hi = good
+        .iter()
+        .map(|p| p.dimensionless_amplitude())
+        .fold(0.0, f64::max);
+    let (a_lo, a_hi) = if a_hi > a_lo * 1.01 {
+        (a_lo, a_hi)
+    } else {
+        (a_lo / 2.0, a_lo * 2.0)
+    };
     let rows = 40;
     let y_edges = geomspace(a_lo, a_hi, rows + 1);
     let mut values = vec![];
@@ -548,7 +611,14 @@ pub fn our_calibration(numbers: &PaperNumbers, prior: &Calibration) -> Calibrati
 pub fn regime_map(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibration) -> Heatmap {
     let title = "Regimes (our calibration): 1 glassy solid · 2 solid · 3 convective fluid · 4 gas";
     let Some(geo) = geometry(points) else {
-        return Heatmap::new(title, "ω √(L/g)", "A / L", vec![0.1, 1.0], vec![0.1, 1.0], vec![None]);
+        return Heatmap::new(
+            title,
+            "ω √(L/g)",
+            "A / L",
+            vec![0.1, 1.0],
+            vec![0.1, 1.0],
+            vec![None],
+        );
     };
     let (l, g, r) = geo;
     let cal = our_calibration(numbers, prior);
@@ -571,14 +641,14 @@ pub fn regime_map(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibra
         for i in 0..nx {
             let w = (x_edges[i] * x_edges[i + 1]).sqrt() * (g / l).sqrt();
             let f = w / std::f64::consts::TAU;
-            let code = OperatingPoint::new(f, a, l, r, g)
-                .ok()
-                .map(|op| match classify_with(&op, &cal).regime {
+            let code = OperatingPoint::new(f, a, l, r, g).ok().map(|op| {
+                match classify_with(&op, &cal).regime {
                     Regime::SolidGlassy => 1.0,
                     Regime::Solid => 2.0,
                     Regime::ConvectiveFluid => 3.0,
                     Regime::Gas | Regime::NoGravity => 4.0,
-                });
+                }
+            });
             values.push(code);
         }
     }
@@ -612,11 +682,26 @@ pub fn write_figures(
     let glass = prior.glass_gamma.value;
     Ok(vec![
         (STEMS[0], save(&velocity_fields(records), dir, STEMS[0])?),
-        (STEMS[1], save(&convective_speed(points, numbers), dir, STEMS[1])?),
-        (STEMS[2], save(&b_vs_velocity(points, numbers), dir, STEMS[2])?),
-        (STEMS[3], save(&b_vs_gamma(points, numbers, glass), dir, STEMS[3])?),
-        (STEMS[4], save(&phase_diagram(points, numbers, prior), dir, STEMS[4])?),
-        (STEMS[5], save(&regime_map(points, numbers, prior), dir, STEMS[5])?),
+        (
+            STEMS[1],
+            save(&convective_speed(points, numbers), dir, STEMS[1])?,
+        ),
+        (
+            STEMS[2],
+            save(&b_vs_velocity(points, numbers), dir, STEMS[2])?,
+        ),
+        (
+            STEMS[3],
+            save(&b_vs_gamma(points, numbers, glass), dir, STEMS[3])?,
+        ),
+        (
+            STEMS[4],
+            save(&phase_diagram(points, numbers, prior), dir, STEMS[4])?,
+        ),
+        (
+            STEMS[5],
+            save(&regime_map(points, numbers, prior), dir, STEMS[5])?,
+        ),
     ])
 }
 
@@ -660,7 +745,10 @@ pub fn readme(
     let c = &numbers.counts;
     let l = &numbers.laws;
     let nm = "not measured".to_string();
-    let _ = writeln!(s, "# Reproducing Salueña, Pöschel & Esipov (1999) with our core\n");
+    let _ = writeln!(
+        s,
+        "# Reproducing Salueña, Pöschel & Esipov (1999) with our core\n"
+    );
     let _ = writeln!(
         s,
         "This directory is generated by `damper figures` from sweep results; do not edit it by hand \
@@ -677,11 +765,31 @@ pub fn readme(
         Some(f) => format!("{} ({} {what} points)", pm(f.value, f.stderr), f.n),
         None => nm.clone(),
     };
-    let _ = writeln!(s, "| C_l in b = C_l g/(Aω) (convective fluid) | {} | {} |", published::C_L, fitted(l.c_l, "fluid"));
-    let _ = writeln!(s, "| C_g in b = C_g Aω/L (gas) | {} | {} |", published::C_G, fitted(l.c_g, "gas"));
+    let _ = writeln!(
+        s,
+        "| C_l in b = C_l g/(Aω) (convective fluid) | {} | {} |",
+        published::C_L,
+        fitted(l.c_l, "fluid")
+    );
+    let _ = writeln!(
+        s,
+        "| C_g in b = C_g Aω/L (gas) | {} | {} |",
+        published::C_G,
+        fitted(l.c_g, "gas")
+    );
     let ls = &numbers.laws_strict;
-    let _ = writeln!(s, "| C_l, good points only (overlap ≤ {OVERLAP_LIMIT} R) | {} | {} |", published::C_L, fitted(ls.c_l, "fluid"));
-    let _ = writeln!(s, "| C_g, good points only (overlap ≤ {OVERLAP_LIMIT} R) | {} | {} |", published::C_G, fitted(ls.c_g, "gas"));
+    let _ = writeln!(
+        s,
+        "| C_l, good points only (overlap ≤ {OVERLAP_LIMIT} R) | {} | {} |",
+        published::C_L,
+        fitted(ls.c_l, "fluid")
+    );
+    let _ = writeln!(
+        s,
+        "| C_g, good points only (overlap ≤ {OVERLAP_LIMIT} R) | {} | {} |",
+        published::C_G,
+        fitted(ls.c_g, "gas")
+    );
     let _ = writeln!(
         s,
         "| minimum of b, (Aω)_G = √(C_l/C_g) √(L g), in units of √(L g) | {} | {} |",
@@ -770,7 +878,7 @@ pub fn readme(
          V < {ONSET_FRACTION} Aω and the first with V ≥ {ONSET_FRACTION} Aω; pooled as a \
          geometric mean over frequencies, the error combining their scatter and the bracket \
          widths.{}\n\
-         * **Fast against slow**: each good fast point against the slow chain of its frequency, \
+         * **Fast against slow**: each steady fast point against the slow chain of its frequency, \
          interpolated in ln b over ln Aω; roughness is the rms deviation of ln b from the line \
          through a point's two neighbours (same protocol and frequency, all on one side of Γ = 1).\n",
         sig(100.0 * l.onset_used.0, 3),
@@ -803,9 +911,18 @@ pub fn readme(
                 "   * Aω = {} cm/s: {} cooling, {}",
                 sig(100.0 * v, 3),
                 r.protocol.as_str(),
-                if r.steady == Some(false) { "not steady" } else { "steady" }
+                if r.steady == Some(false) {
+                    "not steady"
+                } else {
+                    "steady"
+                }
             ),
-            Err(why) => writeln!(s, "   * Aω = {} cm/s: not available: {}", sig(100.0 * v, 3), why.lines().next().unwrap_or("")),
+            Err(why) => writeln!(
+                s,
+                "   * Aω = {} cm/s: not available: {}",
+                sig(100.0 * v, 3),
+                why.lines().next().unwrap_or("")
+            ),
         };
     }
     let _ = writeln!(
@@ -825,7 +942,10 @@ pub fn readme(
          \n{} flagged point(s) drawn hollow grey in Figs. 3; {} failed point(s) not drawn.\n",
         c.flagged, c.failed
     );
-    let failed: Vec<&PointRecord> = records.iter().filter(|r| r.status == Status::Failed).collect();
+    let failed: Vec<&PointRecord> = records
+        .iter()
+        .filter(|r| r.status == Status::Failed)
+        .collect();
     if !failed.is_empty() {
         let _ = writeln!(s, "Failed points:\n");
         for r in failed {
@@ -835,7 +955,12 @@ pub fn readme(
                 r.protocol.as_str(),
                 fmt_f(r.frequency),
                 sig(100.0 * r.velocity_amplitude, 3),
-                r.error.as_deref().unwrap_or("?").lines().next().unwrap_or("")
+                r.error
+                    .as_deref()
+                    .unwrap_or("?")
+                    .lines()
+                    .next()
+                    .unwrap_or("")
             );
         }
         s.push('\n');
@@ -862,7 +987,12 @@ pub fn readme(
     }
     let _ = writeln!(s, "| sweep | points | grains | Σ wall_seconds | particle-steps | tool version |\n|---|---|---|---|---|---|");
     for (k, (n, w, ps, v, g)) in &by_sweep {
-        let _ = writeln!(s, "| {k} | {n} | {g} | {w:.0} s ({:.1} core-h) | {:.2e} | {v} |", w / 3600.0, *ps as f64);
+        let _ = writeln!(
+            s,
+            "| {k} | {n} | {g} | {w:.0} s ({:.1} core-h) | {:.2e} | {v} |",
+            w / 3600.0,
+            *ps as f64
+        );
     }
     let total: f64 = records.iter().map(|r| r.wall_seconds).sum();
     let _ = writeln!(
