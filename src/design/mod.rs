@@ -7,6 +7,7 @@ pub mod fidelity;
 pub mod load;
 pub mod materials;
 pub mod operating;
+pub mod paper;
 pub mod regime;
 pub mod runner;
 pub mod softening;
