@@ -87,6 +87,15 @@ struct Ledger {
     work_dissipated: f64,
 }
 
+/// What to change when a guard stops a run.
+#[derive(Debug, Clone, Copy)]
+enum Advice {
+    /// Integration error: a finer time step.
+    TimeStep,
+    /// Overlaps beyond the model: stiffer grains or a gentler drive.
+    Softness,
+}
+
 /// Which terms this scene needs: fixed at construction, dispatched once per step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Features {
@@ -460,6 +469,7 @@ impl Simulation {
                 scene,
                 grain,
                 "the state is no longer finite (position, velocity or spin)".into(),
+                Advice::TimeStep,
             ));
         }
         if record.sums.max_overlap_ratio > self.limits.max_overlap_ratio {
@@ -470,6 +480,7 @@ impl Simulation {
                     "a contact is compressed by {:.2} of the smaller radius (limit {:.2})",
                     record.sums.max_overlap_ratio, self.limits.max_overlap_ratio
                 ),
+                Advice::Softness,
             ));
         }
         if self.ledger.steps >= self.limits.ledger_window {
@@ -493,6 +504,7 @@ impl Simulation {
                         "the grains gained {:.3e} J in {} steps while the walls injected only {:.3e} J net of dissipation",
                         change, l.steps, budget
                     ),
+                    Advice::TimeStep,
                 ));
             }
             self.ledger = Ledger {
@@ -523,6 +535,7 @@ impl Simulation {
                         "the grain left the box (at x = {:.4} m, y = {:.4} m)",
                         x.x, x.y
                     ),
+                    Advice::Softness,
                 ));
             }
         }
@@ -530,7 +543,7 @@ impl Simulation {
     }
 
     /// The error for grain at column `index` (named by its stable id).
-    fn unstable(&self, scene: &Scene, index: usize, cause: String) -> CoreError {
+    fn unstable(&self, scene: &Scene, index: usize, cause: String, advice: Advice) -> CoreError {
         let grain = scene
             .particles
             .id
@@ -541,11 +554,19 @@ impl Simulation {
             time: scene.time,
             grain,
             cause,
-            advice: format!(
-                "The time step ({:.3e} s) is too coarse for the contacts or the drive is too violent for this stiffness: \
-                 raise steps_per_contact, lower the drive, or use stiffer grains.",
-                self.dt
-            ),
+            advice: match advice {
+                Advice::TimeStep => format!(
+                    "The time step ({:.3e} s) is too coarse for these contacts: raise run.steps_per_contact \
+                     (or give a smaller run.dt).",
+                    self.dt
+                ),
+                Advice::Softness => format!(
+                    "The grains are too soft for this drive (the Hertz law is meant for small overlaps): use stiffer \
+                     grains or a smaller damper.softening, or a gentler drive; run.max_overlap (now {:.2}, at most {}) \
+                     sets where a run stops.",
+                    self.limits.max_overlap_ratio, MAX_OVERLAP_GEOMETRIC
+                ),
+            },
         }
     }
 }
