@@ -3,6 +3,7 @@
 
 mod bench;
 mod convergence;
+mod design;
 mod point;
 mod progress;
 mod regime;
@@ -35,6 +36,9 @@ enum Command {
     Sweep(sweep::Args),
     /// Error of b against run time: statistical (cycles) and discretisation (steps per contact), with a recommendation.
     Convergence(convergence::Args),
+    /// The whole sizing job: phase diagram, confirmatory runs, tuning, optimum, robustness, and
+    /// a report with charts in reports/<name>/.
+    Design(design::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -86,6 +90,7 @@ pub fn main() -> ExitCode {
         Command::Regime(args) => regime::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::Convergence(args) => convergence::run(args),
+        Command::Design(args) => design::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@ pub mod materials;
 pub mod operating;
 pub mod regime;
 pub mod runner;
+pub mod sizing;
 pub mod spec;
 pub mod sweep;
 pub mod tune;

@@ -1,4 +1,5 @@
 //! Reports: terminal tables (comfy-table), Markdown, and charts (plotters).
 pub mod charts;
+pub mod design_report;
 pub mod fonts;
 pub mod tables;
