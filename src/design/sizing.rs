@@ -399,6 +399,17 @@ pub struct PointResult {
     pub wall_seconds: f64,
 }
 
+impl PointResult {
+    /// Scatter of the objective over the seeds relative to the propagated run errors (≫ 1: the
+    /// runs' own errors understate the seed-to-seed spread).
+    pub fn objective_consistency(&self) -> Option<f64> {
+        match (self.objective.scatter_err, self.objective.propagated_err) {
+            (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+            _ => None,
+        }
+    }
+}
+
 /// One evaluation of the tuner.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TuneLogEntry {
@@ -1031,7 +1042,19 @@ pub fn run_job(
             }
             .into();
         }
-        for n in &result.notes {
+        let clamped = constraint.as_ref().is_some_and(|c| c.handling == "clamped");
+        let mut notes = result.notes.clone();
+        if clamped {
+            // At a clamped upper bound the budget, not the bounds, decides: say so.
+            for n in notes.iter_mut() {
+                if n.contains("upper bound") {
+                    *n = "optimum at the added-mass limit (the clamped upper bound): the budget, \
+                          not the bounds, decides; more grains would damp more"
+                        .into();
+                }
+            }
+        }
+        for n in &notes {
             warnings.push(format!("tuner: {n}"));
         }
         let best_x = result.best.x.clone();
@@ -1056,7 +1079,7 @@ pub fn run_job(
             best_value: result.best.value,
             best_stderr: result.best.stderr,
             stopped: format!("{:?}", result.stopped),
-            notes: result.notes.clone(),
+            notes,
             log,
             wall_seconds: tune_started.elapsed().as_secs_f64(),
         });
@@ -1148,9 +1171,17 @@ pub fn run_job(
         all_runs.extend(p.runs.iter());
     }
     all_runs.extend(robustness.iter().flat_map(|c| c.runs.iter()));
-    for run in all_runs {
-        for w in &run.warnings {
-            warnings.push(format!("{}: {w}", run.label));
+    warnings.extend(grouped_warnings(&all_runs));
+    for p in std::iter::once(&operating).chain(optimum.iter()) {
+        if let Some(c) = p.objective_consistency() {
+            if c > 2.0 {
+                warnings.push(format!(
+                    "{}: the seeds scatter {c:.1}× more than their runs' own errors: the state depends \
+                     on the initial bed; trust the seed means, and read single-seed tuning values as \
+                     noisier than their error bars",
+                    p.label
+                ));
+            }
         }
     }
     if operating.regime.regime == Regime::SolidGlassy.as_str() {
@@ -1188,6 +1219,56 @@ pub fn run_job(
         simulations,
         wall_seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+/// The runs' warnings, one line per kind (overlap, unsteady, energy balance) with how many runs
+/// it concerns and the worst of them.
+pub fn grouped_warnings(runs: &[&RunRecord]) -> Vec<String> {
+    let n = runs.len();
+    let mut out = Vec::new();
+    let worst = |f: &dyn Fn(&RunRecord) -> f64, flagged: &dyn Fn(&RunRecord) -> bool| {
+        let hit: Vec<&&RunRecord> = runs.iter().filter(|r| flagged(r)).collect();
+        let w = hit
+            .iter()
+            .max_by(|a, b| f(a).total_cmp(&f(b)))
+            .map(|r| (r.label.clone(), f(r)));
+        (hit.len(), w)
+    };
+    let (k, w) = worst(&|r| r.max_overlap_ratio, &|r| r.max_overlap_ratio > OVERLAP_WARNING);
+    if let Some((label, v)) = w {
+        out.push(format!(
+            "overlap above {:.0} % of the radius in {k} of {n} runs (largest {:.0} %, {label}): the Hertz \
+             law is outside its range there; a stiffer grain material or a gentler drive lowers it",
+            100.0 * OVERLAP_WARNING,
+            100.0 * v
+        ));
+    }
+    let (k, w) = worst(&|r| r.energy_balance_rel_error, &|r| {
+        r.energy_balance_rel_error > BALANCE_WARNING
+    });
+    if let Some((label, v)) = w {
+        out.push(format!(
+            "energy balance off by more than {:.0} % in {k} of {n} runs (worst {:.2} %, {label}): raise run.steps_per_contact",
+            100.0 * BALANCE_WARNING,
+            100.0 * v
+        ));
+    }
+    let unsteady: Vec<&&RunRecord> = runs.iter().filter(|r| !r.steady).collect();
+    if let Some(r) = unsteady.first() {
+        let why = r
+            .warnings
+            .iter()
+            .find(|w| w.starts_with("not steady"))
+            .cloned()
+            .unwrap_or_else(|| "not steady".into());
+        out.push(format!(
+            "not steady in {} of {n} runs (e.g. {}: {}): raise run.cycles_skip",
+            unsteady.len(),
+            r.label,
+            why.trim_start_matches("not steady: ")
+        ));
+    }
+    out
 }
 
 /// `fill_fraction = 0.52, box_length = 0.1 m`.

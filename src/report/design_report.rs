@@ -81,6 +81,14 @@ fn secs(s: f64) -> String {
     }
 }
 
+fn unit(o: &DesignOutcome) -> String {
+    if o.objective_unit == "-" {
+        String::new()
+    } else {
+        format!(" {}", o.objective_unit)
+    }
+}
+
 fn pct(x: f64) -> String {
     format!("{:.2} %", 100.0 * x)
 }
@@ -155,12 +163,12 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         ]);
         rows.push([
             format!("{} at the optimum", o.objective),
-            format!("{} {}", fmt_est(&p.objective), o.objective_unit),
+            format!("{}{}", fmt_est(&p.objective), unit(o)),
             format!("{} seeds, {}", p.runs.len(), secs(p.wall_seconds)),
         ]);
         rows.push([
             format!("{} at the operating point", o.objective),
-            format!("{} {}", fmt_est(&op.objective), o.objective_unit),
+            format!("{}{}", fmt_est(&op.objective), unit(o)),
             "for comparison".into(),
         ]);
         rows.push([
@@ -180,7 +188,7 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
     } else {
         rows.push([
             format!("{} (reported objective)", o.objective),
-            format!("{} {}", fmt_est(&op.objective), o.objective_unit),
+            format!("{}{}", fmt_est(&op.objective), unit(o)),
             "not tuned (no [tune])".into(),
         ]);
     }
@@ -649,13 +657,6 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
     };
     let m = &design.mechanism;
     let (x0, y0) = coord(m.frequency, m.amplitude, l);
-    pts.push(("operating point".into(), Marker::Circle, x0, y0));
-    if let Some(p) = &o.optimum {
-        let (x, y) = coord(m.frequency, m.amplitude, p.box_length);
-        if (x - x0).abs() > 1e-9 * x0 || (y - y0).abs() > 1e-9 * y0 {
-            pts.push(("optimum".into(), Marker::Diamond, x, y));
-        }
-    }
     let shapes = [
         Marker::TriangleDown,
         Marker::TriangleUp,
@@ -676,6 +677,14 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
             y,
         ));
     }
+    // Drawn in order: the operating point last, on top.
+    if let Some(p) = &o.optimum {
+        let (x, y) = coord(m.frequency, m.amplitude, p.box_length);
+        if (x - x0).abs() > 1e-9 * x0 || (y - y0).abs() > 1e-9 * y0 {
+            pts.push(("optimum".into(), Marker::Diamond, x, y));
+        }
+    }
+    pts.push(("operating point".into(), Marker::Circle, x0, y0));
     let xmin = pts.iter().map(|p| p.2).fold(f64::INFINITY, f64::min);
     let xmax = pts.iter().map(|p| p.2).fold(0.0, f64::max);
     let ymin = pts.iter().map(|p| p.3).fold(f64::INFINITY, f64::min);
