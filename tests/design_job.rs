@@ -119,9 +119,16 @@ max_simulations = 10"#,
         best.2
     );
     // Common random numbers: every evaluation used the design's seed.
-    assert!(t.log.iter().all(|e| e.run.as_ref().map(|r| r.seed) == Some(1)));
+    assert!(t
+        .log
+        .iter()
+        .all(|e| e.run.as_ref().map(|r| r.seed) == Some(1)));
     // The job ran what it says: 1 + evaluations (minus reused) + 1 + 4.
-    let simulated = t.log.iter().filter(|e| e.feasible && e.reused_from.is_none()).count();
+    let simulated = t
+        .log
+        .iter()
+        .filter(|e| e.feasible && e.reused_from.is_none())
+        .count();
     assert_eq!(outcome.simulations, 1 + simulated + 1 + 4);
 }
 
@@ -150,7 +157,11 @@ max_simulations = 5"#,
         .arg(&out)
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let stdout = String::from_utf8_lossy(&st.stdout);
     assert!(stdout.contains("regime (phase diagram)"), "{stdout}");
     for f in [
@@ -201,11 +212,22 @@ max_simulations = 5"#,
     let plain = write_design(&dir.join("plain"), &tiny(""));
     let out2 = dir.join("plain-report");
     let st = Command::new(env!("CARGO_BIN_EXE_damper"))
-        .args(["design", plain.to_str().unwrap(), "--seeds", "2", "--json", "--out"])
+        .args([
+            "design",
+            plain.to_str().unwrap(),
+            "--seeds",
+            "2",
+            "--json",
+            "--out",
+        ])
         .arg(&out2)
         .output()
         .unwrap();
-    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&st.stdout).unwrap();
     assert!(v["tuning"].is_null());
     assert_eq!(v["objective"], "zeta");
@@ -225,7 +247,8 @@ fn added_mass_budget_is_clamped_refused_or_penalised() {
     let tune = |ratio: f64, var: &str| {
         let bounds = match var {
             "fill_fraction" => "fill_fraction_bounds = [0.2, 0.7]".to_string(),
-            _ => "fill_fraction_bounds = [0.2, 0.7]\nbox_length_bounds = [\"8 cm\", \"12 cm\"]".into(),
+            _ => "fill_fraction_bounds = [0.2, 0.7]\nbox_length_bounds = [\"8 cm\", \"12 cm\"]"
+                .into(),
         };
         tiny(&format!(
             "[tune]\nvariable = \"{var}\"\n{bounds}\nobjective = \"c_eq\"\nmax_added_mass_ratio = {ratio}\nmax_simulations = 4"
@@ -250,11 +273,17 @@ fn added_mass_budget_is_clamped_refused_or_penalised() {
         },
     );
     let t = outcome.tuning.unwrap();
-    assert!(t.log.iter().all(|e| e.feasible && e.added_mass_ratio.unwrap() <= 0.01));
+    assert!(t
+        .log
+        .iter()
+        .all(|e| e.feasible && e.added_mass_ratio.unwrap() <= 0.01));
 
     // Two variables: penalised.
     let d2 = parse_design(&tune(0.01, "both"), "tiny", &Overrides::default()).unwrap();
-    assert_eq!(apply_mass_budget(&d2).unwrap().1.unwrap().handling, "penalised");
+    assert_eq!(
+        apply_mass_budget(&d2).unwrap().1.unwrap().handling,
+        "penalised"
+    );
 
     // A budget below the lower bound: refused, exit 2, nothing written.
     let dir = tmp("mass");
@@ -291,7 +320,12 @@ fn bad_design_files_fail_before_simulating() {
             .arg(&out)
             .output()
             .unwrap();
-        assert_eq!(st.status.code(), Some(2), "{f}: {}", String::from_utf8_lossy(&st.stderr));
+        assert_eq!(
+            st.status.code(),
+            Some(2),
+            "{f}: {}",
+            String::from_utf8_lossy(&st.stderr)
+        );
         assert!(!String::from_utf8_lossy(&st.stderr).is_empty());
         assert!(!out.exists(), "{f}: something was written");
     }

@@ -65,7 +65,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
         JobError::Run { .. } => Failure::unstable(e),
         JobError::Tune(_) => Failure::from(anyhow::Error::new(e)),
     })?;
-    let dir = args.out.clone().unwrap_or_else(|| design.report.dir.clone());
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| design.report.dir.clone());
     let files = design_report::write(&outcome, &design, &dir, &lines)
         .map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     if args.json {

@@ -573,13 +573,7 @@ pub fn objective_unit(o: Objective) -> &'static str {
 
 /// Grain count of a closed `length × height` box at `fill` (the design files' rule):
 /// `round(fill · φ L H/⟨πR²⟩)`, lowered until it packs, at least 1.
-pub fn grains_for_fill(
-    fill: f64,
-    radius: f64,
-    spread: f64,
-    length: f64,
-    height: f64,
-) -> usize {
+pub fn grains_for_fill(fill: f64, radius: f64, spread: f64, length: f64, height: f64) -> usize {
     let cap = RANDOM_CLOSE_PACKING_2D * length * height / mean_disk_area(radius, spread);
     let mut n = (fill * cap).round().max(1.0) as usize;
     while n > 1 && fill_fraction(n, radius, spread, length, height) > 1.0 {
@@ -856,9 +850,7 @@ pub fn apply_mass_budget(
 /// gets a valid run plan.
 pub fn preflight(design: &Design, settings: &JobSettings) -> Result<(), JobError> {
     if settings.seeds == 0 || settings.robustness_seeds == 0 {
-        return Err(JobError::BadInput(
-            "--seeds must be at least 1".to_string(),
-        ));
+        return Err(JobError::BadInput("--seeds must be at least 1".to_string()));
     }
     if !(settings.robustness_step > 0.0 && settings.robustness_step < 1.0) {
         return Err(JobError::BadInput(format!(
@@ -946,13 +938,16 @@ pub fn run_job(
         if let Some(c) = &constraint {
             r.log(&format!("added mass: {}", c.note));
         }
-        let bounds_given: Vec<(f64, f64)> =
-            variables(design).iter().map(|v| (v.lower, v.upper)).collect();
+        let bounds_given: Vec<(f64, f64)> = variables(design)
+            .iter()
+            .map(|v| (v.lower, v.upper))
+            .collect();
         let bounds_used: Vec<(f64, f64)> = vars.iter().map(|v| (v.lower, v.upper)).collect();
         let names: Vec<String> = vars.iter().map(|v| v.name.clone()).collect();
         let mut problem = TuneProblem::new(vars.clone()).with_max_evaluations(t.max_simulations);
         if vars.len() == 1 {
-            problem = problem.with_scan_points(tune::DEFAULT_SCAN_POINTS.min(t.max_simulations).max(2));
+            problem =
+                problem.with_scan_points(tune::DEFAULT_SCAN_POINTS.min(t.max_simulations).max(2));
         }
         if let Some(w) = t.max_wall_time {
             problem = problem.with_max_wall_seconds(w);
@@ -998,7 +993,14 @@ pub fn run_job(
                 let key = (d.damper.grains, d.damper.box_length.to_bits());
                 let earlier = log
                     .iter()
-                    .find(|e| e.run.is_some() && e.reused_from.is_none() && (e.grains, e.run.as_ref().map(|r| r.box_length.to_bits()).unwrap_or(0)) == key)
+                    .find(|e| {
+                        e.run.is_some()
+                            && e.reused_from.is_none()
+                            && (
+                                e.grains,
+                                e.run.as_ref().map(|r| r.box_length.to_bits()).unwrap_or(0),
+                            ) == key
+                    })
                     .map(|e| (e.index, e.run.clone()));
                 let (rec, reused_from) = match earlier {
                     Some((i, Some(mut rec))) => {
@@ -1010,7 +1012,10 @@ pub fn run_job(
                         rec.wall_seconds = 0.0;
                         (rec, Some(i))
                     }
-                    _ => (r.run(&format!("tuning #{index} at {}", fmt_x(&names, x)), &d)?, None),
+                    _ => (
+                        r.run(&format!("tuning #{index} at {}", fmt_x(&names, x)), &d)?,
+                        None,
+                    ),
                 };
                 let (v, e) = rec.objective(objective);
                 log.push(TuneLogEntry {
@@ -1074,7 +1079,10 @@ pub fn run_job(
             objective: objective.as_str().into(),
             constraint,
             seed: design.run.seed,
-            simulations: log.iter().filter(|e| e.feasible && e.reused_from.is_none()).count(),
+            simulations: log
+                .iter()
+                .filter(|e| e.feasible && e.reused_from.is_none())
+                .count(),
             best_x,
             best_value: result.best.value,
             best_stderr: result.best.stderr,
@@ -1234,7 +1242,9 @@ pub fn grouped_warnings(runs: &[&RunRecord]) -> Vec<String> {
             .map(|r| (r.label.clone(), f(r)));
         (hit.len(), w)
     };
-    let (k, w) = worst(&|r| r.max_overlap_ratio, &|r| r.max_overlap_ratio > OVERLAP_WARNING);
+    let (k, w) = worst(&|r| r.max_overlap_ratio, &|r| {
+        r.max_overlap_ratio > OVERLAP_WARNING
+    });
     if let Some((label, v)) = w {
         out.push(format!(
             "overlap above {:.0} % of the radius in {k} of {n} runs (largest {:.0} %, {label}): the Hertz \

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use comfy_table::{presets::UTF8_FULL, Table};
 
 use super::charts::{
-    self, edges_from_centers, Axis, ChartError, Curve, Heatmap, Marker, MarkedPoint, RefLine,
+    self, edges_from_centers, Axis, ChartError, Curve, Heatmap, MarkedPoint, Marker, RefLine,
     Scale, Series, XyChart,
 };
 use crate::design::design::Design;
@@ -89,6 +89,13 @@ fn unit(o: &DesignOutcome) -> String {
     }
 }
 
+fn fmt_bounds(b: &[(f64, f64)]) -> String {
+    b.iter()
+        .map(|(lo, hi)| format!("[{}, {}]", sig(*lo, 4), sig(*hi, 4)))
+        .collect::<Vec<_>>()
+        .join(" × ")
+}
+
 fn pct(x: f64) -> String {
     format!("{:.2} %", 100.0 * x)
 }
@@ -132,7 +139,10 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         rows.push([
             "ζ = c_eq/(2Mω)".into(),
             fmt_est(z),
-            format!("same runs, M = {} kg", sig(o.modal_mass.unwrap_or(f64::NAN), 4)),
+            format!(
+                "same runs, M = {} kg",
+                sig(o.modal_mass.unwrap_or(f64::NAN), 4)
+            ),
         ]);
     }
     rows.push([
@@ -193,10 +203,11 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         ]);
     }
     if !o.robustness.is_empty() {
-        let worst = o
-            .robustness
-            .iter()
-            .max_by(|a, b| a.objective_change.abs().total_cmp(&b.objective_change.abs()));
+        let worst = o.robustness.iter().max_by(|a, b| {
+            a.objective_change
+                .abs()
+                .total_cmp(&b.objective_change.abs())
+        });
         let kept = o.robustness.iter().all(|c| c.same_regime);
         let t: f64 = o
             .robustness
@@ -215,8 +226,10 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
                         "LEAVES its regime".to_string()
                     },
                     o.objective,
-                    fmt(100.0 * w.objective_change, w.objective_change_err.map(|e| 100.0 * e))
-                        + " %",
+                    fmt(
+                        100.0 * w.objective_change,
+                        w.objective_change_err.map(|e| 100.0 * e)
+                    ) + " %",
                     w.parameter,
                     100.0 * w.rel_change
                 ),
@@ -304,13 +317,7 @@ fn run_rows(runs: &[&RunRecord], zeta: bool) -> Vec<Vec<String>> {
 }
 
 fn run_header(zeta: bool) -> Vec<&'static str> {
-    let mut h = vec![
-        "run",
-        "grains",
-        "b [1/s]",
-        "P [W]",
-        "c_eq [kg/s]",
-    ];
+    let mut h = vec!["run", "grains", "b [1/s]", "P [W]", "c_eq [kg/s]"];
     if zeta {
         h.push("ζ");
     }
@@ -332,7 +339,7 @@ fn point_section(out: &mut String, p: &PointResult, o: &DesignOutcome) {
     let _ = writeln!(
         out,
         "Over the {} seeds (mean; error the larger of the seeds' scatter and the propagated run \
-         errors): b = {} 1/s, P = {} W, c_eq = {} kg/s{}; {} = {} {}. Run time {}.\n",
+         errors): b = {} 1/s, P = {} W, c_eq = {} kg/s{}; {} = {}{}. Run time {}.\n",
         p.runs.len(),
         fmt_est(&p.b),
         fmt_est(&p.power),
@@ -343,13 +350,18 @@ fn point_section(out: &mut String, p: &PointResult, o: &DesignOutcome) {
             .unwrap_or_default(),
         o.objective,
         fmt_est(&p.objective),
-        o.objective_unit,
+        unit(o),
         secs(p.wall_seconds)
     );
 }
 
 /// The report as Markdown.
-pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skipped: &[String]) -> String {
+pub fn markdown(
+    o: &DesignOutcome,
+    design: &Design,
+    charts: &[ReportChart],
+    skipped: &[String],
+) -> String {
     let mut s = String::new();
     let m = &design.mechanism;
     let d = &design.damper;
@@ -407,7 +419,10 @@ pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skip
             let _ = writeln!(
                 s,
                 "![{}]({}.png)\n\n*{}* ([SVG]({}.svg))\n",
-                c.caption, c.stem, c.caption, c.stem
+                c.stem.replace('_', " "),
+                c.stem,
+                c.caption,
+                c.stem
             );
         }
     };
@@ -428,11 +443,19 @@ pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skip
         })
         .collect();
     if margin_rows.is_empty() {
-        let _ = writeln!(s, "No gravity: the gravity-based boundaries do not apply.\n");
+        let _ = writeln!(
+            s,
+            "No gravity: the gravity-based boundaries do not apply.\n"
+        );
     } else {
         md_table(
             &mut s,
-            &["boundary", "point / boundary", "borders this regime", "within its uncertainty"],
+            &[
+                "boundary",
+                "point / boundary",
+                "borders this regime",
+                "within its uncertainty",
+            ],
             &margin_rows,
         );
     }
@@ -441,10 +464,7 @@ pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skip
     }
     chart(&mut s, "phase_diagram");
 
-    let _ = writeln!(
-        s,
-        "## 2. Confirmatory simulations at the operating point\n"
-    );
+    let _ = writeln!(s, "## 2. Confirmatory simulations at the operating point\n");
     point_section(&mut s, op, o);
 
     let _ = writeln!(s, "## 3. Tuning\n");
@@ -459,7 +479,7 @@ pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skip
             let _ = writeln!(
                 s,
                 "Maximised **{}** over {} with argmin ({}), every evaluation with seed {} (common random \
-                 numbers). Bounds given {:?}, used {:?}. Stopped: {}. {} evaluations, {} simulated, {}.\n",
+                 numbers). Bounds given {}, used {}. Stopped: {}. {} evaluations, {} simulated, {}.\n",
                 t.objective,
                 t.variables.join(" and "),
                 if t.variables.len() == 1 {
@@ -468,8 +488,8 @@ pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skip
                     "Nelder–Mead"
                 },
                 t.seed,
-                t.bounds_given,
-                t.bounds_used,
+                fmt_bounds(&t.bounds_given),
+                fmt_bounds(&t.bounds_used),
                 t.stopped,
                 t.log.len(),
                 t.simulations,
@@ -564,7 +584,10 @@ pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skip
                 c.regime.label.clone(),
                 if c.same_regime { "yes" } else { "**no**" }.into(),
                 fmt_est(&c.objective),
-                fmt(100.0 * c.objective_change, c.objective_change_err.map(|e| 100.0 * e)) + " %",
+                fmt(
+                    100.0 * c.objective_change,
+                    c.objective_change_err.map(|e| 100.0 * e),
+                ) + " %",
                 secs(c.runs.iter().map(|r| r.wall_seconds).sum()),
             ]
         })
@@ -584,7 +607,11 @@ pub fn markdown(o: &DesignOutcome, design: &Design, charts: &[ReportChart], skip
         &rows,
     );
     let rob_runs: Vec<&RunRecord> = o.robustness.iter().flat_map(|c| c.runs.iter()).collect();
-    md_table(&mut s, &run_header(o.modal_mass.is_some()), &run_rows(&rob_runs, o.modal_mass.is_some()));
+    md_table(
+        &mut s,
+        &run_header(o.modal_mass.is_some()),
+        &run_rows(&rob_runs, o.modal_mass.is_some()),
+    );
     chart(&mut s, "robustness");
 
     let _ = writeln!(s, "## 6. Error against run time (confirmatory runs)\n");
@@ -729,7 +756,9 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
     let ends = [xlo * 0.5, xhi * 2.0];
     h.overlays.push(Curve::solid(
         format!("Γ = {}", sig(cal.glass_gamma.value, 2)),
-        ends.iter().map(|&x| (x, cal.glass_gamma.value / (x * x))).collect(),
+        ends.iter()
+            .map(|&x| (x, cal.glass_gamma.value / (x * x)))
+            .collect(),
     ));
     h.overlays.push(Curve::dashed(
         "Aω = (Aω)_cr (onset of convection)",
@@ -741,7 +770,9 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
     ));
     h.overlays.push(Curve::solid(
         "A = L (triple point)",
-        ends.iter().map(|&x| (x, cal.triple_amplitude.value)).collect(),
+        ends.iter()
+            .map(|&x| (x, cal.triple_amplitude.value))
+            .collect(),
     ));
     h.points = pts
         .into_iter()
@@ -809,12 +840,14 @@ fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> XyChart {
     }
     let (glo, ghi) = t.bounds_given[var];
     let (_, uhi) = t.bounds_used[var];
-    c.ref_lines.push(RefLine::vertical(conv(glo), "lower bound"));
+    c.ref_lines
+        .push(RefLine::vertical(conv(glo), "lower bound"));
     if uhi < ghi {
         c.ref_lines
             .push(RefLine::vertical(conv(uhi), "added-mass limit"));
     } else {
-        c.ref_lines.push(RefLine::vertical(conv(ghi), "upper bound"));
+        c.ref_lines
+            .push(RefLine::vertical(conv(ghi), "upper bound"));
     }
     c
 }
@@ -852,7 +885,9 @@ fn history_chart(o: &DesignOutcome, t: &TuningOutcome) -> XyChart {
         c.series.push(
             Series::new(
                 "infeasible (penalised, not simulated)",
-                inf.iter().map(|e| ((e.index + 1) as f64, e.value)).collect(),
+                inf.iter()
+                    .map(|e| ((e.index + 1) as f64, e.value))
+                    .collect(),
             )
             .marker(Marker::TriangleDown)
             .open(),
@@ -889,15 +924,26 @@ fn robustness_chart(o: &DesignOutcome) -> XyChart {
         .collect();
     let b0 = base.iter().map(|x| x.0).sum::<f64>() / base.len().max(1) as f64;
     let e0 = if base.iter().all(|x| x.1.is_some()) {
-        base.iter().map(|x| x.1.unwrap_or(0.0).powi(2)).sum::<f64>().sqrt() / base.len().max(1) as f64
+        base.iter()
+            .map(|x| x.1.unwrap_or(0.0).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            / base.len().max(1) as f64
     } else {
         0.0
     };
-    for (k, (param, marker)) in [("amplitude", Marker::TriangleUp), ("frequency", Marker::Square)]
-        .into_iter()
-        .enumerate()
+    for (k, (param, marker)) in [
+        ("amplitude", Marker::TriangleUp),
+        ("frequency", Marker::Square),
+    ]
+    .into_iter()
+    .enumerate()
     {
-        let cases: Vec<_> = o.robustness.iter().filter(|c| c.parameter == param).collect();
+        let cases: Vec<_> = o
+            .robustness
+            .iter()
+            .filter(|c| c.parameter == param)
+            .collect();
         if cases.is_empty() {
             continue;
         }
@@ -957,7 +1003,10 @@ fn objective_of(o: &DesignOutcome) -> crate::design::design::Objective {
 
 fn error_chart(o: &DesignOutcome) -> XyChart {
     let mut c = XyChart::new(
-        format!("{}: error of b against run time (confirmatory runs)", o.name),
+        format!(
+            "{}: error of b against run time (confirmatory runs)",
+            o.name
+        ),
         "wall time of the averaged cycles [s]",
         "relative standard error of b",
     );
@@ -998,8 +1047,11 @@ fn error_chart(o: &DesignOutcome) -> XyChart {
         }
         if !mean_pts.is_empty() {
             c.series.push(
-                Series::new(format!("{}: mean of 2…{} seeds", p.label, p.runs.len()), mean_pts)
-                    .marker(Marker::Diamond),
+                Series::new(
+                    format!("{}: mean of 2…{} seeds", p.label, p.runs.len()),
+                    mean_pts,
+                )
+                .marker(Marker::Diamond),
             );
         }
     }
@@ -1076,12 +1128,12 @@ pub fn write(
             save(
                 &|d, s| charts::save(&c, d, s),
                 "tuning_history",
-                "The tuner's evaluations in the order it made them, and the best value so far".into(),
+                "The tuner's evaluations in the order it made them, and the best value so far"
+                    .into(),
             )?;
         }
-        None => skipped.push(
-            "tuning charts: the design has no [tune] section, nothing was tuned".to_string(),
-        ),
+        None => skipped
+            .push("tuning charts: the design has no [tune] section, nothing was tuned".to_string()),
     }
     if !o.robustness.is_empty() {
         let c = robustness_chart(o);
@@ -1116,7 +1168,8 @@ pub fn write(
     if let Some(t) = &o.optimum_toml {
         put("optimum.toml", t)?;
     }
-    let json = serde_json::to_string_pretty(o).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    let json =
+        serde_json::to_string_pretty(o).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
     put("result.json", &json)?;
     put("job.log", &(log.join("\n") + "\n"))?;
     let md = markdown(o, design, &charts_out, &skipped);
