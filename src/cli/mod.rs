@@ -3,6 +3,7 @@
 
 mod bench;
 mod convergence;
+mod design;
 mod figures;
 mod point;
 mod progress;
@@ -38,6 +39,9 @@ enum Command {
     Convergence(convergence::Args),
     /// The paper's figures, fitted constants and report from sweep results files (no simulation).
     Figures(figures::Args),
+    /// The whole sizing job: phase diagram, confirmatory runs, tuning, optimum, robustness, and
+    /// a report with charts in reports/<name>/.
+    Design(design::Args),
 }
 
 /// Exit code for input that was refused (bad design file or option).
@@ -90,6 +94,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args),
         Command::Convergence(args) => convergence::run(args),
         Command::Figures(args) => figures::run(args),
+        Command::Design(args) => design::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -10,6 +10,7 @@ pub mod operating;
 pub mod paper;
 pub mod regime;
 pub mod runner;
+pub mod sizing;
 pub mod softening;
 pub mod spec;
 pub mod sweep;
