@@ -393,3 +393,45 @@ pub fn run<P: Progress + ?Sized>(
         stopped_because,
     })
 }
+
+/// Overlap (fraction of the radius) above which the Hertz law is outside its range.
+pub const OVERLAP_WARNING: f64 = 0.1;
+/// Energy-balance error above which a run is flagged.
+pub const BALANCE_WARNING: f64 = 0.01;
+
+impl RunOutput {
+    /// Warnings a run's numbers deserve, in words: unsteady, overlaps outside the Hertz range,
+    /// a missed tolerance, a poor energy balance. Shown wherever the numbers are.
+    pub fn warnings(&self) -> Vec<String> {
+        let out = self;
+        let m = &out.measurement;
+        let mut w: Vec<String> = m
+            .unsteady_reasons
+            .iter()
+            .map(|r| format!("not steady: {r}"))
+            .collect();
+        if m.max_overlap_ratio > OVERLAP_WARNING {
+            w.push(format!(
+                "grains were compressed by up to {:.0} % of their radius: the Hertz contact model is meant for small overlaps (< {:.0} %); \
+                 the numbers at this drive are outside its range",
+                100.0 * m.max_overlap_ratio,
+                100.0 * OVERLAP_WARNING
+            ));
+        }
+        if out.tolerance_met == Some(false) {
+            w.push(format!(
+                "b has a relative error of {:.1} %, above the tolerance {:.1} %: {}",
+                100.0 * m.b_stderr.map_or(f64::NAN, |e| e / m.b.abs()),
+                100.0 * out.tolerance.unwrap_or(f64::NAN),
+                out.stopped_because.describe()
+            ));
+        }
+        if m.energy_balance_rel_error > BALANCE_WARNING {
+            w.push(format!(
+                "the two measurements of the dissipated power disagree by {:.2} %: raise steps_per_contact",
+                100.0 * m.energy_balance_rel_error
+            ));
+        }
+        w
+    }
+}

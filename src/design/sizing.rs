@@ -45,10 +45,7 @@ use crate::stats;
 pub const DEFAULT_SEEDS: usize = 3;
 /// Default relative step of the robustness runs (±10 %).
 pub const ROBUSTNESS_STEP: f64 = 0.1;
-/// Overlap (fraction of the radius) above which a run is flagged (the report's threshold).
-pub const OVERLAP_WARNING: f64 = 0.1;
-/// Energy-balance error above which a run is flagged.
-pub const BALANCE_WARNING: f64 = 0.01;
+pub use super::runner::{BALANCE_WARNING, OVERLAP_WARNING};
 
 /// Settings of the job that are not in the design file.
 #[derive(Debug, Clone, PartialEq)]
@@ -251,31 +248,6 @@ impl RunRecord {
     }
 }
 
-/// Warnings a run's numbers deserve (overlap > 0.1 radius, unsteady, energy balance > 1 %).
-pub fn run_warnings(out: &RunOutput) -> Vec<String> {
-    let m = &out.measurement;
-    let mut w: Vec<String> = m
-        .unsteady_reasons
-        .iter()
-        .map(|r| format!("not steady: {r}"))
-        .collect();
-    if m.max_overlap_ratio > OVERLAP_WARNING {
-        w.push(format!(
-            "overlap up to {:.0} % of the radius (Hertz law meant for < {:.0} %)",
-            100.0 * m.max_overlap_ratio,
-            100.0 * OVERLAP_WARNING
-        ));
-    }
-    if m.energy_balance_rel_error > BALANCE_WARNING {
-        w.push(format!(
-            "energy balance off by {:.2} % (> {:.0} %): raise steps_per_contact",
-            100.0 * m.energy_balance_rel_error,
-            100.0 * BALANCE_WARNING
-        ));
-    }
-    w
-}
-
 impl RunRecord {
     /// The record of a finished run of `design`.
     pub fn new(label: &str, design: &Design, out: &RunOutput) -> Self {
@@ -318,7 +290,7 @@ impl RunRecord {
             energy_balance_rel_error: m.energy_balance_rel_error,
             max_overlap_ratio: m.max_overlap_ratio,
             steady: m.steady,
-            warnings: run_warnings(out),
+            warnings: out.warnings(),
             dt: out.timestep.dt,
             steps: out.steps,
             wall_seconds: out.wall_seconds,
