@@ -253,14 +253,14 @@ fn flagged_and_failed_points_are_counted_not_drawn_as_normal() {
     let p = paper_figures::velocity_fields(&recs);
     assert_eq!(p.fields.len(), 5);
     assert!(
-        p.fields[0].title.contains("not available: unstable"),
+        p.fields[0].title.contains("not available, overlap"),
         "{}",
         p.fields[0].title
     );
     assert!(
         p.fields[1]
             .title
-            .contains("not available: not in the results"),
+            .contains("not available, not in the results"),
         "{}",
         p.fields[1].title
     );

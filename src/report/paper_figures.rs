@@ -415,9 +415,9 @@ pub fn velocity_fields(records: &[PointRecord]) -> Panel {
             }
             Err(why) => VectorField::new(
                 format!(
-                    "{letter}) Aω = {} cm/s: not available: {}",
+                    "{letter}) Aω = {} cm/s: not available, {}",
                     sig(100.0 * v, 3),
-                    short(&why, 38)
+                    failure_cause(&why)
                 ),
                 "x [cm]",
                 "y [cm]",
@@ -1029,4 +1029,17 @@ pub fn readme(
     );
     let _ = writeln!(s, "Inputs: {}.", ctx.inputs.join(", "));
     s
+}
+
+/// A few words on why a run failed, short enough for a panel title.
+fn failure_cause(why: &str) -> String {
+    if why.contains("compress") {
+        "overlap".into()
+    } else if why.contains("left the box") {
+        "left box".into()
+    } else if why.contains("not in the results") {
+        "not in the results".into()
+    } else {
+        short(why, 16)
+    }
 }
