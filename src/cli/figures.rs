@@ -26,6 +26,9 @@ pub struct Args {
     /// C_l, C_g, k_cr and their uncertainties.
     #[arg(long, value_name = "FILE")]
     pub calibration: Option<PathBuf>,
+    /// The machine the sweeps ran on, in words, for the README (results lines do not record it).
+    #[arg(long)]
+    pub machine: Option<String>,
     /// Box length L for results lines that do not record it (older files), e.g. "1 m".
     #[arg(long, allow_hyphen_values = true)]
     pub box_length: Option<String>,
@@ -34,10 +37,18 @@ pub struct Args {
     pub radius: Option<String>,
 }
 
-fn sweep_command(name: &str) -> String {
+fn sweep_command(name: &str, inputs: &[String]) -> String {
     let candidate = Path::new("designs/sweeps").join(format!("{name}.toml"));
+    // The results file this sweep was read from, when it is not the sweep's default output.
+    let output = inputs
+        .iter()
+        .find(|i| Path::new(i).file_stem().and_then(|s| s.to_str()) == Some(name))
+        .filter(|i| Path::new(i) != Path::new("designs/sweeps").join(format!("{name}.jsonl")));
     if candidate.exists() {
-        format!("damper sweep {}", candidate.display())
+        match output {
+            Some(o) => format!("damper sweep {} --output {o}", candidate.display()),
+            None => format!("damper sweep {}", candidate.display()),
+        }
     } else {
         format!("damper sweep {name}.toml   # the sweep file named {name}")
     }
@@ -103,10 +114,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if let Some(c) = &args.calibration {
         cmd.push_str(&format!(" --calibration {}", c.display()));
     }
+    if let Some(m) = &args.machine {
+        cmd.push_str(&format!(" --machine {m:?}"));
+    }
     let ctx = ReadmeContext {
         inputs: inputs.clone(),
         figures_command: cmd,
-        sweep_commands: names.iter().map(|n| sweep_command(n)).collect(),
+        sweep_commands: names.iter().map(|n| sweep_command(n, &inputs)).collect(),
+        machine: args.machine.clone(),
+        discussion: std::fs::read_to_string(args.out.join("discussion.md")).ok(),
     };
     let sources = paper_figures::field_sources(&records);
     let text = paper_figures::readme(&ctx, &records, &numbers, &sources);

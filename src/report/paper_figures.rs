@@ -732,6 +732,10 @@ pub struct ReadmeContext {
     pub figures_command: String,
     /// Sweep files that produce the inputs (for the commands), best guess from the sweep names.
     pub sweep_commands: Vec<String>,
+    /// The machine the sweeps ran on, in words (`--machine`), if given.
+    pub machine: Option<String>,
+    /// A hand-written discussion (`discussion.md` beside the README) to include, if any.
+    pub discussion: Option<String>,
 }
 
 /// The text of `reports/paper/README.md`.
@@ -921,7 +925,7 @@ pub fn readme(
                 s,
                 "   * Aω = {} cm/s: not available: {}",
                 sig(100.0 * v, 3),
-                why.lines().next().unwrap_or("")
+                brief(&why)
             ),
         };
     }
@@ -955,12 +959,7 @@ pub fn readme(
                 r.protocol.as_str(),
                 fmt_f(r.frequency),
                 sig(100.0 * r.velocity_amplitude, 3),
-                r.error
-                    .as_deref()
-                    .unwrap_or("?")
-                    .lines()
-                    .next()
-                    .unwrap_or("")
+                brief(r.error.as_deref().unwrap_or("?"))
             );
         }
         s.push('\n');
@@ -998,35 +997,39 @@ pub fn readme(
     let _ = writeln!(
         s,
         "\nΣ wall_seconds is the time of each point summed (core-seconds: points run in parallel); \
-         in all {total:.0} s. The results lines record no machine name: \
-         MACHINE (fill in: CPU, cores, whether shared).\n"
+         in all {total:.0} s. Machine: {}.\n",
+        ctx.machine.as_deref().unwrap_or("not recorded (give --machine)")
     );
     let _ = writeln!(s, "## Discussion\n");
-    let _ = writeln!(
-        s,
-        "*The lead fills this section in after the full sweeps; what follows is the structure and \
-         what is known before them.*\n\n\
-         * **Our choices.** The scene (1000 grains of radius 0.9–1.1 cm, density 1 g/cm³, open \
-         top, the random initial state, the time step) is our preset in `designs/paper.toml`, not \
-         the paper's, whose parameter footnote is missing from our copy. The fluid branch of b \
-         should barely depend on the top boundary; the gas branch depends on it strongly (a lid at \
-         200 cm gave a gas branch about four times the paper's in a trial). TODO: compare C_l, \
-         C_g with the paper.\n\
-         * **Soft grains at high speed.** With the paper's Y* = 7.5e7 dyn/cm² collisions at Aω of \
-         several m/s compress grains past their radius; such points fail or are flagged and are \
-         not fitted, so the gas branch rests on the points below that. TODO: how many gas points \
-         survive, and whether C_g is determined by them.\n\
-         * **Steadiness.** The paper's 30 + 30 cycles are not enough for the open box in the gas \
-         regime (hundreds of cycles needed); unsteady points are flagged. TODO: the count, and \
-         whether a longer run changes b.\n\
-         * **Onset of convection.** (Aω)_cr depends on the onset criterion (V ≥ {ONSET_FRACTION} Aω, \
-         ours) and on the grid spacing of Aω. TODO: compare with ≈ 60 cm/s.\n\
-         * **Glass.** TODO: whether fast cooling scatters below Γ = 1 and slow cooling stays smooth \
-         (the scatter rows of the table).\n\
-         * **Sensitivity to the unknown parameters.** TODO: a short study of how C_l, C_g, k_cr \
-         move with the grain count, radius, density and box height (small sweeps with \
-         `[overrides]`).\n"
-    );
+    if let Some(d) = &ctx.discussion {
+        let _ = writeln!(s, "{}\n", d.trim_end());
+    } else {
+        let _ = writeln!(
+            s,
+            "*The lead fills this section in after the full sweeps; what follows is the structure and \
+             what is known before them.*\n\n\
+             * **Our choices.** The scene (1000 grains of radius 0.9–1.1 cm, density 1 g/cm³, open \
+             top, the random initial state, the time step) is our preset in `designs/paper.toml`, not \
+             the paper's, whose parameter footnote is missing from our copy. The fluid branch of b \
+             should barely depend on the top boundary; the gas branch depends on it strongly (a lid at \
+             200 cm gave a gas branch about four times the paper's in a trial). TODO: compare C_l, \
+             C_g with the paper.\n\
+             * **Soft grains at high speed.** With the paper's Y* = 7.5e7 dyn/cm² collisions at Aω of \
+             several m/s compress grains past their radius; such points fail or are flagged and are \
+             not fitted, so the gas branch rests on the points below that. TODO: how many gas points \
+             survive, and whether C_g is determined by them.\n\
+             * **Steadiness.** The paper's 30 + 30 cycles are not enough for the open box in the gas \
+             regime (hundreds of cycles needed); unsteady points are flagged. TODO: the count, and \
+             whether a longer run changes b.\n\
+             * **Onset of convection.** (Aω)_cr depends on the onset criterion (V ≥ {ONSET_FRACTION} Aω, \
+             ours) and on the grid spacing of Aω. TODO: compare with ≈ 60 cm/s.\n\
+             * **Glass.** TODO: whether fast cooling scatters below Γ = 1 and slow cooling stays smooth \
+             (the scatter rows of the table).\n\
+             * **Sensitivity to the unknown parameters.** TODO: a short study of how C_l, C_g, k_cr \
+             move with the grain count, radius, density and box height (small sweeps with \
+             `[overrides]`).\n"
+        );
+    }
     let _ = writeln!(s, "Inputs: {}.", ctx.inputs.join(", "));
     s
 }
@@ -1042,4 +1045,19 @@ fn failure_cause(why: &str) -> String {
     } else {
         short(why, 16)
     }
+}
+
+/// An error message without its advice: the text up to the first sentence end.
+fn brief(why: &str) -> &str {
+    let line = why.lines().next().unwrap_or("");
+    let bytes = line.as_bytes();
+    for (k, w) in line.char_indices() {
+        if w == '.'
+            && bytes.get(k + 1) == Some(&b' ')
+            && bytes.get(k + 2).is_some_and(|c| c.is_ascii_uppercase())
+        {
+            return &line[..k];
+        }
+    }
+    line
 }
