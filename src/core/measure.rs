@@ -74,6 +74,8 @@ impl Measurement {
         let den: Vec<f64> = cycles.iter().map(|c| 2.0 * c.int_mv2).collect();
         let sum = |f: &dyn Fn(&CycleRecord) -> f64| cycles.iter().map(f).sum::<f64>();
         let power_contacts = sum(&|c| c.dissipated()) / total_time;
+        // Written so that NaN is refused too.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(power_contacts > 0.0) {
             return None;
         }

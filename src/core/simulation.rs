@@ -312,7 +312,9 @@ impl Simulation {
         );
         if rebuilt {
             self.check_inside(scene)?;
-            if n >= REORDER_MIN_GRAINS && self.neighbors.builds() % REORDER_EVERY_BUILDS == 0 {
+            if n >= REORDER_MIN_GRAINS
+                && self.neighbors.builds().is_multiple_of(REORDER_EVERY_BUILDS)
+            {
                 self.reorder(scene);
             }
         }

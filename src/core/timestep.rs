@@ -49,6 +49,8 @@ pub fn plan(
     explicit_dt: Option<f64>,
     period: Option<f64>,
 ) -> Result<TimeStep, CoreError> {
+    // Written so that NaN is refused too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(steps_per_contact >= MIN_STEPS_PER_CONTACT) {
         return Err(CoreError::Refused(format!(
             "run.steps_per_contact = {steps_per_contact}: at least {MIN_STEPS_PER_CONTACT} are needed for a stable, accurate contact"

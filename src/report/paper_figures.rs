@@ -925,7 +925,7 @@ pub fn readme(
                 s,
                 "   * Aω = {} cm/s: not available: {}",
                 sig(100.0 * v, 3),
-                brief(&why)
+                brief(why)
             ),
         };
     }
