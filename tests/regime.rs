@@ -14,8 +14,8 @@ use std::process::Command;
 use approx::assert_relative_eq;
 use granular_damper::design::operating::{self, OperatingPoint};
 use granular_damper::design::regime::{
-    classify, fluid_b, fluid_gas_velocity, gas_b, Boundary, Calibration, Law, Regime,
-    CALIBRATION_TOML,
+    classify_with, fluid_b, fluid_gas_velocity, gas_b, Boundary, Calibration, Law, Regime,
+    CALIBRATION_TOML, PAPER_CALIBRATION_TOML,
 };
 
 const G: f64 = 9.81;
@@ -33,7 +33,7 @@ fn at_v(f: f64, v: f64) -> OperatingPoint {
 }
 
 fn regime(p: OperatingPoint) -> Regime {
-    classify(&p).regime
+    classify_with(&p, Calibration::paper()).regime
 }
 
 #[test]
@@ -87,7 +87,7 @@ fn operating_point_refuses_bad_numbers() {
 /// convection); A = 7 cm gives Γ = 1.13 and Aω = 0.88 m/s (convective fluid).
 #[test]
 fn glass_line_both_sides() {
-    let below = classify(&at(2.0, 0.05));
+    let below = classify_with(&at(2.0, 0.05), Calibration::paper());
     assert_relative_eq!(below.point.gamma().unwrap(), 0.8048, max_relative = 1e-3);
     assert_eq!(below.regime, Regime::SolidGlassy);
     assert_eq!(below.nearest.unwrap().boundary, Boundary::GlassLine);
@@ -105,7 +105,7 @@ fn glass_line_both_sides() {
 /// (Γ = 10) a convective fluid.
 #[test]
 fn onset_of_convection_both_sides() {
-    let solid = classify(&at_v(20.0, 0.4));
+    let solid = classify_with(&at_v(20.0, 0.4), Calibration::paper());
     assert!(solid.point.gamma().unwrap() > 1.0);
     assert_eq!(solid.regime, Regime::Solid);
     assert!(solid.predicted_b().is_none());
@@ -120,7 +120,7 @@ fn onset_of_convection_both_sides() {
 #[test]
 fn fluid_gas_boundary_both_sides() {
     assert_eq!(regime(at_v(20.0, 5.0)), Regime::ConvectiveFluid);
-    let gas = classify(&at_v(20.0, 9.0));
+    let gas = classify_with(&at_v(20.0, 9.0), Calibration::paper());
     assert_eq!(gas.regime, Regime::Gas);
     assert_eq!(gas.nearest.unwrap().boundary, Boundary::FluidGas);
     assert_relative_eq!(
@@ -136,18 +136,18 @@ fn fluid_gas_boundary_both_sides() {
 /// and A = 1.7 m has Γ = 1.10 (gas): solid straight to gas.
 #[test]
 fn triple_point_sublimation() {
-    let fluid = classify(&at(0.6, 0.9));
+    let fluid = classify_with(&at(0.6, 0.9), Calibration::paper());
     assert_eq!(fluid.regime, Regime::ConvectiveFluid);
     assert!(fluid.margin(Boundary::TriplePoint).unwrap().borders_regime);
-    let gas = classify(&at(0.6, 1.2));
+    let gas = classify_with(&at(0.6, 1.2), Calibration::paper());
     assert!(gas.point.velocity_amplitude() < 6.64);
     assert_eq!(gas.regime, Regime::Gas);
     assert_eq!(gas.predicted_b().unwrap().law, Law::Gas);
 
-    let solid = classify(&at(0.4, 1.5));
+    let solid = classify_with(&at(0.4, 1.5), Calibration::paper());
     assert!(solid.point.gamma().unwrap() < 1.0);
     assert_eq!(solid.regime, Regime::SolidGlassy);
-    let sublimated = classify(&at(0.4, 1.7));
+    let sublimated = classify_with(&at(0.4, 1.7), Calibration::paper());
     assert!(sublimated.point.gamma().unwrap() > 1.0);
     assert_eq!(sublimated.regime, Regime::Gas);
     assert_eq!(sublimated.nearest.unwrap().boundary, Boundary::GlassLine);
@@ -157,7 +157,7 @@ fn triple_point_sublimation() {
 #[test]
 fn no_gravity_is_a_gas() {
     let p = OperatingPoint::new(20.0, 0.002, 0.2, 0.002, 0.0).unwrap();
-    let c = classify(&p);
+    let c = classify_with(&p, Calibration::paper());
     assert_eq!(c.regime, Regime::NoGravity);
     assert!(c.margins.is_empty());
     assert!(c.nearest.is_none());
@@ -172,7 +172,7 @@ fn no_gravity_is_a_gas() {
 /// convection is the nearest boundary, 1/0.595 = 1.68× below.
 #[test]
 fn fluid_prediction_by_hand() {
-    let c = classify(&at_v(20.0, 1.0));
+    let c = classify_with(&at_v(20.0, 1.0), Calibration::paper());
     assert_eq!(c.regime, Regime::ConvectiveFluid);
     let b = c.predicted_b().unwrap();
     assert_eq!(b.law, Law::Fluid);
@@ -197,7 +197,9 @@ fn fluid_prediction_by_hand() {
 /// Gas at 20 Hz and 9 m/s: b = 0.1 · 9 / 1 = 0.9 1/s ± 30 %.
 #[test]
 fn gas_prediction_by_hand() {
-    let b = classify(&at_v(20.0, 9.0)).prediction.unwrap();
+    let b = classify_with(&at_v(20.0, 9.0), Calibration::paper())
+        .prediction
+        .unwrap();
     assert_eq!(b.law, Law::Gas);
     assert_relative_eq!(b.b, 0.9, max_relative = 1e-12);
     assert_relative_eq!(b.stderr, 0.27, max_relative = 1e-12);
@@ -220,7 +222,7 @@ fn minimum_of_the_two_laws() {
         assert_relative_eq!(best, v_g, max_relative = 1e-3);
     }
     // And the classifier uses the same boundary.
-    let c = classify(&at_v(20.0, 5.0));
+    let c = classify_with(&at_v(20.0, 5.0), Calibration::paper());
     assert_relative_eq!(
         c.margin(Boundary::FluidGas).unwrap().boundary_value,
         2.121_32 * (L * G).sqrt(),
@@ -229,8 +231,8 @@ fn minimum_of_the_two_laws() {
 }
 
 #[test]
-fn embedded_calibration_is_the_papers() {
-    let cal = Calibration::embedded();
+fn paper_calibration_is_the_papers() {
+    let cal = Calibration::paper();
     assert_eq!(cal.c_l.value, 0.45);
     assert_eq!(cal.c_g.value, 0.1);
     assert_eq!(cal.k_cr.value, 1.9);
@@ -250,10 +252,14 @@ fn embedded_calibration_is_the_papers() {
 
 #[test]
 fn calibration_refuses_unknown_keys_and_bad_values() {
-    let extra = format!("{CALIBRATION_TOML}\nbogus = 1\n");
+    assert!(
+        Calibration::parse(CALIBRATION_TOML).is_ok(),
+        "the shipped calibration parses"
+    );
+    let extra = format!("{PAPER_CALIBRATION_TOML}\nbogus = 1\n");
     assert!(Calibration::parse(&extra).is_err());
-    let negative = CALIBRATION_TOML.replacen("value = 0.45", "value = -0.45", 1);
-    assert_ne!(negative, CALIBRATION_TOML);
+    let negative = PAPER_CALIBRATION_TOML.replacen("value = 0.45", "value = -0.45", 1);
+    assert_ne!(negative, PAPER_CALIBRATION_TOML);
     assert!(Calibration::parse(&negative).is_err());
 }
 
@@ -273,8 +279,15 @@ fn paper_toml() -> String {
         .into_owned()
 }
 
+/// `damper ARGS --calibration designs/calibration-paper.toml`: the hand values below are the
+/// paper's constants, whatever the shipped calibration holds.
 fn json(args: &[&str]) -> serde_json::Value {
-    let out = damper(args);
+    let paper_cal =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("designs/calibration-paper.toml");
+    let paper_cal = paper_cal.to_string_lossy().into_owned();
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["--calibration", &paper_cal]);
+    let out = damper(&all);
     assert!(
         out.status.success(),
         "{}",

@@ -11,7 +11,7 @@ use super::point::PointArgs;
 use super::Failure;
 use crate::design::load::{flags, load_design, DEFAULT_GRAVITY};
 use crate::design::operating::{self, OperatingPoint};
-use crate::design::regime::{classify, sig, Boundary, Calibration, Classification};
+use crate::design::regime::{classify_with, sig, Boundary, Calibration, Classification};
 use crate::design::units::{parse_cli_quantity, Kind};
 
 /// Options of `damper regime`.
@@ -35,6 +35,10 @@ pub struct Args {
     /// Print one JSON object (SI units) instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Constants of the regime map from this file instead of the shipped calibration (e.g.
+    /// `designs/calibration-paper.toml` for the paper's own).
+    #[arg(long, value_name = "FILE")]
+    pub calibration: Option<PathBuf>,
 }
 
 const BOX_LENGTH: &str = "--box-length";
@@ -44,9 +48,19 @@ const GRAVITY: &str = "--gravity";
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
     let point = operating_point(&args).map_err(Failure::bad_input)?;
-    let c = classify(&point);
+    let cal = match &args.calibration {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                Failure::bad_input(anyhow!("--calibration {}: {e}", path.display()))
+            })?;
+            Calibration::parse(&text)
+                .map_err(|e| Failure::bad_input(anyhow!("--calibration {}: {e}", path.display())))?
+        }
+        None => Calibration::embedded().clone(),
+    };
+    let c = classify_with(&point, &cal);
     if args.json {
-        println!("{}", to_json(&c, Calibration::embedded()));
+        println!("{}", to_json(&c, &cal));
     } else {
         println!("{}", table(&c));
         println!("{}", c.verdict());

@@ -43,8 +43,10 @@ use serde::Deserialize;
 
 use super::operating::OperatingPoint;
 
-/// The calibration file as shipped, compiled in.
+/// The calibration file as shipped, compiled in: the constants `regime` uses by default.
 pub const CALIBRATION_TOML: &str = include_str!("../../designs/calibration.toml");
+/// The paper's own constants, compiled in for comparison and tests.
+pub const PAPER_CALIBRATION_TOML: &str = include_str!("../../designs/calibration-paper.toml");
 
 /// A constant of the regime map with its uncertainty and source.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -116,6 +118,15 @@ impl Calibration {
             }
         }
         Ok(cal)
+    }
+
+    /// The paper's constants (`designs/calibration-paper.toml`).
+    pub fn paper() -> &'static Calibration {
+        static CAL: OnceLock<Calibration> = OnceLock::new();
+        CAL.get_or_init(|| {
+            Calibration::parse(PAPER_CALIBRATION_TOML)
+                .expect("designs/calibration-paper.toml is valid")
+        })
     }
 
     /// The shipped calibration (`designs/calibration.toml`, compiled in).
