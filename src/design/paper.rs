@@ -450,6 +450,10 @@ pub fn fit_laws(
         if !single && (fl.len() < 2 || gas.len() < 2) {
             continue;
         }
+        // The gas law holds only at Aω ≳ √(Lg) (paper): no gas side below u = 1.
+        if !ga.is_empty() && ga[0].1 < 0.0 {
+            continue;
+        }
         // A split at equal u cannot separate points.
         if !single && k > 0 && k < free.len() && (free[k].1 - free[k - 1].1).abs() < 1e-12 {
             continue;
