@@ -40,7 +40,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     for s in &scenes {
         let r = run_scene(s, args.steps, args.warmup).map_err(Failure::unstable)?;
         if args.json {
-            println!(
+            out!(
                 "{}",
                 serde_json::to_string(&r).map_err(anyhow::Error::from)?
             );
@@ -53,7 +53,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         results.push(r);
     }
     if !args.json {
-        println!("{}", tables::bench_table(&scenes, &results));
+        out!("{}", tables::bench_table(&scenes, &results));
     }
     Ok(())
 }

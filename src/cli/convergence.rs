@@ -102,10 +102,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
         let mut v =
             serde_json::to_value(&result).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
         v["chart"] = serde_json::json!({ "png": files.png, "svg": files.svg });
-        println!("{v}");
+        out!("{v}");
     } else {
         print!("{}", text_report(&result));
-        println!("chart: {} (and .svg)", files.png.display());
+        out!("chart: {} (and .svg)", files.png.display());
     }
     Ok(())
 }
@@ -383,7 +383,7 @@ fn softening_check(
     let points = crate::design::softening::check(design, factors, &mut on_run);
     if json {
         let v = serde_json::json!({ "design": design.name, "softening": points });
-        println!("{v}");
+        out!("{v}");
         return Ok(());
     }
     let mut t = Table::new();
@@ -420,12 +420,12 @@ fn softening_check(
             format!("{:.2}", p.wall_seconds),
         ]);
     }
-    println!(
+    out!(
         "Softening check for design \"{}\": Y* ÷ k with a·k^(2/5) (restitution unchanged); \
          the smallest factor that ran is the reference\n{t}",
         design.name
     );
-    println!(
+    out!(
         "A change within twice its noise is not resolved: the softening then costs less than that in b."
     );
     Ok(())

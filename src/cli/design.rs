@@ -79,15 +79,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
             "markdown": files.markdown,
             "files": files.files,
         });
-        println!("{v}");
+        out!("{v}");
     } else {
-        println!("{}", design_report::summary_table(&outcome));
+        out!("{}", design_report::summary_table(&outcome));
         for w in &outcome.warnings {
-            println!("warning: {w}");
+            out!("warning: {w}");
         }
-        println!("report: {}", files.markdown.display());
+        out!("report: {}", files.markdown.display());
         for c in &files.charts {
-            println!("chart: {} (and .svg)", c.png.display());
+            out!("chart: {} (and .svg)", c.png.display());
         }
     }
     Ok(())

@@ -140,7 +140,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         eprintln!("calibration written to {}", path.display());
     }
     let c = &numbers.counts;
-    println!(
+    out!(
         "{} points ({} good, {} flagged, {} failed) from {} file(s) → {} figures and {}",
         c.total,
         c.good,
@@ -156,15 +156,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
             format!("{} ({} points)", paper_figures::pm(f.value, f.stderr), f.n)
         })
     };
-    println!("C_l = {}   (paper 0.45)", show(l.c_l));
-    println!("C_g = {}   (paper 0.1)", show(l.c_g));
+    out!("C_l = {}   (paper 0.45)", show(l.c_l));
+    out!("C_g = {}   (paper 0.1)", show(l.c_g));
     match &numbers.onset {
-        Some(o) => println!(
+        Some(o) => out!(
             "(Aω)_cr = {} cm/s, k_cr = {}   (paper ≈ 60 cm/s)",
             paper_figures::pm(100.0 * o.value, Some(100.0 * o.stderr)),
             paper_figures::pm(o.k_cr, Some(o.k_cr_stderr))
         ),
-        None => println!(
+        None => out!(
             "(Aω)_cr not measured (no V bracketing V = {} Aω)",
             paper::ONSET_FRACTION
         ),

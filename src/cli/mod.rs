@@ -1,6 +1,19 @@
 //! The `damper` command line: parse arguments, load the design (file, then command-line
 //! overrides), call the layers below, print. Errors become a message and a non-zero exit code.
 
+/// `println!` that ends the program quietly when standard output is closed (`damper … | head`)
+/// instead of panicking on the broken pipe.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+        }
+    }};
+}
+
 mod bench;
 mod convergence;
 mod design;

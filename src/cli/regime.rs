@@ -60,10 +60,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
     };
     let c = classify_with(&point, &cal);
     if args.json {
-        println!("{}", to_json(&c, &cal));
+        out!("{}", to_json(&c, &cal));
     } else {
-        println!("{}", table(&c));
-        println!("{}", c.verdict());
+        out!("{}", table(&c));
+        out!("{}", c.verdict());
     }
     Ok(())
 }

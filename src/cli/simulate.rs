@@ -82,11 +82,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
     bar.finish();
     let out = out.map_err(Failure::unstable)?;
     if args.json {
-        println!("{}", tables::simulation_json(&design, &out));
+        out!("{}", tables::simulation_json(&design, &out));
     } else {
-        println!("{}", tables::simulation_table(&design, &out));
+        out!("{}", tables::simulation_table(&design, &out));
         for w in tables::warnings(&out) {
-            println!("warning: {w}");
+            out!("warning: {w}");
         }
     }
     Ok(())

@@ -139,8 +139,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 steps,
             ]);
         }
-        println!("{t}");
-        println!(
+        out!("{t}");
+        out!(
             "{} cooling, {} points{} → {}",
             sw.protocol,
             mine.len(),
@@ -165,13 +165,13 @@ pub fn run(args: Args) -> Result<(), Failure> {
         SweepError::Io { .. } => Failure::from(anyhow::Error::new(e)),
         e => Failure::bad_input(e),
     })?;
-    println!("{}", summary_table(&outcome.records));
+    out!("{}", summary_table(&outcome.records));
     let failed_total = outcome
         .records
         .iter()
         .filter(|r| r.status == Status::Failed)
         .count();
-    println!(
+    out!(
         "{} cooling: {} points in {}: {} run now ({} failed), {} already done{}{}",
         sw.protocol,
         outcome.points,
