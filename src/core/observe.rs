@@ -162,12 +162,30 @@ impl VelocityField {
         }
     }
 
-    /// Mean velocity of cell `(column, row)` [m/s], `None` where grains were (almost) never.
+    /// Fraction of a typical bed cell's time-summed mass below which a cell is left out: its
+    /// mean comes from a few fast visits (grains flying over the bed surface) and is not flow.
+    pub const MIN_OCCUPANCY: f64 = 0.25;
+
+    /// Mean velocity of cell `(column, row)` [m/s]; `None` where grains were less than
+    /// [`MIN_OCCUPANCY`](Self::MIN_OCCUPANCY) of the time (by mass) than in a typical occupied cell.
     pub fn velocity(&self, column: usize, row: usize) -> Option<Vec2> {
         let k = row * self.columns + column;
-        let typical = self.mass.iter().sum::<f64>() / self.mass.len().max(1) as f64;
-        (self.mass[k] > 0.05 * typical && self.mass[k] > 0.0)
+        (self.mass[k] > 0.0 && self.mass[k] >= Self::MIN_OCCUPANCY * self.typical_mass())
             .then(|| self.momentum[k] / self.mass[k])
+    }
+
+    /// Mean time-summed mass of the cells grains visited at all [kg].
+    fn typical_mass(&self) -> f64 {
+        let (sum, n) = self
+            .mass
+            .iter()
+            .filter(|&&m| m > 0.0)
+            .fold((0.0, 0usize), |(s, n), &m| (s + m, n + 1));
+        if n == 0 {
+            0.0
+        } else {
+            sum / n as f64
+        }
     }
 
     /// Largest cell speed `V` [m/s] (paper Fig. 2).
