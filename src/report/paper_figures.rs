@@ -217,42 +217,24 @@ pub fn b_vs_velocity(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
     };
     if let (Some(cl), Some((lo, hi, p))) = (laws.c_l, branch_range(Branch::Fluid)) {
         let g = p.gravity;
-        let xs = geomspace(lo / 1.3, hi * 1.3, 20);
-        c.curves.push(
-            Curve::solid(
-                format!("fit C_l g/(Aω), C_l = {}", pm(cl.value, cl.stderr)),
-                xs.iter().map(|v| (100.0 * v, cl.value * g / v)).collect(),
-            )
-            .color(Rgb(0, 0, 0)),
-        );
-        c.curves.push(
-            Curve::dashed(
-                format!("paper C_l = {}", published::C_L),
-                xs.iter()
-                    .map(|v| (100.0 * v, published::C_L * g / v))
-                    .collect(),
-            )
-            .color(Rgb(120, 120, 120)),
+        push_law(
+            &mut c,
+            ("C_l g/(Aω)", "C_l"),
+            (cl.value, cl.stderr),
+            published::C_L,
+            (lo, hi),
+            |k, v| k * g / v,
         );
     }
     if let (Some(cg), Some((lo, hi, p))) = (laws.c_g, branch_range(Branch::Gas)) {
         let l = p.box_length;
-        let xs = geomspace(lo / 1.3, hi * 1.3, 20);
-        c.curves.push(
-            Curve::solid(
-                format!("fit C_g Aω/L, C_g = {}", pm(cg.value, cg.stderr)),
-                xs.iter().map(|v| (100.0 * v, cg.value * v / l)).collect(),
-            )
-            .color(Rgb(0, 0, 0)),
-        );
-        c.curves.push(
-            Curve::dashed(
-                format!("paper C_g = {}", published::C_G),
-                xs.iter()
-                    .map(|v| (100.0 * v, published::C_G * v / l))
-                    .collect(),
-            )
-            .color(Rgb(120, 120, 120)),
+        push_law(
+            &mut c,
+            ("C_g Aω/L", "C_g"),
+            (cg.value, cg.stderr),
+            published::C_G,
+            (lo, hi),
+            |k, v| k * v / l,
         );
     }
     c
@@ -1060,4 +1042,31 @@ fn brief(why: &str) -> &str {
         }
     }
     line
+}
+
+/// Adds a fitted law `b = law(C, Aω)` (solid) and the paper's (dashed) over `range` of `Aω` [m/s].
+fn push_law(
+    c: &mut XyChart,
+    (formula, symbol): (&str, &str),
+    (value, stderr): (f64, Option<f64>),
+    paper: f64,
+    (lo, hi): (f64, f64),
+    law: impl Fn(f64, f64) -> f64,
+) {
+    let xs = geomspace(lo / 1.3, hi * 1.3, 20);
+    let curve = |k: f64| {
+        xs.iter()
+            .map(|&v| (100.0 * v, law(k, v)))
+            .collect::<Vec<_>>()
+    };
+    c.curves.push(
+        Curve::solid(
+            format!("fit {formula}, {symbol} = {}", pm(value, stderr)),
+            curve(value),
+        )
+        .color(Rgb(0, 0, 0)),
+    );
+    c.curves.push(
+        Curve::dashed(format!("paper {symbol} = {paper}"), curve(paper)).color(Rgb(120, 120, 120)),
+    );
 }
