@@ -2,7 +2,7 @@
 # Regenerates reports/paper/ from scratch: the three sweeps (resumable: rerun to continue after an
 # interruption), then the figures, the table and the calibration. Run from the repository root:
 #   bash reports/paper/regenerate.sh
-# About 2.7 core-hours (41 min on 2 cores here); delete reports/paper/data/paper-*.jsonl first for a
+# About 2.4 core-hours (about 48 min on 2 cores here); delete reports/paper/data/paper-*.jsonl first for a
 # truly fresh run (otherwise finished points are kept).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
