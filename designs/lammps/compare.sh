@@ -15,19 +15,24 @@
 #   LMP       the LAMMPS binary (default: lmp; installed with apt-get if missing)
 #   REPEAT    repetitions of the 2D pair, damper and LAMMPS alternating; medians reported (3)
 #   REPEAT3D  repetitions of the 3D pair (1)
-#   STEPS2D   timed steps in 2D (5000), STEPS3D timed steps in 3D (1000)
+#   STEPS2D   timed steps in 2D (20000: long enough to average a shared machine's bursts),
+#             STEPS3D timed steps in 3D (1000)
 #   WARMUP3D  driving cycles before timing in 3D, both programs (4)
 #   SCENE3D   the 3D damper bench scene (shaken3d)
+#   SKIN      LAMMPS's neighbour skin [m] (default in the inputs: 0.0027, damper's initial skin)
 #   ONLY      2d or 3d to run one of them
-# The machine's load (uptime) is printed before and after, and LAMMPS's own "CPU use" of each
-# timed run: below ~95 % another process took the core and the numbers are low.
+#   QUIET     wait before each repetition until fewer than this many cores are busy (e.g. 0.2;
+#             default: do not wait), at most QUIET_TIMEOUT seconds (1800)
+# The machine's load (uptime) is printed before and after; for each run the cores busy during it
+# (from /proc/stat, this run included: 1.0 is a quiet machine) and LAMMPS's own "CPU use" of its
+# timed run (below ~95 % another process took the core and the numbers are low).
 set -euo pipefail
 
 cd "$(dirname "$0")/../.."
 HERE=designs/lammps
 REPEAT=${REPEAT:-3}
 REPEAT3D=${REPEAT3D:-1}
-STEPS2D=${STEPS2D:-5000}
+STEPS2D=${STEPS2D:-20000}
 STEPS3D=${STEPS3D:-1000}
 WARMUP3D=${WARMUP3D:-4}
 SCENE3D=${SCENE3D:-shaken3d}
@@ -72,7 +77,9 @@ damper_run() { # scene steps [bench options…]
 lammps_run() { # input steps [-var name value…]
   local input=$1 steps=$2
   shift 2
-  (cd "$WORK" && "$LMP" -in "$OLDPWD/$input" -var steps "$steps" "$@" \
+  local skin=()
+  [ -z "${SKIN:-}" ] || skin=(-var skin "$SKIN")
+  (cd "$WORK" && "$LMP" -in "$OLDPWD/$input" -var steps "$steps" "${skin[@]}" "$@" \
     -log log.lammps -echo none -screen none)
   awk -v steps="$steps" '
     /^Loop time of/ { wall = $4; n = $(NF - 1); s = $(NF - 4); cpg = last[3] }
@@ -83,8 +90,28 @@ lammps_run() { # input steps [-var name value…]
   ' "$WORK/log.lammps"
 }
 
+# Jiffies of all CPUs, total and idle; the cores busy since such a sample.
+jiffies() { awk '/^cpu / { t = 0; for (i = 2; i <= NF; i++) t += $i; print t, $5 + $6 }' /proc/stat; }
+busy_since() { # "total idle" of an earlier sample
+  awk -v a="$1" -v b="$(jiffies)" -v c="$CORES" \
+    'BEGIN { split(a, x, " "); split(b, y, " "); printf "%.2f", (1 - (y[2] - x[2]) / (y[1] - x[1] + 1e-9)) * c }'
+}
+wait_quiet() {
+  [ -n "${QUIET:-}" ] || return 0
+  local start=$SECONDS s b
+  while :; do
+    s=$(jiffies)
+    sleep 3
+    b=$(busy_since "$s")
+    awk -v b="$b" -v q="$QUIET" 'BEGIN { exit !(b < q) }' && return 0
+    if ((SECONDS - start > ${QUIET_TIMEOUT:-1800})); then
+      echo "machine not quiet after ${QUIET_TIMEOUT:-1800} s ($b cores busy): running anyway"
+      return 0
+    fi
+  done
+}
+
 median() { sort -g | awk '{ v[NR] = $1 } END { printf "%.3e\n", (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
-best() { sort -g | tail -n 1 | awk '{ printf "%.3e\n", $1 }'; }
 
 echo "machine: $CORES cores, $(uptime | sed 's/.*load/load/')"
 echo "damper:  $("$DAMPER" --version)  ($DAMPER)"
@@ -92,34 +119,47 @@ echo "LAMMPS:  $("$LMP" -h | sed -n 's/^Large-scale Atomic\/Molecular Massively 
 echo
 
 # Runs one scene pair REPEAT times, damper and LAMMPS alternating, and appends a table row:
-# scene|N|steps|damper median|LAMMPS median|damper best|LAMMPS best|contacts|rebuilds.
+# scene|N|steps|damper median|LAMMPS median|ratio median|ratio range|contacts|rebuilds. The ratio
+# is taken per repetition (each damper run with the LAMMPS run right after it), then its median.
 ROWS=()
 compare() { # label grains damper-scene lammps-input steps repeat warmup-option lammps-vars…
   local label=$1 grains=$2 scene=$3 input=$4 steps=$5 repeat=$6 warm=$7
   shift 7
-  local d="$WORK/$label.damper" l="$WORK/$label.lammps" have=1
+  local d="$WORK/$label.damper" l="$WORK/$label.lammps" q="$WORK/$label.ratio" have=1
   : >"$d"
   : >"$l"
+  : >"$q"
   # Does the binary know the scene? (one step, no warm-up: cheap)
   if [ -z "$(damper_run "$scene" 1 --warmup 0 || true)" ]; then have=""; fi
+  local s0 bd=- bl pd=- pl
   for r in $(seq 1 "$repeat"); do
-    if [ -n "$have" ]; then damper_run "$scene" "$steps" $warm >>"$d"; fi
+    wait_quiet
+    if [ -n "$have" ]; then
+      s0=$(jiffies)
+      damper_run "$scene" "$steps" $warm >>"$d"
+      bd=$(busy_since "$s0")
+      pd=$(tail -n 1 "$d" | cut -d' ' -f1)
+    fi
+    s0=$(jiffies)
     lammps_run "$input" "$steps" "$@" >>"$l"
-    echo "$label run $r/$repeat: damper $([ -n "$have" ] && tail -n 1 "$d" | cut -d' ' -f1 || echo -)," \
-      "LAMMPS $(tail -n 1 "$l" | cut -d' ' -f1) particle-steps/s (LAMMPS CPU use $(tail -n 1 "$l" | cut -d' ' -f4))"
+    bl=$(busy_since "$s0")
+    pl=$(tail -n 1 "$l" | cut -d' ' -f1)
+    [ -z "$have" ] || awk -v d="$pd" -v l="$pl" 'BEGIN { printf "%.3f\n", d / l }' >>"$q"
+    echo "$label run $r/$repeat: damper $pd, LAMMPS $pl particle-steps/s$([ -z "$have" ] || echo ", ratio $(tail -n 1 "$q")");" \
+      "cores busy $bd / $bl of $CORES; LAMMPS CPU use $(tail -n 1 "$l" | cut -d' ' -f4)"
   done
-  local lm lb dm=- db=- dc=- drb=-
+  local lm dm=- rm=- rr=- dc=- drb=-
   lm=$(cut -d' ' -f1 "$l" | median)
-  lb=$(cut -d' ' -f1 "$l" | best)
   if [ -n "$have" ]; then
     dm=$(cut -d' ' -f1 "$d" | median)
-    db=$(cut -d' ' -f1 "$d" | best)
+    rm=$(median <"$q" | awk '{ printf "%.2f×", $1 }')
+    rr=$(sort -g "$q" | awk 'NR == 1 { a = $1 } { b = $1 } END { printf "%.2f–%.2f", a, b }')
     dc=$(tail -n 1 "$d" | cut -d' ' -f2)
     drb=$(tail -n 1 "$d" | cut -d' ' -f3)
   else
     echo "$label: the damper binary has no bench scene '$scene' yet (damper bench --scene $scene runs nothing): LAMMPS alone"
   fi
-  ROWS+=("$label $scene|$grains|$steps|$dm|$lm|$db|$lb|$dc / $(tail -n 1 "$l" | cut -d' ' -f2)|$drb / $(tail -n 1 "$l" | cut -d' ' -f3)")
+  ROWS+=("$label $scene|$grains|$steps|$dm|$lm|$rm|$rr|$dc / $(tail -n 1 "$l" | cut -d' ' -f2)|$drb / $(tail -n 1 "$l" | cut -d' ' -f3)")
 }
 
 if [ "$ONLY" != 3d ]; then
@@ -132,14 +172,13 @@ fi
 echo
 echo "machine after: $(uptime | sed 's/.*load/load/')"
 echo
-ratio() { awk -v d="$1" -v l="$2" 'BEGIN { if (d == "-") print "-"; else printf "%.2f×", d / l }'; }
-printf '| %-14s | %5s | %5s | %11s | %11s | %7s | %11s | %11s | %7s | %15s | %15s |\n' \
-  scene N steps "damper" "LAMMPS" ratio "damper best" "LAMMPS best" ratio "contacts/grain" "rebuilds/100"
-echo "|----------------|-------|-------|-------------|-------------|--------|-------------|-------------|--------|-----------------|-----------------|"
+printf '| %-14s | %5s | %5s | %11s | %11s | %7s | %11s | %15s | %15s |\n' \
+  scene N steps "damper" "LAMMPS" ratio "range" "contacts/grain" "rebuilds/100"
+echo "|----------------|-------|-------|-------------|-------------|---------|-------------|-----------------|-----------------|"
 for row in "${ROWS[@]}"; do
-  IFS='|' read -r scene n steps dm lm db lb c b <<<"$row"
-  printf '| %-14s | %5s | %5s | %11s | %11s | %7s | %11s | %11s | %7s | %15s | %15s |\n' \
-    "$scene" "$n" "$steps" "$dm" "$lm" "$(ratio "$dm" "$lm")" "$db" "$lb" "$(ratio "$db" "$lb")" "$c" "$b"
+  IFS='|' read -r scene n steps dm lm rm rr c b <<<"$row"
+  printf '| %-14s | %5s | %5s | %11s | %11s | %7s | %13s | %15s | %15s |\n' "$scene" "$n" "$steps" "$dm" "$lm" "$rm" "$rr" "$c" "$b"
 done
-echo "particle-steps per second, one core each: medians and best of the repetitions; ratio = damper / LAMMPS."
-echo "contacts per grain (grain pairs) and neighbour rebuilds per 100 steps: damper / LAMMPS, last run."
+echo "particle-steps per second, one core each, medians of the repetitions; ratio = damper / LAMMPS, the"
+echo "median (range) of the repetitions' ratios. contacts per grain (grain pairs) and neighbour rebuilds"
+echo "per 100 steps: damper / LAMMPS, last run."
