@@ -6,8 +6,8 @@
 //! is meant to alter the physics or the initial state must record new hashes and say why in its
 //! commit message; a restructuring must not.
 
-use granular_damper::design::runner;
-use granular_damper::design::{parse_design, Overrides};
+use granular_damper::config::{parse_design, Overrides};
+use granular_damper::run as runner;
 
 /// A closed 12 × 10 cm box with a lid, 60 paper-material grains (friction and rotation on),
 /// gravity, a ramped 20 Hz drive at 0.8 m/s.

@@ -6,12 +6,12 @@ mod common;
 use std::path::PathBuf;
 use std::process::Command;
 
-use granular_damper::design::convergence::{
+use granular_damper::config::Design;
+use granular_damper::run::Progress;
+use granular_damper::studies::convergence::{
     cycle_counts, disc_curve, log_log_slope, measure, recommend, ConvergenceSettings, DiscCurve,
     ShortRun, StatCurve, StatPoint, Verdict,
 };
-use granular_damper::design::runner::Progress;
-use granular_damper::design::Design;
 
 /// The paper scene at 30 Hz, 3 m/s with 100 grains in a box shortened in proportion (0.1 m for
 /// 100 of the preset's 1000 grains per metre).

@@ -4,11 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use granular_damper::design::load::{parse_design, Overrides};
-use granular_damper::design::runner;
-use granular_damper::design::sizing::{
-    self, apply_mass_budget, design_at, Hooks, JobSettings, RunRecord,
+use granular_damper::config::load::{parse_design, Overrides};
+use granular_damper::design::job::{
+    self as sizing, apply_mass_budget, design_at, Hooks, JobSettings, RunRecord,
 };
+use granular_damper::run as runner;
 
 /// 20 Hz, Aω = 1 m/s (convective fluid), paper grains of 5 mm in a closed 10 × 8 cm box, 6 + 8
 /// cycles: about 0.1–0.2 s per run here.
@@ -50,7 +50,7 @@ fn write_design(dir: &Path, text: &str) -> PathBuf {
 }
 
 fn quiet_hooks_run(
-    design: &granular_damper::design::Design,
+    design: &granular_damper::config::Design,
     settings: &JobSettings,
 ) -> sizing::DesignOutcome {
     let mut log = |_: &str| {};
@@ -200,7 +200,7 @@ max_simulations = 5"#,
     // The resolved inputs repeat the job: they load back to the same design.
     let resolved = std::fs::read_to_string(out.join("design.resolved.toml")).unwrap();
     let a = parse_design(&resolved, "tiny", &Overrides::default()).unwrap();
-    let b = granular_damper::design::load_design(&design, &Overrides::default()).unwrap();
+    let b = granular_damper::config::load_design(&design, &Overrides::default()).unwrap();
     assert_eq!(a.damper.grains, b.damper.grains);
     assert_eq!(a.tune, b.tune);
     let json: serde_json::Value =

@@ -2,7 +2,7 @@
 
 mod common;
 
-use granular_damper::design::runner;
+use granular_damper::run as runner;
 
 fn run(seed: u64) -> runner::RunOutput {
     let mut d = common::paper_design(20.0, 1.5, 400);

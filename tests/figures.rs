@@ -7,10 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use granular_damper::design::paper::{self, Fallback, FitPoints};
-use granular_damper::design::regime::Calibration;
-use granular_damper::design::sweep::{read_results, PointRecord};
+use granular_damper::physics::regime::Calibration;
 use granular_damper::report::paper_figures::{self, STEMS};
+use granular_damper::studies::paper::{self, Fallback, FitPoints};
+use granular_damper::studies::sweep::{read_results, PointRecord};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

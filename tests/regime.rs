@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use approx::assert_relative_eq;
-use granular_damper::design::operating::{self, OperatingPoint};
-use granular_damper::design::regime::{
+use granular_damper::physics::operating::{self, OperatingPoint};
+use granular_damper::physics::regime::{
     classify_with, fluid_b, fluid_gas_velocity, gas_b, Boundary, Calibration, Law, Regime,
     CALIBRATION_TOML, PAPER_CALIBRATION_TOML,
 };

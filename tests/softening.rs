@@ -4,10 +4,11 @@
 //! `k^{2/5}`, so the automatic `dt` grows by `k^{2/5}` up to the rounding to whole steps per
 //! period (a factor within `1 ± 1/steps_per_cycle`); the Hertz compression grows by `k^{2/5}`.
 
+use granular_damper::config::softening::{check, with_softening};
+use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::core::restitution::{dissipation_time_for_restitution, restitution};
-use granular_damper::design::softening::{check, with_softening};
-use granular_damper::design::{parse_design, runner, Design, Overrides};
 use granular_damper::report::tables;
+use granular_damper::run as runner;
 
 fn tiny(material: &str, density: f64, softening: &str, cycles_avg: u32) -> Design {
     let text = format!(

@@ -9,8 +9,9 @@
 
 use std::time::Instant;
 
+use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::core::CoreError;
-use granular_damper::design::{parse_design, runner, Design, Overrides};
+use granular_damper::run as runner;
 
 /// What happened to a case.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use granular_damper::design::sweep::{
+use granular_damper::studies::sweep::{
     load_sweep, merge, read_results, run_sweep, states_dir, PointRecord, Protocol, RunOptions,
     Shard, Status, Sweep,
 };

@@ -3,7 +3,7 @@
 mod common;
 
 use granular_damper::core::CoreError;
-use granular_damper::design::runner;
+use granular_damper::run as runner;
 
 #[test]
 fn automatic_dt_gives_the_requested_steps_per_contact() {

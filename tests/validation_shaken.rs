@@ -4,7 +4,7 @@
 
 mod common;
 
-use granular_damper::design::runner;
+use granular_damper::run as runner;
 
 fn check(frequency: f64, velocity_amplitude: f64, grains: usize) {
     let mut d = common::paper_design(frequency, velocity_amplitude, grains);

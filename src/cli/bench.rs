@@ -1,9 +1,9 @@
 //! `damper bench`: particle-steps per second of the core on named scenes.
 
 use super::Failure;
-use crate::design::bench::{run_scene, standard_scenes};
-use crate::design::load::{parse_design, Overrides};
+use crate::config::load::{parse_design, Overrides};
 use crate::report::tables;
+use crate::run::bench::{run_scene, standard_scenes};
 
 /// The paper preset shipped with the tool: the benchmark's base scene.
 pub const PAPER_PRESET: &str = include_str!("../../designs/paper.toml");

@@ -10,10 +10,10 @@ use comfy_table::{presets::UTF8_FULL, Table};
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
-use crate::design::convergence::{self, Convergence, ConvergenceSettings, Verdict};
-use crate::design::load::load_design;
-use crate::design::runner::Progress;
+use crate::config::load::load_design;
 use crate::report::charts::{self, Axis, ChartFiles, Marker, RefLine, Series, XyChart};
+use crate::run::Progress;
+use crate::studies::convergence::{self, Convergence, ConvergenceSettings, Verdict};
 
 /// Options of `damper convergence`.
 #[derive(Debug, clap::Args)]
@@ -369,7 +369,7 @@ fn yes_no(b: bool) -> String {
 
 /// `--softening k1,k2,…`: b ± error, dt, steps and run time per softening factor.
 fn softening_check(
-    design: &crate::design::Design,
+    design: &crate::config::Design,
     factors: &[f64],
     json: bool,
 ) -> Result<(), Failure> {
@@ -380,7 +380,7 @@ fn softening_check(
     }
     let show = !json && std::io::stderr().is_terminal();
     let mut on_run = |label: &str| -> Box<dyn Progress> { Box::new(Bar::new(label, show)) };
-    let points = crate::design::softening::check(design, factors, &mut on_run);
+    let points = crate::config::softening::check(design, factors, &mut on_run);
     if json {
         let v = serde_json::json!({ "design": design.name, "softening": points });
         out!("{v}");

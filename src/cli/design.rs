@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
-use crate::design::load::load_design;
-use crate::design::runner::Progress;
-use crate::design::sizing::{self, Hooks, JobError, JobSettings};
+use crate::config::load::load_design;
+use crate::design::job::{self, Hooks, JobError, JobSettings};
 use crate::report::design_report;
+use crate::run::Progress;
 
 /// Options of `damper design`.
 #[derive(Debug, clap::Args)]
@@ -21,7 +21,7 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Confirmatory seeds at the operating point and at the optimum.
-    #[arg(long, default_value_t = sizing::DEFAULT_SEEDS)]
+    #[arg(long, default_value_t = job::DEFAULT_SEEDS)]
     pub seeds: usize,
     /// Print the outcome as one JSON object (SI units) instead of the table.
     #[arg(long)]
@@ -52,7 +52,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         lines.push(s.to_string());
     };
     let mut on_run = |label: &str| -> Box<dyn Progress> { Box::new(Bar::new(label, show)) };
-    let outcome = sizing::run_job(
+    let outcome = job::run_job(
         &design,
         &settings,
         &mut Hooks {

@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, Context};
 
 use super::Failure;
-use crate::design::paper::{self, Fallback};
-use crate::design::regime::Calibration;
-use crate::design::sweep::{read_results, PointRecord};
-use crate::design::units::{parse_cli_quantity, Kind};
+use crate::config::units::{parse_cli_quantity, Kind};
+use crate::physics::regime::Calibration;
 use crate::report::paper_figures::{self, ReadmeContext};
+use crate::studies::paper::{self, Fallback};
+use crate::studies::sweep::{read_results, PointRecord};
 
 /// Options of `damper figures`.
 #[derive(Debug, clap::Args)]

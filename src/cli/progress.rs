@@ -2,7 +2,7 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::design::runner::Progress;
+use crate::run::Progress;
 
 /// The tool's one bar style (`prefix` before the message), hidden unless `show`.
 pub fn styled(show: bool, prefix: &str) -> ProgressBar {

@@ -9,10 +9,10 @@ use serde_json::{json, Value};
 
 use super::point::PointArgs;
 use super::Failure;
-use crate::design::load::{flags, load_design, DEFAULT_GRAVITY};
-use crate::design::operating::{self, OperatingPoint};
-use crate::design::regime::{classify_with, sig, Boundary, Calibration, Classification};
-use crate::design::units::{parse_cli_quantity, Kind};
+use crate::config::load::{flags, load_design, DEFAULT_GRAVITY};
+use crate::config::units::{parse_cli_quantity, Kind};
+use crate::physics::operating::{self, OperatingPoint};
+use crate::physics::regime::{classify_with, sig, Boundary, Calibration, Classification};
 
 /// Options of `damper regime`.
 #[derive(Debug, clap::Args)]

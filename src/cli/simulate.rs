@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
-use crate::design::load::load_design;
-use crate::design::runner;
+use crate::config::load::load_design;
 use crate::report::tables;
+use crate::run;
 
 /// Options of `damper simulate`.
 #[derive(Debug, clap::Args)]
@@ -44,21 +44,21 @@ pub struct FidelityArgs {
 
 impl FidelityArgs {
     /// Applies the flags to a loaded design.
-    pub fn apply(&self, design: &mut crate::design::Design) -> Result<(), Failure> {
+    pub fn apply(&self, design: &mut crate::config::Design) -> Result<(), Failure> {
         let (fidelity, tolerance) = self.parse()?;
-        crate::design::fidelity::apply_cli(&mut design.run, fidelity, tolerance);
+        crate::config::fidelity::apply_cli(&mut design.run, fidelity, tolerance);
         Ok(())
     }
 
     /// The flags' preset and tolerance (a fraction), checked.
     pub fn parse(
         &self,
-    ) -> Result<(Option<crate::design::fidelity::Fidelity>, Option<f64>), Failure> {
+    ) -> Result<(Option<crate::config::fidelity::Fidelity>, Option<f64>), Failure> {
         let bad = |e: String| Failure::bad_input(anyhow::anyhow!(e));
         let fidelity = self
             .fidelity
             .as_deref()
-            .map(crate::design::fidelity::Fidelity::parse)
+            .map(crate::config::fidelity::Fidelity::parse)
             .transpose()
             .map_err(bad)?;
         let tolerance = self
@@ -76,9 +76,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let mut design =
         load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
     args.fidelity.apply(&mut design)?;
-    let plan = runner::plan(&design).map_err(Failure::unstable)?;
+    let plan = run::plan(&design).map_err(Failure::unstable)?;
     let mut bar = Bar::new(&design.name, !args.json && std::io::stderr().is_terminal());
-    let out = runner::run(&plan, None, &mut bar);
+    let out = run::run(&plan, None, &mut bar);
     bar.finish();
     let out = out.map_err(Failure::unstable)?;
     if args.json {

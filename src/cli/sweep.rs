@@ -9,7 +9,7 @@ use comfy_table::{presets::UTF8_FULL, Table};
 use indicatif::ProgressBar;
 
 use super::Failure;
-use crate::design::sweep::{
+use crate::studies::sweep::{
     self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress,
 };
 
@@ -117,7 +117,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             "steps",
         ]);
         for p in &mine {
-            let plan = crate::design::runner::plan(&p.design);
+            let plan = crate::run::plan(&p.design);
             let (dt, steps) = match &plan {
                 Ok(pl) => (
                     format!("{:.2e}", pl.timestep.dt),

@@ -11,10 +11,10 @@ use super::charts::{
     self, edges_from_centers, Axis, ChartError, Curve, Heatmap, MarkedPoint, Marker, RefLine,
     Scale, Series, XyChart,
 };
-use crate::design::design::Design;
-use crate::design::operating::OperatingPoint;
-use crate::design::regime::{classify, sig, Calibration};
-use crate::design::sizing::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
+use crate::config::design::Design;
+use crate::design::job::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
+use crate::physics::operating::OperatingPoint;
+use crate::physics::regime::{classify, sig, Calibration};
 use crate::stats::fmt_with_error;
 
 /// Why the report could not be written.
@@ -991,8 +991,8 @@ fn robustness_chart(o: &DesignOutcome) -> XyChart {
     c
 }
 
-fn objective_of(o: &DesignOutcome) -> crate::design::design::Objective {
-    use crate::design::design::Objective;
+fn objective_of(o: &DesignOutcome) -> crate::config::design::Objective {
+    use crate::config::design::Objective;
     match o.objective.as_str() {
         "power" => Objective::Power,
         "b" => Objective::B,

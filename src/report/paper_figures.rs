@@ -1,5 +1,5 @@
 //! The paper's figures and the `reports/paper/README.md` text, from sweep results and the numbers
-//! of [`crate::design::paper`]. Everything here builds chart descriptions (plain data) and text;
+//! of [`crate::studies::paper`]. Everything here builds chart descriptions (plain data) and text;
 //! [`write_figures`] saves them as PNG and SVG.
 //!
 //! Figures (stems):
@@ -26,13 +26,13 @@ use super::charts::{
     edges_from_centers, palette, panel, save, Arrow, Axis, ChartError, ChartFiles, Curve, Heatmap,
     Marker, Panel, RefLine, Rgb, Scale, Series, VectorField, XyChart,
 };
-use crate::design::operating::OperatingPoint;
-use crate::design::paper::{
+use crate::physics::operating::OperatingPoint;
+use crate::physics::regime::{classify_with, sig, Calibration, Regime};
+use crate::studies::paper::{
     published, Branch, Counts, FitPoints, PaperNumbers, PaperPoint, Quality, Rms, ONSET_FRACTION,
     OVERLAP_LIMIT,
 };
-use crate::design::regime::{classify_with, sig, Calibration, Regime};
-use crate::design::sweep::{PointRecord, Protocol, Status};
+use crate::studies::sweep::{PointRecord, Protocol, Status};
 
 /// Frequency of the velocity fields of Fig. 1 [Hz].
 pub const FIELD_FREQUENCY: f64 = 20.0;
@@ -747,7 +747,7 @@ pub fn readme(
     );
     let _ = writeln!(s, "## Numbers: the paper and ours\n");
     let _ = writeln!(s, "| quantity | paper | ours |\n|---|---|---|");
-    let fitted = |f: Option<crate::design::paper::Fitted>, what: &str| match f {
+    let fitted = |f: Option<crate::studies::paper::Fitted>, what: &str| match f {
         Some(f) => format!("{} ({} {what} points)", pm(f.value, f.stderr), f.n),
         None => nm.clone(),
     };

@@ -3,9 +3,9 @@
 use comfy_table::{presets::UTF8_FULL, Table};
 use serde_json::json;
 
-use crate::design::bench::{BenchResult, BenchScene};
-use crate::design::design::Design;
-use crate::design::runner::RunOutput;
+use crate::config::design::Design;
+use crate::run::bench::{BenchResult, BenchScene};
+use crate::run::RunOutput;
 
 /// Warnings a run's numbers deserve, in words (see [`RunOutput::warnings`]).
 pub fn warnings(out: &RunOutput) -> Vec<String> {

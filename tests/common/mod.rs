@@ -1,8 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::core::material::ContactLaw;
-use granular_damper::design::{parse_design, Design, Overrides};
 
 /// The paper's material in SI: Y* = 7.5e7 dyn/cm² = 7.5e6 Pa, γ_n = 7e2 cgs ⇒ a = 9.333e-6 s.
 pub fn paper_law() -> ContactLaw {

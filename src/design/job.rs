@@ -33,19 +33,21 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::design::{fill_fraction, mean_disk_area, Design, Objective, RANDOM_CLOSE_PACKING_2D};
-use super::operating::OperatingPoint;
-use super::regime::{classify, Classification, Regime};
-use super::runner::{self, Progress, RunOutput};
-use super::tune::{self, Stage, TuneProblem, Variable};
+use crate::config::design::{
+    fill_fraction, mean_disk_area, Design, Objective, RANDOM_CLOSE_PACKING_2D,
+};
 use crate::core::CoreError;
+use crate::design::tune::{self, Stage, TuneProblem, Variable};
+use crate::physics::operating::OperatingPoint;
+use crate::physics::regime::{classify, Classification, Regime};
+use crate::run::{self, Progress, RunOutput};
 use crate::stats;
 
 /// Default number of confirmatory seeds.
 pub const DEFAULT_SEEDS: usize = 3;
 /// Default relative step of the robustness runs (±10 %).
 pub const ROBUSTNESS_STEP: f64 = 0.1;
-pub use super::runner::{BALANCE_WARNING, OVERLAP_WARNING};
+pub use crate::run::{BALANCE_WARNING, OVERLAP_WARNING};
 
 /// Settings of the job that are not in the design file.
 #[derive(Debug, Clone, PartialEq)]
@@ -263,7 +265,7 @@ impl RunRecord {
             (Some(mm), Some(e)) => Some(e / (2.0 * mm * omega)),
             _ => None,
         };
-        let curve = super::convergence::stat_curve(
+        let curve = crate::studies::convergence::stat_curve(
             &out.cycles,
             design.run.cycles_skip,
             design.run.steps_per_contact,
@@ -618,9 +620,9 @@ impl Runner<'_, '_> {
             label: label.to_string(),
             source,
         };
-        let plan = runner::plan(design).map_err(err)?;
+        let plan = run::plan(design).map_err(err)?;
         let mut progress = (self.hooks.on_run)(label);
-        let out = runner::run(&plan, None, progress.as_mut()).map_err(err)?;
+        let out = run::run(&plan, None, progress.as_mut()).map_err(err)?;
         drop(progress);
         self.simulations += 1;
         let rec = RunRecord::new(label, design, &out);
@@ -832,8 +834,8 @@ pub fn preflight(design: &Design, settings: &JobSettings) -> Result<(), JobError
     }
     // A plan and the random start (cheap) for each point known in advance.
     let plan = |label: &str, d: &Design| {
-        runner::plan(d)
-            .and_then(|p| runner::initial_scene(&p))
+        run::plan(d)
+            .and_then(|p| run::initial_scene(&p))
             .map(|_| ())
             .map_err(|source| JobError::Run {
                 label: label.to_string(),

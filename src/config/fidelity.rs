@@ -15,7 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::design::RunSettings;
+use crate::config::design::RunSettings;
 
 /// Default budget of averaged cycles with a tolerance, in multiples of `cycles_avg`.
 pub const DEFAULT_MAX_CYCLES_FACTOR: usize = 8;

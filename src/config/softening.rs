@@ -18,8 +18,8 @@ use serde::Serialize;
 
 use crate::core::material::ContactLaw;
 
-use super::design::Design;
-use super::runner::{self, Progress};
+use crate::config::design::Design;
+use crate::run::{self, Progress};
 
 /// The law with `Y*/k` and `a·k^{2/5}` (same restitution at every speed); `k = 1` leaves it.
 pub fn soften(law: &ContactLaw, k: f64) -> ContactLaw {
@@ -100,13 +100,13 @@ pub fn check(
                 wall_seconds: 0.0,
                 error: None,
             };
-            match runner::plan(&d) {
+            match run::plan(&d) {
                 Err(e) => p.error = Some(e.to_string()),
                 Ok(plan) => {
                     p.dt = Some(plan.timestep.dt);
                     p.steps = Some(plan.total_steps());
                     let mut bar = on_run(&format!("softening {k}"));
-                    match runner::run(&plan, None, &mut *bar) {
+                    match run::run(&plan, None, &mut *bar) {
                         Err(e) => p.error = Some(e.to_string()),
                         Ok(o) => {
                             let m = &o.measurement;

@@ -8,8 +8,8 @@ use serde::Serialize;
 use crate::core::measure::Measurement;
 use crate::core::CoreError;
 
-use super::design::Design;
-use super::runner::{self, Progress};
+use crate::config::design::Design;
+use crate::run::{self, Progress};
 
 /// Steps per contact tested by default (the finest is the reference).
 pub const DEFAULT_STEPS_PER_CONTACT: [f64; 5] = [20.0, 35.0, 50.0, 100.0, 200.0];
@@ -437,11 +437,11 @@ pub fn measure(
     if spcs.len() < 2
         || spcs
             .iter()
-            .any(|s| s.is_nan() || *s < super::load::MIN_STEPS_PER_CONTACT)
+            .any(|s| s.is_nan() || *s < crate::config::load::MIN_STEPS_PER_CONTACT)
     {
         return Err(ConvergenceError::Settings(format!(
             "give at least two steps-per-contact settings, each ≥ {} (got {:?})",
-            super::load::MIN_STEPS_PER_CONTACT,
+            crate::config::load::MIN_STEPS_PER_CONTACT,
             settings.steps_per_contact
         )));
     }
@@ -462,9 +462,9 @@ pub fn measure(
             steps_per_contact: spc,
             source,
         };
-        let plan = runner::plan(&d).map_err(err)?;
+        let plan = run::plan(&d).map_err(err)?;
         let mut p = on_run(&format!("{spc} steps/contact, {} cycles", skip + avg));
-        runner::run(&plan, None, &mut *p).map_err(err)
+        run::run(&plan, None, &mut *p).map_err(err)
     };
 
     // (a) One long run at the design's setting.

@@ -41,7 +41,7 @@ use std::sync::OnceLock;
 
 use serde::Deserialize;
 
-use super::operating::OperatingPoint;
+use crate::physics::operating::OperatingPoint;
 
 /// The calibration file as shipped, compiled in: the constants `regime` uses by default.
 pub const CALIBRATION_TOML: &str = include_str!("../../designs/calibration.toml");

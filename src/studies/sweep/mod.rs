@@ -43,14 +43,14 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::design::Design;
-use super::load::{parse_design, DesignError, Overrides};
-use super::runner::{self, Progress};
-use super::units::{Frequency, Length, QuantityError, Velocity};
+use crate::config::design::Design;
+use crate::config::load::{parse_design, DesignError, Overrides};
+use crate::config::units::{Frequency, Length, QuantityError, Velocity};
 use crate::core::math::Vec2;
 use crate::core::observe::VelocityField;
 use crate::core::particles::Particles;
 use crate::core::scene::Scene;
+use crate::run::{self, Progress};
 
 /// The version of the tool, written into every results line.
 pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -116,7 +116,7 @@ struct RangeSpec {
 struct OverridesSpec {
     grains: Option<u64>,
     box_length: Option<Length>,
-    box_height: Option<crate::design::spec::BoxHeight>,
+    box_height: Option<crate::config::spec::BoxHeight>,
     cycles_skip: Option<u64>,
     cycles_avg: Option<u64>,
     seed: Option<u64>,
@@ -404,8 +404,8 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
     };
     let box_height = match &o.box_height {
         None => None,
-        Some(crate::design::spec::BoxHeight::Open) => Some(None),
-        Some(crate::design::spec::BoxHeight::Closed(q)) => {
+        Some(crate::config::spec::BoxHeight::Open) => Some(None),
+        Some(crate::config::spec::BoxHeight::Closed(q)) => {
             let x = q.si("overrides.box_height").map_err(unit)?;
             if !(x > 0.0) {
                 return Err(invalid(
@@ -609,14 +609,14 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
 
 impl Sweep {
     /// Applies command-line fidelity settings to every point (see
-    /// [`fidelity::apply_cli`](super::fidelity::apply_cli)); the design hashes follow.
+    /// [`fidelity::apply_cli`](crate::config::fidelity::apply_cli)); the design hashes follow.
     pub fn set_fidelity(
         &mut self,
-        fidelity: Option<super::fidelity::Fidelity>,
+        fidelity: Option<crate::config::fidelity::Fidelity>,
         tolerance: Option<f64>,
     ) {
         for p in &mut self.points {
-            super::fidelity::apply_cli(&mut p.design.run, fidelity, tolerance);
+            crate::config::fidelity::apply_cli(&mut p.design.run, fidelity, tolerance);
             p.design_hash = format!("{:016x}", fnv1a(p.design.to_resolved_toml().as_bytes()));
         }
     }
@@ -919,7 +919,7 @@ fn fin(x: f64) -> Option<f64> {
 fn record(
     sweep: &Sweep,
     p: &Point,
-    result: Result<(runner::RunPlan, runner::RunOutput), (Option<runner::RunPlan>, String)>,
+    result: Result<(run::RunPlan, run::RunOutput), (Option<run::RunPlan>, String)>,
     started_from: Option<f64>,
     wall_seconds: f64,
 ) -> PointRecord {
@@ -1220,7 +1220,7 @@ pub struct SweepOutcome {
 
 /// Steps (planned) × grains of a point; 0 if it cannot be planned.
 fn work_of(p: &Point) -> u64 {
-    runner::plan(&p.design).map_or(0, |plan| plan.total_steps() * p.design.damper.grains as u64)
+    run::plan(&p.design).map_or(0, |plan| plan.total_steps() * p.design.damper.grains as u64)
 }
 
 /// Forwards a run's step progress as particle-steps.
@@ -1255,9 +1255,9 @@ fn run_point(
         grains: p.design.damper.grains as u64,
         reported: 0,
     };
-    let result = match runner::plan(&p.design) {
+    let result = match run::plan(&p.design) {
         Err(e) => Err((None, e.to_string())),
-        Ok(plan) => match runner::run(&plan, start, &mut work) {
+        Ok(plan) => match run::run(&plan, start, &mut work) {
             Ok(out) => Ok((plan, out)),
             Err(e) => Err((Some(plan), e.to_string())),
         },

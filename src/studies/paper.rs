@@ -41,9 +41,9 @@
 
 use std::collections::BTreeMap;
 
-use super::regime::Calibration;
-use super::sweep::{PointRecord, Protocol, Status};
+use crate::physics::regime::Calibration;
 use crate::stats::fit_proportional_log;
+use crate::studies::sweep::{PointRecord, Protocol, Status};
 
 /// Largest overlap (fraction of the smaller radius) of a point that is fitted and drawn normally.
 pub const OVERLAP_LIMIT: f64 = 0.1;
@@ -783,7 +783,7 @@ pub fn calibration_toml(numbers: &PaperNumbers, prior: &Calibration, files: &[St
     s.push_str(&format!("source = {}\n", toml_str(&source)));
     let mut section = |name: &str,
                        fitted: Option<(f64, Option<f64>, String)>,
-                       prior_c: &super::regime::Constant| {
+                       prior_c: &crate::physics::regime::Constant| {
         s.push_str(&format!("\n[{name}]\n"));
         match fitted {
             Some((v, rel, how)) => {

@@ -5,16 +5,16 @@
 use std::fmt::Display;
 use std::path::{Path, PathBuf};
 
-use super::design::{
+use crate::config::design::{
     fill_fraction, mean_disk_area, Damper, Design, Mechanism, ReportSettings, RunSettings,
     TuneSettings, RANDOM_CLOSE_PACKING_2D,
 };
-use super::materials::{
+use crate::config::materials::{
     self, EngineeringForm, Material, MaterialForm, PaperForm, DEFAULT_GAMMA_S,
     DEFAULT_RESTITUTION_SPEED, PRESET_NAMES,
 };
-use super::spec::{BoxHeight, DesignSpec, InlineMaterial, MaterialSpec};
-use super::units::{
+use crate::config::spec::{BoxHeight, DesignSpec, InlineMaterial, MaterialSpec};
+use crate::config::units::{
     parse_cli_quantity, Frequency, Kind, Length, Quantity, QuantityError, QuantityKind, Velocity,
 };
 
@@ -490,8 +490,8 @@ fn validate_damper(spec: &DesignSpec, ctx: &Ctx) -> Result<Damper, DesignError> 
         radius_spread: spread,
         density,
         material_name: grain_material.name,
-        grain_law: super::softening::soften(&grain_law, softening),
-        wall_law: super::softening::soften(&wall_law_unsoftened, softening),
+        grain_law: crate::config::softening::soften(&grain_law, softening),
+        wall_law: crate::config::softening::soften(&wall_law_unsoftened, softening),
         softening,
         grain_law_unsoftened: grain_law,
         wall_law_unsoftened,
@@ -779,7 +779,7 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
     };
     let max_cycles = match r.max_cycles {
         Some(n) => to_usize("run.max_cycles", n)?,
-        None => super::fidelity::DEFAULT_MAX_CYCLES_FACTOR * cycles_avg,
+        None => crate::config::fidelity::DEFAULT_MAX_CYCLES_FACTOR * cycles_avg,
     };
     if max_cycles < cycles_avg {
         return Err(invalid(
@@ -792,7 +792,7 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
         Some(q) => Some(ctx.positive("run.max_wall_time", q)?),
         None => None,
     };
-    let max_steps = r.max_steps.unwrap_or(super::runner::DEFAULT_MAX_STEPS);
+    let max_steps = r.max_steps.unwrap_or(crate::run::DEFAULT_MAX_STEPS);
     if max_steps == 0 {
         return Err(invalid(
             "run.max_steps",
@@ -825,7 +825,7 @@ fn validate_tune(
     ctx: &Ctx,
 ) -> Result<Option<TuneSettings>, DesignError> {
     let Some(t) = &spec.tune else { return Ok(None) };
-    use super::design::Objective;
+    use crate::config::design::Objective;
     if t.variable.tunes_fill() && damper.box_height.is_none() {
         return Err(invalid(
             "tune.variable",

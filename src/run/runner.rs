@@ -14,8 +14,8 @@ use crate::core::simulation::{Limits, Simulation, StepRecord};
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 use crate::core::CoreError;
 
-use super::design::Design;
-use super::fidelity::{next_batch, StopReason};
+use crate::config::design::Design;
+use crate::config::fidelity::{next_batch, StopReason};
 
 /// Samples of the velocity field per driving cycle.
 pub const FIELD_SAMPLES_PER_CYCLE: u64 = 32;

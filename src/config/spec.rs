@@ -1,5 +1,5 @@
 //! The raw types of a design file, exactly as written (serde, unknown keys refused). Quantities
-//! stay raw ([`Quantity`](super::units::Quantity)) until `load` validates them, so every error can name its field.
+//! stay raw ([`Quantity`](crate::config::units::Quantity)) until `load` validates them, so every error can name its field.
 //! See `designs/paper.toml` for a full example.
 
 use std::fmt;
@@ -7,8 +7,8 @@ use std::path::PathBuf;
 
 use serde::de::{self, Deserialize, Deserializer, MapAccess, Visitor};
 
-use super::design::{Objective, TuneVariable};
-use super::units::{
+use crate::config::design::{Objective, TuneVariable};
+use crate::config::units::{
     Acceleration, Density, Frequency, Length, Mass, Pressure, Rate, Time, Velocity, Viscosity,
 };
 
@@ -209,7 +209,7 @@ pub struct RunSpec {
     pub max_overlap: Option<f64>,
     /// A fidelity preset: `"draft"`, `"standard"` or `"final"` (sets `tolerance` and
     /// `steps_per_contact` unless they are given too).
-    pub fidelity: Option<super::fidelity::Fidelity>,
+    pub fidelity: Option<crate::config::fidelity::Fidelity>,
     /// Relative error of `b` to reach by averaging more cycles (e.g. 0.05).
     pub tolerance: Option<f64>,
     /// With a tolerance: most averaged cycles (8 × cycles_avg).

@@ -9,7 +9,7 @@
 
 use std::f64::consts::TAU;
 
-use super::design::Design;
+use crate::config::design::Design;
 
 /// Angular frequency `ω = 2π f` [rad/s] of a frequency `f` [Hz].
 pub fn omega(frequency: f64) -> f64 {

@@ -6,8 +6,8 @@ use std::time::Instant;
 use crate::core::simulation::Simulation;
 use crate::core::CoreError;
 
-use super::design::Design;
-use super::runner::{initial_scene, plan};
+use crate::config::design::Design;
+use crate::run::{initial_scene, plan};
 
 /// A named benchmark scene: a variant of a base design.
 #[derive(Debug, Clone)]
@@ -120,7 +120,7 @@ pub fn run_scene(
         &mut (),
     )?;
     let sampler = scene.design.run.velocity_field.map(|(c, r)| {
-        let every = (p.steps_per_cycle / super::runner::FIELD_SAMPLES_PER_CYCLE).max(1);
+        let every = (p.steps_per_cycle / crate::run::FIELD_SAMPLES_PER_CYCLE).max(1);
         crate::core::observe::VelocityField::new(c, r, p.model.container.length, 1.0, every)
     });
     let builds = sim.neighbor_builds();

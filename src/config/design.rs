@@ -96,7 +96,7 @@ pub struct RunSettings {
     pub max_overlap: f64,
     /// The fidelity preset named in the file, if any (its values are in `tolerance` and
     /// `steps_per_contact`).
-    pub fidelity: Option<super::fidelity::Fidelity>,
+    pub fidelity: Option<crate::config::fidelity::Fidelity>,
     /// Relative error of `b` at which averaging stops (`None`: exactly `cycles_avg` cycles).
     pub tolerance: Option<f64>,
     /// With a tolerance: most averaged cycles.

@@ -1,0 +1,5 @@
+//! Studies over many runs: sweeps of the operating point, convergence of `b`, and the numbers of
+//! the paper's reproduction.
+pub mod convergence;
+pub mod paper;
+pub mod sweep;
