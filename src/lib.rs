@@ -25,6 +25,7 @@ pub mod cli;
 pub mod config;
 pub mod core;
 pub mod design;
+pub mod format;
 pub mod physics;
 pub mod report;
 pub mod run;

@@ -1,5 +1,5 @@
 //! Statistics shared by all layers: errors of means from correlated series, ratio estimators,
-//! drift tests, least-squares fits and the formatting of `value ± error`.
+//! drift tests and least-squares fits (`value ± error` is formatted by [`crate::format`]).
 //!
 //! Everything here is a pure function on slices of `f64`. Empty, too short, non-finite or
 //! degenerate input is reported as a [`StatsError`]; no function returns NaN silently and none
@@ -71,6 +71,8 @@
 //! [`TauInt::window_capped`] then often reports it.
 
 use std::fmt;
+
+use crate::format;
 
 /// Why a statistic could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -460,9 +462,9 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// `mean ± stderr` rounded by [`fmt_with_error`].
+    /// `mean ± stderr` rounded by [`format::with_error`].
     pub fn formatted(&self) -> String {
-        fmt_with_error(self.mean, self.stderr)
+        format::with_error(self.mean, self.stderr)
     }
 }
 
@@ -941,7 +943,7 @@ pub fn combine_seeds(values: &[f64], errors: Option<&[f64]>) -> Result<SeedSprea
 }
 
 // ---------------------------------------------------------------------------------------------
-// 7. Relative error, formatting
+// 7. Relative error
 // ---------------------------------------------------------------------------------------------
 
 /// Relative deviation `(a − reference) / |reference|`. Errors if `reference` is zero or
@@ -957,113 +959,4 @@ pub fn relative_error(a: f64, reference: f64) -> Result<f64> {
         (a - reference) / reference.abs(),
         "relative error overflows",
     )
-}
-
-/// Format `value ± error` with the error rounded to one significant digit, or two when its
-/// leading digit is 1 (so that the rounding changes it by at most ~ 5 %), and the value
-/// rounded to the same decimal place:
-///
-/// * `fmt_with_error(1.2345, 0.0321)` → `"1.23 ± 0.03"`
-/// * `fmt_with_error(1.2346, 0.0123)` → `"1.235 ± 0.012"`
-/// * `fmt_with_error(12345.0, 321.0)` → `"12300 ± 300"`
-/// * very large or small magnitudes use a common exponent: `"(1.23 ± 0.03)e-7"`
-/// * zero error: the value with up to 6 significant digits, `"1.2345 ± 0"`, `"1.234e-7 ± 0"`
-/// * NaN error: `"1.2345 ± ?"`; infinite error: `"1.2345 ± inf"`; NaN value: `"NaN"`.
-///
-/// A negative error is treated as its absolute value.
-pub fn fmt_with_error(value: f64, error: f64) -> String {
-    if value.is_nan() {
-        return "NaN".to_string();
-    }
-    if value.is_infinite() {
-        return format!("{value}");
-    }
-    let err = error.abs();
-    if err.is_nan() {
-        return format!("{} ± ?", fmt_sig(value, 6));
-    }
-    if err.is_infinite() {
-        return format!("{} ± inf", fmt_sig(value, 6));
-    }
-    if err == 0.0 {
-        return format!("{} ± 0", fmt_sig(value, 6));
-    }
-    // Decimal exponent of the error's leading digit and the number of significant digits.
-    let mut e = err.log10().floor() as i32;
-    // Guard against log10 rounding at exact powers of ten.
-    if err / 10f64.powi(e) >= 10.0 {
-        e += 1;
-    } else if err / 10f64.powi(e) < 1.0 {
-        e -= 1;
-    }
-    let lead = (err / 10f64.powi(e)).floor() as i32;
-    let digits = if lead == 1 { 2 } else { 1 };
-    // Position of the last kept digit (10^last).
-    let last = e - (digits - 1);
-    // Choose plain or scientific notation from the larger magnitude.
-    let mag = value.abs().max(err);
-    let mag_e = mag.log10().floor() as i32;
-    if (-3..=5).contains(&mag_e) {
-        let decimals = (-last).max(0) as usize;
-        format!(
-            "{} ± {}",
-            round_fixed(value, last, decimals),
-            round_fixed(err, last, decimals)
-        )
-    } else {
-        let scale = 10f64.powi(mag_e);
-        let last_s = last - mag_e;
-        let decimals = (-last_s).max(0) as usize;
-        format!(
-            "({} ± {})e{}",
-            round_fixed(value / scale, last_s, decimals),
-            round_fixed(err / scale, last_s, decimals),
-            mag_e
-        )
-    }
-}
-
-/// Round `v` to a multiple of `10^last` and print with `decimals` decimals.
-fn round_fixed(v: f64, last: i32, decimals: usize) -> String {
-    let r = if last >= 0 {
-        let q = 10f64.powi(last);
-        (v / q).round() * q
-    } else {
-        // Let the formatter do the decimal rounding (avoids 10^-k representation error).
-        v
-    };
-    let s = format!("{:.*}", decimals, r);
-    // Avoid "-0.00".
-    if s.trim_start_matches('-')
-        .chars()
-        .all(|c| c == '0' || c == '.')
-    {
-        s.trim_start_matches('-').to_string()
-    } else {
-        s
-    }
-}
-
-/// `v` with `sig` significant digits, trailing zeros removed.
-fn fmt_sig(v: f64, sig: i32) -> String {
-    if v == 0.0 {
-        return "0".to_string();
-    }
-    let e = v.abs().log10().floor() as i32;
-    if !(-4..=6).contains(&e) {
-        let s = format!("{:.*e}", (sig - 1).max(0) as usize, v);
-        return match s.split_once('e') {
-            Some((m, ex)) if m.contains('.') => {
-                format!("{}e{}", m.trim_end_matches('0').trim_end_matches('.'), ex)
-            }
-            _ => s,
-        };
-    }
-    let decimals = (sig - 1 - e).max(0) as usize;
-    let s = format!("{:.*}", decimals, v);
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
 }

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use granular_damper::config::load::{parse_design, Overrides};
+use granular_damper::config::{parse_design, Overrides};
 use granular_damper::design::job::{
     self as sizing, apply_mass_budget, design_at, Hooks, JobSettings, RunRecord,
 };

@@ -1,9 +1,10 @@
 //! Fidelity (issue 3, part 1): presets, a tolerance on the relative error of `b` that keeps the
 //! same simulation averaging until it is met or a budget is spent, and says which happened.
 
-use granular_damper::config::fidelity::{Fidelity, StopReason};
+use granular_damper::config::fidelity::Fidelity;
 use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::run as runner;
+use granular_damper::run::StopReason;
 
 /// 30 paper grains of radius 5 mm in an open 10 cm box at 20 Hz, Aω = 1 m/s.
 fn tiny(run: &str) -> Design {

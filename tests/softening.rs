@@ -4,11 +4,12 @@
 //! `k^{2/5}`, so the automatic `dt` grows by `k^{2/5}` up to the rounding to whole steps per
 //! period (a factor within `1 ± 1/steps_per_cycle`); the Hertz compression grows by `k^{2/5}`.
 
-use granular_damper::config::softening::{check, with_softening};
+use granular_damper::config::softening::with_softening;
 use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::core::restitution::{dissipation_time_for_restitution, restitution};
 use granular_damper::report::tables;
 use granular_damper::run as runner;
+use granular_damper::studies::softening::check;
 
 fn tiny(material: &str, density: f64, softening: &str, cycles_avg: u32) -> Design {
     let text = format!(

@@ -1,3 +1,4 @@
+use granular_damper::format::with_error as fmt_with_error;
 use granular_damper::stats::*;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;

@@ -1,7 +1,7 @@
 //! `damper bench`: particle-steps per second of the core on named scenes.
 
 use super::Failure;
-use crate::config::load::{parse_design, Overrides};
+use crate::config::{parse_design, Overrides};
 use crate::report::tables;
 use crate::run::bench::{run_scene, standard_scenes};
 

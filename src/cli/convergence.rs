@@ -3,17 +3,17 @@
 //! tolerance.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
-
-use comfy_table::{presets::UTF8_FULL, Table};
+use std::path::PathBuf;
 
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
-use crate::config::load::load_design;
-use crate::report::charts::{self, Axis, ChartFiles, Marker, RefLine, Series, XyChart};
+use crate::config::units::parse_fraction;
+use crate::config::{load_design, Overrides};
+use crate::report::convergence as report;
 use crate::run::Progress;
-use crate::studies::convergence::{self, Convergence, ConvergenceSettings, Verdict};
+use crate::studies::convergence::{self, ConvergenceSettings};
+use crate::studies::softening;
 
 /// Options of `damper convergence`.
 #[derive(Debug, clap::Args)]
@@ -52,35 +52,16 @@ pub struct Args {
     pub run: RunArgs,
 }
 
-/// Parses `5%`, `5 %` or `0.05` as a fraction.
-pub fn parse_tolerance(text: &str) -> Result<f64, String> {
-    let t = text.trim();
-    let (num, scale) = match t.strip_suffix('%') {
-        Some(n) => (n.trim(), 0.01),
-        None => (t, 1.0),
-    };
-    let v: f64 = num.parse().map_err(|_| {
-        format!("--tolerance {text:?}: give a fraction (0.05) or a percentage (5%)")
-    })?;
-    let v = v * scale;
-    if v > 0.0 && v < 1.0 {
-        Ok(v)
-    } else {
-        Err(format!(
-            "--tolerance {text:?}: must lie between 0 and 100 %"
-        ))
-    }
-}
-
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let tolerance =
-        parse_tolerance(&args.tolerance).map_err(|e| Failure::bad_input(anyhow::anyhow!(e)))?;
-    let design =
-        load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
+    let tolerance = parse_fraction(&args.tolerance).map_err(|e| {
+        Failure::bad_input(anyhow::anyhow!("--tolerance {:?}: {e}", args.tolerance))
+    })?;
+    let overrides = args.point.with_run(&args.run);
     if !args.softening.is_empty() {
-        return softening_check(&design, &args.softening, args.json);
+        return softening_check(&args, &overrides);
     }
+    let design = load_design(&args.design, &overrides).map_err(Failure::bad_input)?;
     let settings = ConvergenceSettings {
         tolerance,
         length_factor: args.length_factor,
@@ -97,333 +78,41 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .out
         .clone()
         .unwrap_or_else(|| design.report.dir.join("convergence"));
-    let files = write_chart(&result, &dir).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+    let files =
+        report::write_chart(&result, &dir).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     if args.json {
         let mut v =
             serde_json::to_value(&result).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
         v["chart"] = serde_json::json!({ "png": files.png, "svg": files.svg });
         out!("{v}");
     } else {
-        print!("{}", text_report(&result));
+        print!("{}", report::text_report(&result));
         out!("chart: {} (and .svg)", files.png.display());
     }
     Ok(())
 }
 
-/// The statistical curve as a table.
-pub fn stat_table(c: &Convergence) -> Table {
-    let s = &c.statistical;
-    let mut t = Table::new();
-    t.load_style(UTF8_FULL);
-    t.set_header(vec![
-        "cycles averaged",
-        "b [1/s]",
-        "± [1/s]",
-        "relative error",
-        "run time of the cycles [s]",
-        "below tolerance",
-    ]);
-    for p in &s.points {
-        t.add_row(vec![
-            p.cycles.to_string(),
-            format!("{:.4}", p.b),
-            format!("{:.4}", p.b_stderr),
-            pct(p.rel_error),
-            format!("{:.3}", p.run_seconds),
-            yes_no(p.rel_error < c.tolerance),
-        ]);
-    }
-    t
-}
-
-/// The discretisation curve as a table.
-pub fn disc_table(c: &Convergence) -> Table {
-    let mut t = Table::new();
-    t.load_style(UTF8_FULL);
-    t.set_header(vec![
-        "steps per contact",
-        "dt [s]",
-        "b [1/s]",
-        "± [1/s]",
-        "|b − b_ref| / b_ref",
-        "noise of the difference",
-        "error bound",
-        "energy balance error",
-        "wall time [s]",
-        "note",
-    ]);
-    for p in &c.discretisation.points {
-        let note = if p.reference {
-            "reference".to_string()
-        } else if p.within_noise {
-            "within the noise".to_string()
-        } else {
-            "resolved".to_string()
-        };
-        t.add_row(vec![
-            format!("{}", p.steps_per_contact),
-            format!("{:.3e}", p.dt),
-            format!("{:.4}", p.b),
-            p.b_stderr
-                .map_or_else(|| "n/a".into(), |e| format!("{e:.4}")),
-            if p.reference {
-                "0 (reference)".into()
-            } else {
-                pct(p.rel_diff)
-            },
-            if p.reference {
-                String::new()
-            } else {
-                pct(p.rel_noise)
-            },
-            if p.reference {
-                String::new()
-            } else {
-                pct(p.error_bound)
-            },
-            format!("{:.2e}", p.energy_balance_rel_error),
-            format!("{:.3}", p.wall_seconds),
-            note,
-        ]);
-    }
-    t
-}
-
-/// The whole text report: both tables, notes, the recommendation.
-pub fn text_report(c: &Convergence) -> String {
-    let s = &c.statistical;
-    let d = &c.discretisation;
-    let mut out = String::new();
-    out += &format!(
-        "Convergence of b for design \"{}\" ({} grains), tolerance {}\n\n",
-        c.design,
-        c.grains,
-        pct(c.tolerance)
-    );
-    out += &format!(
-        "(a) Statistical error against averaged cycles: one run of {} + {} cycles at {:.1} steps per contact, {:.2} s wall ({:.3} s per cycle)\n",
-        s.cycles_skip, s.cycles_measured, s.steps_per_contact, s.wall_seconds, s.seconds_per_cycle
-    );
-    out += &format!("{}\n", stat_table(c));
-    for r in &s.unsteady_reasons {
-        out += &format!(
-            "warning: the long run is not steady ({r}); discard more cycles (--cycles-skip)\n"
-        );
-    }
-    if let Some(k) = s.slope {
-        let shape = if (-0.8..=-0.2).contains(&k) {
-            "close to 1/sqrt(n)"
-        } else if k > -0.2 {
-            "flatter than 1/sqrt(n): the error estimate is still noisy or the run is not yet steady"
-        } else {
-            "steeper than 1/sqrt(n): short windows underestimate the correlations"
-        };
-        out += &format!("log–log slope of the error against cycles: {k:.2} ({shape})\n");
-    }
-    out += &format!(
-        "\n(b) Discretisation error against steps per contact: runs of {} + {} cycles, same seed, the finest as the reference\n",
-        d.cycles_skip, d.cycles_avg
-    );
-    out += &format!("{}\n", disc_table(c));
-    let noisy: Vec<String> = d
-        .points
-        .iter()
-        .filter(|p| p.within_noise)
-        .map(|p| format!("{}", p.steps_per_contact))
-        .collect();
-    out += "Trajectories at different dt decorrelate (the dynamics is chaotic), so each difference also holds statistical noise \
-            (column \"noise of the difference\" = combined error of both runs); \
-            the error bound max(difference, 2 × noise) is what the recommendation uses. The energy balance error has no such noise.\n";
-    if !noisy.is_empty() {
-        out += &format!(
-            "Within the noise (difference ≤ 2 × noise, not resolved): {} steps per contact.\n",
-            noisy.join(", ")
-        );
-    }
-    out += "\nRecommendation: ";
-    match &c.recommendation {
-        Verdict::Found(r) => {
-            out += &format!(
-                "cycles_avg = {}, steps_per_contact = {} (statistical error {}, discretisation error {}); \
-                 predicted run time {:.2} s for {} + {} cycles.\n",
-                r.cycles_avg,
-                r.steps_per_contact,
-                pct(r.stat_error),
-                pct(r.disc_error),
-                r.predicted_seconds,
-                s.cycles_skip,
-                r.cycles_avg
-            );
-        }
-        Verdict::NoneTested { reason } => {
-            out += &format!(
-                "none of the tested settings reaches {}: {reason}.\n",
-                pct(c.tolerance)
-            );
-        }
-    }
-    out
-}
-
-/// Writes `convergence.png` and `convergence.svg` into `dir`.
-pub fn write_chart(c: &Convergence, dir: &Path) -> Result<ChartFiles, charts::ChartError> {
-    let mut chart = XyChart::new(
-        format!(
-            "Error of b against run time — {} ({} grains)",
-            c.design, c.grains
-        ),
-        "run time [s]",
-        "relative error of b",
-    );
-    chart.x_axis = Axis::log();
-    chart.y_axis = Axis::log();
-    let stat: Vec<(f64, f64)> = c
-        .statistical
-        .points
-        .iter()
-        .map(|p| (p.run_seconds, p.rel_error))
-        .collect();
-    chart.series.push(
-        Series::new(
-            format!("statistical (averaged cycles {}…{})", first_n(c), last_n(c)),
-            stat,
-        )
-        .marker(Marker::Circle)
-        .with_line(),
-    );
-    let disc: Vec<(f64, f64)> = c
-        .discretisation
-        .points
-        .iter()
-        .filter(|p| !p.reference)
-        .map(|p| (p.wall_seconds, p.rel_diff))
-        .collect();
-    let spcs: Vec<String> = c
-        .discretisation
-        .points
-        .iter()
-        .filter(|p| !p.reference)
-        .map(|p| format!("{}", p.steps_per_contact))
-        .collect();
-    let reference = c
-        .discretisation
-        .points
-        .iter()
-        .find(|p| p.reference)
-        .map(|p| p.steps_per_contact)
-        .unwrap_or(f64::NAN);
-    chart.series.push(
-        Series::new(
-            format!(
-                "discretisation |Δb|/b_ref ({} steps/contact; ref {reference})",
-                spcs.join(", ")
-            ),
-            disc,
-        )
-        .marker(Marker::Square)
-        .with_line(),
-    );
-    let noise: Vec<(f64, f64)> = c
-        .discretisation
-        .points
-        .iter()
-        .filter(|p| !p.reference)
-        .map(|p| (p.wall_seconds, p.rel_noise))
-        .collect();
-    chart.series.push(
-        Series::new("statistical noise of each difference", noise)
-            .marker(Marker::Square)
-            .open()
-            .color(charts::palette(1)),
-    );
-    chart.ref_lines.push(RefLine::horizontal(
-        c.tolerance,
-        format!("tolerance {}", pct(c.tolerance)),
-    ));
-    charts::save(&chart, dir, "convergence")
-}
-
-fn first_n(c: &Convergence) -> usize {
-    c.statistical.points.first().map_or(0, |p| p.cycles)
-}
-
-fn last_n(c: &Convergence) -> usize {
-    c.statistical.points.last().map_or(0, |p| p.cycles)
-}
-
-fn pct(x: f64) -> String {
-    if !x.is_finite() {
-        "n/a".into()
-    } else if x >= 0.1 {
-        format!("{:.0} %", 100.0 * x)
-    } else if x >= 0.01 {
-        format!("{:.1} %", 100.0 * x)
-    } else {
-        format!("{:.2} %", 100.0 * x)
-    }
-}
-
-fn yes_no(b: bool) -> String {
-    if b { "yes" } else { "no" }.into()
-}
-
-/// `--softening k1,k2,…`: b ± error, dt, steps and run time per softening factor.
-fn softening_check(
-    design: &crate::config::Design,
-    factors: &[f64],
-    json: bool,
-) -> Result<(), Failure> {
-    if let Some(k) = factors.iter().find(|k| !(k.is_finite() && **k >= 1.0)) {
-        return Err(Failure::bad_input(anyhow::anyhow!(
-            "--softening {k}: each factor must be a number ≥ 1 (1 = the material as given)"
-        )));
-    }
-    let show = !json && std::io::stderr().is_terminal();
+/// `--softening k1,k2,…`: b ± error, dt, steps and run time per softening factor, each factor's
+/// design loaded through the overrides (`damper.softening (from --softening)`).
+fn softening_check(args: &Args, overrides: &Overrides) -> Result<(), Failure> {
+    let designs = softening::distinct_factors(&args.softening)
+        .into_iter()
+        .map(|k| load_design(&args.design, &overrides.with_softening(k)))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(Failure::bad_input)?;
+    let show = !args.json && std::io::stderr().is_terminal();
     let mut on_run = |label: &str| -> Box<dyn Progress> { Box::new(Bar::new(label, show)) };
-    let points = crate::config::softening::check(design, factors, &mut on_run);
-    if json {
-        let v = serde_json::json!({ "design": design.name, "softening": points });
+    let points = softening::compare(&designs, &mut on_run);
+    let name = designs.first().map_or("", |d| d.name.as_str());
+    if args.json {
+        let v = serde_json::json!({ "design": name, "softening": points });
         out!("{v}");
         return Ok(());
     }
-    let mut t = Table::new();
-    t.load_style(UTF8_FULL);
-    t.set_header(vec![
-        "softening",
-        "Y* [Pa]",
-        "dt [s]",
-        "steps",
-        "b [1/s]",
-        "± [1/s]",
-        "change of b",
-        "noise of the change",
-        "max overlap / R",
-        "balance",
-        "wall time [s]",
-    ]);
-    let f = |x: Option<f64>, p: &dyn Fn(f64) -> String| x.map_or_else(|| "–".to_string(), p);
-    for p in &points {
-        t.add_row(vec![
-            format!("{}", p.factor),
-            format!("{:.3e}", p.y_star),
-            f(p.dt, &|x| format!("{x:.3e}")),
-            p.steps.map_or_else(|| "–".into(), |n| n.to_string()),
-            match &p.error {
-                Some(e) => format!("refused/stopped: {e}"),
-                None => f(p.b, &|x| format!("{x:.4}")),
-            },
-            f(p.b_stderr, &|x| format!("{x:.4}")),
-            f(p.rel_change, &|x| format!("{:+.1} %", 100.0 * x)),
-            f(p.rel_noise, &|x| format!("{:.1} %", 100.0 * x)),
-            f(p.max_overlap_ratio, &|x| format!("{x:.3}")),
-            f(p.energy_balance_rel_error, &|x| format!("{x:.1e}")),
-            format!("{:.2}", p.wall_seconds),
-        ]);
-    }
     out!(
-        "Softening check for design \"{}\": Y* ÷ k with a·k^(2/5) (restitution unchanged); \
-         the smallest factor that ran is the reference\n{t}",
-        design.name
+        "Softening check for design \"{name}\": Y* ÷ k with a·k^(2/5) (restitution unchanged); \
+         the smallest factor that ran is the reference\n{}",
+        report::softening_table(&points)
     );
     out!(
         "A change within twice its noise is not resolved: the softening then costs less than that in b."

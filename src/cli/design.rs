@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
-use crate::config::load::load_design;
+use crate::config::load_design;
 use crate::design::job::{self, Hooks, JobError, JobSettings};
 use crate::report::design_report;
 use crate::run::Progress;

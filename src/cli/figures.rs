@@ -8,6 +8,7 @@ use anyhow::{anyhow, Context};
 
 use super::Failure;
 use crate::config::units::{parse_cli_quantity, Kind};
+use crate::format::plus_minus;
 use crate::physics::regime::Calibration;
 use crate::report::paper_figures::{self, ReadmeContext};
 use crate::studies::paper::{self, Fallback};
@@ -153,7 +154,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let l = &numbers.laws;
     let show = |f: Option<paper::Fitted>| {
         f.map_or("not measured".to_string(), |f| {
-            format!("{} ({} points)", paper_figures::pm(f.value, f.stderr), f.n)
+            format!("{} ({} points)", plus_minus(f.value, f.stderr), f.n)
         })
     };
     out!("C_l = {}   (paper 0.45)", show(l.c_l));
@@ -161,8 +162,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
     match &numbers.onset {
         Some(o) => out!(
             "(Aω)_cr = {} cm/s, k_cr = {}   (paper ≈ 60 cm/s)",
-            paper_figures::pm(100.0 * o.value, Some(100.0 * o.stderr)),
-            paper_figures::pm(o.k_cr, Some(o.k_cr_stderr))
+            plus_minus(100.0 * o.value, Some(100.0 * o.stderr)),
+            plus_minus(o.k_cr, Some(o.k_cr_stderr))
         ),
         None => out!(
             "(Aω)_cr not measured (no V bracketing V = {} Aω)",

@@ -2,7 +2,7 @@
 //! (`--frequency`, `--amplitude` or `--velocity-amplitude`) and the run (`--cycles-skip`, …).
 //! They replace the file's values before validation, so they are checked like the file.
 
-use crate::config::load::Overrides;
+use crate::config::Overrides;
 
 /// The operating point: frequency and one amplitude form.
 #[derive(Debug, Clone, Default, clap::Args)]

@@ -4,15 +4,13 @@
 use std::path::PathBuf;
 
 use anyhow::anyhow;
-use comfy_table::{presets::UTF8_FULL, ContentArrangement, Table};
-use serde_json::{json, Value};
 
 use super::point::PointArgs;
 use super::Failure;
-use crate::config::load::{flags, load_design, DEFAULT_GRAVITY};
-use crate::config::units::{parse_cli_quantity, Kind};
-use crate::physics::operating::{self, OperatingPoint};
-use crate::physics::regime::{classify_with, sig, Boundary, Calibration, Classification};
+use crate::config::{load_design, DesignError, Overrides};
+use crate::physics::operating::OperatingPoint;
+use crate::physics::regime::{classify_with, Calibration};
+use crate::report::regime::{table, to_json};
 
 /// Options of `damper regime`.
 #[derive(Debug, clap::Args)]
@@ -41,10 +39,6 @@ pub struct Args {
     pub calibration: Option<PathBuf>,
 }
 
-const BOX_LENGTH: &str = "--box-length";
-const RADIUS: &str = "--radius";
-const GRAVITY: &str = "--gravity";
-
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
     let point = operating_point(&args).map_err(Failure::bad_input)?;
@@ -68,247 +62,16 @@ pub fn run(args: Args) -> Result<(), Failure> {
     Ok(())
 }
 
-fn operating_point(args: &Args) -> anyhow::Result<OperatingPoint> {
-    if let Some(path) = &args.design {
-        let design = load_design(path, &args.point.overrides())?;
-        return Ok(OperatingPoint::from_design(&design));
-    }
-    let missing: Vec<&str> = [
-        (flags::FREQUENCY, args.point.frequency.is_none()),
-        (
-            "--amplitude or --velocity-amplitude",
-            args.point.amplitude.is_none() && args.point.velocity_amplitude.is_none(),
-        ),
-        (BOX_LENGTH, args.box_length.is_none()),
-        (RADIUS, args.radius.is_none()),
-    ]
-    .into_iter()
-    .filter(|(_, m)| *m)
-    .map(|(f, _)| f)
-    .collect();
-    if !missing.is_empty() {
-        return Err(anyhow!(
-            "give a design file, or a quick point with {} (missing: {})",
-            "--frequency, --amplitude (or --velocity-amplitude), --box-length and --radius",
-            missing.join(", ")
-        ));
-    }
-    let positive = |flag: &str, text: &Option<String>, kind: Kind| -> anyhow::Result<f64> {
-        let text = text.as_deref().unwrap_or_default();
-        let x = parse_cli_quantity(flag, text, kind)?;
-        if x > 0.0 {
-            Ok(x)
-        } else {
-            Err(anyhow!(
-                "{flag} = \"{text}\": must be positive; {}",
-                kind.allowed()
-            ))
+fn operating_point(args: &Args) -> Result<OperatingPoint, DesignError> {
+    let overrides = args.point.overrides();
+    match &args.design {
+        Some(path) => Ok(load_design(path, &overrides)?.operating_point()),
+        None => Overrides {
+            box_length: args.box_length.clone(),
+            radius: args.radius.clone(),
+            gravity: args.gravity.clone(),
+            ..overrides
         }
-    };
-    let frequency = positive(flags::FREQUENCY, &args.point.frequency, Kind::Frequency)?;
-    let omega = operating::omega(frequency);
-    let amplitude = if args.point.amplitude.is_some() {
-        positive(flags::AMPLITUDE, &args.point.amplitude, Kind::Length)?
-    } else {
-        positive(
-            flags::VELOCITY_AMPLITUDE,
-            &args.point.velocity_amplitude,
-            Kind::Velocity,
-        )? / omega
-    };
-    let box_length = positive(BOX_LENGTH, &args.box_length, Kind::Length)?;
-    let radius = positive(RADIUS, &args.radius, Kind::Length)?;
-    let gravity = match &args.gravity {
-        None => DEFAULT_GRAVITY,
-        Some(text) => {
-            let g = parse_cli_quantity(GRAVITY, text, Kind::Acceleration)?;
-            if g < 0.0 {
-                return Err(anyhow!(
-                    "{GRAVITY} = \"{text}\": must not be negative (0 for a damper in space); {}",
-                    Kind::Acceleration.allowed()
-                ));
-            }
-            g
-        }
-    };
-    if box_length <= 2.0 * radius {
-        return Err(anyhow!(
-            "{BOX_LENGTH} = \"{}\": the box must be longer than one grain diameter ({} m for {RADIUS} {} m)",
-            args.box_length.as_deref().unwrap_or_default(),
-            2.0 * radius,
-            radius
-        ));
+        .quick_point(),
     }
-    Ok(OperatingPoint::new(
-        frequency, amplitude, box_length, radius, gravity,
-    )?)
-}
-
-fn opt(x: Option<f64>, digits: usize) -> String {
-    x.map_or_else(|| "n/a (g = 0)".into(), |v| sig(v, digits))
-}
-
-/// The classification as a table.
-pub fn table(c: &Classification) -> Table {
-    let p = &c.point;
-    let mut t = Table::new();
-    t.load_style(UTF8_FULL);
-    t.set_content_arrangement(ContentArrangement::Dynamic);
-    t.set_header(vec!["quantity", "value", "unit", "note"]);
-    let mut row = |q: &str, v: String, u: &str, n: String| {
-        t.add_row(vec![q.to_string(), v, u.to_string(), n]);
-    };
-    row("frequency f", sig(p.frequency, 4), "Hz", String::new());
-    row("amplitude A", sig(p.amplitude, 4), "m", String::new());
-    row("box length L", sig(p.box_length, 4), "m", String::new());
-    row("grain radius R", sig(p.radius, 4), "m", String::new());
-    row("gravity g", sig(p.gravity, 4), "m/s²", String::new());
-    row("Γ = Aω²/g", opt(p.gamma(), 3), "", String::new());
-    row(
-        "velocity amplitude Aω",
-        sig(p.velocity_amplitude(), 3),
-        "m/s",
-        String::new(),
-    );
-    row(
-        "sqrt(R g)",
-        sig(p.sqrt_rg(), 3),
-        "m/s",
-        "grain velocity scale".into(),
-    );
-    row(
-        "sqrt(L g)",
-        sig(p.sqrt_lg(), 3),
-        "m/s",
-        "box velocity scale".into(),
-    );
-    row(
-        "A/L",
-        sig(p.dimensionless_amplitude(), 3),
-        "",
-        "dimensionless amplitude".into(),
-    );
-    row(
-        "ω sqrt(L/g)",
-        opt(p.dimensionless_frequency(), 3),
-        "",
-        "dimensionless frequency".into(),
-    );
-    row(
-        "regime",
-        c.regime.label().into(),
-        "",
-        c.regime.description().into(),
-    );
-    for m in &c.margins {
-        let mut note = m.sentence();
-        if m.borders_regime {
-            note.push_str("; borders this regime");
-        }
-        if c.nearest.is_some_and(|n| n.boundary == m.boundary) {
-            note.push_str(" (nearest)");
-        }
-        row(
-            &format!("{} {}", m.boundary.label(), boundary_symbol(m.boundary)),
-            format!(
-                "{} ± {:.0} %",
-                sig(m.boundary_value, 3),
-                100.0 * m.boundary_rel_uncertainty
-            ),
-            m.boundary.unit(),
-            note,
-        );
-    }
-    match &c.prediction {
-        Ok(b) => {
-            let mut note = format!("{} ({} regime)", b.law.formula(), b.law.as_str());
-            for n in &b.notes {
-                note.push_str("; ");
-                note.push_str(n);
-            }
-            row(
-                "predicted b",
-                format!("{} ± {}", sig(b.b, 3), sig(b.stderr, 2)),
-                "1/s",
-                note,
-            );
-        }
-        Err(why) => row("predicted b", "none".into(), "", why.reason.clone()),
-    }
-    t
-}
-
-fn boundary_symbol(b: Boundary) -> &'static str {
-    match b {
-        Boundary::GlassLine => "Γ_glass",
-        Boundary::OnsetOfConvection => "(Aω)_cr",
-        Boundary::FluidGas => "(Aω)_G",
-        Boundary::TriplePoint => "A_t",
-    }
-}
-
-/// The classification as one JSON object (SI units).
-pub fn to_json(c: &Classification, cal: &Calibration) -> Value {
-    let p = &c.point;
-    let boundaries: Vec<Value> = c
-        .margins
-        .iter()
-        .map(|m| {
-            json!({
-                "name": m.boundary.as_str(),
-                "label": m.boundary.label(),
-                "formula": m.boundary.formula(),
-                "quantity": m.boundary.quantity(),
-                "unit": m.boundary.unit(),
-                "value": m.value,
-                "boundary": m.boundary_value,
-                "boundary_rel_uncertainty": m.boundary_rel_uncertainty,
-                "margin": m.ratio,
-                "log10_margin": m.log10_ratio,
-                "borders_regime": m.borders_regime,
-                "within_uncertainty": m.within_uncertainty(),
-                "description": m.sentence(),
-                "source": m.boundary.source(),
-            })
-        })
-        .collect();
-    let pred = c.predicted_b();
-    let constants: serde_json::Map<String, Value> = cal
-        .constants()
-        .iter()
-        .map(|(name, k)| {
-            (
-                name.to_string(),
-                json!({"value": k.value, "rel_uncertainty": k.rel_uncertainty, "source": k.source}),
-            )
-        })
-        .collect();
-    json!({
-        "regime": c.regime.as_str(),
-        "regime_label": c.regime.label(),
-        "regime_description": c.regime.description(),
-        "frequency": p.frequency,
-        "omega": p.omega(),
-        "amplitude": p.amplitude,
-        "box_length": p.box_length,
-        "radius": p.radius,
-        "gravity": p.gravity,
-        "gamma": p.gamma(),
-        "velocity_amplitude": p.velocity_amplitude(),
-        "sqrt_rg": p.sqrt_rg(),
-        "sqrt_lg": p.sqrt_lg(),
-        "dimensionless_amplitude": p.dimensionless_amplitude(),
-        "dimensionless_frequency": p.dimensionless_frequency(),
-        "boundaries": boundaries,
-        "nearest_boundary": c.nearest.map(|m| m.boundary.as_str()),
-        "nearest_margin": c.nearest.map(|m| m.ratio),
-        "predicted_b": pred.map(|b| b.b),
-        "predicted_b_stderr": pred.map(|b| b.stderr),
-        "predicted_b_law": pred.map(|b| b.law.as_str()),
-        "predicted_b_notes": pred.map(|b| b.notes.clone()),
-        "no_prediction_reason": c.prediction.as_ref().err().map(|e| e.reason.clone()),
-        "verdict": c.verdict(),
-        "calibration_source": cal.source,
-        "calibration": constants,
-    })
 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
-use crate::config::load::load_design;
+use crate::config::{load_design, Overrides};
 use crate::report::tables;
 use crate::run;
 
@@ -43,39 +43,20 @@ pub struct FidelityArgs {
 }
 
 impl FidelityArgs {
-    /// Applies the flags to a loaded design.
-    pub fn apply(&self, design: &mut crate::config::Design) -> Result<(), Failure> {
-        let (fidelity, tolerance) = self.parse()?;
-        crate::config::fidelity::apply_cli(&mut design.run, fidelity, tolerance);
-        Ok(())
-    }
-
-    /// The flags' preset and tolerance (a fraction), checked.
-    pub fn parse(
-        &self,
-    ) -> Result<(Option<crate::config::fidelity::Fidelity>, Option<f64>), Failure> {
-        let bad = |e: String| Failure::bad_input(anyhow::anyhow!(e));
-        let fidelity = self
-            .fidelity
-            .as_deref()
-            .map(crate::config::fidelity::Fidelity::parse)
-            .transpose()
-            .map_err(bad)?;
-        let tolerance = self
-            .tolerance
-            .as_deref()
-            .map(super::convergence::parse_tolerance)
-            .transpose()
-            .map_err(bad)?;
-        Ok((fidelity, tolerance))
+    /// The overrides with the flags' fidelity and tolerance added.
+    pub fn add_to(&self, overrides: Overrides) -> Overrides {
+        Overrides {
+            fidelity: self.fidelity.clone(),
+            tolerance: self.tolerance.clone(),
+            ..overrides
+        }
     }
 }
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let mut design =
-        load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
-    args.fidelity.apply(&mut design)?;
+    let overrides = args.fidelity.add_to(args.point.with_run(&args.run));
+    let design = load_design(&args.design, &overrides).map_err(Failure::bad_input)?;
     let plan = run::plan(&design).map_err(Failure::unstable)?;
     let mut bar = Bar::new(&design.name, !args.json && std::io::stderr().is_terminal());
     let out = run::run(&plan, None, &mut bar);

@@ -9,6 +9,7 @@ use comfy_table::{presets::UTF8_FULL, Table};
 use indicatif::ProgressBar;
 
 use super::Failure;
+use crate::config::Overrides;
 use crate::studies::sweep::{
     self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress,
 };
@@ -88,11 +89,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .map(str::parse::<Shard>)
         .transpose()
         .map_err(Failure::bad_input)?;
-    let mut sw = sweep::load_sweep(path).map_err(Failure::bad_input)?;
-    let (fidelity, tolerance) = args.fidelity.parse()?;
-    if fidelity.is_some() || tolerance.is_some() {
-        sw.set_fidelity(fidelity, tolerance);
-    }
+    let overrides = args.fidelity.add_to(Overrides::default());
+    let sw = sweep::load_sweep_with(path, &overrides).map_err(Failure::bad_input)?;
     if args.jobs == Some(0) {
         return Err(Failure::bad_input(anyhow::anyhow!(
             "--jobs 0: give at least 1 thread"
@@ -125,14 +123,13 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 ),
                 Err(e) => ("refused".to_string(), e.to_string()),
             };
-            let omega = p.design.mechanism.omega();
             t.add_row(vec![
                 p.index.to_string(),
                 format!("{}", p.frequency),
                 format!("{:.4}", p.velocity_amplitude),
                 format!(
                     "{:.3}",
-                    p.design.mechanism.amplitude * omega * omega / p.design.gravity
+                    p.design.operating_point().gamma().unwrap_or(f64::INFINITY)
                 ),
                 p.design.damper.grains.to_string(),
                 dt,

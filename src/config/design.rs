@@ -7,6 +7,8 @@ use std::path::PathBuf;
 use serde::Deserialize;
 
 use crate::core::material::ContactLaw;
+use crate::format::shortest as num;
+use crate::physics::operating::{self, OperatingPoint};
 
 /// Packing fraction φ of a random close packing of 2D polydisperse disks, used for the bed
 /// height at rest: `fill = N ⟨π R²⟩ / (φ L H)`.
@@ -195,7 +197,21 @@ pub struct ReportSettings {
 impl Mechanism {
     /// Angular frequency `ω = 2π f` [rad/s].
     pub fn omega(&self) -> f64 {
-        2.0 * std::f64::consts::PI * self.frequency
+        operating::omega(self.frequency)
+    }
+}
+
+impl Design {
+    /// The operating point of the design (mean grain radius): where Γ, Aω and the regime map's
+    /// coordinates are computed.
+    pub fn operating_point(&self) -> OperatingPoint {
+        OperatingPoint {
+            frequency: self.mechanism.frequency,
+            amplitude: self.mechanism.amplitude,
+            box_length: self.damper.box_length,
+            radius: self.damper.radius,
+            gravity: self.gravity,
+        }
     }
 }
 
@@ -241,12 +257,6 @@ pub fn mean_disk_area(radius: f64, spread: f64) -> f64 {
 /// Fill fraction `N ⟨π R²⟩ / (φ L H)` [-] of `n` grains in a closed box `L × H` [m].
 pub fn fill_fraction(n: usize, radius: f64, spread: f64, length: f64, height: f64) -> f64 {
     n as f64 * mean_disk_area(radius, spread) / (RANDOM_CLOSE_PACKING_2D * length * height)
-}
-
-/// A float as TOML: `{:?}` prints the shortest text that reads back to the same value and
-/// always marks it as a float (`1.0`, `1e-5`).
-fn num(x: f64) -> String {
-    format!("{x:?}")
 }
 
 fn quoted(s: &str) -> String {

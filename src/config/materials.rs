@@ -8,6 +8,9 @@
 //! `Y* = Y/(1−ν²)` and the dissipation time `a` that gives `e` at that speed for the reference
 //! pair (see [`Material::contact_law`]).
 
+use crate::config::error::{conflict, invalid, DesignError};
+use crate::config::overrides::Origins;
+use crate::config::spec::{InlineMaterial, MaterialSpec};
 use crate::core::material::ContactLaw;
 use crate::core::restitution::dissipation_time_for_restitution;
 
@@ -189,4 +192,155 @@ impl Material {
             }
         }
     }
+}
+
+/// A preset or an inline table, validated (field path `field`), not yet a contact law.
+pub(crate) fn resolve(
+    spec: &MaterialSpec,
+    field: &str,
+    ctx: &Origins,
+) -> Result<Material, DesignError> {
+    match spec {
+        MaterialSpec::Preset(name) => preset(name).ok_or_else(|| {
+            invalid(
+                field,
+                format!("\"{name}\""),
+                format!(
+                    "unknown material; presets are {}, or give an inline table (y_star, gamma_n or a, gamma_s, mu; or youngs_modulus, poisson_ratio, restitution, mu)",
+                    PRESET_NAMES.join(", ")
+                ),
+            )
+        }),
+        MaterialSpec::Inline(m) => resolve_inline(m, field, ctx),
+    }
+}
+
+fn resolve_inline(m: &InlineMaterial, field: &str, ctx: &Origins) -> Result<Material, DesignError> {
+    let f = |key: &str| format!("{field}.{key}");
+    let paper = m.y_star.is_some() || m.gamma_n.is_some() || m.a.is_some();
+    let engineering = m.youngs_modulus.is_some()
+        || m.poisson_ratio.is_some()
+        || m.restitution.is_some()
+        || m.restitution_speed.is_some();
+    let forms = "either the paper form (y_star, gamma_n or a, gamma_s, mu) or the engineering form \
+                 (youngs_modulus, poisson_ratio, restitution, optional restitution_speed, mu, optional gamma_s)";
+    let mu = || -> Result<f64, DesignError> {
+        match m.mu {
+            Some(mu) => ctx.finite_in(
+                &f("mu"),
+                mu,
+                |x| x >= 0.0,
+                "the friction coefficient μ must be ≥ 0",
+            ),
+            None => Err(conflict(
+                field,
+                format!("missing mu (friction coefficient); give {forms}"),
+            )),
+        }
+    };
+    let form = match (paper, engineering) {
+        (true, true) => {
+            return Err(conflict(
+                field,
+                format!("mixes the two forms; give {forms}"),
+            ))
+        }
+        (false, false) => {
+            return Err(conflict(
+                field,
+                format!("no elastic constants; give {forms}"),
+            ))
+        }
+        (true, false) => {
+            let y_star = match &m.y_star {
+                Some(q) => ctx.positive(&f("y_star"), q)?,
+                None => {
+                    return Err(conflict(
+                        field,
+                        "the paper form needs y_star (reduced modulus Y*, Pa)",
+                    ))
+                }
+            };
+            let a = match (&m.gamma_n, &m.a) {
+                (Some(gn), None) => ctx.non_negative(&f("gamma_n"), gn)? / y_star,
+                (None, Some(a)) => ctx.non_negative(&f("a"), a)?,
+                _ => {
+                    return Err(conflict(
+                        field,
+                        "the paper form needs exactly one of gamma_n (Pa s, = a Y*) and a (s)",
+                    ))
+                }
+            };
+            let gamma_s = match &m.gamma_s {
+                Some(q) => ctx.non_negative(&f("gamma_s"), q)?,
+                None => {
+                    return Err(conflict(
+                        field,
+                        "the paper form needs gamma_s (shear rate γ_S, 1/s)",
+                    ))
+                }
+            };
+            MaterialForm::Paper(PaperForm {
+                y_star,
+                a,
+                gamma_s,
+                mu: mu()?,
+            })
+        }
+        (false, true) => {
+            let youngs_modulus = match &m.youngs_modulus {
+                Some(q) => ctx.positive(&f("youngs_modulus"), q)?,
+                None => {
+                    return Err(conflict(
+                        field,
+                        "the engineering form needs youngs_modulus (Pa)",
+                    ))
+                }
+            };
+            let poisson_ratio = match m.poisson_ratio {
+                Some(nu) => ctx.finite_in(
+                    &f("poisson_ratio"),
+                    nu,
+                    |x| x > -1.0 && x < 0.5,
+                    "the Poisson ratio must be in (−1, 0.5)",
+                )?,
+                None => return Err(conflict(field, "the engineering form needs poisson_ratio")),
+            };
+            let restitution = match m.restitution {
+                Some(e) => ctx.finite_in(
+                    &f("restitution"),
+                    e,
+                    |x| x > 0.0 && x <= 1.0,
+                    "the coefficient of restitution must be in (0, 1]",
+                )?,
+                None => return Err(conflict(field, "the engineering form needs restitution")),
+            };
+            let restitution_speed = match &m.restitution_speed {
+                Some(q) => ctx.positive(&f("restitution_speed"), q)?,
+                None => DEFAULT_RESTITUTION_SPEED,
+            };
+            let gamma_s = match &m.gamma_s {
+                Some(q) => ctx.non_negative(&f("gamma_s"), q)?,
+                None => DEFAULT_GAMMA_S,
+            };
+            MaterialForm::Engineering(EngineeringForm {
+                youngs_modulus,
+                poisson_ratio,
+                restitution,
+                restitution_speed,
+                gamma_s,
+                mu: mu()?,
+            })
+        }
+    };
+    let density = match &m.density {
+        Some(q) => Some(ctx.positive(&f("density"), q)?),
+        None => None,
+    };
+    let name = m.name.clone().unwrap_or_else(|| "custom".to_string());
+    Ok(Material {
+        name,
+        form,
+        density,
+    })
 }

@@ -361,6 +361,25 @@ pub fn parse_cli_quantity(flag: &str, text: &str, kind: Kind) -> Result<f64, Qua
     })
 }
 
+/// Parses a fraction written as `0.05`, `5%` or `5 %`; it must lie in (0, 1). The error says
+/// what is allowed (the caller names the flag or field).
+pub fn parse_fraction(text: &str) -> Result<f64, String> {
+    let t = text.trim();
+    let (num, scale) = match t.strip_suffix('%') {
+        Some(n) => (n.trim(), 0.01),
+        None => (t, 1.0),
+    };
+    let v: f64 = num
+        .parse()
+        .map_err(|_| "give a fraction (0.05) or a percentage (5%)".to_string())?;
+    let v = v * scale;
+    if v > 0.0 && v < 1.0 {
+        Ok(v)
+    } else {
+        Err("must lie between 0 and 100 %".to_string())
+    }
+}
+
 /// A quantity as written in a file: a bare number (SI) or a string with a unit. Kept raw until
 /// validation, so that an error can name the field that held it.
 #[derive(Debug, Clone, PartialEq)]
@@ -369,13 +388,21 @@ pub enum RawQuantity {
     Number(f64),
     /// A string such as `"20 Hz"`.
     Text(String),
+    /// A string already parsed (a command-line value, checked when it was given): the text as
+    /// written and its SI value.
+    Parsed {
+        /// As written.
+        text: String,
+        /// In SI.
+        si: f64,
+    },
 }
 
 impl fmt::Display for RawQuantity {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RawQuantity::Number(x) => write!(f, "{x}"),
-            RawQuantity::Text(s) => write!(f, "\"{s}\""),
+            RawQuantity::Text(s) | RawQuantity::Parsed { text: s, .. } => write!(f, "\"{s}\""),
         }
     }
 }
@@ -438,6 +465,18 @@ impl<K: QuantityKind> Quantity<K> {
         }
     }
 
+    /// A command-line value for `flag`, parsed once, now: a unit error names the flag.
+    pub fn from_flag(flag: &str, text: &str) -> Result<Self, QuantityError> {
+        let si = parse_cli_quantity(flag, text, K::KIND)?;
+        Ok(Quantity {
+            raw: RawQuantity::Parsed {
+                text: text.to_string(),
+                si,
+            },
+            _kind: PhantomData,
+        })
+    }
+
     /// The kind of the quantity.
     pub fn kind(&self) -> Kind {
         K::KIND
@@ -455,6 +494,7 @@ impl<K: QuantityKind> Quantity<K> {
             RawQuantity::Number(x) if x.is_finite() => Ok(*x),
             RawQuantity::Number(_) => Err(err(UnitError::NotFinite)),
             RawQuantity::Text(s) => parse_quantity(s, K::KIND).map_err(err),
+            RawQuantity::Parsed { si, .. } => Ok(*si),
         }
     }
 }

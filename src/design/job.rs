@@ -38,7 +38,7 @@ use crate::config::design::{
 };
 use crate::core::CoreError;
 use crate::design::tune::{self, Stage, TuneProblem, Variable};
-use crate::physics::operating::OperatingPoint;
+use crate::format::{value_error, with_error};
 use crate::physics::regime::{classify, Classification, Regime};
 use crate::run::{self, Progress, RunOutput};
 use crate::stats;
@@ -168,7 +168,7 @@ impl RegimeSummary {
 
     /// Classifies a design's operating point.
     pub fn of_design(design: &Design) -> Self {
-        Self::from_classification(&classify(&OperatingPoint::from_design(design)))
+        Self::from_classification(&classify(&design.operating_point()))
     }
 }
 
@@ -630,8 +630,8 @@ impl Runner<'_, '_> {
         self.log(&format!(
             "{label}: {} grains, b = {} 1/s, P = {} W, {:.1} s",
             rec.grains,
-            fmt_opt(v, e),
-            fmt_opt(rec.power, rec.power_stderr),
+            value_error(v, e),
+            value_error(rec.power, rec.power_stderr),
             rec.wall_seconds
         ));
         Ok(rec)
@@ -651,13 +651,6 @@ impl Runner<'_, '_> {
             runs.push(self.run(&format!("{label}, seed {}", d.run.seed), &d)?);
         }
         point_result(label, design, runs, objective)
-    }
-}
-
-fn fmt_opt(v: f64, e: Option<f64>) -> String {
-    match e {
-        Some(e) => stats::fmt_with_error(v, e),
-        None => format!("{v:.4}"),
     }
 }
 
@@ -1041,7 +1034,7 @@ pub fn run_job(
             "tuned: best {} → {} = {} ({} evaluations, stopped: {:?})",
             fmt_x(&names, &best_x),
             objective.as_str(),
-            stats::fmt_with_error(result.best.value, result.best.stderr),
+            with_error(result.best.value, result.best.stderr),
             result.evaluations.len(),
             result.stopped
         ));

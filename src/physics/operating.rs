@@ -9,8 +9,6 @@
 
 use std::f64::consts::TAU;
 
-use crate::config::design::Design;
-
 /// Angular frequency `ω = 2π f` [rad/s] of a frequency `f` [Hz].
 pub fn omega(frequency: f64) -> f64 {
     TAU * frequency
@@ -122,17 +120,6 @@ impl OperatingPoint {
             radius,
             gravity,
         })
-    }
-
-    /// The operating point of a validated design (mean grain radius).
-    pub fn from_design(design: &Design) -> Self {
-        OperatingPoint {
-            frequency: design.mechanism.frequency,
-            amplitude: design.mechanism.amplitude,
-            box_length: design.damper.box_length,
-            radius: design.damper.radius,
-            gravity: design.gravity,
-        }
     }
 
     /// `ω = 2π f` [rad/s].

@@ -41,6 +41,8 @@ use std::sync::OnceLock;
 
 use serde::Deserialize;
 
+use crate::format::sig;
+
 use crate::physics::operating::OperatingPoint;
 
 /// The calibration file as shipped, compiled in: the constants `regime` uses by default.
@@ -679,17 +681,4 @@ fn predict(
         stderr: b * u,
         notes,
     })
-}
-
-/// `x` with `digits` significant digits, without an exponent for ordinary magnitudes.
-pub fn sig(x: f64, digits: usize) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let magnitude = x.abs().log10().floor() as i32;
-    if !(-4..=6).contains(&magnitude) {
-        return format!("{:.*e}", digits.saturating_sub(1), x);
-    }
-    let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
-    format!("{x:.decimals$}")
 }

@@ -13,9 +13,9 @@ use super::charts::{
 };
 use crate::config::design::Design;
 use crate::design::job::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
-use crate::physics::operating::OperatingPoint;
-use crate::physics::regime::{classify, sig, Calibration};
-use crate::stats::fmt_with_error;
+use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
+use crate::physics::operating::{self, OperatingPoint};
+use crate::physics::regime::{classify, Calibration};
 
 /// Why the report could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -59,26 +59,8 @@ pub struct ReportFiles {
     pub charts: Vec<ReportChart>,
 }
 
-fn fmt(v: f64, e: Option<f64>) -> String {
-    if !v.is_finite() {
-        return "–".into();
-    }
-    match e {
-        Some(e) if e.is_finite() => fmt_with_error(v, e),
-        _ => format!("{} (no error: one cycle)", sig(v, 4)),
-    }
-}
-
 fn fmt_est(e: &Estimate) -> String {
     fmt(e.mean, e.err)
-}
-
-fn secs(s: f64) -> String {
-    if s < 10.0 {
-        format!("{s:.1} s")
-    } else {
-        format!("{s:.0} s")
-    }
 }
 
 fn unit(o: &DesignOutcome) -> String {
@@ -94,10 +76,6 @@ fn fmt_bounds(b: &[(f64, f64)]) -> String {
         .map(|(lo, hi)| format!("[{}, {}]", sig(*lo, 4), sig(*hi, 4)))
         .collect::<Vec<_>>()
         .join(" × ")
-}
-
-fn pct(x: f64) -> String {
-    format!("{:.2} %", 100.0 * x)
 }
 
 /// The summary as rows (quantity, value, how it was obtained and what it cost), for the terminal
@@ -679,7 +657,7 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
     let cal = Calibration::embedded();
     let mut pts: Vec<(String, Marker, f64, f64)> = vec![];
     let coord = |f: f64, a: f64, l: f64| {
-        let w = std::f64::consts::TAU * f;
+        let w = operating::omega(f);
         (w * (l / g).sqrt(), a / l)
     };
     let m = &design.mechanism;

@@ -26,8 +26,9 @@ use super::charts::{
     edges_from_centers, palette, panel, save, Arrow, Axis, ChartError, ChartFiles, Curve, Heatmap,
     Marker, Panel, RefLine, Rgb, Scale, Series, VectorField, XyChart,
 };
+use crate::format::{plus_minus as pm, sig, sig_trimmed};
 use crate::physics::operating::OperatingPoint;
-use crate::physics::regime::{classify_with, sig, Calibration, Regime};
+use crate::physics::regime::{classify_with, Calibration, Regime};
 use crate::studies::paper::{
     published, Branch, Counts, FitPoints, PaperNumbers, PaperPoint, Quality, Rms, ONSET_FRACTION,
     OVERLAP_LIMIT,
@@ -75,13 +76,6 @@ fn freq_key(f: f64) -> u64 {
     (f * 1e6).round() as u64
 }
 
-fn fmt_f(f: f64) -> String {
-    sig(f, 3)
-        .trim_end_matches('0')
-        .trim_end_matches('.')
-        .to_string()
-}
-
 /// Distinct frequencies of the points, ascending.
 fn frequencies(points: &[PaperPoint]) -> Vec<f64> {
     let mut m = BTreeMap::new();
@@ -127,10 +121,13 @@ fn series_by_frequency(
             }
             let pts = sel.iter().map(|(x, y, _)| (*x, *y)).collect();
             let errs = sel.iter().map(|(_, _, e)| e.unwrap_or(f64::NAN)).collect();
-            let mut s = Series::new(format!("{} Hz, {}", fmt_f(f), protocol.as_str()), pts)
-                .with_errors(errs)
-                .marker(frequency_marker(f, i))
-                .color(palette(i));
+            let mut s = Series::new(
+                format!("{} Hz, {}", sig_trimmed3(f), protocol.as_str()),
+                pts,
+            )
+            .with_errors(errs)
+            .marker(frequency_marker(f, i))
+            .color(palette(i));
             if protocol == Protocol::Fast {
                 s = s.open();
             }
@@ -412,7 +409,7 @@ pub fn velocity_fields(records: &[PointRecord]) -> Panel {
     let mut p = panel(fields, 3);
     p.title = format!(
         "Cycle-averaged velocity fields at f = {} Hz (box frame)",
-        fmt_f(FIELD_FREQUENCY)
+        sig_trimmed3(FIELD_FREQUENCY)
     );
     p.width = 1500;
     p.height = 2 * 470 + 60;
@@ -687,17 +684,6 @@ pub fn write_figures(
     ])
 }
 
-/// `v ± e` with two significant digits of the error.
-pub fn pm(v: f64, e: Option<f64>) -> String {
-    match e {
-        Some(e) if e.is_finite() && e > 0.0 => {
-            let d = (-(e.log10().floor()) + 1.0).max(0.0) as usize;
-            format!("{v:.d$} ± {e:.d$}")
-        }
-        _ => format!("{} (error not estimable)", sig(v, 3)),
-    }
-}
-
 fn rms_text(r: Option<Rms>) -> String {
     match r {
         Some(r) => format!("{:.2} ({} points)", r.rms, r.n),
@@ -788,7 +774,7 @@ pub fn readme(
         numbers.lowest_b.map_or(nm.clone(), |(u, f, v)| format!(
             "{} (f = {} Hz, Aω = {} cm/s)",
             sig(u, 2),
-            fmt_f(f),
+            sig_trimmed3(f),
             sig(100.0 * v, 3)
         ))
     );
@@ -877,7 +863,7 @@ pub fn readme(
                     " Frequencies that do not bracket it: {}.",
                     o.unbracketed
                         .iter()
-                        .map(|(f, why)| format!("{} Hz ({why})", fmt_f(*f)))
+                        .map(|(f, why)| format!("{} Hz ({why})", sig_trimmed3(*f)))
                         .collect::<Vec<_>>()
                         .join("; ")
                 )
@@ -939,7 +925,7 @@ pub fn readme(
                 s,
                 "* {} {} Hz, Aω = {} cm/s: {}",
                 r.protocol.as_str(),
-                fmt_f(r.frequency),
+                sig_trimmed3(r.frequency),
                 sig(100.0 * r.velocity_amplitude, 3),
                 brief(r.error.as_deref().unwrap_or("?"))
             );
@@ -1069,4 +1055,9 @@ fn push_law(
     c.curves.push(
         Curve::dashed(format!("paper {symbol} = {paper}"), curve(paper)).color(Rgb(120, 120, 120)),
     );
+}
+
+/// A frequency in a sentence: three significant digits, trailing zeros dropped (`2.5`, `20`).
+fn sig_trimmed3(f: f64) -> String {
+    sig_trimmed(f, 3)
 }

@@ -19,7 +19,7 @@ pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
     t.load_style(UTF8_FULL);
     t.set_header(vec!["quantity", "value", "±", "unit"]);
     let mech = &design.mechanism;
-    let omega = std::f64::consts::TAU * mech.frequency;
+    let point = design.operating_point();
     let rows: Vec<(&str, String, String, &str)> = vec![
         (
             "frequency f",
@@ -29,7 +29,7 @@ pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
         ),
         (
             "velocity amplitude Aω",
-            format!("{:.4}", mech.amplitude * omega),
+            format!("{:.4}", point.velocity_amplitude()),
             String::new(),
             "m/s",
         ),
@@ -187,25 +187,20 @@ fn opt(x: Option<f64>) -> String {
     x.map_or_else(|| "n/a".into(), |v| format!("{v:.4}"))
 }
 
+/// `Γ`, infinite without gravity.
 fn gamma(design: &Design) -> f64 {
-    let omega = std::f64::consts::TAU * design.mechanism.frequency;
-    if design.gravity > 0.0 {
-        design.mechanism.amplitude * omega * omega / design.gravity
-    } else {
-        f64::INFINITY
-    }
+    design.operating_point().gamma().unwrap_or(f64::INFINITY)
 }
 
 /// One JSON object with SI values (keys named as in the README).
 pub fn simulation_json(design: &Design, out: &RunOutput) -> serde_json::Value {
     let m = &out.measurement;
-    let omega = std::f64::consts::TAU * design.mechanism.frequency;
     let g = gamma(design);
     json!({
         "design": design.name,
         "frequency": design.mechanism.frequency,
         "amplitude": design.mechanism.amplitude,
-        "velocity_amplitude": design.mechanism.amplitude * omega,
+        "velocity_amplitude": design.operating_point().velocity_amplitude(),
         "gamma": if g.is_finite() { json!(g) } else { json!(null) },
         "b": m.b,
         "b_stderr": m.b_stderr,

@@ -13,15 +13,13 @@ use crate::core::scene::{Model, Scene};
 use crate::core::simulation::{Limits, Simulation, StepRecord};
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 use crate::core::CoreError;
+use crate::format::duration;
 
 use crate::config::design::Design;
-use crate::config::fidelity::{next_batch, StopReason};
+use serde::{Deserialize, Serialize};
 
 /// Samples of the velocity field per driving cycle.
 pub const FIELD_SAMPLES_PER_CYCLE: u64 = 32;
-/// Default budget of time steps a run may plan (`run.max_steps`): 1e8 steps are about an hour
-/// for 1000 grains at [`NOMINAL_PARTICLE_STEPS_PER_SECOND`].
-pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
 /// Speed of the core assumed in run-time estimates (README "Benchmark": 3–6e7 on one core).
 pub const NOMINAL_PARTICLE_STEPS_PER_SECOND: f64 = 3e7;
 
@@ -185,19 +183,6 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
     })
 }
 
-/// A duration in words: seconds, minutes, hours or days.
-fn duration(seconds: f64) -> String {
-    if seconds < 120.0 {
-        format!("{seconds:.1} s")
-    } else if seconds < 7200.0 {
-        format!("{:.0} min", seconds / 60.0)
-    } else if seconds < 172_800.0 {
-        format!("{:.1} h", seconds / 3600.0)
-    } else {
-        format!("{:.0} days", seconds / 86400.0)
-    }
-}
-
 /// The next of 1, 2, 5, 10, 20, 50, … at or above `x`.
 fn nice_up(x: f64) -> f64 {
     let mut k = 1.0;
@@ -240,6 +225,64 @@ pub struct RunOutput {
     pub tolerance_met: Option<bool>,
     /// Why the averaging stopped.
     pub stopped_because: StopReason,
+}
+
+/// Why the averaging of a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// No tolerance: exactly `cycles_avg` cycles were averaged.
+    CyclesAvg,
+    /// The relative error of `b` fell below the tolerance.
+    ToleranceMet,
+    /// The budget of averaged cycles (`run.max_cycles`) was spent first.
+    MaxCycles,
+    /// The wall-clock budget (`run.max_wall_time`) was spent first.
+    MaxWallTime,
+    /// Another cycle would exceed the step budget (`run.max_steps`).
+    MaxSteps,
+}
+
+impl StopReason {
+    /// The name used in JSON and tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::CyclesAvg => "cycles_avg",
+            StopReason::ToleranceMet => "tolerance_met",
+            StopReason::MaxCycles => "max_cycles",
+            StopReason::MaxWallTime => "max_wall_time",
+            StopReason::MaxSteps => "max_steps",
+        }
+    }
+
+    /// In words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            StopReason::CyclesAvg => "averaged the cycles_avg cycles (no tolerance set)",
+            StopReason::ToleranceMet => "the relative error of b fell below the tolerance",
+            StopReason::MaxCycles => {
+                "budget of averaged cycles (run.max_cycles) spent before the tolerance was met"
+            }
+            StopReason::MaxWallTime => {
+                "wall-time budget (run.max_wall_time) spent before the tolerance was met"
+            }
+            StopReason::MaxSteps => {
+                "step budget (run.max_steps) spent before the tolerance was met"
+            }
+        }
+    }
+}
+
+/// How many more cycles to average: the `1/sqrt(n)` law predicts `n (r/tol)²` in all; at least
+/// one more, at most doubling what is there (the error estimate itself is noisy), within `room`.
+pub fn next_batch(measured: usize, rel_error: f64, tolerance: f64, room: usize) -> usize {
+    let n = measured.max(1) as f64;
+    let predicted = if rel_error.is_finite() {
+        (1.1 * n * (rel_error / tolerance).powi(2)).ceil() - n
+    } else {
+        n
+    };
+    (predicted.max(1.0).min(n) as usize).clamp(1, room.max(1))
 }
 
 /// Progress of a run, for a progress bar.

@@ -2,4 +2,5 @@
 //! the paper's reproduction.
 pub mod convergence;
 pub mod paper;
+pub mod softening;
 pub mod sweep;

@@ -41,6 +41,7 @@
 
 use std::collections::BTreeMap;
 
+use crate::physics::operating;
 use crate::physics::regime::Calibration;
 use crate::stats::fit_proportional_log;
 use crate::studies::sweep::{PointRecord, Protocol, Status};
@@ -195,7 +196,11 @@ impl PaperPoint {
     }
     /// `ω sqrt(L/g)`.
     pub fn dimensionless_frequency(&self) -> f64 {
-        std::f64::consts::TAU * self.frequency * (self.box_length / self.gravity).sqrt()
+        operating::dimensionless_frequency(
+            operating::omega(self.frequency),
+            self.box_length,
+            self.gravity,
+        )
     }
     /// `A / L`.
     pub fn dimensionless_amplitude(&self) -> f64 {
@@ -252,7 +257,7 @@ pub fn paper_points(
             .radius
             .or(fallback.radius)
             .ok_or_else(|| missing("grain radius", "--radius"))?;
-        let omega = std::f64::consts::TAU * r.frequency;
+        let omega = operating::omega(r.frequency);
         let quality = quality(r);
         out.push(PaperPoint {
             index,

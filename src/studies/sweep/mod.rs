@@ -44,8 +44,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::design::Design;
-use crate::config::load::{parse_design, DesignError, Overrides};
 use crate::config::units::{Frequency, Length, QuantityError, Velocity};
+use crate::config::{parse_design, DesignError, Overrides};
 use crate::core::math::Vec2;
 use crate::core::observe::VelocityField;
 use crate::core::particles::Particles;
@@ -267,13 +267,19 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
 
 /// Reads and validates a sweep file: the grid, the overrides, and the base design at every point.
 pub fn load_sweep(path: &Path) -> Result<Sweep, SweepError> {
+    load_sweep_with(path, &Overrides::default())
+}
+
+/// [`load_sweep`] with the command line's overrides (fidelity, tolerance), applied to every
+/// point's design like the design file's own values (the design fingerprints follow).
+pub fn load_sweep_with(path: &Path, cli: &Overrides) -> Result<Sweep, SweepError> {
     let text = std::fs::read_to_string(path).map_err(io_err(path))?;
-    parse_sweep(&text, path)
+    parse_sweep(&text, path, cli)
 }
 
 /// Validates a sweep given as text; `path` is where it lives (relative paths in it are resolved
 /// against its folder; its stem names the sweep). The base design is read from disk.
-pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
+pub fn parse_sweep(text: &str, path: &Path, cli: &Overrides) -> Result<Sweep, SweepError> {
     let file = path.display().to_string();
     let invalid = |field: &str, reason: String| SweepError::Invalid {
         file: file.clone(),
@@ -472,15 +478,11 @@ pub fn parse_sweep(text: &str, path: &Path) -> Result<Sweep, SweepError> {
         for &v in &amplitudes {
             let text = point_design_text(&base_value, &overrides, f, v);
             let design =
-                parse_design(&text, &base_name, &Overrides::default()).map_err(|source| {
-                    SweepError::Base {
-                        file: file.clone(),
-                        base: base.clone(),
-                        context: format!(
-                            " with the sweep's [overrides] at f = {f} Hz, Aω = {v} m/s"
-                        ),
-                        source: Box::new(source),
-                    }
+                parse_design(&text, &base_name, cli).map_err(|source| SweepError::Base {
+                    file: file.clone(),
+                    base: base.clone(),
+                    context: format!(" with the sweep's [overrides] at f = {f} Hz, Aω = {v} m/s"),
+                    source: Box::new(source),
                 })?;
             let design_hash = format!("{:016x}", fnv1a(design.to_resolved_toml().as_bytes()));
             points.push(Point {
@@ -608,19 +610,6 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
 }
 
 impl Sweep {
-    /// Applies command-line fidelity settings to every point (see
-    /// [`fidelity::apply_cli`](crate::config::fidelity::apply_cli)); the design hashes follow.
-    pub fn set_fidelity(
-        &mut self,
-        fidelity: Option<crate::config::fidelity::Fidelity>,
-        tolerance: Option<f64>,
-    ) {
-        for p in &mut self.points {
-            crate::config::fidelity::apply_cli(&mut p.design.run, fidelity, tolerance);
-            p.design_hash = format!("{:016x}", fnv1a(p.design.to_resolved_toml().as_bytes()));
-        }
-    }
-
     /// The slow-cooling chains: for each frequency, its points in descending amplitude.
     pub fn chains(&self) -> Vec<Vec<&Point>> {
         let mut chains: Vec<Vec<&Point>> = vec![Vec::new(); self.frequencies.len()];
@@ -924,8 +913,6 @@ fn record(
     wall_seconds: f64,
 ) -> PointRecord {
     let d = &p.design;
-    let g = d.gravity;
-    let omega = d.mechanism.omega();
     let mut r = PointRecord {
         sweep: sweep.name.clone(),
         protocol: sweep.protocol,
@@ -933,7 +920,7 @@ fn record(
         velocity_amplitude: p.velocity_amplitude,
         seed: p.seed(),
         amplitude: d.mechanism.amplitude,
-        gamma: (g > 0.0).then(|| d.mechanism.amplitude * omega * omega / g),
+        gamma: d.operating_point().gamma(),
         status: Status::Ok,
         error: None,
         b: None,

@@ -1,0 +1,544 @@
+//! Validation: the raw spec (file and overrides) checked once, field by field, and converted to
+//! the SI [`Design`]. Every error names the field (with the flag it came from), the value as
+//! written and what is allowed.
+
+use std::path::Path;
+
+use crate::config::design::{
+    fill_fraction, mean_disk_area, Damper, Design, Mechanism, ReportSettings, RunSettings,
+    TuneSettings, RANDOM_CLOSE_PACKING_2D,
+};
+use crate::config::error::{conflict, invalid, DesignError};
+use crate::config::materials;
+use crate::config::overrides::Origins;
+use crate::config::spec::{BoxHeight, DesignSpec};
+use crate::core::timestep::MIN_STEPS_PER_CONTACT;
+
+/// Default gravitational acceleration [m/s²].
+pub const DEFAULT_GRAVITY: f64 = 9.81;
+/// Default relative radius spread [-].
+pub const DEFAULT_RADIUS_SPREAD: f64 = 0.1;
+/// The box must be at least this many mean grain diameters long.
+pub const MIN_BOX_DIAMETERS: f64 = 4.0;
+
+/// Default budget of time steps a run may plan (`run.max_steps`): 1e8 steps are about an hour
+/// for 1000 grains on one core (README "Benchmark").
+pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
+/// Default budget of averaged cycles with a tolerance (`run.max_cycles`), in multiples of
+/// `cycles_avg`.
+pub const DEFAULT_MAX_CYCLES_FACTOR: usize = 8;
+
+pub(crate) fn validate(
+    spec: DesignSpec,
+    default_name: &str,
+    ctx: &Origins,
+) -> Result<Design, DesignError> {
+    let name = spec
+        .name
+        .clone()
+        .unwrap_or_else(|| default_name.to_string());
+    if name.trim().is_empty() || name.contains(['/', '\\']) {
+        return Err(invalid(
+            "name",
+            format!("\"{name}\""),
+            "names the report folder: give a non-empty name without '/' or '\\'",
+        ));
+    }
+    let gravity = match &spec.gravity {
+        Some(g) => ctx.non_negative("gravity", g)?,
+        None => DEFAULT_GRAVITY,
+    };
+
+    let mechanism = validate_mechanism(&spec, gravity, ctx)?;
+    let damper = validate_damper(&spec, ctx)?;
+    let run = validate_run(&spec, ctx)?;
+    let tune = validate_tune(&spec, &mechanism, &damper, ctx)?;
+    let dir = spec
+        .report
+        .as_ref()
+        .and_then(|r| r.dir.clone())
+        .unwrap_or_else(|| Path::new("reports").join(&name));
+    if dir.as_os_str().is_empty() {
+        return Err(invalid(
+            "report.dir",
+            "\"\"",
+            "give a folder path, or leave it out for reports/<name>",
+        ));
+    }
+
+    Ok(Design {
+        name,
+        mechanism,
+        damper,
+        gravity,
+        run,
+        tune,
+        report: ReportSettings { dir },
+    })
+}
+
+fn validate_mechanism(
+    spec: &DesignSpec,
+    gravity: f64,
+    ctx: &Origins,
+) -> Result<Mechanism, DesignError> {
+    let m = &spec.mechanism;
+    let frequency = ctx.positive("mechanism.frequency", &m.frequency)?;
+    let omega = crate::physics::operating::omega(frequency);
+    let given = [
+        m.amplitude.is_some(),
+        m.velocity_amplitude.is_some(),
+        m.acceleration.is_some(),
+    ];
+    let forms = [
+        "amplitude (m)",
+        "velocity_amplitude (m/s)",
+        "acceleration (Γ = A ω²/g, a plain number)",
+    ];
+    match given.iter().filter(|g| **g).count() {
+        1 => {}
+        n => {
+            let found: Vec<&str> = forms
+                .iter()
+                .zip(given)
+                .filter(|(_, g)| *g)
+                .map(|(f, _)| f.split(' ').next().unwrap_or(f))
+                .collect();
+            let found = if n == 0 {
+                "none".to_string()
+            } else {
+                found.join(" and ")
+            };
+            return Err(conflict(
+                "[mechanism]",
+                format!("give exactly one of {} (found {found})", forms.join(", ")),
+            ));
+        }
+    }
+    let amplitude = if let Some(a) = &m.amplitude {
+        ctx.positive("mechanism.amplitude", a)?
+    } else if let Some(v) = &m.velocity_amplitude {
+        ctx.positive("mechanism.velocity_amplitude", v)? / omega
+    } else if let Some(gamma) = m.acceleration {
+        let gamma = ctx.finite_in(
+            "mechanism.acceleration",
+            gamma,
+            |x| x > 0.0,
+            "Γ = A ω²/g must be a positive plain number",
+        )?;
+        if gravity == 0.0 {
+            return Err(invalid(
+                "mechanism.acceleration",
+                gamma,
+                "Γ = A ω²/g is undefined with gravity = 0; give amplitude or velocity_amplitude",
+            ));
+        }
+        gamma * gravity / (omega * omega)
+    } else {
+        return Err(conflict("[mechanism]", "no amplitude"));
+    };
+    let modal_mass = match &m.modal_mass {
+        Some(q) => Some(ctx.positive("mechanism.modal_mass", q)?),
+        None => None,
+    };
+    Ok(Mechanism {
+        frequency,
+        amplitude,
+        modal_mass,
+    })
+}
+
+fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignError> {
+    let d = &spec.damper;
+    let g = &d.grains;
+    let radius = ctx.positive("damper.grains.radius", &g.radius)?;
+    let spread = ctx.finite_in(
+        "damper.grains.radius_spread",
+        g.radius_spread.unwrap_or(DEFAULT_RADIUS_SPREAD),
+        |s| (0.0..1.0).contains(&s),
+        "the relative half-width s of the radii (uniform in [R(1−s), R(1+s)]) must satisfy 0 ≤ s < 1",
+    )?;
+    let box_length = ctx.positive("damper.box_length", &d.box_length)?;
+    let min_length = MIN_BOX_DIAMETERS * 2.0 * radius;
+    if box_length < min_length {
+        return Err(invalid(
+            "damper.box_length",
+            &d.box_length.raw,
+            format!(
+                "the box must be at least {MIN_BOX_DIAMETERS} grain diameters long ({min_length} m for radius {radius} m)"
+            ),
+        ));
+    }
+    let box_height = match &d.box_height {
+        BoxHeight::Open => None,
+        BoxHeight::Closed(h) => {
+            let h_si = ctx.positive("damper.box_height", h)?;
+            let largest = 2.0 * radius * (1.0 + spread);
+            if h_si < largest {
+                return Err(invalid(
+                    "damper.box_height",
+                    &h.raw,
+                    format!("lower than the largest grain diameter ({largest} m); give a larger height or \"open\""),
+                ));
+            }
+            Some(h_si)
+        }
+    };
+
+    let grain_material = materials::resolve(&g.material, "damper.grains.material", ctx)?;
+    let density = match (&g.density, grain_material.density) {
+        (Some(q), _) => ctx.positive("damper.grains.density", q)?,
+        (None, Some(rho)) => rho,
+        (None, None) => {
+            return Err(conflict(
+                "[damper.grains]",
+                "give density (kg/m^3), here or in the material table",
+            ))
+        }
+    };
+
+    let grains = resolve_count(spec, radius, spread, box_length, box_height, ctx)?;
+
+    // Reference pairs: two equal grains of the mean radius (R_eff = R/2, m_eff = m/2); a grain
+    // on a wall of infinite radius and mass (R_eff = R, m_eff = m).
+    let mass = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * density;
+    let grain_law = grain_material
+        .contact_law(radius / 2.0, mass / 2.0)
+        .map_err(|source| DesignError::Material {
+            field: "damper.grains.material".into(),
+            source,
+        })?;
+    let wall_law_unsoftened = match &d.wall_material {
+        None => grain_law,
+        Some(w) => materials::resolve(w, "damper.wall_material", ctx)?
+            .contact_law(radius, mass)
+            .map_err(|source| DesignError::Material {
+                field: "damper.wall_material".into(),
+                source,
+            })?,
+    };
+
+    let softening = ctx.finite_in(
+        "damper.softening",
+        d.softening.unwrap_or(1.0),
+        |k| k >= 1.0,
+        "the softening factor divides Y* of grains and walls: give a number ≥ 1 (1 = none; 10…1000 are usual for steel or glass)",
+    )?;
+    Ok(Damper {
+        box_length,
+        box_height,
+        grains,
+        radius,
+        radius_spread: spread,
+        density,
+        material_name: grain_material.name,
+        grain_law: crate::config::softening::soften(&grain_law, softening),
+        wall_law: crate::config::softening::soften(&wall_law_unsoftened, softening),
+        softening,
+        grain_law_unsoftened: grain_law,
+        wall_law_unsoftened,
+    })
+}
+
+fn resolve_count(
+    spec: &DesignSpec,
+    radius: f64,
+    spread: f64,
+    box_length: f64,
+    box_height: Option<f64>,
+    ctx: &Origins,
+) -> Result<usize, DesignError> {
+    let g = &spec.damper.grains;
+    let capacity = box_height
+        .map(|h| RANDOM_CLOSE_PACKING_2D * box_length * h / mean_disk_area(radius, spread));
+    match (g.count, g.fill_fraction) {
+        (Some(_), Some(_)) | (None, None) => Err(conflict(
+            "[damper.grains]",
+            "give exactly one of count (a number of grains) and fill_fraction (bed height at rest over box height, closed boxes only)",
+        )),
+        (Some(n), None) => {
+            let field = ctx.name("damper.grains.count");
+            if n == 0 {
+                return Err(invalid(field, n, "need at least 1 grain: give a count ≥ 1 (or a fill_fraction for a closed box)"));
+            }
+            let n = ctx.to_usize(&field, n)?;
+            if let (Some(h), Some(cap)) = (box_height, capacity) {
+                let fill = fill_fraction(n, radius, spread, box_length, h);
+                if fill > 1.0 {
+                    return Err(invalid(
+                        field,
+                        n,
+                        format!(
+                            "{n} grains of radius {radius} m (spread {spread}) fill {fill:.3} of the \
+                             {box_length} m × {h} m box (bed at rest, packing {RANDOM_CLOSE_PACKING_2D}); \
+                             at most {} fit",
+                            cap.floor()
+                        ),
+                    ));
+                }
+            }
+            Ok(n)
+        }
+        (None, Some(fill)) => {
+            let field = "damper.grains.fill_fraction";
+            let (Some(h), Some(cap)) = (box_height, capacity) else {
+                return Err(invalid(
+                    field,
+                    fill,
+                    "a fill fraction needs a closed box (box_height a length); an open box takes count",
+                ));
+            };
+            let fill = ctx.finite_in(field, fill, |f| f > 0.0 && f <= 1.0, "the fill fraction (bed height at rest over box height) must be in (0, 1]")?;
+            let mut n = (fill * cap).round() as usize;
+            while n > 0 && fill_fraction(n, radius, spread, box_length, h) > 1.0 {
+                n -= 1;
+            }
+            if n == 0 {
+                return Err(invalid(field, fill, format!("gives no grain in this box (at most {} fit)", cap.floor())));
+            }
+            Ok(n)
+        }
+    }
+}
+
+fn validate_run(spec: &DesignSpec, ctx: &Origins) -> Result<RunSettings, DesignError> {
+    let r = &spec.run;
+    let cycles_skip = ctx.to_usize("run.cycles_skip", r.cycles_skip.unwrap_or(30))?;
+    let cycles_avg = r.cycles_avg.unwrap_or(30);
+    if cycles_avg == 0 {
+        return Err(invalid(
+            ctx.name("run.cycles_avg"),
+            0,
+            "need at least 1 cycle to average",
+        ));
+    }
+    let cycles_avg = ctx.to_usize("run.cycles_avg", cycles_avg)?;
+    let fidelity = r.fidelity;
+    let steps_per_contact = ctx.finite_in(
+        "run.steps_per_contact",
+        r.steps_per_contact
+            .or(fidelity.map(|f| f.steps_per_contact()))
+            .unwrap_or(50.0),
+        |x| x >= MIN_STEPS_PER_CONTACT,
+        "time steps per contact must be at least 20 (about 50 keep restitution errors at a few 1e-4)",
+    )?;
+    let dt = match &r.dt {
+        Some(q) => Some(ctx.positive("run.dt", q)?),
+        None => None,
+    };
+    let initial_speed = match &r.initial_speed {
+        Some(q) => ctx.non_negative("run.initial_speed", q)?,
+        None => 1.0,
+    };
+    let velocity_field = match r.velocity_field {
+        None => None,
+        Some([c, rows]) => {
+            if c == 0 || rows == 0 {
+                return Err(invalid(
+                    "run.velocity_field",
+                    format!("[{c}, {rows}]"),
+                    "give [columns, rows], both at least 1, or leave it out",
+                ));
+            }
+            Some((
+                ctx.to_usize("run.velocity_field", c)?,
+                ctx.to_usize("run.velocity_field", rows)?,
+            ))
+        }
+    };
+    let ramp_cycles = r.ramp_cycles.unwrap_or(0.0);
+    if !(ramp_cycles.is_finite() && ramp_cycles >= 0.0 && ramp_cycles <= cycles_skip as f64) {
+        return Err(invalid(
+            ctx.name("run.ramp_cycles"),
+            ramp_cycles,
+            format!("the ramp must lie within the discarded cycles: 0 ≤ ramp_cycles ≤ cycles_skip = {cycles_skip}"),
+        ));
+    }
+    let max_overlap = r.max_overlap.unwrap_or(1.0);
+    let geometric = crate::core::simulation::MAX_OVERLAP_GEOMETRIC;
+    if !(max_overlap.is_finite() && max_overlap > 0.0 && max_overlap <= geometric) {
+        return Err(invalid(
+            ctx.name("run.max_overlap"),
+            max_overlap,
+            format!("the stop limit on compression is a fraction of the radius in (0, {geometric}] (default 1.0)"),
+        ));
+    }
+    let tolerance = match r.tolerance.or(fidelity.map(|f| f.tolerance())) {
+        None => None,
+        Some(t) => Some(ctx.finite_in(
+            "run.tolerance",
+            t,
+            |t| t > 0.0 && t < 1.0,
+            "the tolerance is a relative error of b in (0, 1), e.g. 0.05 for 5 %",
+        )?),
+    };
+    let max_cycles = match r.max_cycles {
+        Some(n) => ctx.to_usize("run.max_cycles", n)?,
+        None => DEFAULT_MAX_CYCLES_FACTOR * cycles_avg,
+    };
+    if max_cycles < cycles_avg {
+        return Err(invalid(
+            "run.max_cycles",
+            max_cycles,
+            format!("the budget of averaged cycles must be at least cycles_avg = {cycles_avg}"),
+        ));
+    }
+    let max_wall_time = match &r.max_wall_time {
+        Some(q) => Some(ctx.positive("run.max_wall_time", q)?),
+        None => None,
+    };
+    let max_steps = r.max_steps.unwrap_or(DEFAULT_MAX_STEPS);
+    if max_steps == 0 {
+        return Err(invalid(
+            "run.max_steps",
+            0,
+            "the step budget must be at least 1 (default 1e8)",
+        ));
+    }
+    Ok(RunSettings {
+        fidelity,
+        tolerance,
+        max_cycles,
+        max_wall_time,
+        max_steps,
+        max_overlap,
+        cycles_skip,
+        cycles_avg,
+        seed: r.seed.unwrap_or(1),
+        steps_per_contact,
+        dt,
+        initial_speed,
+        velocity_field,
+        ramp_cycles,
+    })
+}
+
+fn validate_tune(
+    spec: &DesignSpec,
+    mechanism: &Mechanism,
+    damper: &Damper,
+    ctx: &Origins,
+) -> Result<Option<TuneSettings>, DesignError> {
+    let Some(t) = &spec.tune else { return Ok(None) };
+    use crate::config::design::Objective;
+    if t.variable.tunes_fill() && damper.box_height.is_none() {
+        return Err(invalid(
+            "tune.variable",
+            format!("\"{}\"", t.variable.as_str()),
+            "tuning the fill fraction needs a closed box (damper.box_height a length); an open box allows box_length",
+        ));
+    }
+    let fill_fraction_bounds =
+        match (t.variable.tunes_fill(), t.fill_fraction_bounds) {
+            (true, None) => return Err(conflict(
+                "[tune]",
+                "tuning the fill fraction needs fill_fraction_bounds = [lo, hi], 0 < lo < hi ≤ 1",
+            )),
+            (false, Some(_)) => {
+                return Err(conflict(
+                    "[tune]",
+                    format!(
+                "fill_fraction_bounds given, but variable = \"{}\" does not tune the fill fraction",
+                t.variable.as_str()
+            ),
+                ))
+            }
+            (false, None) => None,
+            (true, Some([lo, hi])) => {
+                let ok = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
+                if !(ok(lo) && ok(hi) && lo < hi) {
+                    return Err(invalid(
+                        "tune.fill_fraction_bounds",
+                        format!("[{lo}, {hi}]"),
+                        "give [lo, hi] with 0 < lo < hi ≤ 1 (fill fractions)",
+                    ));
+                }
+                Some((lo, hi))
+            }
+        };
+    let box_length_bounds = match (t.variable.tunes_length(), &t.box_length_bounds) {
+        (true, None) => {
+            return Err(conflict(
+                "[tune]",
+                "tuning the box length needs box_length_bounds = [lo, hi] (lengths)",
+            ))
+        }
+        (false, Some(_)) => {
+            return Err(conflict(
+                "[tune]",
+                format!(
+                    "box_length_bounds given, but variable = \"{}\" does not tune the box length",
+                    t.variable.as_str()
+                ),
+            ))
+        }
+        (false, None) => None,
+        (true, Some([lo_q, hi_q])) => {
+            let lo = ctx.positive("tune.box_length_bounds", lo_q)?;
+            let hi = ctx.positive("tune.box_length_bounds", hi_q)?;
+            let shown = format!("[{}, {}]", lo_q.raw, hi_q.raw);
+            if lo >= hi {
+                return Err(invalid(
+                    "tune.box_length_bounds",
+                    shown,
+                    "give [lo, hi] with 0 < lo < hi (lengths)",
+                ));
+            }
+            let min_length = MIN_BOX_DIAMETERS * 2.0 * damper.radius;
+            if lo < min_length {
+                return Err(invalid(
+                    "tune.box_length_bounds",
+                    shown,
+                    format!("the lower bound must be at least {MIN_BOX_DIAMETERS} grain diameters ({min_length} m)"),
+                ));
+            }
+            Some((lo, hi))
+        }
+    };
+    if t.objective == Objective::Zeta && mechanism.modal_mass.is_none() {
+        return Err(invalid(
+            "tune.objective",
+            "\"zeta\"",
+            "the added damping ratio ζ = c_eq/(2 M ω) needs mechanism.modal_mass; without it use power, b or c_eq",
+        ));
+    }
+    let max_added_mass_ratio = match t.max_added_mass_ratio {
+        None => None,
+        Some(x) => {
+            let x = ctx.finite_in(
+                "tune.max_added_mass_ratio",
+                x,
+                |x| x > 0.0,
+                "the grain mass over the modal mass must be positive",
+            )?;
+            if mechanism.modal_mass.is_none() {
+                return Err(conflict(
+                    "[tune]",
+                    "max_added_mass_ratio needs mechanism.modal_mass (kg)",
+                ));
+            }
+            Some(x)
+        }
+    };
+    let max_simulations = t.max_simulations.unwrap_or(20);
+    if max_simulations == 0 {
+        return Err(invalid(
+            "tune.max_simulations",
+            0,
+            "need at least 1 simulation",
+        ));
+    }
+    let max_wall_time = match &t.max_wall_time {
+        Some(q) => Some(ctx.positive("tune.max_wall_time", q)?),
+        None => None,
+    };
+    Ok(Some(TuneSettings {
+        variable: t.variable,
+        fill_fraction_bounds,
+        box_length_bounds,
+        objective: t.objective,
+        max_added_mass_ratio,
+        max_simulations: ctx.to_usize("tune.max_simulations", max_simulations)?,
+        max_wall_time,
+    }))
+}

@@ -1,0 +1,176 @@
+//! The regime of an operating point (`damper regime`) as a terminal table and as JSON.
+
+use comfy_table::{presets::UTF8_FULL, ContentArrangement, Table};
+use serde_json::{json, Value};
+
+use crate::format::sig;
+use crate::physics::regime::{Boundary, Calibration, Classification};
+
+fn opt(x: Option<f64>, digits: usize) -> String {
+    x.map_or_else(|| "n/a (g = 0)".into(), |v| sig(v, digits))
+}
+
+/// The classification as a table.
+pub fn table(c: &Classification) -> Table {
+    let p = &c.point;
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_content_arrangement(ContentArrangement::Dynamic);
+    t.set_header(vec!["quantity", "value", "unit", "note"]);
+    let mut row = |q: &str, v: String, u: &str, n: String| {
+        t.add_row(vec![q.to_string(), v, u.to_string(), n]);
+    };
+    row("frequency f", sig(p.frequency, 4), "Hz", String::new());
+    row("amplitude A", sig(p.amplitude, 4), "m", String::new());
+    row("box length L", sig(p.box_length, 4), "m", String::new());
+    row("grain radius R", sig(p.radius, 4), "m", String::new());
+    row("gravity g", sig(p.gravity, 4), "m/s²", String::new());
+    row("Γ = Aω²/g", opt(p.gamma(), 3), "", String::new());
+    row(
+        "velocity amplitude Aω",
+        sig(p.velocity_amplitude(), 3),
+        "m/s",
+        String::new(),
+    );
+    row(
+        "sqrt(R g)",
+        sig(p.sqrt_rg(), 3),
+        "m/s",
+        "grain velocity scale".into(),
+    );
+    row(
+        "sqrt(L g)",
+        sig(p.sqrt_lg(), 3),
+        "m/s",
+        "box velocity scale".into(),
+    );
+    row(
+        "A/L",
+        sig(p.dimensionless_amplitude(), 3),
+        "",
+        "dimensionless amplitude".into(),
+    );
+    row(
+        "ω sqrt(L/g)",
+        opt(p.dimensionless_frequency(), 3),
+        "",
+        "dimensionless frequency".into(),
+    );
+    row(
+        "regime",
+        c.regime.label().into(),
+        "",
+        c.regime.description().into(),
+    );
+    for m in &c.margins {
+        let mut note = m.sentence();
+        if m.borders_regime {
+            note.push_str("; borders this regime");
+        }
+        if c.nearest.is_some_and(|n| n.boundary == m.boundary) {
+            note.push_str(" (nearest)");
+        }
+        row(
+            &format!("{} {}", m.boundary.label(), boundary_symbol(m.boundary)),
+            format!(
+                "{} ± {:.0} %",
+                sig(m.boundary_value, 3),
+                100.0 * m.boundary_rel_uncertainty
+            ),
+            m.boundary.unit(),
+            note,
+        );
+    }
+    match &c.prediction {
+        Ok(b) => {
+            let mut note = format!("{} ({} regime)", b.law.formula(), b.law.as_str());
+            for n in &b.notes {
+                note.push_str("; ");
+                note.push_str(n);
+            }
+            row(
+                "predicted b",
+                format!("{} ± {}", sig(b.b, 3), sig(b.stderr, 2)),
+                "1/s",
+                note,
+            );
+        }
+        Err(why) => row("predicted b", "none".into(), "", why.reason.clone()),
+    }
+    t
+}
+
+fn boundary_symbol(b: Boundary) -> &'static str {
+    match b {
+        Boundary::GlassLine => "Γ_glass",
+        Boundary::OnsetOfConvection => "(Aω)_cr",
+        Boundary::FluidGas => "(Aω)_G",
+        Boundary::TriplePoint => "A_t",
+    }
+}
+
+/// The classification as one JSON object (SI units).
+pub fn to_json(c: &Classification, cal: &Calibration) -> Value {
+    let p = &c.point;
+    let boundaries: Vec<Value> = c
+        .margins
+        .iter()
+        .map(|m| {
+            json!({
+                "name": m.boundary.as_str(),
+                "label": m.boundary.label(),
+                "formula": m.boundary.formula(),
+                "quantity": m.boundary.quantity(),
+                "unit": m.boundary.unit(),
+                "value": m.value,
+                "boundary": m.boundary_value,
+                "boundary_rel_uncertainty": m.boundary_rel_uncertainty,
+                "margin": m.ratio,
+                "log10_margin": m.log10_ratio,
+                "borders_regime": m.borders_regime,
+                "within_uncertainty": m.within_uncertainty(),
+                "description": m.sentence(),
+                "source": m.boundary.source(),
+            })
+        })
+        .collect();
+    let pred = c.predicted_b();
+    let constants: serde_json::Map<String, Value> = cal
+        .constants()
+        .iter()
+        .map(|(name, k)| {
+            (
+                name.to_string(),
+                json!({"value": k.value, "rel_uncertainty": k.rel_uncertainty, "source": k.source}),
+            )
+        })
+        .collect();
+    json!({
+        "regime": c.regime.as_str(),
+        "regime_label": c.regime.label(),
+        "regime_description": c.regime.description(),
+        "frequency": p.frequency,
+        "omega": p.omega(),
+        "amplitude": p.amplitude,
+        "box_length": p.box_length,
+        "radius": p.radius,
+        "gravity": p.gravity,
+        "gamma": p.gamma(),
+        "velocity_amplitude": p.velocity_amplitude(),
+        "sqrt_rg": p.sqrt_rg(),
+        "sqrt_lg": p.sqrt_lg(),
+        "dimensionless_amplitude": p.dimensionless_amplitude(),
+        "dimensionless_frequency": p.dimensionless_frequency(),
+        "boundaries": boundaries,
+        "nearest_boundary": c.nearest.map(|m| m.boundary.as_str()),
+        "nearest_margin": c.nearest.map(|m| m.ratio),
+        "predicted_b": pred.map(|b| b.b),
+        "predicted_b_stderr": pred.map(|b| b.stderr),
+        "predicted_b_law": pred.map(|b| b.law.as_str()),
+        "predicted_b_notes": pred.map(|b| b.notes.clone()),
+        "no_prediction_reason": c.prediction.as_ref().err().map(|e| e.reason.clone()),
+        "verdict": c.verdict(),
+        "calibration_source": cal.source,
+        "calibration": constants,
+    })
+}
