@@ -292,9 +292,10 @@ fn run_case(c: &Case) -> Row {
                 time,
                 grain,
                 cause,
-                advice,
+                ..
             }) => {
-                if cause.is_empty()
+                let advice = cause.remedy().describe(plan.timestep.dt, d.run.max_overlap);
+                if cause.to_string().is_empty()
                     || advice.is_empty()
                     || !(time > 0.0)
                     || step == 0
@@ -307,9 +308,9 @@ fn run_case(c: &Case) -> Row {
                     format!("guard at step {step} (t = {time:.4} s), grain {grain}: {cause} (pre-flight estimate {:.3} R)", plan.overlap_estimate),
                 )
             }
-            Err(CoreError::Refused(msg)) => {
-                failures.push(format!("refused only after running: {msg}"));
-                (Outcome::Refused, msg)
+            Err(e) => {
+                failures.push(format!("refused only after running: {e}"));
+                (Outcome::Refused, e.to_string())
             }
         },
     };

@@ -10,10 +10,11 @@ use common::reference::hertz_duration;
 use granular_damper::core::container::Container;
 use granular_damper::core::drive::Drive;
 use granular_damper::core::init::{random_bed, InitialState};
+use granular_damper::core::limits::Limits;
 use granular_damper::core::material::ContactLaw;
 use granular_damper::core::particles::sphere_mass;
 use granular_damper::core::scene::{Model, Scene};
-use granular_damper::core::simulation::{Limits, Simulation};
+use granular_damper::core::simulation::Simulation;
 
 const GRAINS: usize = 150;
 const RADIUS: f64 = 0.01;

@@ -8,11 +8,12 @@ use common::reference::hertz_duration;
 use granular_damper::core::container::Container;
 use granular_damper::core::drive::Drive;
 use granular_damper::core::init::{random_bed, InitialState};
+use granular_damper::core::limits::Limits;
 use granular_damper::core::math::Vec2;
 use granular_damper::core::neighbors::{brute_force_contacts, list_contacts};
 use granular_damper::core::particles::{sphere_mass, Particles};
 use granular_damper::core::scene::{Model, Scene};
-use granular_damper::core::simulation::{Limits, Simulation};
+use granular_damper::core::simulation::Simulation;
 
 const G: f64 = 9.81;
 const RADIUS: f64 = 0.01;
@@ -70,7 +71,7 @@ fn poured_pile_comes_to_rest_and_stays() {
     let m = sphere_mass(RADIUS, DENSITY);
     // Kinetic energy (translation + rotation) per grain in units of m g R.
     let scale = GRAINS as f64 * m * G * RADIUS;
-    let ke = |r: &granular_damper::core::simulation::StepRecord| (r.kinetic + r.rotational) / scale;
+    let ke = |r: &granular_damper::core::record::StepRecord| (r.kinetic + r.rotational) / scale;
     let every = (0.25 / dt).round() as u64;
     let mut t = 0.0;
     let mut history = Vec::new();

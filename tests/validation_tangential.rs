@@ -19,10 +19,11 @@ use common::reference::{
     engine_collision, free_model, head_on, pair_of, EngineCollision, Target, DENSITY, R,
 };
 use granular_damper::core::contact::{contact, PairConstants};
+use granular_damper::core::limits::Limits;
 use granular_damper::core::math::{tangent, Vec2};
 use granular_damper::core::particles::{sphere_mass, Particles};
 use granular_damper::core::scene::Scene;
-use granular_damper::core::simulation::{Limits, Simulation};
+use granular_damper::core::simulation::Simulation;
 
 const G: f64 = 9.81;
 

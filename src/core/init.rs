@@ -52,10 +52,10 @@ pub fn random_bed(container: &Container, init: &InitialState) -> Result<Particle
     let length = container.length;
     let per_row_even = ((length - 2.0 * r_max) / pitch).floor() as usize + 1;
     if length < 2.0 * r_max * 1.02 {
-        return Err(CoreError::Refused(format!(
-            "damper.box_length = {length} m is shorter than one grain diameter ({:.4} m)",
-            2.0 * r_max
-        )));
+        return Err(CoreError::BoxTooShort {
+            length,
+            diameter: 2.0 * r_max,
+        });
     }
     let rows_for = |h: f64| (((h - 2.0 * r_max) / row_height).floor() as usize) + 1;
     let sites_in = |rows: usize| {
@@ -76,15 +76,13 @@ pub fn random_bed(container: &Container, init: &InitialState) -> Result<Particle
     if let Some(h) = container.height {
         let max_rows = if h >= 2.0 * r_max { rows_for(h) } else { 0 };
         if rows > max_rows {
-            return Err(CoreError::Refused(format!(
-                "{} grains of radius up to {:.4} m do not fit a {} m × {} m box when scattered for the start \
-                 (room for {} on a loose lattice): use fewer grains or a larger box",
-                init.grains,
+            return Err(CoreError::BedDoesNotFit {
+                grains: init.grains,
                 r_max,
                 length,
-                h,
-                sites_in(max_rows)
-            )));
+                height: h,
+                room: sites_in(max_rows),
+            });
         }
     }
     let mut sites = Vec::with_capacity(sites_in(rows));

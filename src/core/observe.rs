@@ -3,8 +3,8 @@
 
 use super::error::CoreError;
 use super::math::Vec2;
+use super::record::StepRecord;
 use super::scene::Scene;
-use super::simulation::StepRecord;
 
 /// Sees each step's state and record.
 pub trait Observer {

@@ -324,49 +324,85 @@ fn locate<const N: usize>(
     y0: &[f64; N],
     h: f64,
 ) -> (f64, [f64; N]) {
-    let (mut lo, mut hi) = (0.0_f64, h);
-    let (mut glo, mut ghi) = (g(y0), g(&dp_step(f, t0, y0, h).0));
-    let mut side = 0i32;
-    let mut best = (h, dp_step(f, t0, y0, h).0);
-    for _ in 0..200 {
-        if (hi - lo).abs() <= 4.0 * f64::EPSILON * (t0.abs() + h.abs()) {
-            break;
-        }
-        let mut th = if glo != ghi {
-            (lo * ghi - hi * glo) / (ghi - glo)
-        } else {
-            0.5 * (lo + hi)
-        };
-        if !th.is_finite() || (th - lo) * (th - hi) >= 0.0 {
-            th = 0.5 * (lo + hi);
-        }
+    let end = dp_step(f, t0, y0, h).0;
+    let width = 4.0 * f64::EPSILON * (t0.abs() + h.abs());
+    let trial = |th: f64| {
         let y = dp_step(f, t0, y0, th).0;
-        let gy = g(&y);
-        best = (th, y);
-        if gy == 0.0 {
+        Some((g(&y), y))
+    };
+    let root = illinois(trial, (0.0, g(y0)), (h, g(&end)), |_| width, end)
+        .expect("the trial function never aborts");
+    // Report the point just past the crossing (g ≤ 0) when the bracket has collapsed.
+    if root.value > 0.0 {
+        return (t0 + root.hi, dp_step(f, t0, y0, root.hi).0);
+    }
+    (t0 + root.x, root.payload)
+}
+
+/// The outcome of [`illinois`].
+struct Root<T> {
+    /// The last trial point.
+    x: f64,
+    /// `g` there.
+    value: f64,
+    /// What `g` returned with it (e.g. the state at the trial point).
+    payload: T,
+    /// The end of the final bracket where `g ≤ 0`.
+    hi: f64,
+}
+
+/// A bracketed root of `g` between `lo` and `hi` (given with their values, `g(lo) > 0 ≥ g(hi)`;
+/// `lo > hi` is allowed): Illinois false position (a secant step whose end has stayed put twice
+/// gets its value halved), safeguarded by bisection, until the bracket is narrower than
+/// `width(hi)` or after 200 trials. `g` returns its value and a payload; `None` from `g` aborts
+/// with `None`. `payload` stands for the point `hi` until a trial replaces it.
+fn illinois<T>(
+    mut g: impl FnMut(f64) -> Option<(f64, T)>,
+    (mut lo, mut glo): (f64, f64),
+    (mut hi, mut ghi): (f64, f64),
+    width: impl Fn(f64) -> f64,
+    payload: T,
+) -> Option<Root<T>> {
+    let mut side = 0i32;
+    let mut root = Root {
+        x: hi,
+        value: ghi,
+        payload,
+        hi,
+    };
+    for _ in 0..200 {
+        if (hi - lo).abs() <= width(hi) {
             break;
         }
-        if gy > 0.0 {
-            lo = th;
-            glo = gy;
+        let mut x = (lo * ghi - hi * glo) / (ghi - glo);
+        if !x.is_finite() || (x - lo) * (x - hi) >= 0.0 {
+            x = 0.5 * (lo + hi);
+        }
+        let (gx, payload) = g(x)?;
+        root.x = x;
+        root.value = gx;
+        root.payload = payload;
+        if gx == 0.0 {
+            break;
+        }
+        if gx > 0.0 {
+            lo = x;
+            glo = gx;
             if side == 1 {
                 ghi *= 0.5;
             }
             side = 1;
         } else {
-            hi = th;
-            ghi = gy;
+            hi = x;
+            ghi = gx;
             if side == -1 {
                 glo *= 0.5;
             }
             side = -1;
         }
     }
-    // Report the point just past the crossing (g ≤ 0) when the bracket has collapsed.
-    if g(&best.1) > 0.0 {
-        best = (hi, dp_step(f, t0, y0, hi).0);
-    }
-    (t0 + best.0, best.1)
+    root.hi = hi;
+    Some(root)
 }
 
 /// Integrate `y' = f(t, y)` adaptively from `(t0, y0)`, calling `on_aux(t, y)` at each located
@@ -724,41 +760,14 @@ fn invert_clamped(e: f64) -> Option<f64> {
         return None;
     }
     // Illinois false position, safeguarded by bisection.
-    let mut side = 0i32;
-    let mut p = hi;
-    for _ in 0..200 {
-        if hi - lo <= 1e-14 * (1.0 + hi) {
-            break;
-        }
-        let mut q = (lo * ghi - hi * glo) / (ghi - glo);
-        if !q.is_finite() || q <= lo || q >= hi {
-            q = 0.5 * (lo + hi);
-        }
-        let gq = g(q);
-        p = q;
-        if !gq.is_finite() {
-            return None;
-        }
-        if gq == 0.0 {
-            break;
-        }
-        if gq > 0.0 {
-            lo = q;
-            glo = gq;
-            if side == 1 {
-                ghi *= 0.5;
-            }
-            side = 1;
-        } else {
-            hi = q;
-            ghi = gq;
-            if side == -1 {
-                glo *= 0.5;
-            }
-            side = -1;
-        }
-    }
-    Some(p)
+    let root = illinois(
+        |p| Some(g(p)).filter(|v| v.is_finite()).map(|v| (v, ())),
+        (lo, glo),
+        (hi, ghi),
+        |hi| 1e-14 * (1.0 + hi),
+        (),
+    )?;
+    Some(root.x)
 }
 
 #[cfg(test)]

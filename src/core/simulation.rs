@@ -7,76 +7,21 @@
 //! only change by what the walls inject minus what the contacts dissipate.
 
 use super::contact::PairConstants;
-use super::error::CoreError;
+use super::error::{CoreError, Instability};
 use super::forces::{force_pass, ForceInput, ForceSums, WallState};
+use super::limits::Limits;
 use super::math::Vec2;
 use super::neighbors::NeighborList;
 use super::observe::Observer;
 use super::particles::{permute_column, PermuteScratch};
+use super::record::StepRecord;
 use super::scene::{Model, Scene};
-
-/// What one step leaves for the measurements: all scalars, no per-grain data.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct StepRecord {
-    /// Time at the end of the step [s].
-    pub time: f64,
-    /// Sums of the force pass at that time.
-    pub sums: ForceSums,
-    /// Translational kinetic energy `½ Σ m v²` (lab frame) [J].
-    pub kinetic: f64,
-    /// Rotational kinetic energy `½ Σ I Ω²` [J].
-    pub rotational: f64,
-    /// Potential energy `Σ m g y` [J].
-    pub potential: f64,
-    /// `Σ m (v − v_box)²` (box frame, horizontal box velocity removed) [J].
-    pub sum_mv2_box: f64,
-    /// Box velocity [m/s].
-    pub box_velocity: f64,
-    /// Box position [m].
-    pub box_position: f64,
-}
-
-impl StepRecord {
-    /// Mechanical energy of the grains: kinetic, rotational, potential, elastic [J].
-    pub fn energy(&self) -> f64 {
-        self.kinetic + self.rotational + self.potential + self.sums.elastic_energy
-    }
-
-    /// `Σ m v²` in the lab frame [J] (the denominator of `b`).
-    pub fn sum_mv2(&self) -> f64 {
-        2.0 * self.kinetic
-    }
-}
 
 /// Grains from which the columns are re-sorted into cell order now and then: below it the whole
 /// state sits in the cache anyway (and small test scenes keep their grain indices).
 pub const REORDER_MIN_GRAINS: usize = 4096;
 /// Re-sort every this many neighbour rebuilds.
 pub const REORDER_EVERY_BUILDS: u64 = 16;
-
-/// Overlap ratio at which the contact geometry itself breaks (a grain passes through a wall or
-/// two centres meet): no limit may be set above it.
-pub const MAX_OVERLAP_GEOMETRIC: f64 = 1.9;
-
-/// Limits beyond which a run stops with an error.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Limits {
-    /// Largest compression as a fraction of the smaller radius (default 1.0: a centre reaches
-    /// its partner's surface or the wall plane). The Hertz law is meant for small overlaps;
-    /// beyond [`MAX_OVERLAP_GEOMETRIC`] even the contact geometry is meaningless.
-    pub max_overlap_ratio: f64,
-    /// Steps between energy-ledger checks (default 1000).
-    pub ledger_window: u64,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            max_overlap_ratio: 1.0,
-            ledger_window: 1000,
-        }
-    }
-}
 
 /// Work and energy since the ledger window opened [J].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -87,16 +32,7 @@ struct Ledger {
     work_dissipated: f64,
 }
 
-/// What to change when a guard stops a run.
-#[derive(Debug, Clone, Copy)]
-enum Advice {
-    /// Integration error: a finer time step.
-    TimeStep,
-    /// Overlaps beyond the model: stiffer grains or a gentler drive.
-    Softness,
-}
-
-/// Which terms this scene needs: fixed at construction, dispatched once per step.
+/// Which terms this scene needs: fixed at construction, where they choose the compiled step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Features {
     /// Tangential force and rotation.
@@ -107,12 +43,55 @@ pub struct Features {
     pub gravity: bool,
 }
 
+/// One time step compiled for one set of [`Features`].
+type StepFn = fn(&mut Simulation, &mut Scene) -> Result<(), CoreError>;
+/// The force pass compiled for one set of [`Features`].
+type ForceFn = fn(&ForceInput<'_>, &mut [Vec2], &mut [f64]) -> ForceSums;
+
+/// The step and force pass compiled for a scene's [`Features`] (lean scenes: only the terms a
+/// scene needs are in its loops). Chosen once, in [`Simulation::new`], one feature at a time.
+#[derive(Debug, Clone, Copy)]
+struct Kernels {
+    step: StepFn,
+    forces: ForceFn,
+}
+
+impl Kernels {
+    fn new(f: Features) -> Self {
+        if f.shear {
+            Self::with_shear::<true>(f)
+        } else {
+            Self::with_shear::<false>(f)
+        }
+    }
+
+    fn with_shear<const SHEAR: bool>(f: Features) -> Self {
+        if f.lid {
+            Self::with_lid::<SHEAR, true>(f)
+        } else {
+            Self::with_lid::<SHEAR, false>(f)
+        }
+    }
+
+    fn with_lid<const SHEAR: bool, const LID: bool>(f: Features) -> Self {
+        Kernels {
+            step: if f.gravity {
+                Simulation::step_with::<SHEAR, LID, true>
+            } else {
+                Simulation::step_with::<SHEAR, LID, false>
+            },
+            forces: force_pass::<SHEAR, LID>,
+        }
+    }
+}
+
 /// Steps a scene: the model, the time step, and scratch space reused by every step.
 #[derive(Debug, Clone)]
 pub struct Simulation {
     model: Model,
     dt: f64,
     features: Features,
+    kernels: Kernels,
     limits: Limits,
     force: Vec<Vec2>,
     torque: Vec<f64>,
@@ -132,9 +111,7 @@ impl Simulation {
     /// Prepares to step `scene` with time step `dt` [s]; evaluates the forces at its time.
     pub fn new(model: Model, dt: f64, scene: &Scene, limits: Limits) -> Result<Self, CoreError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(CoreError::Refused(format!(
-                "time step dt = {dt} s must be positive"
-            )));
+            return Err(CoreError::InvalidTimeStep { dt });
         }
         let p = &scene.particles;
         let n = p.len();
@@ -152,6 +129,7 @@ impl Simulation {
             model,
             dt,
             features,
+            kernels: Kernels::new(features),
             limits,
             force: vec![Vec2::zeros(); n],
             torque: vec![0.0; n],
@@ -246,21 +224,13 @@ impl Simulation {
 
     /// One time step.
     pub fn step(&mut self, scene: &mut Scene) -> Result<&StepRecord, CoreError> {
-        let f = self.features;
-        match (f.shear, f.lid, f.gravity) {
-            (true, true, true) => self.step_with::<true, true, true>(scene),
-            (true, true, false) => self.step_with::<true, true, false>(scene),
-            (true, false, true) => self.step_with::<true, false, true>(scene),
-            (true, false, false) => self.step_with::<true, false, false>(scene),
-            (false, true, true) => self.step_with::<false, true, true>(scene),
-            (false, true, false) => self.step_with::<false, true, false>(scene),
-            (false, false, true) => self.step_with::<false, false, true>(scene),
-            (false, false, false) => self.step_with::<false, false, false>(scene),
-        }?;
+        (self.kernels.step)(self, scene)?;
         Ok(&self.last)
     }
 
-    fn step_with<const S: bool, const L: bool, const G: bool>(
+    /// One step with only the terms named: `SHEAR` (tangential force and rotation), `LID` (the
+    /// lid test), `GRAVITY` (the gravity term).
+    fn step_with<const SHEAR: bool, const LID: bool, const GRAVITY: bool>(
         &mut self,
         scene: &mut Scene,
     ) -> Result<(), CoreError> {
@@ -278,7 +248,7 @@ impl Simulation {
             let (vel, pos, vel_pred) = (&mut p.vel[..n], &mut p.pos[..n], &mut self.vel_pred[..n]);
             for i in 0..n {
                 let mut a = force[i] * inv_mass[i];
-                if G {
+                if GRAVITY {
                     a.y -= g;
                 }
                 let v0 = vel[i];
@@ -287,11 +257,11 @@ impl Simulation {
                 vel[i] = vh;
                 pos[i] += vh * dt;
                 max_v2 = max_v2.max(vh.norm_squared());
-                if G {
+                if GRAVITY {
                     potential += mass[i] * g * pos[i].y;
                 }
             }
-            if S {
+            if SHEAR {
                 let (torque, inv_inertia) = (&self.torque[..n], &p.inv_inertia[..n]);
                 let (omega, omega_pred) = (&mut p.omega[..n], &mut self.omega_pred[..n]);
                 for i in 0..n {
@@ -332,7 +302,7 @@ impl Simulation {
             pairs: self.neighbors.pairs(),
             walls,
         };
-        let sums = force_pass::<S, L>(&input, &mut self.force, &mut self.torque);
+        let sums = force_pass::<SHEAR, LID>(&input, &mut self.force, &mut self.torque);
         // Stage 2: half kick with the new forces; energies on the way.
         let mut sum_mv2 = 0.0;
         let mut sum_mvx = 0.0;
@@ -342,7 +312,7 @@ impl Simulation {
             let vel = &mut p.vel[..n];
             for i in 0..n {
                 let mut a = force[i] * inv_mass[i];
-                if G {
+                if GRAVITY {
                     a.y -= g;
                 }
                 let v = vel[i] + a * half;
@@ -351,7 +321,7 @@ impl Simulation {
                 sum_mv2 += m * v.norm_squared();
                 sum_mvx += m * v.x;
             }
-            if S {
+            if SHEAR {
                 let (torque, inv_inertia, radius) =
                     (&self.torque[..n], &p.inv_inertia[..n], &p.radius[..n]);
                 let omega = &mut p.omega[..n];
@@ -367,7 +337,7 @@ impl Simulation {
             time: t,
             sums,
             kinetic: 0.5 * sum_mv2,
-            rotational: if S {
+            rotational: if SHEAR {
                 0.5 * sum_iw2
             } else {
                 self.last.rotational
@@ -424,12 +394,7 @@ impl Simulation {
             pairs: self.neighbors.pairs(),
             walls: self.walls(scene.time),
         };
-        match (self.features.shear, self.features.lid) {
-            (true, true) => force_pass::<true, true>(&input, &mut self.force, &mut self.torque),
-            (true, false) => force_pass::<true, false>(&input, &mut self.force, &mut self.torque),
-            (false, true) => force_pass::<false, true>(&input, &mut self.force, &mut self.torque),
-            (false, false) => force_pass::<false, false>(&input, &mut self.force, &mut self.torque),
-        }
+        (self.kernels.forces)(&input, &mut self.force, &mut self.torque)
     }
 
     fn kinetic(&self, scene: &Scene, vb: f64) -> (f64, f64, f64) {
@@ -467,22 +432,16 @@ impl Simulation {
                         && p.omega[i].is_finite())
                 })
                 .unwrap_or(0);
-            return Err(self.unstable(
-                scene,
-                grain,
-                "the state is no longer finite (position, velocity or spin)".into(),
-                Advice::TimeStep,
-            ));
+            return Err(self.unstable(scene, grain, Instability::NotFinite));
         }
         if record.sums.max_overlap_ratio > self.limits.max_overlap_ratio {
             return Err(self.unstable(
                 scene,
                 record.sums.max_overlap_grain as usize,
-                format!(
-                    "a contact is compressed by {:.2} of the smaller radius (limit {:.2})",
-                    record.sums.max_overlap_ratio, self.limits.max_overlap_ratio
-                ),
-                Advice::Softness,
+                Instability::Overlap {
+                    ratio: record.sums.max_overlap_ratio,
+                    limit: self.limits.max_overlap_ratio,
+                },
             ));
         }
         if self.ledger.steps >= self.limits.ledger_window {
@@ -502,11 +461,11 @@ impl Simulation {
                 return Err(self.unstable(
                     scene,
                     record.sums.max_overlap_grain as usize,
-                    format!(
-                        "the grains gained {:.3e} J in {} steps while the walls injected only {:.3e} J net of dissipation",
-                        change, l.steps, budget
-                    ),
-                    Advice::TimeStep,
+                    Instability::EnergyGain {
+                        gained: change,
+                        steps: l.steps,
+                        budget,
+                    },
                 ));
             }
             self.ledger = Ledger {
@@ -530,22 +489,14 @@ impl Simulation {
                 || x.y < -r
                 || (self.features.lid && x.y > w.lid + r);
             if outside {
-                return Err(self.unstable(
-                    scene,
-                    i,
-                    format!(
-                        "the grain left the box (at x = {:.4} m, y = {:.4} m)",
-                        x.x, x.y
-                    ),
-                    Advice::Softness,
-                ));
+                return Err(self.unstable(scene, i, Instability::LeftBox { x: x.x, y: x.y }));
             }
         }
         Ok(())
     }
 
     /// The error for grain at column `index` (named by its stable id).
-    fn unstable(&self, scene: &Scene, index: usize, cause: String, advice: Advice) -> CoreError {
+    fn unstable(&self, scene: &Scene, index: usize, cause: Instability) -> CoreError {
         let grain = scene
             .particles
             .id
@@ -556,19 +507,8 @@ impl Simulation {
             time: scene.time,
             grain,
             cause,
-            advice: match advice {
-                Advice::TimeStep => format!(
-                    "The time step ({:.3e} s) is too coarse for these contacts: raise run.steps_per_contact \
-                     (or give a smaller run.dt).",
-                    self.dt
-                ),
-                Advice::Softness => format!(
-                    "The grains are too soft for this drive (the Hertz law is meant for small overlaps): use stiffer \
-                     grains or a smaller damper.softening, or a gentler drive; run.max_overlap (now {:.2}, at most {}) \
-                     sets where a run stops.",
-                    self.limits.max_overlap_ratio, MAX_OVERLAP_GEOMETRIC
-                ),
-            },
+            dt: self.dt,
+            max_overlap_ratio: self.limits.max_overlap_ratio,
         }
     }
 }

@@ -1,13 +1,10 @@
 //! Choosing the time step from the Hertz contact time (README "Model", physics checks).
 
 use super::error::CoreError;
+use super::limits::MIN_STEPS_PER_CONTACT;
 use super::material::ContactLaw;
 use super::particles::sphere_mass;
 use super::restitution::hertz_contact_time;
-
-/// Fewest steps per contact accepted for an explicit `dt`: coarser runs are unstable or
-/// badly wrong in the restitution.
-pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
 
 /// The time step of a run and how it was chosen.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,20 +49,17 @@ pub fn plan(
     // Written so that NaN is refused too.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(steps_per_contact >= MIN_STEPS_PER_CONTACT) {
-        return Err(CoreError::Refused(format!(
-            "run.steps_per_contact = {steps_per_contact}: at least {MIN_STEPS_PER_CONTACT} are needed for a stable, accurate contact"
-        )));
+        return Err(CoreError::TooFewStepsPerContact { steps_per_contact });
     }
     let mut dt = match explicit_dt {
         Some(dt) => {
             let stable = contact_time / MIN_STEPS_PER_CONTACT;
             if !(dt > 0.0 && dt <= stable) {
-                return Err(CoreError::Refused(format!(
-                    "run.dt = {dt:.3e} s gives {:.1} steps per contact (contact time {contact_time:.3e} s at {impact_speed:.3} m/s); \
-                     at least {MIN_STEPS_PER_CONTACT} are needed: use dt <= {stable:.3e} s (50 steps: {:.3e} s)",
-                    contact_time / dt,
-                    contact_time / 50.0
-                )));
+                return Err(CoreError::TimeStepTooCoarse {
+                    dt,
+                    contact_time,
+                    impact_speed,
+                });
             }
             dt
         }

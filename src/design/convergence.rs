@@ -437,11 +437,11 @@ pub fn measure(
     if spcs.len() < 2
         || spcs
             .iter()
-            .any(|s| s.is_nan() || *s < super::load::MIN_STEPS_PER_CONTACT)
+            .any(|s| s.is_nan() || *s < crate::core::limits::MIN_STEPS_PER_CONTACT)
     {
         return Err(ConvergenceError::Settings(format!(
             "give at least two steps-per-contact settings, each ≥ {} (got {:?})",
-            super::load::MIN_STEPS_PER_CONTACT,
+            crate::core::limits::MIN_STEPS_PER_CONTACT,
             settings.steps_per_contact
         )));
     }

@@ -22,9 +22,7 @@ use super::units::{
 pub const DEFAULT_GRAVITY: f64 = 9.81;
 /// Default relative radius spread [-].
 pub const DEFAULT_RADIUS_SPREAD: f64 = 0.1;
-/// Fewest time steps per contact a design may ask for (physics: ~50 for restitution errors of a
-/// few 1e-4).
-pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
+use crate::core::limits::MIN_STEPS_PER_CONTACT;
 /// The box must be at least this many mean grain diameters long.
 pub const MIN_BOX_DIAMETERS: f64 = 4.0;
 
@@ -760,7 +758,7 @@ fn validate_run(spec: &DesignSpec, ctx: &Ctx) -> Result<RunSettings, DesignError
         ));
     }
     let max_overlap = r.max_overlap.unwrap_or(1.0);
-    let geometric = crate::core::simulation::MAX_OVERLAP_GEOMETRIC;
+    let geometric = crate::core::limits::MAX_OVERLAP_GEOMETRIC;
     if !(max_overlap.is_finite() && max_overlap > 0.0 && max_overlap <= geometric) {
         return Err(invalid(
             ctx.name("run.max_overlap"),

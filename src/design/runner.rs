@@ -6,11 +6,13 @@ use std::time::Instant;
 use crate::core::container::Container;
 use crate::core::drive::Drive;
 use crate::core::init::{bed_height, random_bed, InitialState};
+use crate::core::limits::Limits;
 use crate::core::measure::Measurement;
 use crate::core::observe::{CycleRecord, CycleRecorder, Observer, VelocityField};
+use crate::core::record::StepRecord;
 use crate::core::restitution::hertz_max_compression;
 use crate::core::scene::{Model, Scene};
-use crate::core::simulation::{Limits, Simulation, StepRecord};
+use crate::core::simulation::Simulation;
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 use crate::core::CoreError;
 
@@ -92,7 +94,7 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
         seed: design.run.seed,
     };
     // Pre-flight 0: the grains must fit the box when scattered for the start.
-    random_bed(&container, &initial)?;
+    random_bed(&container, &initial).map_err(with_keys)?;
     let fall = (2.0 * design.gravity * region).sqrt();
     let impact = drive
         .velocity_amplitude()
@@ -106,7 +108,8 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
         design.run.steps_per_contact,
         design.run.dt,
         drive.period(),
-    )?;
+    )
+    .map_err(with_keys)?;
     // Pre-flight 1: the compression of the planned impacts must stay within run.max_overlap.
     let m_min = crate::core::particles::sphere_mass(r_min, d.density);
     let xi_pair = hertz_max_compression(d.grain_law.y_star, 0.5 * r_min, 0.5 * m_min, 2.0 * impact);
@@ -126,7 +129,7 @@ pub fn plan(design: &Design) -> Result<RunPlan, CoreError> {
             if d.softening != 1.0 { format!(", softened by {}", d.softening) } else { String::new() },
             2.0 * impact * k_ok.powf(1.25),
             if d.softening > 1.0 { " or less softening" } else { "" },
-            crate::core::simulation::MAX_OVERLAP_GEOMETRIC
+            crate::core::limits::MAX_OVERLAP_GEOMETRIC
         )));
     }
     // Pre-flight 2: the step count must stay within run.max_steps.
@@ -196,6 +199,18 @@ fn duration(seconds: f64) -> String {
     } else {
         format!("{:.0} days", seconds / 86400.0)
     }
+}
+
+/// A refusal of the core with the design key that sets what it names.
+fn with_keys(e: CoreError) -> CoreError {
+    let key = match &e {
+        CoreError::TooFewStepsPerContact { .. } => "run.steps_per_contact",
+        CoreError::TimeStepTooCoarse { .. } => "run.dt",
+        CoreError::BoxTooShort { .. } => "damper.box_length",
+        CoreError::BedDoesNotFit { .. } => "damper.grains",
+        _ => return e,
+    };
+    CoreError::Refused(format!("{key}: {e}"))
 }
 
 /// The next of 1, 2, 5, 10, 20, 50, … at or above `x`.

@@ -22,11 +22,12 @@
 
 use granular_damper::core::container::Container;
 use granular_damper::core::drive::Drive;
+use granular_damper::core::limits::Limits;
 use granular_damper::core::material::ContactLaw;
 use granular_damper::core::math::Vec2;
 use granular_damper::core::particles::Particles;
 use granular_damper::core::scene::{Model, Scene};
-use granular_damper::core::simulation::{Limits, Simulation};
+use granular_damper::core::simulation::Simulation;
 
 /// Where a contact ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
