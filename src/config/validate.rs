@@ -12,7 +12,7 @@ use crate::config::error::{conflict, invalid, DesignError};
 use crate::config::materials;
 use crate::config::overrides::Origins;
 use crate::config::spec::{BoxHeight, DesignSpec};
-use crate::core::timestep::MIN_STEPS_PER_CONTACT;
+use crate::core::limits::MIN_STEPS_PER_CONTACT;
 
 /// Default gravitational acceleration [m/s²].
 pub const DEFAULT_GRAVITY: f64 = 9.81;
@@ -355,7 +355,7 @@ fn validate_run(spec: &DesignSpec, ctx: &Origins) -> Result<RunSettings, DesignE
         ));
     }
     let max_overlap = r.max_overlap.unwrap_or(1.0);
-    let geometric = crate::core::simulation::MAX_OVERLAP_GEOMETRIC;
+    let geometric = crate::core::limits::MAX_OVERLAP_GEOMETRIC;
     if !(max_overlap.is_finite() && max_overlap > 0.0 && max_overlap <= geometric) {
         return Err(invalid(
             ctx.name("run.max_overlap"),
