@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::core::CoreError;
-use granular_damper::run as runner;
+use granular_damper::run::{self as runner, RunError};
 
 /// What happened to a case.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -226,7 +226,8 @@ fn run_case(c: &Case) -> Row {
     let mut failures = Vec::new();
     let t0 = Instant::now();
     let (outcome, detail) = match runner::plan(&d) {
-        Err(CoreError::Refused(msg)) => {
+        Err(e) if e.is_refusal() => {
+            let msg = e.to_string();
             if !["raise", "Soften", "Lower", "use fewer"]
                 .iter()
                 .any(|w| msg.contains(w))
@@ -288,12 +289,15 @@ fn run_case(c: &Case) -> Row {
                     ),
                 )
             }
-            Err(CoreError::Unstable {
-                step,
-                time,
-                grain,
-                cause,
-                ..
+            Err(RunError::Stopped {
+                source:
+                    CoreError::Unstable {
+                        step,
+                        time,
+                        grain,
+                        cause,
+                        ..
+                    },
             }) => {
                 let advice = cause.remedy().describe(plan.timestep.dt, d.run.max_overlap);
                 if cause.to_string().is_empty()

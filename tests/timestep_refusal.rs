@@ -2,8 +2,7 @@
 //! stable step in the message; the automatic step gives the requested steps per contact.
 mod common;
 
-use granular_damper::core::CoreError;
-use granular_damper::run as runner;
+use granular_damper::run::{self as runner, RunError};
 
 #[test]
 fn automatic_dt_gives_the_requested_steps_per_contact() {
@@ -26,7 +25,8 @@ fn coarse_explicit_dt_is_refused_with_the_stable_step() {
     let t_c = runner::plan(&d).unwrap().timestep.contact_time;
     d.run.dt = Some(t_c / 10.0);
     match runner::plan(&d) {
-        Err(CoreError::Refused(msg)) => {
+        Err(e @ RunError::Setting { .. }) => {
+            let msg = e.to_string();
             assert!(
                 msg.contains("run.dt")
                     && msg.contains("steps per contact")

@@ -36,10 +36,10 @@ use serde::Serialize;
 use crate::config::design::{
     fill_fraction, mean_disk_area, Design, Objective, RANDOM_CLOSE_PACKING_2D,
 };
-use crate::core::CoreError;
 use crate::design::tune::{self, Stage, TuneProblem, Variable};
 use crate::format::{value_error, with_error};
 use crate::physics::regime::{classify, Classification, Regime};
+use crate::run::RunError;
 use crate::run::{self, Progress, RunOutput};
 use crate::stats;
 
@@ -83,8 +83,8 @@ pub enum JobError {
     Run {
         /// Which run.
         label: String,
-        /// The core's error.
-        source: CoreError,
+        /// Why it was refused or stopped.
+        source: RunError,
     },
     /// The tuner failed for a reason of its own.
     #[error("tuner: {0}")]

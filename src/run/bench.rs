@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use crate::core::simulation::Simulation;
-use crate::core::CoreError;
+use crate::run::RunError;
 
 use crate::config::design::Design;
 use crate::run::{initial_scene, plan};
@@ -110,7 +110,7 @@ pub fn run_scene(
     scene: &BenchScene,
     steps: u64,
     warmup_cycles: Option<usize>,
-) -> Result<BenchResult, CoreError> {
+) -> Result<BenchResult, RunError> {
     let p = plan(&scene.design)?;
     let mut state = initial_scene(&p)?;
     let mut sim = Simulation::new(p.model, p.timestep.dt, &state, p.limits)?;

@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use crate::core::measure::Measurement;
-use crate::core::CoreError;
+use crate::run::RunError;
 
 use crate::config::design::Design;
 use crate::run::{self, Progress};
@@ -179,8 +179,8 @@ pub enum ConvergenceError {
     Run {
         /// The setting.
         steps_per_contact: f64,
-        /// The core's error.
-        source: CoreError,
+        /// Why it was refused or stopped.
+        source: RunError,
     },
 }
 

@@ -1,0 +1,201 @@
+//! Why a design point was refused before it started, or stopped while it ran. The core speaks of
+//! physics (a finer time step, stiffer grains); this layer knows the design file and names its
+//! keys (`run.steps_per_contact`, `run.max_overlap`, `run.max_steps`, …).
+
+use crate::core::error::Remedy;
+use crate::core::limits::MAX_OVERLAP_GEOMETRIC;
+use crate::core::CoreError;
+use crate::format::duration;
+
+use super::plan::NOMINAL_PARTICLE_STEPS_PER_SECOND;
+
+/// Why a run was refused or stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    /// Refused before the start: the core cannot run a setting; `key` is the design key that
+    /// sets it.
+    #[error("{key}: {source}")]
+    Setting {
+        /// The design key (`run.dt`, `run.steps_per_contact`, `damper.box_length`, …).
+        key: &'static str,
+        /// The core's refusal.
+        source: CoreError,
+    },
+    /// Refused before the start: the planned impacts would compress the grains past
+    /// `run.max_overlap`.
+    #[error("{0}")]
+    Overlap(OverlapRefusal),
+    /// Refused before the start: the run needs more steps than `run.max_steps`.
+    #[error("{0}")]
+    StepBudget(StepBudgetRefusal),
+    /// Stopped while running by a guard of the core (or by an observer).
+    #[error("{source}{}", design_advice(source))]
+    Stopped {
+        /// The core's error, with step, time, grain and cause.
+        source: CoreError,
+    },
+    /// The measured cycles dissipated no energy: there is nothing to measure.
+    #[error(
+        "no energy was dissipated in the measured cycles: nothing to measure (is the box shaken?)"
+    )]
+    NothingDissipated,
+}
+
+impl RunError {
+    /// Whether the run was refused before it started (a plan that cannot run), rather than
+    /// stopped while running.
+    pub fn is_refusal(&self) -> bool {
+        matches!(
+            self,
+            RunError::Setting { .. } | RunError::Overlap(_) | RunError::StepBudget(_)
+        )
+    }
+
+    /// A refusal of the core at planning, with the design key that sets what it names.
+    pub(crate) fn setting(source: CoreError) -> RunError {
+        let key = match &source {
+            CoreError::TooFewStepsPerContact { .. } => "run.steps_per_contact",
+            CoreError::TimeStepTooCoarse { .. } => "run.dt",
+            CoreError::InvalidTimeStep { .. } => "run.dt",
+            CoreError::BoxTooShort { .. } => "damper.box_length",
+            CoreError::BedDoesNotFit { .. } => "damper.grains",
+            _ => return RunError::Stopped { source },
+        };
+        RunError::Setting { key, source }
+    }
+}
+
+impl From<CoreError> for RunError {
+    /// A core error while running.
+    fn from(source: CoreError) -> Self {
+        RunError::Stopped { source }
+    }
+}
+
+/// The design keys that apply the core's remedy of an instability (empty for other errors).
+fn design_advice(e: &CoreError) -> &'static str {
+    match e.remedy() {
+        Some(Remedy::FinerTimeStep) => {
+            " In the design: raise run.steps_per_contact (or give a smaller run.dt)."
+        }
+        Some(Remedy::StifferOrGentler) => {
+            " In the design: stiffer grains or a smaller damper.softening, or a gentler drive; \
+             run.max_overlap sets where a run stops."
+        }
+        None => "",
+    }
+}
+
+/// The pre-flight estimate of the compression of the planned impacts, above `run.max_overlap`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OverlapRefusal {
+    /// The planned impact speed [m/s] (twice the largest of Aω, 3 × the initial rms speed and
+    /// the fall speed).
+    pub impact_speed: f64,
+    /// Radius of the smallest grains [m].
+    pub r_min: f64,
+    /// The smaller of the grain and wall `Y*` [Pa].
+    pub y_star: f64,
+    /// The softening factor of the design.
+    pub softening: f64,
+    /// Estimated compression over the radius.
+    pub estimate: f64,
+    /// `run.max_overlap`.
+    pub limit: f64,
+}
+
+impl std::fmt::Display for OverlapRefusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (impact, r_min, estimate, limit) =
+            (self.impact_speed, self.r_min, self.estimate, self.limit);
+        let k_ok = limit / estimate; // ξ ∝ (v²/Y*)^{2/5}
+        write!(
+            f,
+            "the grains would leave the contact model: at the planned impact speed of {impact:.3} m/s (twice the largest of Aω, \
+             3 × the initial rms speed and the fall speed) a head-on Hertz collision of the smallest grains (radius {r_min:.3e} m, \
+             Y* = {:.3e} Pa{}) compresses them by about {estimate:.2} of their radius, above run.max_overlap = {limit}. \
+             Lower Aω (and run.initial_speed) so that the impact speed is at most about {:.3} m/s, use stiffer grains{}, \
+             or (outside the Hertz range, at your risk) raise run.max_overlap (at most {})",
+            self.y_star,
+            if self.softening != 1.0 {
+                format!(", softened by {}", self.softening)
+            } else {
+                String::new()
+            },
+            impact * k_ok.powf(1.25),
+            if self.softening > 1.0 {
+                " or less softening"
+            } else {
+                ""
+            },
+            MAX_OVERLAP_GEOMETRIC
+        )
+    }
+}
+
+/// A run longer than `run.max_steps`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepBudgetRefusal {
+    /// The planned time step [s].
+    pub dt: f64,
+    /// Its steps per contact.
+    pub steps_per_contact: f64,
+    /// The contact time it resolves [s].
+    pub contact_time: f64,
+    /// The impact speed of that contact [m/s].
+    pub impact_speed: f64,
+    /// The smaller of the grain and wall `Y*` [Pa].
+    pub y_star: f64,
+    /// Cycles of the run (discarded and averaged).
+    pub cycles: u64,
+    /// Steps per driving cycle.
+    pub steps_per_cycle: u64,
+    /// Steps the run needs.
+    pub planned: u64,
+    /// Grains.
+    pub grains: usize,
+    /// `run.max_steps`.
+    pub limit: u64,
+    /// The softening factor of the design.
+    pub softening: f64,
+}
+
+impl std::fmt::Display for StepBudgetRefusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (cycles, planned) = (self.cycles, self.planned);
+        let particle_steps = planned as f64 * self.grains as f64;
+        let k_more = (planned as f64 / self.limit as f64).powf(2.5);
+        write!(
+            f,
+            "too long for the step budget: this run needs dt <= {:.3e} s ({:.0} steps per contact of {:.3e} s at {:.3} m/s, \
+             Y* = {:.3e} Pa); at {:.0} steps per contact its {cycles} cycles of {} steps take about {planned:.3e} steps \
+             ({particle_steps:.2e} particle-steps, {} at ~{:.0e} particle-steps/s), above run.max_steps = {:.3e}. \
+             Soften the grains ([damper] softening = {}: dt grows as k^(2/5)), run fewer cycles, use fewer steps per \
+             contact (at least 20), or raise run.max_steps",
+            self.dt,
+            self.steps_per_contact,
+            self.contact_time,
+            self.impact_speed,
+            self.y_star,
+            self.steps_per_contact,
+            self.steps_per_cycle,
+            duration(particle_steps / NOMINAL_PARTICLE_STEPS_PER_SECOND),
+            NOMINAL_PARTICLE_STEPS_PER_SECOND,
+            self.limit as f64,
+            nice_up(self.softening * k_more),
+        )
+    }
+}
+
+/// The next of 1, 2, 5, 10, 20, 50, … at or above `x`.
+fn nice_up(x: f64) -> f64 {
+    let mut k = 1.0;
+    loop {
+        for m in [1.0, 2.0, 5.0] {
+            if k * m >= x {
+                return k * m;
+            }
+        }
+        k *= 10.0;
+    }
+}

@@ -1,0 +1,346 @@
+//! Running one planned design point: discard the transient, measure (averaging on towards a
+//! tolerance if one is set), and time it all. Progress and any further observers are plugged in
+//! from outside ([`run_observed`]).
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::core::measure::Measurement;
+use crate::core::observe::{CycleRecord, CycleRecorder, Observer, VelocityField};
+use crate::core::record::StepRecord;
+use crate::core::scene::Scene;
+use crate::core::simulation::Simulation;
+use crate::core::timestep::TimeStep;
+use crate::core::CoreError;
+
+use super::error::RunError;
+use super::plan::{initial_scene, RunPlan, FIELD_SAMPLES_PER_CYCLE};
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The figures over the measured cycles.
+    pub measurement: Measurement,
+    /// Every cycle, discarded ones first.
+    pub cycles: Vec<CycleRecord>,
+    /// The time step used.
+    pub timestep: TimeStep,
+    /// Steps taken.
+    pub steps: u64,
+    /// Grains simulated.
+    pub grains: usize,
+    /// Wall-clock time of the stepping [s].
+    pub wall_seconds: f64,
+    /// `grains × steps / wall_seconds`.
+    pub particle_steps_per_second: f64,
+    /// Neighbour-list rebuilds.
+    pub neighbor_builds: u64,
+    /// The velocity field, if sampled.
+    pub field: Option<VelocityField>,
+    /// The final state (the start of the next point in slow cooling).
+    pub final_scene: Scene,
+    /// The tolerance on the relative error of `b` the run averaged towards, if any.
+    pub tolerance: Option<f64>,
+    /// With a tolerance: whether `b_stderr / b` fell below it.
+    pub tolerance_met: Option<bool>,
+    /// Why the averaging stopped.
+    pub stopped_because: StopReason,
+}
+
+/// Why the averaging of a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// No tolerance: exactly `cycles_avg` cycles were averaged.
+    CyclesAvg,
+    /// The relative error of `b` fell below the tolerance.
+    ToleranceMet,
+    /// The budget of averaged cycles (`run.max_cycles`) was spent first.
+    MaxCycles,
+    /// The wall-clock budget (`run.max_wall_time`) was spent first.
+    MaxWallTime,
+    /// Another cycle would exceed the step budget (`run.max_steps`).
+    MaxSteps,
+}
+
+impl StopReason {
+    /// The name used in JSON and tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::CyclesAvg => "cycles_avg",
+            StopReason::ToleranceMet => "tolerance_met",
+            StopReason::MaxCycles => "max_cycles",
+            StopReason::MaxWallTime => "max_wall_time",
+            StopReason::MaxSteps => "max_steps",
+        }
+    }
+
+    /// In words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            StopReason::CyclesAvg => "averaged the cycles_avg cycles (no tolerance set)",
+            StopReason::ToleranceMet => "the relative error of b fell below the tolerance",
+            StopReason::MaxCycles => {
+                "budget of averaged cycles (run.max_cycles) spent before the tolerance was met"
+            }
+            StopReason::MaxWallTime => {
+                "wall-time budget (run.max_wall_time) spent before the tolerance was met"
+            }
+            StopReason::MaxSteps => {
+                "step budget (run.max_steps) spent before the tolerance was met"
+            }
+        }
+    }
+}
+
+/// How many more cycles to average: the `1/sqrt(n)` law predicts `n (r/tol)²` in all; at least
+/// one more, at most doubling what is there (the error estimate itself is noisy), within `room`.
+pub fn next_batch(measured: usize, rel_error: f64, tolerance: f64, room: usize) -> usize {
+    let n = measured.max(1) as f64;
+    let predicted = if rel_error.is_finite() {
+        (1.1 * n * (rel_error / tolerance).powi(2)).ceil() - n
+    } else {
+        n
+    };
+    (predicted.max(1.0).min(n) as usize).clamp(1, room.max(1))
+}
+
+/// Progress of a run, for a progress bar.
+pub trait Progress {
+    /// `done` of `total` steps are finished.
+    fn advance(&mut self, done: u64, total: u64);
+}
+
+impl Progress for () {
+    fn advance(&mut self, _: u64, _: u64) {}
+}
+
+/// Calls `progress` every `every` steps.
+struct Ticker<'a, P: Progress + ?Sized> {
+    progress: &'a mut P,
+    every: u64,
+    done: u64,
+    total: u64,
+}
+
+impl<P: Progress + ?Sized> Observer for Ticker<'_, P> {
+    fn observe(&mut self, _: &Scene, _: &StepRecord) -> Result<(), CoreError> {
+        self.done += 1;
+        if self.done.is_multiple_of(self.every) || self.done == self.total {
+            self.progress.advance(self.done, self.total);
+        }
+        Ok(())
+    }
+}
+
+/// Runs `plan` from `start` (or its random initial state): discards, then measures.
+pub fn run<P: Progress + ?Sized>(
+    plan: &RunPlan,
+    start: Option<Scene>,
+    progress: &mut P,
+) -> Result<RunOutput, RunError> {
+    run_observed(plan, start, progress, &mut ())
+}
+
+/// [`run`] with an observer of the caller's: it sees every step (discarded cycles included),
+/// after the run's own recorders, and may stop the run with an error. A trajectory writer or a
+/// snapshot taker plugs in here without a change to the runner.
+pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
+    plan: &RunPlan,
+    start: Option<Scene>,
+    progress: &mut P,
+    observer: &mut O,
+) -> Result<RunOutput, RunError> {
+    // A run that continues from a previous state (slow cooling) starts at full amplitude.
+    let mut model = plan.model;
+    if start.is_some() {
+        model.drive = model.drive.with_ramp(0.0);
+    }
+    let scene = match start {
+        Some(s) => Scene {
+            time: 0.0,
+            step: 0,
+            ..s
+        },
+        None => initial_scene(plan)?,
+    };
+    let grains = scene.particles.len();
+    let dt = plan.timestep.dt;
+    let sim = Simulation::new(model, dt, &scene, plan.limits).map_err(RunError::setting)?;
+    let total = plan.total_steps();
+    let recorder = CycleRecorder::new(
+        plan.steps_per_cycle,
+        dt,
+        *sim.last_record(),
+        plan.cycles_skip + plan.cycles_avg,
+    );
+    let mut run = Stepper {
+        plan,
+        sim,
+        scene,
+        recorder,
+        ticker: Ticker {
+            progress,
+            every: (total / 200).max(1),
+            done: 0,
+            total,
+        },
+        field: None,
+        observer,
+    };
+    let started = Instant::now();
+    run.discard()?;
+    run.field = plan.field.map(|(c, r, h)| {
+        let every = (plan.steps_per_cycle / FIELD_SAMPLES_PER_CYCLE).max(1);
+        VelocityField::new(c, r, plan.model.container.length, h, every)
+    });
+    run.average(plan.cycles_avg)?;
+    let (steps, stopped_because, tolerance_met) = run.average_to_tolerance(started)?;
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let Stepper {
+        sim,
+        scene,
+        recorder,
+        field,
+        ..
+    } = run;
+    let cycles = recorder.cycles;
+    let measurement = measure(plan, &cycles).ok_or(RunError::NothingDissipated)?;
+    Ok(RunOutput {
+        measurement,
+        cycles,
+        timestep: plan.timestep,
+        steps,
+        grains,
+        wall_seconds,
+        particle_steps_per_second: grains as f64 * steps as f64 / wall_seconds.max(1e-9),
+        neighbor_builds: sim.neighbor_builds(),
+        field,
+        final_scene: scene,
+        tolerance: plan.tolerance,
+        tolerance_met,
+        stopped_because,
+    })
+}
+
+/// The measurement over the cycles after the discarded ones.
+fn measure(plan: &RunPlan, cycles: &[CycleRecord]) -> Option<Measurement> {
+    Measurement::from_cycles(&cycles[plan.cycles_skip.min(cycles.len())..])
+}
+
+/// A run in progress: the simulation, its state and everything that watches it.
+struct Stepper<'a, 'p, P: Progress + ?Sized, O: Observer + ?Sized> {
+    plan: &'a RunPlan,
+    sim: Simulation,
+    scene: Scene,
+    recorder: CycleRecorder,
+    ticker: Ticker<'p, P>,
+    field: Option<VelocityField>,
+    observer: &'a mut O,
+}
+
+impl<P: Progress + ?Sized, O: Observer + ?Sized> Stepper<'_, '_, P, O> {
+    /// The discarded cycles (no velocity field yet).
+    fn discard(&mut self) -> Result<(), RunError> {
+        let steps = self.plan.steps_per_cycle * self.plan.cycles_skip as u64;
+        let watch = &mut (&mut self.recorder, (&mut self.ticker, &mut *self.observer));
+        Ok(self.sim.run(&mut self.scene, steps, watch)?)
+    }
+
+    /// Averages `cycles` more cycles, continuing the same simulation.
+    fn average(&mut self, cycles: usize) -> Result<(), RunError> {
+        let steps = self.plan.steps_per_cycle * cycles as u64;
+        let (sim, scene) = (&mut self.sim, &mut self.scene);
+        let (recorder, ticker, observer) =
+            (&mut self.recorder, &mut self.ticker, &mut *self.observer);
+        match self.field.as_mut() {
+            Some(f) => sim.run(scene, steps, &mut (recorder, (ticker, (f, observer)))),
+            None => sim.run(scene, steps, &mut (recorder, (ticker, observer))),
+        }?;
+        Ok(())
+    }
+
+    /// With a tolerance, keeps averaging in batches until the relative error of `b` is below it
+    /// or a budget is spent. Returns the steps taken, why it stopped and whether it met it.
+    fn average_to_tolerance(
+        &mut self,
+        started: Instant,
+    ) -> Result<(u64, StopReason, Option<bool>), RunError> {
+        let plan = self.plan;
+        let mut steps = plan.total_steps();
+        let mut measured = plan.cycles_avg;
+        let Some(tol) = plan.tolerance else {
+            return Ok((steps, StopReason::CyclesAvg, None));
+        };
+        loop {
+            let rel = measure(plan, &self.recorder.cycles)
+                .and_then(|m| m.b_stderr.map(|e| e / m.b.abs()))
+                .unwrap_or(f64::INFINITY);
+            if rel < tol {
+                return Ok((steps, StopReason::ToleranceMet, Some(true)));
+            }
+            if measured >= plan.max_cycles {
+                return Ok((steps, StopReason::MaxCycles, Some(false)));
+            }
+            if plan
+                .max_wall_time
+                .is_some_and(|w| started.elapsed().as_secs_f64() >= w)
+            {
+                return Ok((steps, StopReason::MaxWallTime, Some(false)));
+            }
+            let room_steps = plan.max_steps.saturating_sub(steps) / plan.steps_per_cycle.max(1);
+            if room_steps == 0 {
+                return Ok((steps, StopReason::MaxSteps, Some(false)));
+            }
+            let room = (plan.max_cycles - measured).min(room_steps as usize);
+            let more = next_batch(measured, rel, tol, room);
+            self.ticker.total += plan.steps_per_cycle * more as u64;
+            self.average(more)?;
+            measured += more;
+            steps += plan.steps_per_cycle * more as u64;
+        }
+    }
+}
+
+/// Overlap (fraction of the radius) above which the Hertz law is outside its range.
+pub const OVERLAP_WARNING: f64 = 0.1;
+/// Energy-balance error above which a run is flagged.
+pub const BALANCE_WARNING: f64 = 0.01;
+
+impl RunOutput {
+    /// Warnings a run's numbers deserve, in words: unsteady, overlaps outside the Hertz range,
+    /// a missed tolerance, a poor energy balance. Shown wherever the numbers are.
+    pub fn warnings(&self) -> Vec<String> {
+        let out = self;
+        let m = &out.measurement;
+        let mut w: Vec<String> = m
+            .unsteady_reasons
+            .iter()
+            .map(|r| format!("not steady: {r}"))
+            .collect();
+        if m.max_overlap_ratio > OVERLAP_WARNING {
+            w.push(format!(
+                "grains were compressed by up to {:.0} % of their radius: the Hertz contact model is meant for small overlaps (< {:.0} %); \
+                 the numbers at this drive are outside its range",
+                100.0 * m.max_overlap_ratio,
+                100.0 * OVERLAP_WARNING
+            ));
+        }
+        if out.tolerance_met == Some(false) {
+            w.push(format!(
+                "b has a relative error of {:.1} %, above the tolerance {:.1} %: {}",
+                100.0 * m.b_stderr.map_or(f64::NAN, |e| e / m.b.abs()),
+                100.0 * out.tolerance.unwrap_or(f64::NAN),
+                out.stopped_because.describe()
+            ));
+        }
+        if m.energy_balance_rel_error > BALANCE_WARNING {
+            w.push(format!(
+                "the two measurements of the dissipated power disagree by {:.2} %: raise steps_per_contact",
+                100.0 * m.energy_balance_rel_error
+            ));
+        }
+        w
+    }
+}
