@@ -290,7 +290,7 @@ fn run_case(c: &Case) -> Row {
                 )
             }
             Err(RunError::Stopped {
-                source:
+                core:
                     CoreError::Unstable {
                         step,
                         time,

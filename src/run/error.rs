@@ -14,12 +14,12 @@ use super::plan::NOMINAL_PARTICLE_STEPS_PER_SECOND;
 pub enum RunError {
     /// Refused before the start: the core cannot run a setting; `key` is the design key that
     /// sets it.
-    #[error("{key}: {source}")]
+    #[error("{key}: {core}")]
     Setting {
         /// The design key (`run.dt`, `run.steps_per_contact`, `damper.box_length`, …).
         key: &'static str,
         /// The core's refusal.
-        source: CoreError,
+        core: CoreError,
     },
     /// Refused before the start: the planned impacts would compress the grains past
     /// `run.max_overlap`.
@@ -29,10 +29,10 @@ pub enum RunError {
     #[error("{0}")]
     StepBudget(StepBudgetRefusal),
     /// Stopped while running by a guard of the core (or by an observer).
-    #[error("{source}{}", design_advice(source))]
+    #[error("{core}{}", design_keys(core))]
     Stopped {
         /// The core's error, with step, time, grain and cause.
-        source: CoreError,
+        core: CoreError,
     },
     /// The measured cycles dissipated no energy: there is nothing to measure.
     #[error(
@@ -52,35 +52,35 @@ impl RunError {
     }
 
     /// A refusal of the core at planning, with the design key that sets what it names.
-    pub(crate) fn setting(source: CoreError) -> RunError {
-        let key = match &source {
+    pub(crate) fn setting(core: CoreError) -> RunError {
+        let key = match &core {
             CoreError::TooFewStepsPerContact { .. } => "run.steps_per_contact",
             CoreError::TimeStepTooCoarse { .. } => "run.dt",
             CoreError::InvalidTimeStep { .. } => "run.dt",
             CoreError::BoxTooShort { .. } => "damper.box_length",
             CoreError::BedDoesNotFit { .. } => "damper.grains",
-            _ => return RunError::Stopped { source },
+            _ => return RunError::Stopped { core },
         };
-        RunError::Setting { key, source }
+        RunError::Setting { key, core }
     }
 }
 
 impl From<CoreError> for RunError {
     /// A core error while running.
-    fn from(source: CoreError) -> Self {
-        RunError::Stopped { source }
+    fn from(core: CoreError) -> Self {
+        RunError::Stopped { core }
     }
 }
 
 /// The design keys that apply the core's remedy of an instability (empty for other errors).
-fn design_advice(e: &CoreError) -> &'static str {
+fn design_keys(e: &CoreError) -> &'static str {
     match e.remedy() {
         Some(Remedy::FinerTimeStep) => {
-            " In the design: raise run.steps_per_contact (or give a smaller run.dt)."
+            " In the design file: raise run.steps_per_contact (or give a smaller run.dt)."
         }
         Some(Remedy::StifferOrGentler) => {
-            " In the design: stiffer grains or a smaller damper.softening, or a gentler drive; \
-             run.max_overlap sets where a run stops."
+            " In the design file: the grains are damper.grains.material and damper.softening, \
+             the drive [mechanism], the overlap limit run.max_overlap."
         }
         None => "",
     }
