@@ -4,10 +4,11 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use granular_damper::config::design::{Objective, TuneVariable};
+use granular_damper::config::design::TuneVariable;
 use granular_damper::config::materials::{preset, reduced_modulus};
 use granular_damper::config::units::{parse_cli_quantity, parse_quantity, Kind};
 use granular_damper::config::{load_design, parse_design, Design, DesignError, Overrides};
+use granular_damper::physics::objective::Objective;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use granular_damper::config::{parse_design, Overrides};
-use granular_damper::design::job::{
-    self as sizing, apply_mass_budget, design_at, Hooks, JobSettings, RunRecord,
-};
+use granular_damper::design::job::{self as sizing, Hooks, JobSettings};
+use granular_damper::design::outcome::{self, RunRecord};
+use granular_damper::design::variants::{apply_mass_budget, design_at};
 use granular_damper::run as runner;
 
 /// 20 Hz, Aω = 1 m/s (convective fluid), paper grains of 5 mm in a closed 10 × 8 cm box, 6 + 8
@@ -52,7 +52,7 @@ fn write_design(dir: &Path, text: &str) -> PathBuf {
 fn quiet_hooks_run(
     design: &granular_damper::config::Design,
     settings: &JobSettings,
-) -> sizing::DesignOutcome {
+) -> outcome::DesignOutcome {
     let mut log = |_: &str| {};
     let mut on_run = |_: &str| -> Box<dyn runner::Progress> { Box::new(()) };
     sizing::run_job(
@@ -95,7 +95,7 @@ max_simulations = 10"#,
         let plan = runner::plan(&d).unwrap();
         let out = runner::run(&plan, None, &mut ()).unwrap();
         let rec = RunRecord::new("scan", &d, &out);
-        scan.push((fill, rec.b, rec.b_stderr.unwrap_or(0.0)));
+        scan.push((fill, rec.b(), rec.b_stderr().unwrap_or(0.0)));
     }
     let best = scan
         .iter()

@@ -8,7 +8,8 @@ use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
 use crate::config::load_design;
-use crate::design::job::{self, Hooks, JobError, JobSettings};
+use crate::design::error::JobError;
+use crate::design::job::{self, Hooks, JobSettings};
 use crate::report::design_report;
 use crate::run::Progress;
 

@@ -211,10 +211,10 @@ pub fn summary_table(records: &[PointRecord]) -> Table {
     for r in records {
         let (b, err, bal, steady) = match r.status {
             Status::Ok => (
-                o(r.b, &|x| format!("{x:.4}")),
-                o(r.b_stderr, &|x| format!("{x:.4}")),
-                o(r.energy_balance_rel_error, &|x| format!("{x:.1e}")),
-                r.steady.map_or("–".into(), |s| {
+                o(r.figures.b, &|x| format!("{x:.4}")),
+                o(r.figures.b_stderr, &|x| format!("{x:.4}")),
+                o(r.figures.energy_balance_rel_error, &|x| format!("{x:.1e}")),
+                r.figures.steady.map_or("–".into(), |s| {
                     if s {
                         "yes".to_string()
                     } else {

@@ -8,6 +8,7 @@ use serde::Deserialize;
 
 use crate::core::material::ContactLaw;
 use crate::format::shortest as num;
+use crate::physics::objective::Objective;
 use crate::physics::operating::{self, OperatingPoint};
 
 /// Packing fraction φ of a random close packing of 2D polydisperse disks, used for the bed
@@ -139,32 +140,6 @@ impl TuneVariable {
     /// Whether the box length is tuned.
     pub fn tunes_length(self) -> bool {
         matches!(self, TuneVariable::BoxLength | TuneVariable::Both)
-    }
-}
-
-/// What the tuner maximises.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Objective {
-    /// Dissipated power averaged over a cycle [W].
-    Power,
-    /// The paper's effective damping parameter `b` [1/s].
-    B,
-    /// Equivalent viscous coefficient `c_eq = P / ⟨v_box²⟩` [N·s/m].
-    CEq,
-    /// Added damping ratio `ζ = c_eq / (2 M ω)` [-]; needs the modal mass `M`.
-    Zeta,
-}
-
-impl Objective {
-    /// The name as written in a design file.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Objective::Power => "power",
-            Objective::B => "b",
-            Objective::CEq => "c_eq",
-            Objective::Zeta => "zeta",
-        }
     }
 }
 

@@ -7,10 +7,11 @@ use std::path::PathBuf;
 
 use serde::de::{self, Deserialize, Deserializer, MapAccess, Visitor};
 
-use crate::config::design::{Objective, TuneVariable};
+use crate::config::design::TuneVariable;
 use crate::config::units::{
     Acceleration, Density, Frequency, Length, Mass, Pressure, Rate, Time, Velocity, Viscosity,
 };
+use crate::physics::objective::Objective;
 
 /// A whole design file.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]

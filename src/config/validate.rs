@@ -420,7 +420,6 @@ fn validate_tune(
     ctx: &Origins,
 ) -> Result<Option<TuneSettings>, DesignError> {
     let Some(t) = &spec.tune else { return Ok(None) };
-    use crate::config::design::Objective;
     if t.variable.tunes_fill() && damper.box_height.is_none() {
         return Err(invalid(
             "tune.variable",
@@ -495,10 +494,10 @@ fn validate_tune(
             Some((lo, hi))
         }
     };
-    if t.objective == Objective::Zeta && mechanism.modal_mass.is_none() {
+    if t.objective.needs_modal_mass() && mechanism.modal_mass.is_none() {
         return Err(invalid(
             "tune.objective",
-            "\"zeta\"",
+            format!("\"{}\"", t.objective),
             "the added damping ratio ζ = c_eq/(2 M ω) needs mechanism.modal_mass; without it use power, b or c_eq",
         ));
     }

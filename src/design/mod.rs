@@ -1,4 +1,7 @@
-//! The sizing job behind `damper design`: the tuner and the job that places, confirms, tunes and
-//! checks a damper.
+//! The sizing job behind `damper design`: the tuner (which knows nothing of the simulation), the
+//! design variants it explores, the job in four steps and its outcome.
+pub mod error;
 pub mod job;
+pub mod outcome;
 pub mod tune;
+pub mod variants;

@@ -12,7 +12,7 @@ use super::charts::{
     Scale, Series, XyChart,
 };
 use crate::config::design::Design;
-use crate::design::job::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
+use crate::design::outcome::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
 use crate::physics::operating::{self, OperatingPoint};
 use crate::physics::regime::{classify, Calibration};
@@ -274,7 +274,7 @@ fn run_rows(runs: &[&RunRecord], zeta: bool) -> Vec<Vec<String>> {
             let mut row = vec![
                 r.label.clone(),
                 r.grains.to_string(),
-                fmt(r.b, r.b_stderr),
+                fmt(r.b(), r.b_stderr()),
                 fmt(r.power, r.power_stderr),
                 fmt(r.c_eq, r.c_eq_stderr),
             ];
@@ -282,9 +282,13 @@ fn run_rows(runs: &[&RunRecord], zeta: bool) -> Vec<Vec<String>> {
                 row.push(fmt(r.zeta.unwrap_or(f64::NAN), r.zeta_stderr));
             }
             row.extend([
-                format!("{:.1e}", r.energy_balance_rel_error),
-                format!("{:.3}", r.max_overlap_ratio),
-                if r.steady { "yes".into() } else { "no".into() },
+                format!("{:.1e}", r.energy_balance_rel_error()),
+                format!("{:.3}", r.max_overlap_ratio()),
+                if r.steady() {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
                 format!("{:.2e}", r.dt),
                 r.steps.to_string(),
                 secs(r.wall_seconds),
@@ -898,7 +902,7 @@ fn robustness_chart(o: &DesignOutcome) -> XyChart {
         .runs
         .iter()
         .take(n)
-        .map(|r| r.objective(objective_of(o)))
+        .map(|r| r.objective(o.objective))
         .collect();
     let b0 = base.iter().map(|x| x.0).sum::<f64>() / base.len().max(1) as f64;
     let e0 = if base.iter().all(|x| x.1.is_some()) {
@@ -969,16 +973,6 @@ fn robustness_chart(o: &DesignOutcome) -> XyChart {
     c
 }
 
-fn objective_of(o: &DesignOutcome) -> crate::config::design::Objective {
-    use crate::config::design::Objective;
-    match o.objective.as_str() {
-        "power" => Objective::Power,
-        "b" => Objective::B,
-        "zeta" => Objective::Zeta,
-        _ => Objective::CEq,
-    }
-}
-
 fn error_chart(o: &DesignOutcome) -> XyChart {
     let mut c = XyChart::new(
         format!(
@@ -1012,7 +1006,7 @@ fn error_chart(o: &DesignOutcome) -> XyChart {
         for k in 2..=p.runs.len() {
             let runs = &p.runs[..k];
             let (v, e): (Vec<f64>, Vec<Option<f64>>) =
-                runs.iter().map(|r| (r.b, r.b_stderr)).unzip();
+                runs.iter().map(|r| (r.b(), r.b_stderr())).unzip();
             if let Some(est) = Estimate::combine(&v, &e) {
                 if let Some(err) = est.err {
                     let t: f64 = runs

@@ -377,7 +377,7 @@ pub fn velocity_fields(records: &[PointRecord]) -> Panel {
                     format!(
                         "{letter}) Aω = {} cm/s{}",
                         sig(100.0 * v, 3),
-                        if r.steady == Some(false) {
+                        if r.figures.steady == Some(false) {
                             " (unsteady)"
                         } else {
                             ""
@@ -883,7 +883,7 @@ pub fn readme(
                 "   * Aω = {} cm/s: {} cooling, {}",
                 sig(100.0 * v, 3),
                 r.protocol.as_str(),
-                if r.steady == Some(false) {
+                if r.figures.steady == Some(false) {
                     "not steady"
                 } else {
                     "steady"

@@ -5,7 +5,7 @@ use serde_json::json;
 
 use crate::config::design::Design;
 use crate::run::bench::{BenchResult, BenchScene};
-use crate::run::RunOutput;
+use crate::run::{Figures, RunOutput};
 
 /// Warnings a run's numbers deserve, in words (see [`RunOutput::warnings`]).
 pub fn warnings(out: &RunOutput) -> Vec<String> {
@@ -196,27 +196,16 @@ fn gamma(design: &Design) -> f64 {
 pub fn simulation_json(design: &Design, out: &RunOutput) -> serde_json::Value {
     let m = &out.measurement;
     let g = gamma(design);
-    json!({
+    let mut v = json!({
         "design": design.name,
         "frequency": design.mechanism.frequency,
         "amplitude": design.mechanism.amplitude,
         "velocity_amplitude": design.operating_point().velocity_amplitude(),
         "gamma": if g.is_finite() { json!(g) } else { json!(null) },
-        "b": m.b,
-        "b_stderr": m.b_stderr,
-        "b_box_frame": m.b_box_frame,
-        "power_contacts": m.power_contacts,
-        "power_contacts_stderr": m.power_contacts_stderr,
         "power_channels": m.channels,
-        "power_walls": m.power_walls,
         "energy_change_rate": m.energy_change_rate,
-        "energy_balance_rel_error": m.energy_balance_rel_error,
         "sum_mv2": m.sum_mv2,
         "sum_mv2_drift": m.sum_mv2_drift,
-        "steady": m.steady,
-        "unsteady_reasons": m.unsteady_reasons,
-        "max_overlap_ratio": m.max_overlap_ratio,
-        "max_convective_speed": out.field.as_ref().map(|f| f.max_speed()),
         "warnings": warnings(out),
         "cycles_avg": m.cycles,
         "dt": out.timestep.dt,
@@ -233,7 +222,14 @@ pub fn simulation_json(design: &Design, out: &RunOutput) -> serde_json::Value {
         "softening": design.damper.softening,
         "y_star": design.damper.grain_law.y_star,
         "y_star_unsoftened": design.damper.grain_law_unsoftened.y_star,
-    })
+    });
+    // The measured figures, with the keys of every run record (`b`, `b_stderr`, …).
+    if let (Some(obj), Ok(serde_json::Value::Object(figures))) =
+        (v.as_object_mut(), serde_json::to_value(Figures::of(out)))
+    {
+        obj.extend(figures);
+    }
+    v
 }
 
 /// The benchmark table.

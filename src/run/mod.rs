@@ -5,6 +5,7 @@ pub mod bench;
 mod error;
 mod plan;
 mod point;
+mod record;
 
 pub use error::{OverlapRefusal, RunError, StepBudgetRefusal};
 pub use plan::{
@@ -14,3 +15,4 @@ pub use point::{
     next_batch, run, run_observed, Progress, RunOutput, StopReason, BALANCE_WARNING,
     OVERLAP_WARNING,
 };
+pub use record::Figures;

@@ -87,12 +87,12 @@ pub fn quality(r: &PointRecord) -> Quality {
     if r.status == Status::Failed {
         return Quality::Failed(r.error.clone().unwrap_or_else(|| "failed".into()));
     }
-    match r.b {
+    match r.figures.b {
         Some(b) if b.is_finite() && b > 0.0 => {}
         _ => return Quality::Failed("no positive b measured".into()),
     }
-    let unsteady = r.steady == Some(false);
-    let overlap = r.max_overlap_ratio.filter(|&o| o > OVERLAP_LIMIT);
+    let unsteady = r.figures.steady == Some(false);
+    let overlap = r.figures.max_overlap_ratio.filter(|&o| o > OVERLAP_LIMIT);
     if unsteady || overlap.is_some() {
         Quality::Flagged { unsteady, overlap }
     } else {
@@ -272,10 +272,10 @@ pub fn paper_points(
             b: if matches!(quality, Quality::Failed(_)) {
                 None
             } else {
-                r.b
+                r.figures.b
             },
-            b_stderr: r.b_stderr,
-            v_max: r.max_convective_speed.filter(|v| v.is_finite()),
+            b_stderr: r.figures.b_stderr,
+            v_max: r.figures.max_convective_speed.filter(|v| v.is_finite()),
             quality,
         });
     }

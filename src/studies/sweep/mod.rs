@@ -50,7 +50,7 @@ use crate::core::math::Vec2;
 use crate::core::observe::VelocityField;
 use crate::core::particles::Particles;
 use crate::core::scene::Scene;
-use crate::run::{self, Progress};
+use crate::run::{self, Figures, Progress};
 
 /// The version of the tool, written into every results line.
 pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -732,29 +732,9 @@ pub struct PointRecord {
     pub status: Status,
     /// Why it failed.
     pub error: Option<String>,
-    /// Effective damping parameter `b` [1/s] (lab frame).
-    pub b: Option<f64>,
-    /// Standard error of `b` [1/s].
-    pub b_stderr: Option<f64>,
-    /// `b` with velocities relative to the box [1/s].
-    pub b_box_frame: Option<f64>,
-    /// Dissipated power from the contacts [W].
-    pub power_contacts: Option<f64>,
-    /// Its standard error [W].
-    pub power_contacts_stderr: Option<f64>,
-    /// Power injected by the walls [W].
-    pub power_walls: Option<f64>,
-    /// `|P_walls − dE/dt − P_contacts| / P_contacts`.
-    pub energy_balance_rel_error: Option<f64>,
-    /// Whether the measured window looked steady.
-    pub steady: Option<bool>,
-    /// Why not, in words.
-    #[serde(default)]
-    pub unsteady_reasons: Vec<String>,
-    /// Largest compression over the smaller radius.
-    pub max_overlap_ratio: Option<f64>,
-    /// Largest cell speed `V` of the cycle-averaged velocity field [m/s], if sampled.
-    pub max_convective_speed: Option<f64>,
+    /// What the point measured (`null`s for a failed point).
+    #[serde(flatten)]
+    pub figures: Figures,
     /// The cycle-averaged velocity field itself (box frame), if sampled; absent in lines written
     /// before it was recorded (and for points without `velocity_field`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -880,11 +860,12 @@ impl PointRecord {
                 "f = {} Hz, Aω = {:.4} m/s: b = {:.4}{} 1/s, balance {:.1e}{} ({:.1} s)",
                 self.frequency,
                 self.velocity_amplitude,
-                self.b.unwrap_or(f64::NAN),
-                self.b_stderr
+                self.figures.b.unwrap_or(f64::NAN),
+                self.figures
+                    .b_stderr
                     .map_or_else(String::new, |e| format!(" ± {e:.2}")),
-                self.energy_balance_rel_error.unwrap_or(f64::NAN),
-                if self.steady == Some(false) {
+                self.figures.energy_balance_rel_error.unwrap_or(f64::NAN),
+                if self.figures.steady == Some(false) {
                     ", not steady"
                 } else {
                     ""
@@ -923,17 +904,7 @@ fn record(
         gamma: d.operating_point().gamma(),
         status: Status::Ok,
         error: None,
-        b: None,
-        b_stderr: None,
-        b_box_frame: None,
-        power_contacts: None,
-        power_contacts_stderr: None,
-        power_walls: None,
-        energy_balance_rel_error: None,
-        steady: None,
-        unsteady_reasons: Vec::new(),
-        max_overlap_ratio: None,
-        max_convective_speed: None,
+        figures: Figures::default(),
         velocity_field: None,
         box_length: Some(d.damper.box_length),
         radius: Some(d.damper.radius),
@@ -953,17 +924,7 @@ fn record(
     match result {
         Ok((_, out)) => {
             let m = &out.measurement;
-            r.b = fin(m.b);
-            r.b_stderr = m.b_stderr.and_then(fin);
-            r.b_box_frame = fin(m.b_box_frame);
-            r.power_contacts = fin(m.power_contacts);
-            r.power_contacts_stderr = m.power_contacts_stderr.and_then(fin);
-            r.power_walls = fin(m.power_walls);
-            r.energy_balance_rel_error = fin(m.energy_balance_rel_error);
-            r.steady = Some(m.steady);
-            r.unsteady_reasons = m.unsteady_reasons.clone();
-            r.max_overlap_ratio = fin(m.max_overlap_ratio);
-            r.max_convective_speed = out.field.as_ref().and_then(|f| fin(f.max_speed()));
+            r.figures = Figures::of(&out);
             r.velocity_field = out.field.as_ref().map(FieldRecord::from_field);
             r.grains = out.grains;
             r.dt = fin(out.timestep.dt);

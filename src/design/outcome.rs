@@ -1,0 +1,455 @@
+//! What the design job found: the plain-data results (serialised as `result.json`) that the
+//! report writer turns into files. No simulation here.
+
+use serde::Serialize;
+
+use crate::config::design::Design;
+use crate::physics::objective::{Objective, Response};
+use crate::physics::regime::{classify, Classification};
+use crate::run::{Figures, RunOutput};
+use crate::stats;
+use crate::studies::convergence::stat_curve;
+
+/// The margin of a point to one boundary of the phase diagram.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MarginSummary {
+    /// Machine name of the boundary.
+    pub boundary: String,
+    /// The boundary in words.
+    pub label: String,
+    /// Point's value of the controlling quantity over the boundary's value.
+    pub ratio: f64,
+    /// Whether the point lies within the boundary's uncertainty.
+    pub within_uncertainty: bool,
+    /// Whether crossing it would change the regime.
+    pub borders_regime: bool,
+}
+
+/// Where a point lies on the phase diagram (a plain-data copy of a [`Classification`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RegimeSummary {
+    /// Machine name (`convective_fluid`, …).
+    pub regime: String,
+    /// Name in words.
+    pub label: String,
+    /// One-line verdict with margins and the predicted `b`.
+    pub verdict: String,
+    /// `Γ = Aω²/g` (`None` without gravity).
+    pub gamma: Option<f64>,
+    /// `Aω` [m/s].
+    pub velocity_amplitude: f64,
+    /// `A/L`.
+    pub dimensionless_amplitude: f64,
+    /// `ω sqrt(L/g)` (`None` without gravity).
+    pub dimensionless_frequency: Option<f64>,
+    /// Margins to every boundary.
+    pub margins: Vec<MarginSummary>,
+    /// `b` from the scaling laws [1/s], if a law applies.
+    pub predicted_b: Option<f64>,
+    /// Its error [1/s].
+    pub predicted_b_stderr: Option<f64>,
+    /// Why no law applies.
+    pub no_prediction: Option<String>,
+}
+
+impl RegimeSummary {
+    /// The summary of a classification.
+    pub fn from_classification(c: &Classification) -> Self {
+        let p = &c.point;
+        RegimeSummary {
+            regime: c.regime.as_str().into(),
+            label: c.regime.label().into(),
+            verdict: c.verdict(),
+            gamma: p.gamma(),
+            velocity_amplitude: p.velocity_amplitude(),
+            dimensionless_amplitude: p.dimensionless_amplitude(),
+            dimensionless_frequency: p.dimensionless_frequency(),
+            margins: c
+                .margins
+                .iter()
+                .map(|m| MarginSummary {
+                    boundary: m.boundary.as_str().into(),
+                    label: m.boundary.label().into(),
+                    ratio: m.ratio,
+                    within_uncertainty: m.within_uncertainty(),
+                    borders_regime: m.borders_regime,
+                })
+                .collect(),
+            predicted_b: c.predicted_b().map(|p| p.b),
+            predicted_b_stderr: c.predicted_b().map(|p| p.stderr),
+            no_prediction: c.prediction.as_ref().err().map(|e| e.reason.clone()),
+        }
+    }
+
+    /// Classifies a design's operating point.
+    pub fn of_design(design: &Design) -> Self {
+        Self::from_classification(&classify(&design.operating_point()))
+    }
+}
+
+/// One point of a run's error-against-run-time curve (statistical error of `b`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorPoint {
+    /// Cycles averaged.
+    pub cycles: usize,
+    /// Relative standard error of `b`.
+    pub rel_error: f64,
+    /// Wall time those cycles cost (at the run's seconds per cycle, discarded cycles excluded) [s].
+    pub run_seconds: f64,
+}
+
+/// One simulation and everything measured in it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// What it was ("operating point, seed 1", "tuning #3", …).
+    pub label: String,
+    /// Seed of the initial state.
+    pub seed: u64,
+    /// Frequency [Hz].
+    pub frequency: f64,
+    /// Amplitude [m].
+    pub amplitude: f64,
+    /// Box length [m].
+    pub box_length: f64,
+    /// Grains.
+    pub grains: usize,
+    /// Fill fraction (closed box).
+    pub fill_fraction: Option<f64>,
+    /// Expected grain mass [kg].
+    pub grain_mass: f64,
+    /// What the run measured, with the keys of every run record (`b`, `b_stderr`, …).
+    #[serde(flatten)]
+    pub figures: Figures,
+    /// Dissipated power (contacts) [W], the objective `power`.
+    pub power: f64,
+    /// Its error [W].
+    pub power_stderr: Option<f64>,
+    /// `⟨v_box²⟩` [m²/s²].
+    pub mean_vbox2: f64,
+    /// `c_eq = P/⟨v_box²⟩` [kg/s].
+    pub c_eq: f64,
+    /// Its error [kg/s].
+    pub c_eq_stderr: Option<f64>,
+    /// `ζ = c_eq/(2 M ω)` with the modal mass.
+    pub zeta: Option<f64>,
+    /// Its error.
+    pub zeta_stderr: Option<f64>,
+    /// Warnings (overlap, unsteady, energy balance).
+    pub warnings: Vec<String>,
+    /// Time step [s].
+    pub dt: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall time of the run [s].
+    pub wall_seconds: f64,
+    /// Statistical error of `b` against run time, from the run's own cycles.
+    pub error_curve: Vec<ErrorPoint>,
+    /// The response the objectives are evaluated on.
+    #[serde(skip)]
+    pub response: Response,
+}
+
+impl RunRecord {
+    /// The record of a finished run of `design`.
+    pub fn new(label: &str, design: &Design, out: &RunOutput) -> Self {
+        let m = &out.measurement;
+        let response = Response {
+            b: m.b,
+            b_stderr: m.b_stderr,
+            power: m.power_contacts,
+            power_stderr: m.power_contacts_stderr,
+            mean_vbox2: m.mean_vbox2,
+            omega: design.mechanism.omega(),
+            modal_mass: design.mechanism.modal_mass,
+        };
+        let (c_eq, c_eq_stderr) = Objective::CEq.evaluate(&response);
+        let (zeta, zeta_stderr) = match design.mechanism.modal_mass {
+            Some(_) => {
+                let (z, e) = Objective::Zeta.evaluate(&response);
+                (Some(z), e)
+            }
+            None => (None, None),
+        };
+        let curve = stat_curve(
+            &out.cycles,
+            design.run.cycles_skip,
+            design.run.steps_per_contact,
+            out.wall_seconds,
+        );
+        RunRecord {
+            label: label.to_string(),
+            seed: design.run.seed,
+            frequency: design.mechanism.frequency,
+            amplitude: design.mechanism.amplitude,
+            box_length: design.damper.box_length,
+            grains: design.damper.grains,
+            fill_fraction: design.damper.fill_fraction(),
+            grain_mass: design.damper.total_grain_mass(),
+            figures: Figures::of(out),
+            power: m.power_contacts,
+            power_stderr: m.power_contacts_stderr,
+            mean_vbox2: m.mean_vbox2,
+            c_eq,
+            c_eq_stderr,
+            zeta,
+            zeta_stderr,
+            warnings: out.warnings(),
+            dt: out.timestep.dt,
+            steps: out.steps,
+            wall_seconds: out.wall_seconds,
+            error_curve: curve
+                .points
+                .iter()
+                .map(|p| ErrorPoint {
+                    cycles: p.cycles,
+                    rel_error: p.rel_error,
+                    run_seconds: p.run_seconds,
+                })
+                .collect(),
+            response,
+        }
+    }
+
+    /// The value and error of an objective in this run.
+    pub fn objective(&self, o: Objective) -> (f64, Option<f64>) {
+        o.evaluate(&self.response)
+    }
+
+    /// `b` [1/s] (NaN if it was not finite).
+    pub fn b(&self) -> f64 {
+        self.response.b
+    }
+
+    /// Standard error of `b` [1/s] (`None` from one averaged cycle).
+    pub fn b_stderr(&self) -> Option<f64> {
+        self.response.b_stderr
+    }
+
+    /// Energy-balance error of the run.
+    pub fn energy_balance_rel_error(&self) -> f64 {
+        self.figures.energy_balance_rel_error.unwrap_or(f64::NAN)
+    }
+
+    /// Largest overlap over radius.
+    pub fn max_overlap_ratio(&self) -> f64 {
+        self.figures.max_overlap_ratio.unwrap_or(f64::NAN)
+    }
+
+    /// Whether the measured window looked steady.
+    pub fn steady(&self) -> bool {
+        self.figures.steady == Some(true)
+    }
+}
+
+/// A mean over seeds with its error.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    /// Plain mean over the seeds.
+    pub mean: f64,
+    /// The more conservative of the scatter and the propagated error (`None` for one seed
+    /// without an error of its own).
+    pub err: Option<f64>,
+    /// Scatter-based error `sqrt(s²/k)`.
+    pub scatter_err: Option<f64>,
+    /// Propagated error `sqrt(Σσ²)/k`.
+    pub propagated_err: Option<f64>,
+    /// Seeds.
+    pub n: usize,
+}
+
+impl Estimate {
+    /// Combines per-seed values and errors; the errors are used only if every run has one.
+    pub fn combine(values: &[f64], errors: &[Option<f64>]) -> Option<Estimate> {
+        let errs: Option<Vec<f64>> = errors.iter().copied().collect();
+        let s = stats::combine_seeds(values, errs.as_deref()).ok()?;
+        Some(Estimate {
+            mean: s.mean,
+            err: s.err(),
+            scatter_err: s.scatter_err,
+            propagated_err: s.propagated_err,
+            n: s.n,
+        })
+    }
+}
+
+/// Confirmatory runs at one design point, several seeds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PointResult {
+    /// Which point ("operating point", "optimum").
+    pub label: String,
+    /// Grains.
+    pub grains: usize,
+    /// Box length [m].
+    pub box_length: f64,
+    /// Fill fraction (closed box).
+    pub fill_fraction: Option<f64>,
+    /// Expected grain mass [kg].
+    pub grain_mass: f64,
+    /// Grain mass over modal mass.
+    pub added_mass_ratio: Option<f64>,
+    /// Where the point lies on the phase diagram.
+    pub regime: RegimeSummary,
+    /// The runs, one per seed.
+    pub runs: Vec<RunRecord>,
+    /// `b` over the seeds [1/s].
+    pub b: Estimate,
+    /// Power over the seeds [W].
+    pub power: Estimate,
+    /// `c_eq` over the seeds [kg/s].
+    pub c_eq: Estimate,
+    /// `ζ` over the seeds (with a modal mass).
+    pub zeta: Option<Estimate>,
+    /// The job's objective over the seeds.
+    pub objective: Estimate,
+    /// Wall time of all runs [s].
+    pub wall_seconds: f64,
+}
+
+impl PointResult {
+    /// Scatter of the objective over the seeds relative to the propagated run errors (≫ 1: the
+    /// runs' own errors understate the seed-to-seed spread).
+    pub fn objective_consistency(&self) -> Option<f64> {
+        match (self.objective.scatter_err, self.objective.propagated_err) {
+            (Some(a), Some(b)) if b > 0.0 => Some(a / b),
+            _ => None,
+        }
+    }
+}
+
+/// One evaluation of the tuner.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TuneLogEntry {
+    /// Position in the tuner's order (0-based).
+    pub index: usize,
+    /// The point (fill fraction, and/or box length in m).
+    pub x: Vec<f64>,
+    /// The objective's value (penalised, negative, for an infeasible point).
+    pub value: f64,
+    /// Its error.
+    pub stderr: f64,
+    /// Wall time of the evaluation [s].
+    pub wall_seconds: f64,
+    /// `scan` (coarse scan or initial simplex), `optimizer` or `final`.
+    pub stage: String,
+    /// Grains at the point.
+    pub grains: usize,
+    /// Grain mass over modal mass at the point.
+    pub added_mass_ratio: Option<f64>,
+    /// Whether it meets the added-mass budget (infeasible points are not simulated).
+    pub feasible: bool,
+    /// The run, for feasible points.
+    pub run: Option<RunRecord>,
+    /// The earlier evaluation whose design (grain count and box) this one repeats: its run is
+    /// reused, not simulated again (x differs, the grain count does not).
+    pub reused_from: Option<usize>,
+}
+
+/// How the added-mass budget was applied.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MassConstraint {
+    /// The budget, grain mass over modal mass.
+    pub max_ratio: f64,
+    /// Largest grain count within it.
+    pub max_grains: usize,
+    /// `clamped` (1-D: upper bound lowered), `penalised` (2-D), or `inactive`.
+    pub handling: String,
+    /// In words, for the report and the log.
+    pub note: String,
+}
+
+/// The tuning.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TuningOutcome {
+    /// Variables tuned (`fill_fraction`, `box_length`).
+    pub variables: Vec<String>,
+    /// Bounds as written in the design.
+    pub bounds_given: Vec<(f64, f64)>,
+    /// Bounds the tuner used (after clamping to the added-mass budget).
+    pub bounds_used: Vec<(f64, f64)>,
+    /// The objective.
+    pub objective: Objective,
+    /// The added-mass budget, if any.
+    pub constraint: Option<MassConstraint>,
+    /// Seed of every evaluation (common random numbers).
+    pub seed: u64,
+    /// Every evaluation, in order.
+    pub log: Vec<TuneLogEntry>,
+    /// Best point.
+    pub best_x: Vec<f64>,
+    /// Its value and error (one seed).
+    pub best_value: f64,
+    /// Its error.
+    pub best_stderr: f64,
+    /// Why the tuner stopped.
+    pub stopped: String,
+    /// The tuner's notes (bound, flat optimum, budget).
+    pub notes: Vec<String>,
+    /// Simulations run (infeasible points excluded).
+    pub simulations: usize,
+    /// Wall time of the tuning [s].
+    pub wall_seconds: f64,
+}
+
+/// A robustness run: the design at a shifted amplitude or frequency.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobustnessCase {
+    /// `amplitude` or `frequency`.
+    pub parameter: String,
+    /// Relative change (−0.1 or +0.1).
+    pub rel_change: f64,
+    /// Where the shifted point lies.
+    pub regime: RegimeSummary,
+    /// Whether it stays in the nominal regime.
+    pub same_regime: bool,
+    /// The runs (one per robustness seed).
+    pub runs: Vec<RunRecord>,
+    /// The objective over those seeds.
+    pub objective: Estimate,
+    /// Relative change of the objective against the nominal runs of the same seeds.
+    pub objective_change: f64,
+    /// Its error (from both runs' errors; the seeds are paired).
+    pub objective_change_err: Option<f64>,
+}
+
+/// Everything the job found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignOutcome {
+    /// Design name.
+    pub name: String,
+    /// The design as resolved (a design file that repeats the job).
+    pub resolved_toml: String,
+    /// The optimum as a resolved design file, when tuned.
+    pub optimum_toml: Option<String>,
+    /// The objective the job reports (the tuner's; without `[tune]`: `zeta` with a modal mass,
+    /// else `c_eq`).
+    pub objective: Objective,
+    /// Its unit.
+    pub objective_unit: String,
+    /// Modal mass [kg].
+    pub modal_mass: Option<f64>,
+    /// Confirmatory seeds.
+    pub seeds: usize,
+    /// The operating point as designed.
+    pub operating: PointResult,
+    /// The tuning, with `[tune]`.
+    pub tuning: Option<TuningOutcome>,
+    /// Confirmatory runs at the optimum, when tuned.
+    pub optimum: Option<PointResult>,
+    /// Which point the robustness runs shift (`optimum` or `operating point`).
+    pub robustness_of: String,
+    /// Robustness runs.
+    pub robustness: Vec<RobustnessCase>,
+    /// Warnings for the report (run warnings with the run's label, and the job's own).
+    pub warnings: Vec<String>,
+    /// Simulations run in all.
+    pub simulations: usize,
+    /// Wall time of the job [s].
+    pub wall_seconds: f64,
+}
+
+impl DesignOutcome {
+    /// The recommended design point: the optimum if tuned, else the operating point.
+    pub fn recommended(&self) -> &PointResult {
+        self.optimum.as_ref().unwrap_or(&self.operating)
+    }
+}
