@@ -405,12 +405,12 @@ velocity_field = [6, 8]
     let b = |v: f64| {
         recs.iter()
             .find(|r| (r.velocity_amplitude - v).abs() < 1e-9)
-            .and_then(|r| r.b)
+            .and_then(|r| r.figures.b)
             .expect("point measured")
     };
     let table: Vec<String> = recs
         .iter()
-        .map(|r| format!("{}: {:?}", r.velocity_amplitude, r.b))
+        .map(|r| format!("{}: {:?}", r.velocity_amplitude, r.figures.b))
         .collect();
     assert!(
         b(0.25) > b(0.4) && b(0.4) > b(1.0),

@@ -264,14 +264,14 @@ velocity_amplitudes = [2.0, 1.0, 0.5]"#,
     );
     let f = run_sweep(&fast, &opts(&dir.join("fast.jsonl")), &()).unwrap();
     assert_eq!(
-        f.records[0].b, s.records[0].b,
+        f.records[0].figures.b, s.records[0].figures.b,
         "the first slow point starts from the random state"
     );
     assert_ne!(
-        f.records[1].b, s.records[1].b,
+        f.records[1].figures.b, s.records[1].figures.b,
         "the second slow point continues the first"
     );
-    assert_ne!(f.records[2].b, s.records[2].b);
+    assert_ne!(f.records[2].figures.b, s.records[2].figures.b);
 
     // Resume in the middle of the chain from the stored state: the same numbers as unbroken.
     let ls = lines(&out);
@@ -339,12 +339,12 @@ fn quick_preset_b_falls_in_the_fluid_and_rises_in_the_gas_regime() {
             .find(|x| (x.velocity_amplitude - v).abs() < 1e-9)
             .expect("point");
         assert_eq!(rec.status, Status::Ok, "{rec:?}");
-        rec.b.unwrap()
+        rec.figures.b.unwrap()
     };
     let table: Vec<String> = r
         .records
         .iter()
-        .map(|x| format!("{} m/s: b = {:?}", x.velocity_amplitude, x.b))
+        .map(|x| format!("{} m/s: b = {:?}", x.velocity_amplitude, x.figures.b))
         .collect();
     // Fluid: b falls with Aω (25 → 100 cm/s); gas: b rises with Aω (100 → 250 cm/s).
     assert!(
