@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use granular_damper::config::design::TuneVariable;
 use granular_damper::config::materials::{preset, reduced_modulus};
 use granular_damper::config::units::{parse_cli_quantity, parse_quantity, Kind};
-use granular_damper::config::{load_design, parse_design, Design, DesignError, Overrides};
+use granular_damper::config::{
+    load_design, parse_design, Design, DesignError, FileError, Overrides,
+};
 use granular_damper::physics::objective::Objective;
 
 fn root() -> PathBuf {
@@ -296,7 +298,7 @@ fn bad_design_files_are_refused_naming_the_field_and_the_allowed_values() {
 #[test]
 fn missing_file_is_an_error_naming_the_path() {
     let err = load_design(Path::new("no/such/design.toml"), &Overrides::default()).unwrap_err();
-    assert!(matches!(err, DesignError::Read { .. }));
+    assert!(matches!(err, DesignError::File(FileError::Read { .. })));
     assert!(err.to_string().contains("no/such/design.toml"));
 }
 

@@ -9,7 +9,7 @@ use comfy_table::{presets::UTF8_FULL, Table};
 use indicatif::ProgressBar;
 
 use super::Failure;
-use crate::config::Overrides;
+use crate::config::{FileError, Overrides};
 use crate::studies::sweep::{
     self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress,
 };
@@ -159,7 +159,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let outcome = sweep::run_sweep(&sw, &opts, &bar);
     bar.bar.finish_and_clear();
     let outcome = outcome.map_err(|e| match e {
-        SweepError::Io { .. } => Failure::from(anyhow::Error::new(e)),
+        SweepError::File(FileError::Read { .. } | FileError::Write { .. }) => {
+            Failure::from(anyhow::Error::new(e))
+        }
         e => Failure::bad_input(e),
     })?;
     out!("{}", summary_table(&outcome.records));

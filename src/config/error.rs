@@ -2,21 +2,30 @@
 //! and what is allowed.
 
 use std::fmt::Display;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::config::materials;
 use crate::config::units::QuantityError;
 
-/// Why a design could not be loaded.
+/// What can go wrong with any configuration file (a design, a sweep): reading or writing it,
+/// its TOML, its unit strings. Shared by [`DesignError`] and the sweep's error.
 #[derive(Debug, thiserror::Error)]
-pub enum DesignError {
-    /// The file could not be read.
-    #[error("cannot read design file {}: {source}", path.display())]
+pub enum FileError {
+    /// A file could not be read.
+    #[error("cannot read {}: {error}", path.display())]
     Read {
         /// The path.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
+    },
+    /// A file could not be written.
+    #[error("cannot write {}: {error}", path.display())]
+    Write {
+        /// The path.
+        path: PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
     },
     /// TOML syntax, an unknown key, a missing key or a wrong type; the toml crate's text, which
     /// carries the line and the allowed keys.
@@ -27,9 +36,48 @@ pub enum DesignError {
         /// The toml crate's message.
         message: String,
     },
-    /// A unit string that does not parse or has the wrong dimension.
+    /// A unit string that does not parse or has the wrong dimension; the error names the field.
+    #[error("{}{error}", file.as_ref().map_or(String::new(), |f| format!("{f}: ")))]
+    Unit {
+        /// The file, when the field's name does not say it.
+        file: Option<String>,
+        /// The error, naming the field.
+        error: Box<QuantityError>,
+    },
+}
+
+impl FileError {
+    /// The error of reading `path`.
+    pub fn read(path: &Path) -> impl FnOnce(std::io::Error) -> FileError + '_ {
+        move |error| FileError::Read {
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+
+    /// The error of writing `path`.
+    pub fn write(path: &Path) -> impl FnOnce(std::io::Error) -> FileError + '_ {
+        move |error| FileError::Write {
+            path: path.to_path_buf(),
+            error,
+        }
+    }
+
+    /// A TOML error of `file`.
+    pub fn toml(file: &str, e: toml::de::Error) -> FileError {
+        FileError::Toml {
+            file: file.to_string(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// Why a design could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum DesignError {
+    /// The file: reading it, its TOML, a unit string.
     #[error(transparent)]
-    Unit(#[from] QuantityError),
+    File(#[from] FileError),
     /// A value out of its range.
     #[error("{field} = {value}: {reason}")]
     Invalid {
@@ -56,6 +104,15 @@ pub enum DesignError {
         /// Why.
         source: materials::MaterialError,
     },
+}
+
+impl From<QuantityError> for DesignError {
+    fn from(error: QuantityError) -> Self {
+        DesignError::File(FileError::Unit {
+            file: None,
+            error: Box::new(error),
+        })
+    }
 }
 
 pub(crate) fn invalid(

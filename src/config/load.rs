@@ -4,17 +4,14 @@
 use std::path::Path;
 
 use crate::config::design::Design;
-use crate::config::error::DesignError;
+use crate::config::error::{DesignError, FileError};
 use crate::config::overrides::Overrides;
 use crate::config::spec::DesignSpec;
 use crate::config::validate::validate;
 
 /// Reads and validates a design file; the design's default name is the file stem.
 pub fn load_design(path: &Path, overrides: &Overrides) -> Result<Design, DesignError> {
-    let text = std::fs::read_to_string(path).map_err(|source| DesignError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(FileError::read(path))?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
     let stem = stem.unwrap_or_else(|| "design".to_string());
     parse_labelled(&text, &stem, &path.display().to_string(), overrides)
@@ -35,10 +32,7 @@ fn parse_labelled(
     file: &str,
     overrides: &Overrides,
 ) -> Result<Design, DesignError> {
-    let mut spec: DesignSpec = toml::from_str(text).map_err(|e| DesignError::Toml {
-        file: file.to_string(),
-        message: e.to_string(),
-    })?;
+    let mut spec: DesignSpec = toml::from_str(text).map_err(|e| FileError::toml(file, e))?;
     let origins = overrides.apply(&mut spec)?;
     validate(spec, default_name, &origins)
 }

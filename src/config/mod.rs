@@ -13,6 +13,6 @@ pub mod units;
 pub mod validate;
 
 pub use design::Design;
-pub use error::DesignError;
+pub use error::{DesignError, FileError};
 pub use load::{load_design, parse_design};
 pub use overrides::{flags, Overrides};
