@@ -385,14 +385,14 @@ impl Tuning<'_> {
             Some((i, Some(mut rec))) => {
                 r.log(&format!(
                     "tuning #{index}: x = {}, {} grains as in #{i}: its run is reused",
-                    fmt_x(&names, x),
+                    fmt_x(names, x),
                     d.damper.grains
                 ));
                 rec.wall_seconds = 0.0;
                 (rec, Some(i))
             }
             _ => (
-                r.run(&format!("tuning #{index} at {}", fmt_x(&names, x)), &d)?,
+                r.run(&format!("tuning #{index} at {}", fmt_x(names, x)), &d)?,
                 None,
             ),
         };

@@ -12,163 +12,23 @@ pub fn warnings(out: &RunOutput) -> Vec<String> {
     out.warnings()
 }
 
-/// The measurement of a run as a table (SI units, errors beside values).
+/// A row of the simulation table: quantity, value, its error (or empty), unit.
+type Row = (&'static str, String, String, &'static str);
+
+fn row(q: &'static str, v: String, unit: &'static str) -> Row {
+    (q, v, String::new(), unit)
+}
+
+/// The measurement of a run as a table (SI units, errors beside values): the drive, the
+/// dissipation and its channels, the energy ledger, the run.
 pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
-    let m = &out.measurement;
     let mut t = Table::new();
     t.load_style(UTF8_FULL);
     t.set_header(vec!["quantity", "value", "±", "unit"]);
-    let mech = &design.mechanism;
-    let point = design.operating_point();
-    let rows: Vec<(&str, String, String, &str)> = vec![
-        (
-            "frequency f",
-            format!("{:.4}", mech.frequency),
-            String::new(),
-            "Hz",
-        ),
-        (
-            "velocity amplitude Aω",
-            format!("{:.4}", point.velocity_amplitude()),
-            String::new(),
-            "m/s",
-        ),
-        (
-            "Γ = Aω²/g",
-            format!("{:.3}", gamma(design)),
-            String::new(),
-            "",
-        ),
-        (
-            "damping parameter b",
-            format!("{:.4}", m.b),
-            opt(m.b_stderr),
-            "1/s",
-        ),
-        (
-            "b (box frame)",
-            format!("{:.4}", m.b_box_frame),
-            String::new(),
-            "1/s",
-        ),
-        (
-            "dissipated power (contacts)",
-            format!("{:.4}", m.power_contacts),
-            opt(m.power_contacts_stderr),
-            "W",
-        ),
-        (
-            "  normal damping, grain–grain",
-            format!("{:.4}", m.channels.normal_grain),
-            String::new(),
-            "W",
-        ),
-        (
-            "  shear, grain–grain",
-            format!("{:.4}", m.channels.shear_grain),
-            String::new(),
-            "W",
-        ),
-        (
-            "  normal damping, grain–wall",
-            format!("{:.4}", m.channels.normal_wall),
-            String::new(),
-            "W",
-        ),
-        (
-            "  shear, grain–wall",
-            format!("{:.4}", m.channels.shear_wall),
-            String::new(),
-            "W",
-        ),
-        (
-            "power injected by walls",
-            format!("{:.4}", m.power_walls),
-            String::new(),
-            "W",
-        ),
-        (
-            "change of grain energy",
-            format!("{:.4}", m.energy_change_rate),
-            String::new(),
-            "W",
-        ),
-        (
-            "energy balance error",
-            format!("{:.2e}", m.energy_balance_rel_error),
-            String::new(),
-            "",
-        ),
-        ("Σ m v²", format!("{:.4}", m.sum_mv2), String::new(), "J"),
-        (
-            "Σ m v² drift (2nd vs 1st half)",
-            format!("{:+.3}", m.sum_mv2_drift),
-            String::new(),
-            "",
-        ),
-        ("steady", m.steady.to_string(), String::new(), ""),
-        (
-            "max overlap / radius",
-            format!("{:.3}", m.max_overlap_ratio),
-            String::new(),
-            "",
-        ),
-        ("grains", out.grains.to_string(), String::new(), ""),
-        ("cycles averaged", m.cycles.to_string(), String::new(), ""),
-        (
-            "averaging stopped",
-            match out.tolerance {
-                Some(t) => format!(
-                    "{} (tolerance {:.1} %)",
-                    out.stopped_because.describe(),
-                    100.0 * t
-                ),
-                None => out.stopped_because.describe().to_string(),
-            },
-            String::new(),
-            "",
-        ),
-        (
-            "softening of Y*",
-            if design.damper.softening == 1.0 {
-                "none".to_string()
-            } else {
-                format!(
-                    "÷{} (Y* {:.3e} → {:.3e} Pa, same restitution)",
-                    design.damper.softening,
-                    design.damper.grain_law_unsoftened.y_star,
-                    design.damper.grain_law.y_star
-                )
-            },
-            String::new(),
-            "",
-        ),
-        (
-            "time step dt",
-            format!("{:.3e}", out.timestep.dt),
-            String::new(),
-            "s",
-        ),
-        (
-            "steps per contact",
-            format!("{:.1}", out.timestep.steps_per_contact),
-            String::new(),
-            "",
-        ),
-        ("steps", out.steps.to_string(), String::new(), ""),
-        (
-            "wall time",
-            format!("{:.2}", out.wall_seconds),
-            String::new(),
-            "s",
-        ),
-        (
-            "particle-steps per second",
-            format!("{:.3e}", out.particle_steps_per_second),
-            String::new(),
-            "1/s",
-        ),
-    ];
+    let rows = drive_rows(design)
+        .into_iter()
+        .chain(dissipation_rows(out))
+        .chain(run_rows(design, out));
     for (q, v, e, u) in rows {
         t.add_row(vec![q.to_string(), v, e, u.to_string()]);
     }
@@ -181,6 +41,101 @@ pub fn simulation_table(design: &Design, out: &RunOutput) -> Table {
         ]);
     }
     t
+}
+
+fn drive_rows(design: &Design) -> Vec<Row> {
+    let point = design.operating_point();
+    vec![
+        row(
+            "frequency f",
+            format!("{:.4}", design.mechanism.frequency),
+            "Hz",
+        ),
+        row(
+            "velocity amplitude Aω",
+            format!("{:.4}", point.velocity_amplitude()),
+            "m/s",
+        ),
+        row("Γ = Aω²/g", format!("{:.3}", gamma(design)), ""),
+    ]
+}
+
+fn dissipation_rows(out: &RunOutput) -> Vec<Row> {
+    let m = &out.measurement;
+    let c = &m.channels;
+    let w = |v: f64| format!("{v:.4}");
+    vec![
+        ("damping parameter b", w(m.b), opt(m.b_stderr), "1/s"),
+        row("b (box frame)", w(m.b_box_frame), "1/s"),
+        (
+            "dissipated power (contacts)",
+            w(m.power_contacts),
+            opt(m.power_contacts_stderr),
+            "W",
+        ),
+        row("  normal damping, grain–grain", w(c.normal_grain), "W"),
+        row("  shear, grain–grain", w(c.shear_grain), "W"),
+        row("  normal damping, grain–wall", w(c.normal_wall), "W"),
+        row("  shear, grain–wall", w(c.shear_wall), "W"),
+        row("power injected by walls", w(m.power_walls), "W"),
+        row("change of grain energy", w(m.energy_change_rate), "W"),
+        row(
+            "energy balance error",
+            format!("{:.2e}", m.energy_balance_rel_error),
+            "",
+        ),
+        row("Σ m v²", w(m.sum_mv2), "J"),
+        row(
+            "Σ m v² drift (2nd vs 1st half)",
+            format!("{:+.3}", m.sum_mv2_drift),
+            "",
+        ),
+        row("steady", m.steady.to_string(), ""),
+        row(
+            "max overlap / radius",
+            format!("{:.3}", m.max_overlap_ratio),
+            "",
+        ),
+    ]
+}
+
+fn run_rows(design: &Design, out: &RunOutput) -> Vec<Row> {
+    let d = &design.damper;
+    let stopped = match out.tolerance {
+        Some(t) => format!(
+            "{} (tolerance {:.1} %)",
+            out.stopped_because.describe(),
+            100.0 * t
+        ),
+        None => out.stopped_because.describe().to_string(),
+    };
+    let softening = if d.softening == 1.0 {
+        "none".to_string()
+    } else {
+        format!(
+            "÷{} (Y* {:.3e} → {:.3e} Pa, same restitution)",
+            d.softening, d.grain_law_unsoftened.y_star, d.grain_law.y_star
+        )
+    };
+    vec![
+        row("grains", out.grains.to_string(), ""),
+        row("cycles averaged", out.measurement.cycles.to_string(), ""),
+        row("averaging stopped", stopped, ""),
+        row("softening of Y*", softening, ""),
+        row("time step dt", format!("{:.3e}", out.timestep.dt), "s"),
+        row(
+            "steps per contact",
+            format!("{:.1}", out.timestep.steps_per_contact),
+            "",
+        ),
+        row("steps", out.steps.to_string(), ""),
+        row("wall time", format!("{:.2}", out.wall_seconds), "s"),
+        row(
+            "particle-steps per second",
+            format!("{:.3e}", out.particle_steps_per_second),
+            "1/s",
+        ),
+    ]
 }
 
 fn opt(x: Option<f64>) -> String {

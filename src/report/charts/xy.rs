@@ -392,14 +392,14 @@ impl<DB: DrawingBackend> Canvas<'_, DB> {
                 continue;
             }
             draw_runs(
-                &scr,
+                scr,
                 &clip_polyline(&[a, b], rect),
                 ref_col.stroke_width(th.px(1.5).max(1) as u32),
                 r.dashed,
-                &th,
+                th,
             )?;
             if !r.label.is_empty() {
-                let (tw, tht) = text_size(&scr, &r.label, th.note(), false)?;
+                let (tw, tht) = text_size(scr, &r.label, th.note(), false)?;
                 let gap = 5.0 * th.s;
                 let (pos, hp, vp) = match r.orientation {
                     Orientation::Vertical => {
@@ -434,7 +434,7 @@ impl<DB: DrawingBackend> Canvas<'_, DB> {
                 ))
                 .map_err(de)?;
                 put_text(
-                    &scr,
+                    scr,
                     &r.label,
                     ip(pos),
                     th.note(),
@@ -472,11 +472,11 @@ impl<DB: DrawingBackend> Canvas<'_, DB> {
             let px: Vec<(f64, f64)> = pts.iter().map(|p| f.to_px(*p)).collect();
             let runs = clip_polyline(&px, rect);
             draw_runs(
-                &scr,
+                scr,
                 &runs,
                 col.stroke_width(th.px(2.0).max(1) as u32),
                 cv.dashed,
-                &th,
+                th,
             )?;
             for r in &runs {
                 let fr: Vec<(f64, f64)> = r.iter().map(|p| (p.0 as f64, p.1 as f64)).collect();
@@ -516,11 +516,11 @@ impl<DB: DrawingBackend> Canvas<'_, DB> {
             let px: Vec<(f64, f64)> = pts.iter().map(|p| f.to_px((p.x, p.y))).collect();
             if s.line && px.len() >= 2 {
                 draw_runs(
-                    &scr,
+                    scr,
                     &clip_polyline(&px, rect),
                     col.stroke_width(th.px(1.6).max(1) as u32),
                     false,
-                    &th,
+                    th,
                 )?;
                 densify(&px, occupied);
             }
@@ -559,7 +559,7 @@ impl<DB: DrawingBackend> Canvas<'_, DB> {
             }
             for q in &px {
                 if f.inside(*q) {
-                    draw_marker(&scr, *q, m, s.filled, col, r_mark, BLACK, &th)?;
+                    draw_marker(scr, *q, m, s.filled, col, r_mark, BLACK, th)?;
                     occupied.push(*q);
                     st.drawn += 1;
                 }

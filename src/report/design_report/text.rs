@@ -1,0 +1,345 @@
+//! The design report as a [`Document`]: one function per section, in the order of the report.
+
+use super::summary::{fmt_bounds, fmt_est, fmt_xs, run_header, run_rows, summary_rows, unit};
+use super::ReportChart;
+use crate::config::design::Design;
+use crate::design::outcome::{DesignOutcome, PointResult, RunRecord, TuningOutcome};
+use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
+use crate::report::document::{Document, Figure};
+use crate::report::markdown;
+
+/// The report as Markdown.
+pub fn markdown(
+    o: &DesignOutcome,
+    design: &Design,
+    charts: &[ReportChart],
+    skipped: &[String],
+) -> String {
+    markdown::render(&document(o, design, charts, skipped))
+}
+
+/// The report as a document: inputs, summary, warnings, the operating point, the confirmatory
+/// runs, tuning, the optimum, robustness, error against run time, and the inputs as resolved.
+pub fn document(
+    o: &DesignOutcome,
+    design: &Design,
+    charts: &[ReportChart],
+    skipped: &[String],
+) -> Document {
+    let mut d = Document::new(format!("Granular damper design: {}", o.name));
+    let figure = |d: &mut Document, stem: &str| {
+        if let Some(c) = charts.iter().find(|c| c.stem == stem) {
+            d.figure(Figure {
+                stem: c.stem.clone(),
+                alt: c.stem.replace('_', " "),
+                caption: c.caption.clone(),
+            });
+        }
+    };
+    d.paragraph(introduction(o, design));
+    d.section("Summary");
+    let rows = summary_rows(o).into_iter().map(|r| r.to_vec()).collect();
+    d.table(["quantity", "value", "from / cost"], rows);
+    warnings(&mut d, o);
+
+    d.section("1. The operating point on the phase diagram");
+    operating_point(&mut d, o);
+    figure(&mut d, "phase_diagram");
+
+    d.section("2. Confirmatory simulations at the operating point");
+    point(&mut d, &o.operating, o);
+
+    d.section("3. Tuning");
+    match &o.tuning {
+        None => {
+            d.paragraph(
+                "Not tuned: the design has no `[tune]` section (add one to tune fill_fraction \
+                 and/or box_length).",
+            );
+        }
+        Some(t) => {
+            tuning(&mut d, o, t);
+            for v in &t.variables {
+                figure(&mut d, &format!("tuning_{v}"));
+            }
+            figure(&mut d, "tuning_history");
+        }
+    }
+
+    d.section("4. Confirmatory simulations at the optimum");
+    match (&o.optimum, &o.tuning) {
+        (Some(p), Some(t)) => {
+            d.paragraph(format!(
+                "At {} ({}).",
+                fmt_xs(t, &t.best_x),
+                p.regime.verdict
+            ));
+            point(&mut d, p, o);
+        }
+        (Some(p), None) => point(&mut d, p, o),
+        (None, _) => {
+            d.paragraph("No optimum to confirm: the design was not tuned.");
+        }
+    }
+
+    d.section("5. Robustness");
+    robustness(&mut d, o);
+    figure(&mut d, "robustness");
+
+    d.section("6. Error against run time (confirmatory runs)");
+    d.paragraph(
+        "Relative statistical error of b against the wall time of the averaged cycles, from each \
+         run's own cycles (autocorrelation-corrected); the mean of several seeds against their \
+         summed wall time. Halving the error costs four times the run time.",
+    );
+    figure(&mut d, "error_vs_time");
+
+    if !skipped.is_empty() {
+        d.section("Charts left out");
+        d.bullets(skipped.iter().cloned());
+    }
+    objectives(&mut d);
+    inputs(&mut d, o);
+    d
+}
+
+/// The opening paragraph: the mode, the damper, the objective, the tool.
+fn introduction(o: &DesignOutcome, design: &Design) -> String {
+    let m = &design.mechanism;
+    let d = &design.damper;
+    let regime = &o.operating.regime;
+    format!(
+        "Mode at f = {} Hz, amplitude A = {} mm (Aω = {} cm/s{}){}. Damper: box L = {} cm × {}, {} \
+         {} grains of radius {} mm (spread {}), density {} kg/m³, g = {} m/s². Objective: **{}** [{}]. \
+         Written by `damper design` ({} v{}).",
+        sig(m.frequency, 4),
+        sig(1e3 * m.amplitude, 4),
+        sig(100.0 * regime.velocity_amplitude, 4),
+        regime
+            .gamma
+            .map(|g| format!(", Γ = {}", sig(g, 3)))
+            .unwrap_or_default(),
+        m.modal_mass
+            .map(|mm| format!(", modal mass M = {} kg", sig(mm, 4)))
+            .unwrap_or_default(),
+        sig(100.0 * d.box_length, 4),
+        d.box_height
+            .map(|h| format!("H = {} cm (closed)", sig(100.0 * h, 4)))
+            .unwrap_or_else(|| "open top".into()),
+        d.grains,
+        d.material_name,
+        sig(1e3 * d.radius, 4),
+        d.radius_spread,
+        sig(d.density, 4),
+        design.gravity,
+        o.objective,
+        o.objective_unit,
+        env!("CARGO_PKG_NAME"),
+        env!("CARGO_PKG_VERSION"),
+    )
+}
+
+fn warnings(d: &mut Document, o: &DesignOutcome) {
+    d.section("Warnings");
+    if o.warnings.is_empty() {
+        d.paragraph(
+            "None: every run kept overlaps below 0.1 radius, looked steady and balanced its \
+             energy within 1 %.",
+        );
+    } else {
+        d.bullets(o.warnings.iter().map(|w| format!("⚠ {w}")));
+    }
+}
+
+/// The verdict of the phase diagram and the margins to its boundaries.
+fn operating_point(d: &mut Document, o: &DesignOutcome) {
+    let regime = &o.operating.regime;
+    d.paragraph(format!("{}.", regime.verdict));
+    let yes_no = |b: bool| if b { "yes" } else { "no" }.to_string();
+    let rows: Vec<Vec<String>> = regime
+        .margins
+        .iter()
+        .map(|m| {
+            vec![
+                m.label.clone(),
+                format!("{}×", sig(m.ratio, 3)),
+                yes_no(m.borders_regime),
+                yes_no(m.within_uncertainty),
+            ]
+        })
+        .collect();
+    if rows.is_empty() {
+        d.paragraph("No gravity: the gravity-based boundaries do not apply.");
+    } else {
+        d.table(
+            [
+                "boundary",
+                "point / boundary",
+                "borders this regime",
+                "within its uncertainty",
+            ],
+            rows,
+        );
+    }
+    if let Some(r) = &regime.no_prediction {
+        d.paragraph(format!("No scaling-law b: {r}."));
+    }
+}
+
+/// The runs of one point and their mean over seeds.
+fn point(d: &mut Document, p: &PointResult, o: &DesignOutcome) {
+    let zeta = p.zeta.is_some();
+    let runs: Vec<&RunRecord> = p.runs.iter().collect();
+    d.table(run_header(zeta), run_rows(&runs, zeta));
+    d.paragraph(format!(
+        "Over the {} seeds (mean; error the larger of the seeds' scatter and the propagated run \
+         errors): b = {} 1/s, P = {} W, c_eq = {} kg/s{}; {} = {}{}. Run time {}.",
+        p.runs.len(),
+        fmt_est(&p.b),
+        fmt_est(&p.power),
+        fmt_est(&p.c_eq),
+        p.zeta
+            .as_ref()
+            .map(|z| format!(", ζ = {}", fmt_est(z)))
+            .unwrap_or_default(),
+        o.objective,
+        fmt_est(&p.objective),
+        unit(o),
+        secs(p.wall_seconds)
+    ));
+}
+
+/// How the tuner ran and every evaluation it made.
+fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
+    d.paragraph(format!(
+        "Maximised **{}** over {} with argmin ({}), every evaluation with seed {} (common random \
+         numbers). Bounds given {}, used {}. Stopped: {}. {} evaluations, {} simulated, {}.",
+        t.objective,
+        t.variables.join(" and "),
+        if t.variables.len() == 1 {
+            "coarse scan, then Brent on the bracket"
+        } else {
+            "Nelder–Mead"
+        },
+        t.seed,
+        fmt_bounds(&t.bounds_given),
+        fmt_bounds(&t.bounds_used),
+        t.stopped,
+        t.log.len(),
+        t.simulations,
+        secs(t.wall_seconds)
+    ));
+    d.paragraph(
+        "How the grain count follows: a fill fraction sets N = round(fill · 0.82 L H/⟨πR²⟩); \
+         tuning the box length of a closed box keeps the fill fraction, so N grows with L \
+         (an open box keeps N).",
+    );
+    if let Some(c) = &t.constraint {
+        d.paragraph(format!("Added-mass budget ({}): {}.", c.handling, c.note));
+    }
+    d.bullets(t.notes.iter().map(|n| format!("tuner: {n}")));
+    let rows = t
+        .log
+        .iter()
+        .map(|e| {
+            vec![
+                (e.index + 1).to_string(),
+                e.stage.clone(),
+                fmt_xs(t, &e.x),
+                e.grains.to_string(),
+                e.added_mass_ratio.map(pct).unwrap_or_else(|| "–".into()),
+                if e.feasible {
+                    fmt(e.value, Some(e.stderr))
+                } else {
+                    format!("{:.3} (infeasible, penalised, not simulated)", e.value)
+                },
+                match e.reused_from {
+                    Some(i) => format!("0 (same grains as #{})", i + 1),
+                    None => secs(e.wall_seconds),
+                },
+            ]
+        })
+        .collect();
+    d.table(
+        [
+            "#".to_string(),
+            "stage".into(),
+            "x".into(),
+            "grains".into(),
+            "added mass".into(),
+            format!("{} [{}]", t.objective, o.objective_unit),
+            "wall time".into(),
+        ],
+        rows,
+    );
+}
+
+/// The objective at ±10 % of amplitude and frequency, and the runs behind it.
+fn robustness(d: &mut Document, o: &DesignOutcome) {
+    d.paragraph(format!(
+        "The {} at ±10 % of the mode's amplitude (frequency fixed) and ±10 % of its frequency \
+         (amplitude fixed); each change is against the nominal run of the same seed.",
+        o.robustness_of
+    ));
+    let rows = o
+        .robustness
+        .iter()
+        .map(|c| {
+            let r = &c.runs[0];
+            vec![
+                format!("{} {:+.0} %", c.parameter, 100.0 * c.rel_change),
+                sig(r.frequency, 4),
+                sig(1e3 * r.amplitude, 4),
+                c.regime.label.clone(),
+                if c.same_regime { "yes" } else { "**no**" }.into(),
+                fmt_est(&c.objective),
+                fmt(
+                    100.0 * c.objective_change,
+                    c.objective_change_err.map(|e| 100.0 * e),
+                ) + " %",
+                secs(c.runs.iter().map(|r| r.wall_seconds).sum()),
+            ]
+        })
+        .collect();
+    d.table(
+        [
+            "case".to_string(),
+            "f [Hz]".into(),
+            "A [mm]".into(),
+            "regime".into(),
+            "same regime".into(),
+            format!("{} [{}]", o.objective, o.objective_unit),
+            "change".into(),
+            "wall time".into(),
+        ],
+        rows,
+    );
+    let runs: Vec<&RunRecord> = o.robustness.iter().flat_map(|c| c.runs.iter()).collect();
+    let zeta = o.modal_mass.is_some();
+    d.table(run_header(zeta), run_rows(&runs, zeta));
+}
+
+fn objectives(d: &mut Document) {
+    d.section("Objectives");
+    d.bullets([
+        "`power`: mean power dissipated in the grain contacts over the measured cycles [W].",
+        "`b`: the paper's damping parameter ⟨W_diss⟩/(2⟨Σ m v²⟩) [1/s].",
+        "`c_eq`: the equivalent viscous coefficient P/⟨v_box²⟩ [kg/s]: a dashpot of this \
+         coefficient on the mode dissipates the same power.",
+        "`zeta`: the added damping ratio c_eq/(2 M ω) of a mode of modal mass M.",
+    ]);
+    d.paragraph(
+        "The simulation is 2D (grains move in a plane, one layer deep): grain mass, power and \
+         c_eq are those of that one layer.",
+    );
+}
+
+fn inputs(d: &mut Document, o: &DesignOutcome) {
+    d.section("Inputs as resolved");
+    d.paragraph("`design.resolved.toml` (repeat with `damper design design.resolved.toml`):");
+    d.code("toml", o.resolved_toml.clone());
+    if let Some(t) = &o.optimum_toml {
+        d.paragraph("The optimum, `optimum.toml`:");
+        d.code("toml", t.clone());
+    }
+}
