@@ -7,10 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use granular_damper::design::paper::{self, Fallback, FitPoints};
-use granular_damper::design::regime::Calibration;
-use granular_damper::design::sweep::{read_results, PointRecord};
+use granular_damper::physics::regime::Calibration;
 use granular_damper::report::paper_figures::{self, STEMS};
+use granular_damper::studies::paper::{self, Fallback, FitPoints};
+use granular_damper::studies::sweep::{read_results, PointRecord};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -405,12 +405,12 @@ velocity_field = [6, 8]
     let b = |v: f64| {
         recs.iter()
             .find(|r| (r.velocity_amplitude - v).abs() < 1e-9)
-            .and_then(|r| r.b)
+            .and_then(|r| r.figures.b)
             .expect("point measured")
     };
     let table: Vec<String> = recs
         .iter()
-        .map(|r| format!("{}: {:?}", r.velocity_amplitude, r.b))
+        .map(|r| format!("{}: {:?}", r.velocity_amplitude, r.figures.b))
         .collect();
     assert!(
         b(0.25) > b(0.4) && b(0.4) > b(1.0),

@@ -9,8 +9,9 @@
 
 use std::time::Instant;
 
+use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::core::CoreError;
-use granular_damper::design::{parse_design, runner, Design, Overrides};
+use granular_damper::run::{self as runner, RunError};
 
 /// What happened to a case.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -225,7 +226,8 @@ fn run_case(c: &Case) -> Row {
     let mut failures = Vec::new();
     let t0 = Instant::now();
     let (outcome, detail) = match runner::plan(&d) {
-        Err(CoreError::Refused(msg)) => {
+        Err(e) if e.is_refusal() => {
+            let msg = e.to_string();
             if !["raise", "Soften", "Lower", "use fewer"]
                 .iter()
                 .any(|w| msg.contains(w))
@@ -287,14 +289,18 @@ fn run_case(c: &Case) -> Row {
                     ),
                 )
             }
-            Err(CoreError::Unstable {
-                step,
-                time,
-                grain,
-                cause,
-                advice,
+            Err(RunError::Stopped {
+                core:
+                    CoreError::Unstable {
+                        step,
+                        time,
+                        grain,
+                        cause,
+                        ..
+                    },
             }) => {
-                if cause.is_empty()
+                let advice = cause.remedy().describe(plan.timestep.dt, d.run.max_overlap);
+                if cause.to_string().is_empty()
                     || advice.is_empty()
                     || !(time > 0.0)
                     || step == 0
@@ -307,9 +313,9 @@ fn run_case(c: &Case) -> Row {
                     format!("guard at step {step} (t = {time:.4} s), grain {grain}: {cause} (pre-flight estimate {:.3} R)", plan.overlap_estimate),
                 )
             }
-            Err(CoreError::Refused(msg)) => {
-                failures.push(format!("refused only after running: {msg}"));
-                (Outcome::Refused, msg)
+            Err(e) => {
+                failures.push(format!("refused only after running: {e}"));
+                (Outcome::Refused, e.to_string())
             }
         },
     };

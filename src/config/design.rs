@@ -1,0 +1,371 @@
+//! The validated design: SI values only, built once from a design file (see `spec`), trusted
+//! everywhere inside.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use serde::Deserialize;
+
+use crate::core::material::ContactLaw;
+use crate::format::shortest as num;
+use crate::physics::objective::Objective;
+use crate::physics::operating::{self, OperatingPoint};
+
+/// Packing fraction φ of a random close packing of 2D polydisperse disks, used for the bed
+/// height at rest: `fill = N ⟨π R²⟩ / (φ L H)`.
+pub const RANDOM_CLOSE_PACKING_2D: f64 = 0.82;
+
+/// A validated design. Every field is in SI units and has passed validation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Design {
+    /// Name of the design (file stem unless given); names the report folder.
+    pub name: String,
+    /// The mechanism's eigenmode the damper is fixed to.
+    pub mechanism: Mechanism,
+    /// The damper: box, grains, material.
+    pub damper: Damper,
+    /// Gravitational acceleration [m/s²], pointing down (−y). 0 for dampers in space.
+    pub gravity: f64,
+    /// Simulation settings.
+    pub run: RunSettings,
+    /// What to tune, if the design asks for tuning.
+    pub tune: Option<TuneSettings>,
+    /// Where reports go.
+    pub report: ReportSettings,
+}
+
+/// The target eigenmode: the box moves as `x(t) = A sin(ωt)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mechanism {
+    /// Frequency `f` [Hz]; `ω = 2π f`.
+    pub frequency: f64,
+    /// Displacement amplitude `A` [m] (resolved from amplitude, velocity amplitude or Γ).
+    pub amplitude: f64,
+    /// Modal mass `M` [kg] of the mode, if known (for the added damping ratio).
+    pub modal_mass: Option<f64>,
+}
+
+/// The damper: a rectangular box partly filled with grains.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Damper {
+    /// Inner length `L` of the box along the shaking direction [m].
+    pub box_length: f64,
+    /// Inner height [m]; `None` for an open top (side walls without end).
+    pub box_height: Option<f64>,
+    /// Number of grains (resolved from a count or a fill fraction).
+    pub grains: usize,
+    /// Mean grain radius [m].
+    pub radius: f64,
+    /// Relative half-width of the uniform radius distribution: radii in `[R(1−s), R(1+s)]`.
+    pub radius_spread: f64,
+    /// Grain density [kg/m³]; grains are spheres, `m = (4/3)π R³ ρ`, `I = (2/5) m R²`.
+    pub density: f64,
+    /// Material name (preset name or "custom"), for reports.
+    pub material_name: String,
+    /// Contact law grain–grain.
+    pub grain_law: ContactLaw,
+    /// Contact law grain–wall (wall = grain of infinite radius and mass).
+    pub wall_law: ContactLaw,
+    /// Softening factor `k` (1 = none): `grain_law` and `wall_law` are the material's laws with
+    /// `Y*/k` and `a·k^{2/5}` (same restitution), see `design::softening`.
+    pub softening: f64,
+    /// The grain–grain law before softening (as the material gives it).
+    pub grain_law_unsoftened: ContactLaw,
+    /// The grain–wall law before softening.
+    pub wall_law_unsoftened: ContactLaw,
+}
+
+/// Settings of a simulation run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSettings {
+    /// Driving cycles discarded before measuring.
+    pub cycles_skip: usize,
+    /// Driving cycles averaged.
+    pub cycles_avg: usize,
+    /// Seed of the random initial state.
+    pub seed: u64,
+    /// Time steps per Hertz contact time of the lightest pair at twice the largest impact speed.
+    pub steps_per_contact: f64,
+    /// Explicit time step [s], if given (must be at least 20 steps per contact).
+    pub dt: Option<f64>,
+    /// RMS speed of the random initial velocities [m/s].
+    pub initial_speed: f64,
+    /// Grid (columns, rows) of the cycle-averaged velocity field, if it is to be sampled.
+    pub velocity_field: Option<(usize, usize)>,
+    /// Cycles over which the drive amplitude grows linearly from zero at the start (within the
+    /// discarded cycles; 0 = the paper's instantaneous start).
+    pub ramp_cycles: f64,
+    /// Compression, as a fraction of the smaller radius, at which a run stops with an error.
+    pub max_overlap: f64,
+    /// The fidelity preset named in the file, if any (its values are in `tolerance` and
+    /// `steps_per_contact`).
+    pub fidelity: Option<crate::config::fidelity::Fidelity>,
+    /// Relative error of `b` at which averaging stops (`None`: exactly `cycles_avg` cycles).
+    pub tolerance: Option<f64>,
+    /// With a tolerance: most averaged cycles.
+    pub max_cycles: usize,
+    /// With a tolerance: wall-clock budget of the averaging [s].
+    pub max_wall_time: Option<f64>,
+    /// Most time steps a run may plan; longer runs are refused before they start.
+    pub max_steps: u64,
+}
+
+/// The variable(s) the tuner changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TuneVariable {
+    /// The fill fraction of a closed box (grain count follows).
+    FillFraction,
+    /// The box length `L` (grain count fixed).
+    BoxLength,
+    /// Both at once.
+    Both,
+}
+
+impl TuneVariable {
+    /// The name as written in a design file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TuneVariable::FillFraction => "fill_fraction",
+            TuneVariable::BoxLength => "box_length",
+            TuneVariable::Both => "both",
+        }
+    }
+
+    /// Whether the fill fraction is tuned.
+    pub fn tunes_fill(self) -> bool {
+        matches!(self, TuneVariable::FillFraction | TuneVariable::Both)
+    }
+
+    /// Whether the box length is tuned.
+    pub fn tunes_length(self) -> bool {
+        matches!(self, TuneVariable::BoxLength | TuneVariable::Both)
+    }
+}
+
+/// Tuning settings, SI.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TuneSettings {
+    /// What is tuned.
+    pub variable: TuneVariable,
+    /// Bounds of the fill fraction (lo < hi, both in (0, 1]), when it is tuned.
+    pub fill_fraction_bounds: Option<(f64, f64)>,
+    /// Bounds of the box length [m] (0 < lo < hi), when it is tuned.
+    pub box_length_bounds: Option<(f64, f64)>,
+    /// What is maximised.
+    pub objective: Objective,
+    /// Upper limit of the total grain mass over the modal mass [-], if any.
+    pub max_added_mass_ratio: Option<f64>,
+    /// Most simulations the tuner may run.
+    pub max_simulations: usize,
+    /// Wall-clock budget of the tuner [s], if any.
+    pub max_wall_time: Option<f64>,
+}
+
+/// Where the reports go.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSettings {
+    /// Report folder (default `reports/<name>`).
+    pub dir: PathBuf,
+}
+
+impl Mechanism {
+    /// Angular frequency `ω = 2π f` [rad/s].
+    pub fn omega(&self) -> f64 {
+        operating::omega(self.frequency)
+    }
+}
+
+impl Design {
+    /// The operating point of the design (mean grain radius): where Γ, Aω and the regime map's
+    /// coordinates are computed.
+    pub fn operating_point(&self) -> OperatingPoint {
+        OperatingPoint {
+            frequency: self.mechanism.frequency,
+            amplitude: self.mechanism.amplitude,
+            box_length: self.damper.box_length,
+            radius: self.damper.radius,
+            gravity: self.gravity,
+        }
+    }
+}
+
+impl Damper {
+    /// Mean grain area `⟨π R²⟩ = π R² (1 + s²/3)` [m²] of radii uniform in `[R(1−s), R(1+s)]`.
+    pub fn mean_grain_area(&self) -> f64 {
+        mean_disk_area(self.radius, self.radius_spread)
+    }
+
+    /// Mean grain mass `⟨m⟩ = (4/3) π ρ R³ (1 + s²)` [kg] (spheres, radii uniform as above).
+    pub fn mean_grain_mass(&self) -> f64 {
+        4.0 / 3.0
+            * std::f64::consts::PI
+            * self.density
+            * self.radius.powi(3)
+            * (1.0 + self.radius_spread * self.radius_spread)
+    }
+
+    /// Total grain mass [kg] (expected value over the random radii).
+    pub fn total_grain_mass(&self) -> f64 {
+        self.grains as f64 * self.mean_grain_mass()
+    }
+
+    /// Bed height at rest over box height, `N ⟨π R²⟩ / (φ L H)`; `None` for an open box.
+    pub fn fill_fraction(&self) -> Option<f64> {
+        self.box_height.map(|h| {
+            fill_fraction(
+                self.grains,
+                self.radius,
+                self.radius_spread,
+                self.box_length,
+                h,
+            )
+        })
+    }
+}
+
+/// `⟨π R²⟩ = π R² (1 + s²/3)` [m²] for radii uniform in `[R(1−s), R(1+s)]`.
+pub fn mean_disk_area(radius: f64, spread: f64) -> f64 {
+    std::f64::consts::PI * radius * radius * (1.0 + spread * spread / 3.0)
+}
+
+/// Fill fraction `N ⟨π R²⟩ / (φ L H)` [-] of `n` grains in a closed box `L × H` [m].
+pub fn fill_fraction(n: usize, radius: f64, spread: f64, length: f64, height: f64) -> f64 {
+    n as f64 * mean_disk_area(radius, spread) / (RANDOM_CLOSE_PACKING_2D * length * height)
+}
+
+fn quoted(s: &str) -> String {
+    toml::Value::String(s.to_string()).to_string()
+}
+
+fn law_table(name: Option<&str>, law: &ContactLaw) -> String {
+    let name = name
+        .map(|n| format!("name = {}, ", quoted(n)))
+        .unwrap_or_default();
+    format!(
+        "{{ {name}y_star = {}, a = {}, gamma_s = {}, mu = {} }}",
+        num(law.y_star),
+        num(law.a),
+        num(law.gamma_s),
+        num(law.mu)
+    )
+}
+
+impl Design {
+    /// The design as a design file in SI, every default and derived value written out (the
+    /// "inputs as resolved" of a report). Reading it back gives an equal `Design`.
+    pub fn to_resolved_toml(&self) -> String {
+        let mut t = String::new();
+        let m = &self.mechanism;
+        let d = &self.damper;
+        let r = &self.run;
+        // Writing to a String cannot fail.
+        let _ = writeln!(
+            t,
+            "# Design \"{}\" as resolved: SI units, defaults written out.",
+            self.name
+        );
+        let _ = writeln!(t, "name = {}", quoted(&self.name));
+        let _ = writeln!(t, "gravity = {} # m/s^2", num(self.gravity));
+        let _ = writeln!(t, "\n[mechanism]");
+        let _ = writeln!(t, "frequency = {} # Hz", num(m.frequency));
+        let _ = writeln!(
+            t,
+            "amplitude = {} # m (velocity amplitude A ω = {} m/s, Γ = A ω²/g = {})",
+            num(m.amplitude),
+            m.amplitude * m.omega(),
+            if self.gravity > 0.0 {
+                format!("{}", m.amplitude * m.omega().powi(2) / self.gravity)
+            } else {
+                "∞".into()
+            }
+        );
+        if let Some(mm) = m.modal_mass {
+            let _ = writeln!(t, "modal_mass = {} # kg", num(mm));
+        }
+        let _ = writeln!(t, "\n[damper]");
+        let _ = writeln!(t, "box_length = {} # m", num(d.box_length));
+        match d.box_height {
+            Some(h) => {
+                let _ = writeln!(t, "box_height = {} # m", num(h));
+            }
+            None => {
+                let _ = writeln!(t, "box_height = \"open\"");
+            }
+        }
+        let _ = writeln!(
+            t,
+            "wall_material = {} # Pa, s, 1/s, - (before softening)",
+            law_table(None, &d.wall_law_unsoftened)
+        );
+        let _ = writeln!(
+            t,
+            "softening = {} # Y* divided by it, a multiplied by its 2/5 power (effective Y* = {} Pa)",
+            num(d.softening),
+            d.grain_law.y_star
+        );
+        let _ = writeln!(t, "\n[damper.grains]");
+        match d.fill_fraction() {
+            Some(f) => {
+                let _ = writeln!(t, "count = {} # fill fraction {f}", d.grains);
+            }
+            None => {
+                let _ = writeln!(t, "count = {}", d.grains);
+            }
+        }
+        let _ = writeln!(t, "radius = {} # m", num(d.radius));
+        let _ = writeln!(t, "radius_spread = {}", num(d.radius_spread));
+        let _ = writeln!(t, "density = {} # kg/m^3", num(d.density));
+        let _ = writeln!(
+            t,
+            "material = {} # Pa, s, 1/s, - (before softening)",
+            law_table(Some(&d.material_name), &d.grain_law_unsoftened)
+        );
+        let _ = writeln!(t, "\n[run]");
+        let _ = writeln!(t, "cycles_skip = {}", r.cycles_skip);
+        let _ = writeln!(t, "cycles_avg = {}", r.cycles_avg);
+        let _ = writeln!(t, "seed = {}", r.seed);
+        let _ = writeln!(t, "steps_per_contact = {}", num(r.steps_per_contact));
+        if let Some(dt) = r.dt {
+            let _ = writeln!(t, "dt = {} # s", num(dt));
+        }
+        let _ = writeln!(t, "initial_speed = {} # m/s", num(r.initial_speed));
+        if let Some((c, rows)) = r.velocity_field {
+            let _ = writeln!(t, "velocity_field = [{c}, {rows}] # columns, rows");
+        }
+        let _ = writeln!(t, "ramp_cycles = {}", num(r.ramp_cycles));
+        let _ = writeln!(t, "max_overlap = {}", num(r.max_overlap));
+        if let Some(f) = r.fidelity {
+            let _ = writeln!(t, "fidelity = {}", quoted(f.as_str()));
+        }
+        if let Some(tol) = r.tolerance {
+            let _ = writeln!(t, "tolerance = {} # relative error of b", num(tol));
+        }
+        let _ = writeln!(t, "max_cycles = {}", r.max_cycles);
+        if let Some(w) = r.max_wall_time {
+            let _ = writeln!(t, "max_wall_time = {} # s", num(w));
+        }
+        let _ = writeln!(t, "max_steps = {}", r.max_steps);
+        if let Some(tu) = &self.tune {
+            let _ = writeln!(t, "\n[tune]");
+            let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));
+            if let Some((lo, hi)) = tu.fill_fraction_bounds {
+                let _ = writeln!(t, "fill_fraction_bounds = [{}, {}]", num(lo), num(hi));
+            }
+            if let Some((lo, hi)) = tu.box_length_bounds {
+                let _ = writeln!(t, "box_length_bounds = [{}, {}] # m", num(lo), num(hi));
+            }
+            let _ = writeln!(t, "objective = {}", quoted(tu.objective.as_str()));
+            if let Some(x) = tu.max_added_mass_ratio {
+                let _ = writeln!(t, "max_added_mass_ratio = {}", num(x));
+            }
+            let _ = writeln!(t, "max_simulations = {}", tu.max_simulations);
+            if let Some(x) = tu.max_wall_time {
+                let _ = writeln!(t, "max_wall_time = {} # s", num(x));
+            }
+        }
+        let _ = writeln!(t, "\n[report]");
+        let _ = writeln!(t, "dir = {}", quoted(&self.report.dir.to_string_lossy()));
+        t
+    }
+}
