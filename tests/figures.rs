@@ -4,8 +4,10 @@
 //! `regime::Calibration::parse`, and the quick preset runs end to end (sweep → figures) at
 //! reduced size.
 
+mod common;
+use common::damper;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use granular_damper::physics::regime::Calibration;
 use granular_damper::report::paper_figures::{self, STEMS};
@@ -265,18 +267,6 @@ fn flagged_and_failed_points_are_counted_not_drawn_as_normal() {
         p.fields[1].title
     );
     assert_eq!(p.fields[2].arrows.len(), 11, "one empty cell left out");
-}
-
-fn damper(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_damper"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 fn assert_figures(out: &Path) -> String {

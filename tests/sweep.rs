@@ -2,8 +2,10 @@
 //! merge into the unsharded sweep, slow cooling chains, the quick preset's physics, and bad
 //! sweep files refused with messages that name the field.
 
+mod common;
+use common::damper;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use granular_damper::studies::sweep::{
     load_sweep, merge, read_results, run_sweep, states_dir, PointRecord, Protocol, RunOptions,
@@ -352,18 +354,6 @@ fn quick_preset_b_falls_in_the_fluid_and_rises_in_the_gas_regime() {
         "fluid branch: {table:?}"
     );
     assert!(b(2.5) > b(1.6) && b(1.6) > b(1.0), "gas branch: {table:?}");
-}
-
-fn damper(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_damper"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

@@ -31,3 +31,16 @@ pub fn paper_design(frequency: f64, velocity_amplitude: f64, grains: usize) -> D
     parse_design(PAPER_TOML, "paper-test", &overrides).expect("the paper preset parses")
 }
 pub mod reference;
+
+/// Runs the `damper` binary with `args`: (exit code, stdout, stderr); −1 for a killed process.
+pub fn damper(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_damper"))
+        .args(args)
+        .output()
+        .expect("the damper binary runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}

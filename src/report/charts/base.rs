@@ -207,6 +207,25 @@ pub trait Chart {
     ) -> Result<DrawStats, ChartError>;
 }
 
+/// Implements [`Chart`] for a chart type with `width`/`height` fields [px] and a draw function
+/// `fn(&T, &DrawingArea) -> Result<DrawStats, ChartError>`.
+macro_rules! impl_chart {
+    ($ty:ty, $draw:expr) => {
+        impl $crate::report::charts::Chart for $ty {
+            fn size(&self) -> (u32, u32) {
+                (self.width, self.height)
+            }
+            fn draw_on<DB: plotters::prelude::DrawingBackend>(
+                &self,
+                area: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+            ) -> Result<$crate::report::charts::DrawStats, $crate::report::charts::ChartError> {
+                ($draw)(self, area)
+            }
+        }
+    };
+}
+pub(super) use impl_chart;
+
 pub(super) fn check_size(w: u32, h: u32) -> Result<(), ChartError> {
     if !(200..=20_000).contains(&w) || !(150..=20_000).contains(&h) {
         return Err(ChartError::Invalid(format!(

@@ -73,17 +73,7 @@ impl VectorField {
     }
 }
 
-impl Chart for VectorField {
-    fn size(&self) -> (u32, u32) {
-        (self.width, self.height)
-    }
-    fn draw_on<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-    ) -> Result<DrawStats, ChartError> {
-        draw_field(self, area, None)
-    }
-}
+impl_chart!(VectorField, |c, a| draw_field(c, a, None));
 
 /// Several vector fields side by side in one image (rows filled left to right).
 #[derive(Debug, Clone, PartialEq)]
@@ -118,17 +108,7 @@ pub fn panel(fields: Vec<VectorField>, columns: usize) -> Panel {
     }
 }
 
-impl Chart for Panel {
-    fn size(&self) -> (u32, u32) {
-        (self.width, self.height)
-    }
-    fn draw_on<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-    ) -> Result<DrawStats, ChartError> {
-        draw_panel(self, area)
-    }
-}
+impl_chart!(Panel, draw_panel);
 
 pub(super) fn auto_cell(arrows: &[Arrow]) -> Option<f64> {
     let mut best: Option<f64> = None;
@@ -254,15 +234,11 @@ pub(super) fn draw_field<DB: DrawingBackend>(
         true,
     )?;
     let scr = area.use_screen_coord();
-    put_text(
+    title_text(
         &scr,
         &c.title,
         (ax0 + w as i32 / 2, ay0 + off_y + band / 2 + th.px(3.0)),
-        th.title(),
-        true,
-        BLACK,
-        HPos::Center,
-        VPos::Center,
+        &th,
     )?;
 
     // The box
@@ -447,16 +423,7 @@ impl ScaleNote {
             if alen > 0.0 {
                 draw_arrow(scr, (x0, y), (x0 + alen, y), col, th)?;
             }
-            put_text(
-                scr,
-                &txt,
-                ip((x0 + alen + 10.0 * th.s, y)),
-                th.note(),
-                false,
-                BLACK,
-                HPos::Left,
-                VPos::Center,
-            )?;
+            note_text(scr, &txt, ip((x0 + alen + 10.0 * th.s, y)), th)?;
         }
         Ok(())
     }

@@ -126,17 +126,7 @@ pub fn edges_from_centers(centers: &[f64], scale: Scale) -> Vec<f64> {
     e.into_iter().map(|v| inv(scale, v)).collect()
 }
 
-impl Chart for Heatmap {
-    fn size(&self) -> (u32, u32) {
-        (self.width, self.height)
-    }
-    fn draw_on<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-    ) -> Result<DrawStats, ChartError> {
-        draw_heatmap(self, area)
-    }
-}
+impl_chart!(Heatmap, draw_heatmap);
 
 pub(super) fn check_edges(name: &str, e: &[f64], s: Scale) -> Result<(), ChartError> {
     if e.iter().any(|v| !ok_on(s, *v)) {
@@ -401,16 +391,7 @@ impl LegendStrip {
                 for &i in row {
                     let e = &entries[i];
                     draw_glyph(scr, &e.glyph, x, cy, gw, th)?;
-                    put_text(
-                        scr,
-                        &e.label,
-                        ip((x + gw + 8.0 * th.s, cy)),
-                        th.note(),
-                        false,
-                        BLACK,
-                        HPos::Left,
-                        VPos::Center,
-                    )?;
+                    note_text(scr, &e.label, ip((x + gw + 8.0 * th.s, cy)), th)?;
                     x += widths[i];
                 }
             }

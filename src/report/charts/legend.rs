@@ -2,7 +2,6 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, VPos};
 
 use super::base::*;
 use super::draw::*;
@@ -192,16 +191,7 @@ pub(super) fn draw_legend_box<DB: DrawingBackend>(
     for (i, e) in entries.iter().enumerate() {
         let cy = y + pad + g.row * (i as f64 + 0.5);
         draw_glyph(scr, &e.glyph, x + pad, cy, g.gw, th)?;
-        put_text(
-            scr,
-            &e.label,
-            ip((x + pad + g.gw + 8.0 * th.s, cy)),
-            th.note(),
-            false,
-            BLACK,
-            HPos::Left,
-            VPos::Center,
-        )?;
+        note_text(scr, &e.label, ip((x + pad + g.gw + 8.0 * th.s, cy)), th)?;
     }
     Ok(())
 }

@@ -205,17 +205,7 @@ impl XyChart {
     }
 }
 
-impl Chart for XyChart {
-    fn size(&self) -> (u32, u32) {
-        (self.width, self.height)
-    }
-    fn draw_on<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-    ) -> Result<DrawStats, ChartError> {
-        draw_xy(self, area)
-    }
-}
+impl_chart!(XyChart, draw_xy);
 
 pub(super) fn draw_xy<DB: DrawingBackend>(
     c: &XyChart,
