@@ -8,8 +8,9 @@ use anyhow::anyhow;
 use super::point::PointArgs;
 use super::Failure;
 use crate::config::{load_design, DesignError, Overrides};
+use crate::physics::domain::Bed;
 use crate::physics::operating::OperatingPoint;
-use crate::physics::regime::{classify_with, Calibration};
+use crate::physics::regime::{place, Calibration};
 use crate::report::regime::{table, to_json};
 
 /// Options of `damper regime`.
@@ -41,7 +42,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let point = operating_point(&args).map_err(Failure::bad_input)?;
+    let (point, bed) = operating_point(&args).map_err(Failure::bad_input)?;
     let cal = match &args.calibration {
         Some(path) => {
             let text = std::fs::read_to_string(path).map_err(|e| {
@@ -52,7 +53,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
         None => Calibration::embedded().clone(),
     };
-    let c = classify_with(&point, &cal);
+    let c = place(&point, bed.as_ref(), &cal);
     if args.json {
         out!("{}", to_json(&c, &cal));
     } else {
@@ -62,16 +63,21 @@ pub fn run(args: Args) -> Result<(), Failure> {
     Ok(())
 }
 
-fn operating_point(args: &Args) -> Result<OperatingPoint, DesignError> {
+/// The point, and its bed when a design file gives one.
+fn operating_point(args: &Args) -> Result<(OperatingPoint, Option<Bed>), DesignError> {
     let overrides = args.point.overrides();
     match &args.design {
-        Some(path) => Ok(load_design(path, &overrides)?.operating_point()),
+        Some(path) => {
+            let design = load_design(path, &overrides)?;
+            Ok((design.operating_point(), Some(design.bed())))
+        }
         None => Overrides {
             box_length: args.box_length.clone(),
             radius: args.radius.clone(),
             gravity: args.gravity.clone(),
             ..overrides
         }
-        .quick_point(),
+        .quick_point()
+        .map(|p| (p, None)),
     }
 }

@@ -8,6 +8,7 @@ use serde::Deserialize;
 
 use crate::core::material::ContactLaw;
 use crate::format::shortest as num;
+use crate::physics::domain::Bed;
 use crate::physics::objective::Objective;
 use crate::physics::operating::{self, OperatingPoint};
 
@@ -187,6 +188,12 @@ impl Design {
             radius: self.damper.radius,
             gravity: self.gravity,
         }
+    }
+
+    /// The bed as the regime map's domain check sees it (open or closed, L/R, depth).
+    pub fn bed(&self) -> Bed {
+        let d = &self.damper;
+        Bed::new(d.box_length, d.box_height, d.grains, d.radius)
     }
 }
 

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use crate::config::design::Design;
 use crate::physics::objective::{Objective, Response};
-use crate::physics::regime::{classify, Classification};
+use crate::physics::regime::{place, Calibration, Classification};
 use crate::run::{Figures, RunOutput};
 use crate::stats;
 use crate::studies::convergence::stat_curve;
@@ -83,7 +83,11 @@ impl RegimeSummary {
 
     /// Classifies a design's operating point.
     pub fn of_design(design: &Design) -> Self {
-        Self::from_classification(&classify(&design.operating_point()))
+        Self::from_classification(&place(
+            &design.operating_point(),
+            Some(&design.bed()),
+            Calibration::embedded(),
+        ))
     }
 }
 

@@ -43,6 +43,7 @@ use serde::Deserialize;
 
 use crate::format::sig;
 
+use crate::physics::domain::{Bed, Domain};
 use crate::physics::operating::OperatingPoint;
 
 /// The calibration file as shipped, compiled in: the constants `regime` uses by default.
@@ -78,6 +79,9 @@ pub struct Calibration {
     pub glass_gamma: Constant,
     /// Amplitude of the triple point in box lengths, `A_t / L`.
     pub triple_amplitude: Constant,
+    /// Where the constants hold; a calibration without one is trusted everywhere (and says so).
+    #[serde(default)]
+    pub domain: Option<Domain>,
 }
 
 /// Why a calibration file was refused.
@@ -118,6 +122,12 @@ impl Calibration {
                     ),
                 });
             }
+        }
+        if let Some(d) = &cal.domain {
+            d.check().map_err(|reason| CalibrationError::Invalid {
+                name: "domain",
+                reason,
+            })?;
         }
         Ok(cal)
     }
@@ -503,6 +513,10 @@ impl Classification {
                 sig(p.b, 2),
                 sig(p.stderr, 2)
             )),
+            Err(e) if e.reason.starts_with(OUTSIDE_DOMAIN) => s.push_str(
+                ": outside the calibrated domain of the map, no scaling law for b: simulate it \
+                 (damper simulate)",
+            ),
             Err(_) => s.push_str(": no scaling law for b here, simulate it (damper simulate)"),
         }
         s
@@ -512,6 +526,39 @@ impl Classification {
 /// Classifies with the shipped calibration.
 pub fn classify(point: &OperatingPoint) -> Classification {
     classify_with(point, Calibration::embedded())
+}
+
+/// How the reason of a point outside the calibration's domain begins.
+pub const OUTSIDE_DOMAIN: &str = "outside the calibrated domain";
+
+/// Classifies a point for a bed, inside the calibration's domain only: outside it (a closed box,
+/// g = 0, another L/R or bed depth) the regime is still named but no law predicts `b`, and the
+/// reason says why. Without a bed (a quick point) the prediction notes that it assumes a bed
+/// like the calibration's.
+pub fn place(point: &OperatingPoint, bed: Option<&Bed>, cal: &Calibration) -> Classification {
+    let mut c = classify_with(point, cal);
+    let Some(domain) = &cal.domain else {
+        return c;
+    };
+    match bed {
+        Some(bed) => {
+            let why = domain.outside(point, bed);
+            if !why.is_empty() {
+                c.prediction = Err(NoPrediction {
+                    reason: format!("{OUTSIDE_DOMAIN} ({}): {}", domain.source, why.join("; ")),
+                });
+            }
+        }
+        None => {
+            if let Ok(p) = &mut c.prediction {
+                p.notes.push(format!(
+                    "no bed given: this assumes a bed like the calibration's ({})",
+                    domain.source
+                ));
+            }
+        }
+    }
+    c
 }
 
 /// The four sides of the boundaries a point is on.

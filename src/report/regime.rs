@@ -172,5 +172,11 @@ pub fn to_json(c: &Classification, cal: &Calibration) -> Value {
         "verdict": c.verdict(),
         "calibration_source": cal.source,
         "calibration": constants,
+        "calibration_domain": cal.domain.as_ref().map(|d| json!({
+            "source": d.source,
+            "open_top": d.open_top,
+            "length_over_radius": d.length_over_radius,
+            "bed_layers": d.bed_layers,
+        })),
     })
 }

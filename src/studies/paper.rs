@@ -860,5 +860,17 @@ pub fn calibration_toml(numbers: &PaperNumbers, prior: &Calibration, files: &[St
     );
     section("glass_gamma", None, &prior.glass_gamma);
     section("triple_amplitude", None, &prior.triple_amplitude);
+    if let Some(d) = &prior.domain {
+        // The sweeps ran on the prior's scene; its domain is kept as the prior states it.
+        s.push_str(&format!(
+            "\n[domain]\nsource = {}\nopen_top = {}\nlength_over_radius = [{:?}, {:?}]\nbed_layers = [{:?}, {:?}]\n",
+            toml_str(&format!("kept from the prior: {}", d.source)),
+            d.open_top,
+            d.length_over_radius[0],
+            d.length_over_radius[1],
+            d.bed_layers[0],
+            d.bed_layers[1]
+        ));
+    }
     s
 }

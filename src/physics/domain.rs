@@ -1,0 +1,101 @@
+//! The validity domain of a calibration of the regime map: the kind of bed its constants were
+//! measured on. The paper's laws and our fits of them come from one scene (an open, deep bed,
+//! shaken horizontally under gravity); a half-full closed pocket or a bed in microgravity is a
+//! different system, and a number predicted for it would mislead. A point outside the domain
+//! gets no scaling-law `b`, with the reason; the simulation decides there.
+
+use serde::Deserialize;
+
+use super::operating::OperatingPoint;
+use crate::format::sig;
+
+/// The bed a point is placed for: what the domain check needs to know of the damper.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bed {
+    /// No lid: the bed may rise freely.
+    pub open_top: bool,
+    /// Box length over mean grain radius, `L/R` [-].
+    pub length_over_radius: f64,
+    /// Depth of the bed at rest in grain diameters: `N π R² / (φ L) / (2R)` with the 2D random
+    /// close packing φ = 0.82 [-].
+    pub bed_layers: f64,
+}
+
+impl Bed {
+    /// The bed of `grains` grains of mean radius `radius` [m] in a box of length `box_length`
+    /// [m], open when `box_height` is `None`.
+    pub fn new(box_length: f64, box_height: Option<f64>, grains: usize, radius: f64) -> Self {
+        let area = grains as f64 * std::f64::consts::PI * radius * radius;
+        Self {
+            open_top: box_height.is_none(),
+            length_over_radius: box_length / radius,
+            bed_layers: area / (RANDOM_CLOSE_PACKING_2D * box_length) / (2.0 * radius),
+        }
+    }
+}
+
+/// Random close packing of disks, the fill of a bed at rest [-].
+const RANDOM_CLOSE_PACKING_2D: f64 = 0.82;
+
+/// Where a calibration holds (the `[domain]` table of a calibration file).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// The scene the constants were measured on, in words.
+    pub source: String,
+    /// Measured in open boxes only: a closed box is outside.
+    pub open_top: bool,
+    /// Range of `L/R` [-], inclusive.
+    pub length_over_radius: [f64; 2],
+    /// Range of the bed depth in grain diameters [-], inclusive.
+    pub bed_layers: [f64; 2],
+}
+
+impl Domain {
+    /// Checks the ranges: finite, positive, low ≤ high.
+    pub fn check(&self) -> Result<(), String> {
+        for (name, [lo, hi]) in [
+            ("length_over_radius", self.length_over_radius),
+            ("bed_layers", self.bed_layers),
+        ] {
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+                return Err(format!(
+                    "domain.{name} = [{lo}, {hi}] must be two positive, finite numbers, low ≤ high"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Why the point and bed lie outside this domain; empty when inside. Gravity is always
+    /// required: every calibration was measured at g > 0, and a dense bed at g = 0 moves as a
+    /// block between the walls, a regime the map has no law for.
+    pub fn outside(&self, point: &OperatingPoint, bed: &Bed) -> Vec<String> {
+        let mut why = vec![];
+        if point.gravity <= 0.0 {
+            why.push(
+                "g = 0: the constants were measured under gravity, and a dense bed in \
+                 microgravity moves as a block between the walls (no law here)"
+                    .to_string(),
+            );
+        }
+        if self.open_top && !bed.open_top {
+            why.push("a closed box (the constants come from open boxes)".to_string());
+        }
+        let range = |name: &str, v: f64, [lo, hi]: [f64; 2]| {
+            (!(lo..=hi).contains(&v))
+                .then(|| format!("{name} = {} outside [{lo}, {hi}]", sig(v, 3)))
+        };
+        why.extend(range(
+            "L/R",
+            bed.length_over_radius,
+            self.length_over_radius,
+        ));
+        why.extend(range(
+            "bed depth (grain diameters)",
+            bed.bed_layers,
+            self.bed_layers,
+        ));
+        why
+    }
+}
