@@ -567,3 +567,104 @@ fn engineering_form_without_a_solver_is_a_clear_error_or_a_law() {
         }
     }
 }
+
+/// Issue 16: extreme numbers are refused against their physical range, naming the field, with
+/// no inf, NaN or overflowed count in the message; the right field is blamed; g = 0 needs a lid.
+#[test]
+fn extreme_values_are_refused_against_their_range() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            r#"frequency = "20 Hz""#,
+            "frequency = 1e308",
+            &["mechanism.frequency = 1e308", "from 0.001 to 1e5 Hz"],
+        ),
+        (
+            r#"frequency = "20 Hz""#,
+            "frequency = 1e-300",
+            &["mechanism.frequency = 1e-300", "from 0.001 to 1e5 Hz"],
+        ),
+        (
+            r#"frequency = "20 Hz""#,
+            r#"frequency = "1e300 MHz""#,
+            &["mechanism.frequency"],
+        ),
+        (
+            r#"amplitude = "6 mm""#,
+            r#"amplitude = "1e-300 m""#,
+            &["mechanism.amplitude", "a nanometre"],
+        ),
+        // 1 km/s at 20 Hz: Aω out of range though A (8 m) is within its own.
+        (
+            r#"amplitude = "6 mm""#,
+            r#"amplitude = "8 m""#,
+            &["mechanism.amplitude", "Aω = 1005 m/s", "1000 m/s"],
+        ),
+        (
+            r#"material = "paper""#,
+            r#"material = { y_star = 1e300, a = 1e-5, gamma_s = 30, mu = 0.1 }"#,
+            &["y_star = 1e300"],
+        ),
+        // A 20 cm grain in a 20 cm box: the radius is blamed, the box named beside it.
+        (
+            r#"radius = "2 mm""#,
+            r#"radius = "20 cm""#,
+            &[
+                "damper.grains.radius = \"20 cm\"",
+                "damper.box_length = \"20 cm\"",
+            ],
+        ),
+        (
+            "[damper.grains]",
+            "[run]\ncycles_avg = 1000000000\n[damper.grains]",
+            &["run.cycles_avg"],
+        ),
+        (
+            "[damper.grains]",
+            "[run]\nmax_memory = \"5 furlong\"\n[damper.grains]",
+            &["run.max_memory", "GiB"],
+        ),
+        (
+            "[damper.grains]",
+            "[run]\nmax_memory = 1e300\n[damper.grains]",
+            &["run.max_memory", "1 TiB"],
+        ),
+    ];
+    for (from, to, wanted) in cases {
+        let text = small("").replace(from, to);
+        assert_ne!(text, small(""), "{from} not found");
+        let err = parse_design(&text, "t", &Overrides::default())
+            .expect_err(to)
+            .to_string();
+        for w in *wanted {
+            assert!(err.contains(w), "{to}: message lacks {w:?}:\n{err}");
+        }
+        for bad in ["inf", "NaN", "18446744073709551615"] {
+            assert!(
+                !err.split(|c: char| !c.is_alphanumeric()).any(|w| w == bad),
+                "{to}: {bad} in {err}"
+            );
+        }
+    }
+    // g = 0 with an open top is refused; with a lid it loads.
+    let open = format!("gravity = 0\n{}", small(""))
+        .replace(r#"box_height = "10 cm""#, r#"box_height = "open""#);
+    let err = parse_design(&open, "t", &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("gravity = 0") && err.contains("box_height"),
+        "{err}"
+    );
+    let lid = format!("gravity = 0\n{}", small(""));
+    parse_design(&lid, "t", &Overrides::default()).expect("g = 0 in a closed box loads");
+    // The memory budget comes through the resolved TOML.
+    let d = parse_design(
+        &small("[run]\nmax_memory = \"2 GiB\""),
+        "t",
+        &Overrides::default(),
+    )
+    .unwrap();
+    assert_eq!(d.run.max_memory, 2.0 * 1024f64.powi(3));
+    let again = parse_design(&d.to_resolved_toml(), "t", &Overrides::default()).unwrap();
+    assert_eq!(again.run.max_memory, d.run.max_memory);
+}

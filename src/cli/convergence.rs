@@ -57,7 +57,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let tolerance = parse_fraction(&args.tolerance).map_err(|e| {
         Failure::bad_input(anyhow::anyhow!("--tolerance {:?}: {e}", args.tolerance))
     })?;
-    let overrides = args.point.with_run(&args.run);
+    let overrides = args.point.with_run(&args.run).map_err(Failure::bad_input)?;
     if !args.softening.is_empty() {
         return softening_check(&args, &overrides);
     }

@@ -37,8 +37,11 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let design =
-        load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
+    let design = load_design(
+        &args.design,
+        &args.point.with_run(&args.run).map_err(Failure::bad_input)?,
+    )
+    .map_err(Failure::bad_input)?;
     let settings = JobSettings {
         seeds: args.seeds,
         ..JobSettings::default()

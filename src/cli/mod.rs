@@ -112,8 +112,71 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("error: {:#}", f.error);
+            eprintln!("error: {}", shortened(&said_once(&f.error)));
             ExitCode::from(f.code)
         }
+    }
+}
+
+/// The error and its causes, each said once: a cause whose text the message before it already
+/// holds (an I/O error a wrapper quotes, "No such file or directory (os error 2)") is left out.
+fn said_once(error: &anyhow::Error) -> String {
+    let mut text = error.to_string();
+    for cause in error.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
+}
+
+/// Longest line of an error message on the console: a message that quotes a long input line
+/// (a TOML error shows the line and a caret under it) is cut, not echoed whole.
+const MAX_MESSAGE_LINE: usize = 1000;
+
+/// `message` with every line cut to [`MAX_MESSAGE_LINE`] characters; a long caret line (only
+/// spaces, `|` and `^`) becomes a pointer to the column the message gives.
+fn shortened(message: &str) -> String {
+    message
+        .lines()
+        .map(|line| {
+            let line = line.trim_end();
+            if line.chars().count() > MAX_MESSAGE_LINE
+                && line.chars().all(|c| matches!(c, ' ' | '|' | '^'))
+            {
+                "  | (the column the message gives)".to_string()
+            } else {
+                crate::config::units::cut(line, MAX_MESSAGE_LINE)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_are_said_once_and_cut_short() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file (os error 2)");
+        let e = anyhow::Error::new(crate::config::DesignError::Read {
+            path: "x.toml".into(),
+            source: io,
+        });
+        assert_eq!(
+            said_once(&e),
+            "cannot read design file x.toml: No such file (os error 2)"
+        );
+        let long = format!(
+            "1 | {}\n  | {}^\nkey with no value",
+            "x".repeat(5000),
+            " ".repeat(4990)
+        );
+        let short = shortened(&long);
+        assert!(short.len() < 1200, "{}", short.len());
+        assert!(short.contains("4004 more characters") && short.ends_with("key with no value"));
     }
 }

@@ -53,6 +53,12 @@ pub fn run(args: Args) -> Result<(), Failure> {
         None => Calibration::embedded().clone(),
     };
     let c = classify_with(&point, &cal);
+    if let Some(why) = c.unplaceable() {
+        return Err(Failure::bad_input(anyhow!(
+            "this operating point cannot be placed on the regime map: {why}; give values within \
+             the ranges of the design file's fields (README \"Design files\")"
+        )));
+    }
     if args.json {
         out!("{}", to_json(&c, &cal));
     } else {

@@ -38,7 +38,7 @@ pub struct FidelityArgs {
     pub fidelity: Option<String>,
     /// Keep averaging cycles until the relative error of b is below this (`5%` or `0.05`) or
     /// the budget (run.max_cycles, run.max_wall_time, run.max_steps) is spent.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub tolerance: Option<String>,
 }
 
@@ -55,7 +55,9 @@ impl FidelityArgs {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let overrides = args.fidelity.add_to(args.point.with_run(&args.run));
+    let overrides = args
+        .fidelity
+        .add_to(args.point.with_run(&args.run).map_err(Failure::bad_input)?);
     let design = load_design(&args.design, &overrides).map_err(Failure::bad_input)?;
     let plan = run::plan(&design).map_err(Failure::unstable)?;
     let mut bar = Bar::new(&design.name, !args.json && std::io::stderr().is_terminal());

@@ -108,6 +108,8 @@ pub struct RunSettings {
     pub max_wall_time: Option<f64>,
     /// Most time steps a run may plan; longer runs are refused before they start.
     pub max_steps: u64,
+    /// Most memory a run may plan [bytes]; larger runs are refused before they allocate.
+    pub max_memory: f64,
 }
 
 /// The variable(s) the tuner changes.
@@ -346,6 +348,7 @@ impl Design {
             let _ = writeln!(t, "max_wall_time = {} # s", num(w));
         }
         let _ = writeln!(t, "max_steps = {}", r.max_steps);
+        let _ = writeln!(t, "max_memory = {} # bytes", num(r.max_memory));
         if let Some(tu) = &self.tune {
             let _ = writeln!(t, "\n[tune]");
             let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));

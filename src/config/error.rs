@@ -65,7 +65,7 @@ pub(crate) fn invalid(
 ) -> DesignError {
     DesignError::Invalid {
         field: field.into(),
-        value: value.to_string(),
+        value: crate::config::units::cut(&value.to_string(), crate::config::units::MAX_ECHO_CHARS),
         reason: reason.into(),
     }
 }

@@ -7,6 +7,7 @@ pub mod fidelity;
 pub mod load;
 pub mod materials;
 pub mod overrides;
+pub mod ranges;
 pub mod softening;
 pub mod spec;
 pub mod units;

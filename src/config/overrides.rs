@@ -7,10 +7,14 @@
 //! (`mechanism.frequency (from --frequency) = "-5": must be positive; …`).
 
 use crate::config::error::{conflict, invalid, DesignError};
+use std::fmt::Display;
+
 use crate::config::fidelity::Fidelity;
+use crate::config::ranges;
 use crate::config::spec::{DesignSpec, MechanismSpec};
 use crate::config::units::{
-    parse_fraction, Acceleration, Frequency, Length, Quantity, QuantityKind, Velocity,
+    number, parse_fraction, Acceleration, Frequency, Length, MemorySize, Quantity, QuantityKind,
+    RawQuantity, Velocity,
 };
 use crate::config::validate::DEFAULT_GRAVITY;
 use crate::physics::operating::{self, OperatingPoint};
@@ -43,6 +47,8 @@ pub mod flags {
     pub const RADIUS: &str = "--radius";
     /// The gravity of a quick point.
     pub const GRAVITY: &str = "--gravity";
+    /// Overrides `run.max_memory`.
+    pub const MAX_MEMORY: &str = "--max-memory";
 }
 
 /// Values given on the command line; each replaces the file's value (the amplitude ones replace
@@ -78,6 +84,8 @@ pub struct Overrides {
     pub radius: Option<String>,
     /// `--gravity` of a quick point [m/s² or unit string] (default 9.81 m/s²).
     pub gravity: Option<String>,
+    /// `--max-memory`: the memory budget of a run (`"8 GiB"`, or bytes).
+    pub max_memory: Option<String>,
 }
 
 /// Which fields came from which flag, so that every check names both.
@@ -108,7 +116,7 @@ impl Origins {
         let name = self.name(field);
         let x = q.si(&name)?;
         if x > 0.0 {
-            Ok(x)
+            in_range(field, name, &q.raw, x)
         } else {
             Err(invalid(
                 name,
@@ -127,7 +135,7 @@ impl Origins {
         let name = self.name(field);
         let x = q.si(&name)?;
         if x >= 0.0 {
-            Ok(x)
+            in_range(field, name, &q.raw, x)
         } else {
             Err(invalid(
                 name,
@@ -146,15 +154,59 @@ impl Origins {
         allowed: &str,
     ) -> Result<f64, DesignError> {
         if x.is_finite() && ok(x) {
-            Ok(x)
+            in_range(field, self.name(field), number(x), x)
         } else {
-            Err(invalid(self.name(field), x, allowed))
+            Err(invalid(self.name(field), number(x), allowed))
         }
     }
 
-    /// A count that must fit this machine's `usize`.
+    /// A count that must fit this machine's `usize` and the field's range
+    /// ([`ranges::count_max`]).
     pub fn to_usize(&self, field: &str, n: u64) -> Result<usize, DesignError> {
+        if let Some(max) = ranges::count_max(field).filter(|max| n > *max) {
+            return Err(invalid(
+                self.name(field),
+                n,
+                format!("at most {max:.0e} are allowed"),
+            ));
+        }
         usize::try_from(n).map_err(|_| invalid(self.name(field), n, "too large for this machine"))
+    }
+}
+
+/// A whole number given on the command line as `text` for `field` (from `flag`): digits
+/// (`1000`, `1_000`) or a whole number in e-notation (`1e9`). A negative number, a fraction or
+/// anything else is refused, naming the field, the flag and what is allowed.
+pub fn count_flag(field: &str, flag: &str, text: &str) -> Result<u64, DesignError> {
+    let name = format!("{field} (from {flag})");
+    let shown = format!("\"{text}\"");
+    let t = text.trim().replace('_', "");
+    if let Ok(n) = t.parse::<u64>() {
+        return Ok(n);
+    }
+    let refuse = |why: &str| Err(invalid(name.clone(), &shown, why.to_string()));
+    match t.parse::<f64>() {
+        Ok(x) if x.is_finite() && x < 0.0 => {
+            refuse("must not be negative: give a whole number ≥ 0")
+        }
+        Ok(x) if x.is_finite() && x.fract() != 0.0 => refuse("must be a whole number"),
+        // Above 2^64 an f64 cannot say which whole number it is; the ranges refuse far earlier.
+        Ok(x) if x.is_finite() && x < 1.8e19 => Ok(x as u64),
+        Ok(_) => refuse("too large: give a whole number below 1.8e19"),
+        Err(_) => refuse("give a whole number, such as 30, 1000 or 1e6"),
+    }
+}
+
+/// `x` if it lies in the physical range of `field` ([`ranges::of`]); else the error names the
+/// field (`name`, with its flag) and the value as written.
+fn in_range(field: &str, name: String, raw: impl Display, x: f64) -> Result<f64, DesignError> {
+    match ranges::of(field) {
+        Some(r) if !r.contains(x) => Err(invalid(
+            name,
+            raw,
+            format!("outside the range this tool accepts: {}", r.describe()),
+        )),
+        _ => Ok(x),
     }
 }
 
@@ -212,6 +264,10 @@ impl Overrides {
             let g = &mut spec.damper.grains;
             (g.count, g.fill_fraction) = (Some(n as u64), None);
             origins.record("damper.grains.count", flags::GRAINS);
+        }
+        if let Some(text) = &self.max_memory {
+            r.max_memory = Some(MemorySize(RawQuantity::Text(text.clone())));
+            origins.record("run.max_memory", flags::MAX_MEMORY);
         }
         if let Some(k) = self.softening {
             spec.damper.softening = Some(k);
@@ -302,8 +358,8 @@ impl Overrides {
         let text = |t: &Option<String>| t.clone().unwrap_or_default();
         let length = Length::from_flag(flags::BOX_LENGTH, &text(&self.box_length))?;
         let box_length = origins.positive("damper.box_length", &length)?;
-        let radius = Length::from_flag(flags::RADIUS, &text(&self.radius))?;
-        let radius = origins.positive("damper.grains.radius", &radius)?;
+        let radius_q = Length::from_flag(flags::RADIUS, &text(&self.radius))?;
+        let radius = origins.positive("damper.grains.radius", &radius_q)?;
         let gravity = match &self.gravity {
             None => DEFAULT_GRAVITY,
             Some(g) => {
@@ -313,11 +369,14 @@ impl Overrides {
         };
         if box_length <= 2.0 * radius {
             return Err(invalid(
-                origins.name("damper.box_length"),
-                &length.raw,
+                origins.name("damper.grains.radius"),
+                &radius_q.raw,
                 format!(
-                    "the box must be longer than one grain diameter ({} m for radius {radius} m)",
-                    2.0 * radius
+                    "grains of radius {radius} m ({} m across) do not fit a box of {} = {} \
+                     ({box_length} m): give smaller grains or a longer box",
+                    2.0 * radius,
+                    origins.name("damper.box_length"),
+                    length.raw
                 ),
             ));
         }

@@ -219,6 +219,9 @@ pub struct RunSpec {
     pub max_wall_time: Option<Time>,
     /// Most time steps a run may plan (1e8); a longer run is refused before it starts.
     pub max_steps: Option<u64>,
+    /// Most memory a run may plan (`"4 GiB"`, or a number of bytes); a larger run is refused
+    /// before it allocates anything.
+    pub max_memory: Option<crate::config::units::MemorySize>,
 }
 
 /// `[tune]`.

@@ -264,6 +264,37 @@ pub struct Unit {
     pub dim: Dim,
 }
 
+/// Largest exponent of a unit factor (`m^12`): beyond it a unit is a typing error, and its
+/// factor would overflow.
+const MAX_EXPONENT: u32 = 12;
+/// Longest number accepted in a quantity string.
+const MAX_NUMBER_CHARS: usize = 64;
+/// Longest echo of a value in a message.
+pub const MAX_ECHO_CHARS: usize = 60;
+
+/// A number as a message echoes it: `20`, `0.5`, and `1e-300` or `1e308` in e-notation (not
+/// 300 zeros).
+pub fn number(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// `text`, cut to `max` characters with "…" and the count of the rest: long inputs are echoed
+/// short in messages.
+pub fn cut(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        None => text.to_string(),
+        Some((i, _)) => format!(
+            "{}… ({} more characters)",
+            &text[..i],
+            text[i..].chars().count()
+        ),
+    }
+}
+
 /// Parses a unit expression (`"dyn s/cm^2"`, `"1/s"`, `"s^-1"`); an empty string is
 /// dimensionless.
 pub fn parse_unit(expr: &str) -> Result<Unit, UnitError> {
@@ -291,15 +322,23 @@ pub fn parse_unit(expr: &str) -> Result<Unit, UnitError> {
             count += 1;
             let (name, exp) = match token.split_once('^') {
                 Some((name, exp)) => {
-                    let exp: i32 = exp.parse().map_err(|_| {
-                        UnitError::Syntax(format!("bad exponent \"{exp}\" in \"{token}\""))
-                    })?;
+                    let exp: i32 = exp
+                        .parse()
+                        .ok()
+                        .filter(|e: &i32| e.unsigned_abs() <= MAX_EXPONENT)
+                        .ok_or_else(|| {
+                            UnitError::Syntax(format!(
+                                "bad exponent \"{}\" in \"{}\" (give a whole number from -{MAX_EXPONENT} to {MAX_EXPONENT})",
+                                cut(exp, 20),
+                                cut(token, 40)
+                            ))
+                        })?;
                     (name, exp)
                 }
                 None => (token, 1),
             };
             let Some(&(_, factor, dim)) = UNITS.iter().find(|(n, _, _)| *n == name) else {
-                return Err(UnitError::UnknownUnit(name.to_string()));
+                return Err(UnitError::UnknownUnit(cut(name, 40)));
             };
             let e = exp * sign;
             unit.factor *= factor.powi(e);
@@ -322,6 +361,12 @@ fn split_number(text: &str) -> Result<(f64, &str), UnitError> {
         .char_indices()
         .find(|(_, c)| !(c.is_ascii_digit() || matches!(c, '.' | '+' | '-' | 'e' | 'E' | '_')))
         .map_or(text.len(), |(i, _)| i);
+    // Each cut below parses afresh: a long run of digits would take quadratic time.
+    if end > MAX_NUMBER_CHARS {
+        return Err(UnitError::Syntax(format!(
+            "a number of {end} characters (at most {MAX_NUMBER_CHARS})"
+        )));
+    }
     for cut in (1..=end).rev() {
         if let Ok(x) = text[..cut].replace('_', "").parse::<f64>() {
             return Ok((x, text[cut..].trim()));
@@ -344,18 +389,23 @@ pub fn parse_quantity(text: &str, kind: Kind) -> Result<f64, UnitError> {
     // "20 Hz" as a rate and "30 1/s" as a frequency are the same dimension: both fine.
     if unit.dim != kind.dim() {
         return Err(UnitError::WrongDimension {
-            unit: unit_text.to_string(),
+            unit: cut(unit_text, 40),
             dim: unit.dim,
         });
     }
-    Ok(number * unit.factor)
+    let si = number * unit.factor;
+    if si.is_finite() {
+        Ok(si)
+    } else {
+        Err(UnitError::NotFinite)
+    }
 }
 
 /// Parses a command-line value for `flag` (e.g. `"--frequency"`); the error names the flag.
 pub fn parse_cli_quantity(flag: &str, text: &str, kind: Kind) -> Result<f64, QuantityError> {
     parse_quantity(text, kind).map_err(|error| QuantityError {
         field: flag.to_string(),
-        value: format!("\"{text}\""),
+        value: format!("\"{}\"", cut(text, MAX_ECHO_CHARS)),
         error,
         allowed: kind.allowed(),
     })
@@ -371,12 +421,103 @@ pub fn parse_fraction(text: &str) -> Result<f64, String> {
     };
     let v: f64 = num
         .parse()
-        .map_err(|_| "give a fraction (0.05) or a percentage (5%)".to_string())?;
+        .ok()
+        .filter(|v: &f64| v.is_finite())
+        .ok_or_else(|| "give a fraction (0.05) or a percentage (5%)".to_string())?;
     let v = v * scale;
     if v > 0.0 && v < 1.0 {
         Ok(v)
     } else {
         Err("must lie between 0 and 100 %".to_string())
+    }
+}
+
+/// Memory units: name, bytes.
+const MEMORY_UNITS: &[(&str, f64)] = &[
+    ("B", 1.0),
+    ("kB", 1e3),
+    ("MB", 1e6),
+    ("GB", 1e9),
+    ("TB", 1e12),
+    ("KiB", 1024.0),
+    ("MiB", 1048576.0),
+    ("GiB", 1073741824.0),
+    ("TiB", 1099511627776.0),
+];
+
+/// Smallest and largest memory budget [bytes]: 1 MiB to 1 TiB.
+pub const MEMORY_RANGE: (f64, f64) = (1048576.0, 1099511627776.0);
+
+/// A memory size as written: a number of bytes or a string such as `"4 GiB"` (B, kB, MB, GB,
+/// TB, KiB, MiB, GiB, TiB).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemorySize(pub RawQuantity);
+
+impl MemorySize {
+    /// The size in bytes, within [`MEMORY_RANGE`]; the error names `field`.
+    pub fn bytes(&self, field: &str) -> Result<f64, QuantityError> {
+        let allowed =
+            "a memory size takes B, kB, MB, GB, KiB, MiB, GiB, TiB (\"4 GiB\") or a bare \
+                       number of bytes, from 1 MiB to 1 TiB"
+                .to_string();
+        let err = |error| QuantityError {
+            field: field.to_string(),
+            value: self.0.to_string(),
+            error,
+            allowed: allowed.clone(),
+        };
+        let x = match &self.0 {
+            RawQuantity::Number(x) => *x,
+            RawQuantity::Parsed { si, .. } => *si,
+            RawQuantity::Text(s) => {
+                let (number, unit) = split_number(s).map_err(err)?;
+                let factor = if unit.is_empty() {
+                    1.0
+                } else {
+                    MEMORY_UNITS
+                        .iter()
+                        .find(|(n, _)| *n == unit)
+                        .map(|(_, f)| *f)
+                        .ok_or_else(|| err(UnitError::UnknownUnit(cut(unit, 40))))?
+                };
+                number * factor
+            }
+        };
+        if !x.is_finite() {
+            return Err(err(UnitError::NotFinite));
+        }
+        if !(MEMORY_RANGE.0..=MEMORY_RANGE.1).contains(&x) {
+            return Err(err(UnitError::Syntax("outside the range".into())));
+        }
+        Ok(x)
+    }
+}
+
+impl<'de> Deserialize<'de> for MemorySize {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct V;
+        impl Visitor<'_> for V {
+            type Value = MemorySize;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(
+                    f,
+                    "a memory size: a number of bytes or a string such as \"4 GiB\""
+                )
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<MemorySize, E> {
+                Ok(MemorySize(RawQuantity::Number(v)))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<MemorySize, E> {
+                Ok(MemorySize(RawQuantity::Number(v as f64)))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<MemorySize, E> {
+                Ok(MemorySize(RawQuantity::Number(v as f64)))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<MemorySize, E> {
+                Ok(MemorySize(RawQuantity::Text(v.to_string())))
+            }
+        }
+        deserializer.deserialize_any(V)
     }
 }
 
@@ -401,8 +542,10 @@ pub enum RawQuantity {
 impl fmt::Display for RawQuantity {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            RawQuantity::Number(x) => write!(f, "{x}"),
-            RawQuantity::Text(s) | RawQuantity::Parsed { text: s, .. } => write!(f, "\"{s}\""),
+            RawQuantity::Number(x) => write!(f, "{}", number(*x)),
+            RawQuantity::Text(s) | RawQuantity::Parsed { text: s, .. } => {
+                write!(f, "\"{}\"", cut(s, MAX_ECHO_CHARS))
+            }
         }
     }
 }

@@ -11,6 +11,7 @@ use crate::config::design::{
 use crate::config::error::{conflict, invalid, DesignError};
 use crate::config::materials;
 use crate::config::overrides::Origins;
+use crate::config::ranges;
 use crate::config::spec::{BoxHeight, DesignSpec};
 use crate::core::limits::MIN_STEPS_PER_CONTACT;
 
@@ -24,6 +25,9 @@ pub const MIN_BOX_DIAMETERS: f64 = 4.0;
 /// Default budget of time steps a run may plan (`run.max_steps`): 1e8 steps are about an hour
 /// for 1000 grains on one core (README "Benchmark").
 pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
+/// Default memory budget of a run (`run.max_memory`): 4 GiB, a sixth of this 24 GiB machine, so
+/// that two runs in parallel leave it room.
+pub const DEFAULT_MAX_MEMORY: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
 /// Default budget of averaged cycles with a tolerance (`run.max_cycles`), in multiples of
 /// `cycles_avg`.
 pub const DEFAULT_MAX_CYCLES_FACTOR: usize = 8;
@@ -51,6 +55,14 @@ pub(crate) fn validate(
 
     let mechanism = validate_mechanism(&spec, gravity, ctx)?;
     let damper = validate_damper(&spec, ctx)?;
+    if gravity == 0.0 && damper.box_height.is_none() {
+        return Err(conflict(
+            "gravity = 0 with damper.box_height = \"open\"",
+            "nothing holds the grains in an open box without gravity: they drift away and no \
+             steady state exists; give a closed box (damper.box_height a length, a lid) or \
+             gravity > 0",
+        ));
+    }
     let run = validate_run(&spec, ctx)?;
     let tune = validate_tune(&spec, &mechanism, &damper, ctx)?;
     let dir = spec
@@ -137,6 +149,34 @@ fn validate_mechanism(
     } else {
         return Err(conflict("[mechanism]", "no amplitude"));
     };
+    // However the amplitude was given, A and Aω must be physical too.
+    let given_as = match (&m.amplitude, &m.velocity_amplitude) {
+        (Some(a), _) => (ctx.name("mechanism.amplitude"), a.raw.to_string()),
+        (None, Some(v)) => (ctx.name("mechanism.velocity_amplitude"), v.raw.to_string()),
+        (None, None) => (
+            ctx.name("mechanism.acceleration"),
+            format!("{}", m.acceleration.unwrap_or(f64::NAN)),
+        ),
+    };
+    for (what, x, range) in [
+        ("A", amplitude, &ranges::AMPLITUDE),
+        ("Aω", amplitude * omega, &ranges::VELOCITY_AMPLITUDE),
+    ] {
+        if !range.contains(x) {
+            return Err(invalid(
+                given_as.0.clone(),
+                &given_as.1,
+                format!(
+                    "with mechanism.frequency = {} this makes {what} = {} {}, outside the range \
+                     this tool accepts: {}",
+                    m.frequency.raw,
+                    crate::format::sig(x, 3),
+                    range.unit,
+                    range.describe()
+                ),
+            ));
+        }
+    }
     let modal_mass = match &m.modal_mass {
         Some(q) => Some(ctx.positive("mechanism.modal_mass", q)?),
         None => None,
@@ -161,11 +201,16 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
     let box_length = ctx.positive("damper.box_length", &d.box_length)?;
     let min_length = MIN_BOX_DIAMETERS * 2.0 * radius;
     if box_length < min_length {
+        // Both fields are named: a radius too large for its box is as likely as a box too short.
         return Err(invalid(
-            "damper.box_length",
-            &d.box_length.raw,
+            ctx.name("damper.grains.radius"),
+            &g.radius.raw,
             format!(
-                "the box must be at least {MIN_BOX_DIAMETERS} grain diameters long ({min_length} m for radius {radius} m)"
+                "grains of radius {radius} m need a box at least {MIN_BOX_DIAMETERS} grain \
+                 diameters ({min_length} m) long, but {} = {} ({box_length} m): give smaller \
+                 grains or a longer box",
+                ctx.name("damper.box_length"),
+                d.box_length.raw
             ),
         ));
     }
@@ -178,7 +223,12 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
                 return Err(invalid(
                     "damper.box_height",
                     &h.raw,
-                    format!("lower than the largest grain diameter ({largest} m); give a larger height or \"open\""),
+                    format!(
+                        "lower than the largest grain diameter ({largest} m, from {} = {}); give \
+                         a larger height, \"open\" or smaller grains",
+                        ctx.name("damper.grains.radius"),
+                        g.radius.raw
+                    ),
                 ));
             }
             Some(h_si)
@@ -395,12 +445,18 @@ fn validate_run(spec: &DesignSpec, ctx: &Origins) -> Result<RunSettings, DesignE
             "the step budget must be at least 1 (default 1e8)",
         ));
     }
+    let max_steps = ctx.to_usize("run.max_steps", max_steps)? as u64;
+    let max_memory = match &r.max_memory {
+        Some(m) => m.bytes(&ctx.name("run.max_memory"))?,
+        None => DEFAULT_MAX_MEMORY,
+    };
     Ok(RunSettings {
         fidelity,
         tolerance,
         max_cycles,
         max_wall_time,
         max_steps,
+        max_memory,
         max_overlap,
         cycles_skip,
         cycles_avg,

@@ -474,6 +474,29 @@ impl Classification {
         v
     }
 
+    /// Why the point cannot be placed on the map: the first of its numbers (a margin's ratio,
+    /// the predicted `b` or its error) that is not finite, in words; `None` when every number
+    /// is finite. A verdict is only given for a point that can be placed.
+    pub fn unplaceable(&self) -> Option<String> {
+        for m in &self.margins {
+            if !(m.value.is_finite() && m.boundary_value.is_finite() && m.log10_ratio.is_finite()) {
+                return Some(format!(
+                    "its distance to the {} cannot be computed (the point's value {:e} against \
+                     the boundary's {:e})",
+                    m.boundary.label(),
+                    m.value,
+                    m.boundary_value
+                ));
+            }
+        }
+        match &self.prediction {
+            Ok(p) if !(p.b.is_finite() && p.stderr.is_finite()) => {
+                Some("the scaling law's b is not a finite number there".to_string())
+            }
+            _ => None,
+        }
+    }
+
     /// A one-line verdict: "convective fluid, 1.8× above the onset of convection and 0.15× of
     /// the fluid–gas boundary: expect b ≈ 4.4 ± 1.3 1/s".
     pub fn verdict(&self) -> String {

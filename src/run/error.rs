@@ -7,7 +7,10 @@ use crate::core::limits::MAX_OVERLAP_GEOMETRIC;
 use crate::core::CoreError;
 use crate::format::duration;
 
-use super::plan::NOMINAL_PARTICLE_STEPS_PER_SECOND;
+use super::plan::{
+    ResourceEstimate, BYTES_BASE, BYTES_PER_GRAIN, MAX_GRAINS, NOMINAL_PARTICLE_STEPS_PER_SECOND,
+};
+use crate::format::sig;
 
 /// Why a run was refused or stopped.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -28,6 +31,9 @@ pub enum RunError {
     /// Refused before the start: the run needs more steps than `run.max_steps`.
     #[error("{0}")]
     StepBudget(StepBudgetRefusal),
+    /// Refused before anything is allocated: the run needs more memory than `run.max_memory`.
+    #[error("{0}")]
+    Memory(MemoryRefusal),
     /// Stopped while running by a guard of the core (or by an observer).
     #[error("{core}{}", design_keys(core))]
     Stopped {
@@ -47,7 +53,10 @@ impl RunError {
     pub fn is_refusal(&self) -> bool {
         matches!(
             self,
-            RunError::Setting { .. } | RunError::Overlap(_) | RunError::StepBudget(_)
+            RunError::Setting { .. }
+                | RunError::Overlap(_)
+                | RunError::StepBudget(_)
+                | RunError::Memory(_)
         )
     }
 
@@ -150,8 +159,8 @@ pub struct StepBudgetRefusal {
     pub cycles: u64,
     /// Steps per driving cycle.
     pub steps_per_cycle: u64,
-    /// Steps the run needs.
-    pub planned: u64,
+    /// Steps the run needs (counted in f64, so that no count overflows).
+    pub planned: f64,
     /// Grains.
     pub grains: usize,
     /// `run.max_steps`.
@@ -163,8 +172,8 @@ pub struct StepBudgetRefusal {
 impl std::fmt::Display for StepBudgetRefusal {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let (cycles, planned) = (self.cycles, self.planned);
-        let particle_steps = planned as f64 * self.grains as f64;
-        let k_more = (planned as f64 / self.limit as f64).powf(2.5);
+        let particle_steps = planned * self.grains as f64;
+        let k_more = (planned / self.limit as f64).powf(2.5);
         write!(
             f,
             "too long for the step budget: this run needs dt <= {:.3e} s ({:.0} steps per contact of {:.3e} s at {:.3} m/s, \
@@ -187,8 +196,63 @@ impl std::fmt::Display for StepBudgetRefusal {
     }
 }
 
-/// The next of 1, 2, 5, 10, 20, 50, … at or above `x`.
+/// A run whose memory estimate is above `run.max_memory`, or with more grains than the core can
+/// number.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MemoryRefusal {
+    /// The estimate.
+    pub estimate: ResourceEstimate,
+    /// `run.max_memory` [bytes].
+    pub limit: f64,
+}
+
+impl std::fmt::Display for MemoryRefusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let e = &self.estimate;
+        let per_grain = BYTES_PER_GRAIN;
+        let room = ((self.limit - BYTES_BASE) / per_grain).max(0.0);
+        write!(
+            f,
+            "too large for the memory budget: {} grains (damper.grains.count, or --grains) need \
+             about {} ({} bytes per grain, {:.0} cycles recorded), above run.max_memory = {}{}. Use \
+             fewer grains (about {} fit), fewer cycles, or raise run.max_memory (--max-memory, \
+             at most 1 TiB) if this machine has the memory",
+            e.grains,
+            bytes(e.bytes),
+            per_grain,
+            e.cycles,
+            bytes(self.limit),
+            if e.grains > MAX_GRAINS {
+                format!(", and above the {MAX_GRAINS} grains the core can number")
+            } else {
+                String::new()
+            },
+            if room >= 1e4 {
+                format!("{:.1e}", room.min(MAX_GRAINS as f64))
+            } else {
+                format!("{}", room.floor())
+            },
+        )
+    }
+}
+
+/// A memory size in words: `512 MiB`, `4 GiB`, `477 GiB`, `4.3e5 TiB`.
+fn bytes(b: f64) -> String {
+    const GIB: f64 = 1024.0 * 1024.0 * 1024.0;
+    if b < GIB {
+        format!("{} MiB", sig(b / (1024.0 * 1024.0), 3))
+    } else if b < 1024.0 * GIB {
+        format!("{} GiB", sig(b / GIB, 3))
+    } else {
+        format!("{} TiB", sig(b / (1024.0 * GIB), 3))
+    }
+}
+
+/// The next of 1, 2, 5, 10, 20, 50, … at or above `x` (`x` itself when not finite).
 fn nice_up(x: f64) -> f64 {
+    if !x.is_finite() {
+        return x;
+    }
     let mut k = 1.0;
     loop {
         for m in [1.0, 2.0, 5.0] {

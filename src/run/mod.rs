@@ -7,9 +7,10 @@ mod plan;
 mod point;
 mod record;
 
-pub use error::{OverlapRefusal, RunError, StepBudgetRefusal};
+pub use error::{MemoryRefusal, OverlapRefusal, RunError, StepBudgetRefusal};
 pub use plan::{
-    initial_scene, plan, RunPlan, FIELD_SAMPLES_PER_CYCLE, NOMINAL_PARTICLE_STEPS_PER_SECOND,
+    initial_scene, plan, ResourceEstimate, RunPlan, BYTES_PER_GRAIN, FIELD_SAMPLES_PER_CYCLE,
+    MAX_GRAINS, NOMINAL_PARTICLE_STEPS_PER_SECOND,
 };
 pub use point::{
     next_batch, run, run_observed, Progress, RunOutput, StopReason, BALANCE_WARNING,

@@ -1,6 +1,7 @@
 //! Planning a design point: the core's model and initial state from a validated [`Design`], the
-//! time step, and the pre-flight checks that refuse a run before it starts (the grains must fit
-//! the box, the planned impacts must stay in the contact model, the steps within the budget).
+//! time step, and the pre-flight checks that refuse a run before it starts (the memory within
+//! its budget, the planned impacts in the contact model, the steps within their budget, the
+//! grains in the box), in that order: nothing is allocated before the memory is checked.
 
 use crate::config::design::Design;
 use crate::core::container::Container;
@@ -11,12 +12,57 @@ use crate::core::restitution::hertz_max_compression;
 use crate::core::scene::{Model, Scene};
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 
-use super::error::{OverlapRefusal, RunError, StepBudgetRefusal};
+use super::error::{MemoryRefusal, OverlapRefusal, RunError, StepBudgetRefusal};
+use crate::core::observe::CycleRecord;
+
+/// Most grains of a run: the core numbers its grains with 32 bits.
+pub const MAX_GRAINS: usize = u32::MAX as usize;
 
 /// Samples of the velocity field per driving cycle.
 pub const FIELD_SAMPLES_PER_CYCLE: u64 = 32;
 /// Speed of the core assumed in run-time estimates (README "Benchmark": 3–6e7 on one core).
 pub const NOMINAL_PARTICLE_STEPS_PER_SECOND: f64 = 3e7;
+/// Memory per grain a run is planned with [bytes], about 1.8 times what was measured: the peak
+/// resident size of `damper simulate` grows by about 290 bytes per grain (11.1 MB at 2e4 grains,
+/// 33.3 MB at 1e5, the paper's design in a 20 m box, `--cycles-skip 0 --cycles-avg 1`, measured
+/// with `/usr/bin/time -f %M`); the margin covers larger neighbour lists in denser beds.
+pub const BYTES_PER_GRAIN: f64 = 512.0;
+/// Memory of a run that does not grow with its size [bytes] (the program, the fonts, buffers).
+pub const BYTES_BASE: f64 = 16.0 * 1024.0 * 1024.0;
+/// Memory per cell of the velocity field [bytes]: mass and momentum.
+const BYTES_PER_FIELD_CELL: f64 = 24.0;
+
+/// What a run will take, estimated from the design before anything is allocated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResourceEstimate {
+    /// Grains.
+    pub grains: usize,
+    /// Peak memory [bytes]: grains, the record of every cycle, the velocity field.
+    pub bytes: f64,
+    /// Cycles the run may record (discarded, averaged, and the tolerance's budget).
+    pub cycles: f64,
+}
+
+impl ResourceEstimate {
+    /// The estimate of a validated design.
+    pub fn of(design: &Design) -> Self {
+        let r = &design.run;
+        let grains = design.damper.grains;
+        let cycles = (r.cycles_skip as f64) + (r.max_cycles.max(r.cycles_avg) as f64);
+        let cells = r
+            .velocity_field
+            .map_or(0.0, |(c, rows)| c as f64 * rows as f64);
+        let bytes = BYTES_BASE
+            + grains as f64 * BYTES_PER_GRAIN
+            + cycles * std::mem::size_of::<CycleRecord>() as f64
+            + cells * BYTES_PER_FIELD_CELL;
+        ResourceEstimate {
+            grains,
+            bytes,
+            cycles,
+        }
+    }
+}
 
 /// Everything needed to run one design point, derived from the design.
 #[derive(Debug, Clone)]
@@ -84,8 +130,14 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
         speed: design.run.initial_speed,
         seed: design.run.seed,
     };
-    // Pre-flight 0: the grains must fit the box when scattered for the start.
-    random_bed(&container, &initial).map_err(RunError::setting)?;
+    // Pre-flight 0: the memory and the grain ids, before anything is allocated.
+    let estimate = ResourceEstimate::of(design);
+    if !(estimate.bytes <= design.run.max_memory) || d.grains > MAX_GRAINS {
+        return Err(RunError::Memory(MemoryRefusal {
+            estimate,
+            limit: design.run.max_memory,
+        }));
+    }
     let fall = (2.0 * design.gravity * region).sqrt();
     let impact = drive
         .velocity_amplitude()
@@ -117,10 +169,10 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
             limit,
         }));
     }
-    // Pre-flight 2: the step count must stay within run.max_steps.
+    // Pre-flight 2: the step count must stay within run.max_steps (counted in f64: no overflow).
     let cycles = (design.run.cycles_skip + design.run.cycles_avg) as u64;
-    let planned = timestep.steps_per_cycle.unwrap_or(1).saturating_mul(cycles);
-    if planned > design.run.max_steps {
+    let planned = timestep.steps_per_cycle.unwrap_or(1) as f64 * cycles as f64;
+    if planned > design.run.max_steps as f64 {
         return Err(RunError::StepBudget(StepBudgetRefusal {
             dt: timestep.dt,
             steps_per_contact: timestep.steps_per_contact,
@@ -135,6 +187,8 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
             softening: d.softening,
         }));
     }
+    // Pre-flight 3 (the first allocation): the grains must fit the box when scattered.
+    random_bed(&container, &initial).map_err(RunError::setting)?;
     let model = Model {
         grain_law: d.grain_law,
         wall_law: d.wall_law,
