@@ -454,3 +454,22 @@ velocity_amplitudes = [1.0, 0.5]"#,
     assert_eq!(code, 2, "{stderr}");
     assert!(stderr.contains("--shard"), "{stderr}");
 }
+
+/// `--shard K/N --output X` writes `X.shard-K-of-N.jsonl`, as the README says (issue 16: it wrote
+/// into X itself, so the README's merge step found no shard files).
+#[test]
+fn an_explicit_output_of_a_shard_is_named_after_the_shard() {
+    let dir = scratch("shard-names");
+    let sweep = tiny(&dir, "fast", FAST_GRID);
+    let x = Path::new("/results/out.jsonl");
+    let s = Shard { index: 2, count: 3 };
+    assert_eq!(
+        sweep.output_for(Some(x), Some(s)),
+        PathBuf::from("/results/out.shard-2-of-3.jsonl")
+    );
+    assert_eq!(sweep.output_for(Some(x), None), x);
+    assert_eq!(
+        sweep.output_for(None, Some(s)),
+        dir.join("tiny-fast.shard-2-of-3.jsonl")
+    );
+}

@@ -23,8 +23,9 @@ pub struct Args {
     /// The sweep file (TOML): base design, protocol, frequencies, velocity amplitudes.
     #[arg(required = true)]
     sweep: Option<PathBuf>,
-    /// Results file (JSON lines); default: the sweep's `output`, or `<sweep>.jsonl` beside it
-    /// (with `--shard K/N`: `<name>.shard-K-of-N.jsonl`).
+    /// Results file (JSON lines); default: the sweep's `output`, or `<sweep>.jsonl` beside it.
+    /// With `--shard K/N` the shard writes `<stem>.shard-K-of-N.jsonl` beside it (this one or
+    /// the default), for `damper sweep merge`.
     #[arg(long)]
     output: Option<PathBuf>,
     /// Run only shard K of N (K = 1..N): fast cooling, points with index mod N = K−1; slow
@@ -147,10 +148,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 s.count,
                 sw.points.len()
             )),
-            opts.output
-                .clone()
-                .unwrap_or_else(|| sw.default_output(shard))
-                .display()
+            sw.output_for(opts.output.as_deref(), shard).display()
         );
         return Ok(());
     }

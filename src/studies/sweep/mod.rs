@@ -639,9 +639,16 @@ impl Sweep {
 
     /// The results file of a shard by default: `results.jsonl` → `results.shard-K-of-N.jsonl`.
     pub fn default_output(&self, shard: Option<Shard>) -> PathBuf {
+        self.output_for(None, shard)
+    }
+
+    /// The results file of a run: `output` (`--output`) or the sweep's own, and with a shard
+    /// `<stem>.shard-K-of-N.<ext>` beside it, so that shards never share a file.
+    pub fn output_for(&self, output: Option<&Path>, shard: Option<Shard>) -> PathBuf {
+        let base = output.unwrap_or(&self.output);
         match shard {
-            None => self.output.clone(),
-            Some(s) => shard_path(&self.output, s),
+            None => base.to_path_buf(),
+            Some(s) => shard_path(base, s),
         }
     }
 }
@@ -1117,7 +1124,8 @@ fn read_state(path: &Path) -> Option<ChainState> {
 /// How to run a sweep.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
-    /// The results file (default: [`Sweep::default_output`]).
+    /// The results file (default: [`Sweep::default_output`]); with a shard, the shard's file is
+    /// named after it ([`Sweep::output_for`]).
     pub output: Option<PathBuf>,
     /// Run only this shard.
     pub shard: Option<Shard>,
@@ -1226,10 +1234,7 @@ pub fn run_sweep(
     opts: &RunOptions,
     progress: &dyn SweepProgress,
 ) -> Result<SweepOutcome, SweepError> {
-    let output = opts
-        .output
-        .clone()
-        .unwrap_or_else(|| sweep.default_output(opts.shard));
+    let output = sweep.output_for(opts.output.as_deref(), opts.shard);
     let mine = sweep.shard_points(opts.shard);
 
     // Resume: read the file, drop a partial last line, match lines to points.
