@@ -10,6 +10,7 @@ use indicatif::ProgressBar;
 
 use super::Failure;
 use crate::config::Overrides;
+use crate::run::RunShape;
 use crate::studies::sweep::{
     self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress,
 };
@@ -161,6 +162,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
         e => Failure::bad_input(e),
     })?;
     out!("{}", summary_table(&outcome.records));
+    for w in point_warnings(&outcome.records) {
+        out!("warning: {w}");
+    }
     let failed_total = outcome
         .records
         .iter()
@@ -189,6 +193,29 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
     );
     Ok(())
+}
+
+/// The warnings of each point's figures (the words `damper simulate` prints), prefixed with
+/// its operating point.
+pub fn point_warnings(records: &[PointRecord]) -> Vec<String> {
+    records
+        .iter()
+        .filter(|r| r.status == Status::Ok)
+        .flat_map(|r| {
+            let shape = RunShape {
+                frequency: r.frequency,
+                cycles_skip: r.cycles_skip,
+                cycles_avg: r.cycles_avg,
+            };
+            r.figures.warnings(&shape).into_iter().map(move |w| {
+                format!(
+                    "f = {} Hz, Aω = {} cm/s: {w}",
+                    r.frequency,
+                    crate::format::sig(100.0 * r.velocity_amplitude, 4)
+                )
+            })
+        })
+        .collect()
 }
 
 /// The summary table: f, Aω, Γ, b ± err, balance, steady, time.

@@ -16,4 +16,4 @@ pub use point::{
     next_batch, run, run_observed, Progress, RunOutput, StopReason, BALANCE_WARNING,
     OVERLAP_WARNING,
 };
-pub use record::Figures;
+pub use record::{Figures, RunShape, PAPER_SETTLING_TIME};

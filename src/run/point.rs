@@ -16,6 +16,7 @@ use crate::core::CoreError;
 
 use super::error::RunError;
 use super::plan::{initial_scene, RunPlan, FIELD_SAMPLES_PER_CYCLE};
+use super::record::{Figures, RunShape};
 
 /// What a run produced.
 #[derive(Debug, Clone)]
@@ -312,33 +313,21 @@ impl RunOutput {
     /// Warnings a run's numbers deserve, in words: unsteady, overlaps outside the Hertz range,
     /// a missed tolerance, a poor energy balance. Shown wherever the numbers are.
     pub fn warnings(&self) -> Vec<String> {
-        let out = self;
-        let m = &out.measurement;
-        let mut w: Vec<String> = m
-            .unsteady_reasons
-            .iter()
-            .map(|r| format!("not steady: {r}"))
-            .collect();
-        if m.max_overlap_ratio > OVERLAP_WARNING {
+        let m = &self.measurement;
+        let period = self.timestep.dt * self.timestep.steps_per_cycle.unwrap_or(0) as f64;
+        let shape = RunShape {
+            frequency: 1.0 / period,
+            cycles_skip: self.cycles.len().saturating_sub(m.cycles),
+            cycles_avg: m.cycles,
+        };
+        let mut w = Figures::of(self).warnings(&shape);
+        if self.tolerance_met == Some(false) {
             w.push(format!(
-                "grains were compressed by up to {:.0} % of their radius: the Hertz contact model is meant for small overlaps (< {:.0} %); \
-                 the numbers at this drive are outside its range",
-                100.0 * m.max_overlap_ratio,
-                100.0 * OVERLAP_WARNING
-            ));
-        }
-        if out.tolerance_met == Some(false) {
-            w.push(format!(
-                "b has a relative error of {:.1} %, above the tolerance {:.1} %: {}",
+                "b has a relative error of {:.1} %, above the tolerance {:.1} %: {}; raise that \
+                 budget or accept a larger --tolerance",
                 100.0 * m.b_stderr.map_or(f64::NAN, |e| e / m.b.abs()),
-                100.0 * out.tolerance.unwrap_or(f64::NAN),
-                out.stopped_because.describe()
-            ));
-        }
-        if m.energy_balance_rel_error > BALANCE_WARNING {
-            w.push(format!(
-                "the two measurements of the dissipated power disagree by {:.2} %: raise steps_per_contact",
-                100.0 * m.energy_balance_rel_error
+                100.0 * self.tolerance.unwrap_or(f64::NAN),
+                self.stopped_because.describe()
             ));
         }
         w

@@ -5,7 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::point::RunOutput;
+use super::point::{RunOutput, BALANCE_WARNING, OVERLAP_WARNING};
+use crate::format::sig;
 
 /// What a run measured (over its averaged cycles).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -56,5 +57,73 @@ impl Figures {
             max_overlap_ratio: fin(m.max_overlap_ratio),
             max_convective_speed: out.field.as_ref().and_then(|f| fin(f.max_speed())),
         }
+    }
+}
+
+/// How a run was driven, for the advice of its warnings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunShape {
+    /// Driving frequency [Hz].
+    pub frequency: f64,
+    /// Cycles discarded.
+    pub cycles_skip: usize,
+    /// Cycles averaged.
+    pub cycles_avg: usize,
+}
+
+/// Physical time the paper's protocol discards before measuring [s]: 30 cycles at 20 Hz.
+pub const PAPER_SETTLING_TIME: f64 = 1.5;
+
+impl Figures {
+    /// Warnings these figures deserve, each with what to change: not steady, overlaps outside
+    /// the Hertz range, a poor energy balance. Every console and report that shows the numbers
+    /// shows these (simulate, sweep, design).
+    pub fn warnings(&self, shape: &RunShape) -> Vec<String> {
+        let mut w = Vec::new();
+        if !self.unsteady_reasons.is_empty() {
+            let skipped = shape.cycles_skip as f64 / shape.frequency;
+            let advice = if skipped < PAPER_SETTLING_TIME {
+                format!(
+                    "the {} discarded cycles at {} Hz last only {} s, the paper's protocol \
+                     discards {PAPER_SETTLING_TIME} s (30 cycles at 20 Hz): give about \
+                     --cycles-skip {} (run.cycles_skip)",
+                    shape.cycles_skip,
+                    sig(shape.frequency, 4),
+                    sig(skipped, 2),
+                    (PAPER_SETTLING_TIME * shape.frequency).ceil()
+                )
+            } else {
+                format!(
+                    "discard more cycles (--cycles-skip, now {}) or average more (--cycles-avg, \
+                     now {}, or a --tolerance)",
+                    shape.cycles_skip, shape.cycles_avg
+                )
+            };
+            w.push(format!(
+                "not steady: {}; {advice}",
+                self.unsteady_reasons.join("; ")
+            ));
+        }
+        if let Some(o) = self.max_overlap_ratio.filter(|o| *o > OVERLAP_WARNING) {
+            w.push(format!(
+                "grains were compressed by up to {:.0} % of their radius: the Hertz contact model \
+                 is meant for small overlaps (< {:.0} %), so the numbers at this drive are outside \
+                 its range; lower the drive (Aω), use stiffer grains or a smaller \
+                 damper.softening",
+                100.0 * o,
+                100.0 * OVERLAP_WARNING
+            ));
+        }
+        if let Some(e) = self
+            .energy_balance_rel_error
+            .filter(|e| *e > BALANCE_WARNING)
+        {
+            w.push(format!(
+                "the two measurements of the dissipated power disagree by {:.2} %: raise \
+                 run.steps_per_contact (or --fidelity final)",
+                100.0 * e
+            ));
+        }
+        w
     }
 }
