@@ -5,6 +5,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
+use super::output::report_dir;
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
@@ -24,9 +25,13 @@ pub struct Args {
     /// (`5%` or `0.05`).
     #[arg(long, default_value = "5%")]
     pub tolerance: String,
-    /// Folder for the chart (default `<report dir of the design>/convergence`).
+    /// Folder for the chart (default `<report dir of the design>/convergence`, which is not
+    /// overwritten without --force or an explicit --out).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write into the default folder even if it already holds a chart.
+    #[arg(long)]
+    pub force: bool,
     /// Print one JSON object (SI units) instead of the tables.
     #[arg(long)]
     pub json: bool,
@@ -62,6 +67,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
         return softening_check(&args, &overrides);
     }
     let design = load_design(&args.design, &overrides).map_err(Failure::bad_input)?;
+    let dir = report_dir(
+        args.out.as_deref(),
+        design.report.dir.join("convergence"),
+        args.force,
+    )?;
     let settings = ConvergenceSettings {
         tolerance,
         length_factor: args.length_factor,
@@ -74,10 +84,6 @@ pub fn run(args: Args) -> Result<(), Failure> {
         convergence::ConvergenceError::Settings(_) => Failure::bad_input(e),
         convergence::ConvergenceError::Run { .. } => Failure::unstable(e),
     })?;
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| design.report.dir.join("convergence"));
     let files =
         report::write_chart(&result, &dir).map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     if args.json {

@@ -4,6 +4,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
+use super::output::report_dir;
 use super::point::{PointArgs, RunArgs};
 use super::progress::Bar;
 use super::Failure;
@@ -18,9 +19,13 @@ use crate::run::Progress;
 pub struct Args {
     /// The design file (TOML).
     pub design: PathBuf,
-    /// Report folder (default: the design's report.dir, `reports/<name>`).
+    /// Report folder (default: the design's report.dir, `reports/<name>`, which is not
+    /// overwritten without --force or an explicit --out).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write into the default folder even if it already holds a report.
+    #[arg(long)]
+    pub force: bool,
     /// Confirmatory seeds at the operating point and at the optimum.
     #[arg(long, default_value_t = job::DEFAULT_SEEDS)]
     pub seeds: usize,
@@ -42,6 +47,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         &args.point.with_run(&args.run).map_err(Failure::bad_input)?,
     )
     .map_err(Failure::bad_input)?;
+    let dir = report_dir(args.out.as_deref(), design.report.dir.clone(), args.force)?;
     let settings = JobSettings {
         seeds: args.seeds,
         ..JobSettings::default()
@@ -69,10 +75,6 @@ pub fn run(args: Args) -> Result<(), Failure> {
         JobError::Run { .. } => Failure::unstable(e),
         JobError::Tune(_) => Failure::from(anyhow::Error::new(e)),
     })?;
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| design.report.dir.clone());
     let files = design_report::write(&outcome, &design, &dir, &lines)
         .map_err(|e| Failure::from(anyhow::Error::new(e)))?;
     if args.json {

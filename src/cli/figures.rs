@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context};
 
+use super::output::report_dir;
 use super::Failure;
 use crate::config::units::{parse_cli_quantity, Kind};
 use crate::format::plus_minus;
@@ -20,9 +21,13 @@ pub struct Args {
     /// Results files of `damper sweep` (JSON lines), e.g. the fast, slow and fields sweeps.
     #[arg(required = true)]
     pub results: Vec<PathBuf>,
-    /// Output directory for the figures (PNG, SVG) and README.md.
-    #[arg(long, default_value = "reports/paper")]
-    pub out: PathBuf,
+    /// Output directory for the figures (PNG, SVG) and README.md (default `reports/paper`,
+    /// which is not overwritten without --force or an explicit --out).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write into the default folder even if it already holds a report.
+    #[arg(long)]
+    pub force: bool,
     /// Also write a calibration file (the format of designs/calibration.toml) with our fitted
     /// C_l, C_g, k_cr and their uncertainties.
     #[arg(long, value_name = "FILE")]
@@ -57,6 +62,11 @@ fn sweep_command(name: &str, inputs: &[String]) -> String {
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
+    let out = report_dir(
+        args.out.as_deref(),
+        PathBuf::from("reports/paper"),
+        args.force,
+    )?;
     let fallback = Fallback {
         box_length: args
             .box_length
@@ -97,7 +107,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let points = paper::paper_points(&records, fallback).map_err(Failure::bad_input)?;
     let prior = Calibration::embedded();
     let numbers = paper::derive(&records, &points, prior);
-    let files = paper_figures::write_figures(&args.out, &records, &points, &numbers, prior)
+    let files = paper_figures::write_figures(&out, &records, &points, &numbers, prior)
         .context("writing the figures")?;
     let inputs: Vec<String> = args
         .results
@@ -110,7 +120,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let mut cmd = format!(
         "damper figures {} --out {}",
         inputs.join(" "),
-        args.out.display()
+        out.display()
     );
     if let Some(c) = &args.calibration {
         cmd.push_str(&format!(" --calibration {}", c.display()));
@@ -123,11 +133,11 @@ pub fn run(args: Args) -> Result<(), Failure> {
         figures_command: cmd,
         sweep_commands: names.iter().map(|n| sweep_command(n, &inputs)).collect(),
         machine: args.machine.clone(),
-        discussion: std::fs::read_to_string(args.out.join("discussion.md")).ok(),
+        discussion: std::fs::read_to_string(out.join("discussion.md")).ok(),
     };
     let sources = paper_figures::field_sources(&records);
     let text = paper_figures::readme(&ctx, &records, &numbers, &sources);
-    let readme = args.out.join("README.md");
+    let readme = out.join("README.md");
     std::fs::write(&readme, text).with_context(|| format!("writing {}", readme.display()))?;
     if let Some(path) = &args.calibration {
         let text = paper::calibration_toml(&numbers, prior, &inputs);

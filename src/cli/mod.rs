@@ -18,6 +18,7 @@ mod bench;
 mod convergence;
 mod design;
 mod figures;
+mod output;
 mod point;
 mod progress;
 mod regime;

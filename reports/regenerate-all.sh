@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Regenerates every committed report from the current tree, so that each names the version,
+# design hash and calibration it was made with (tests/provenance.rs checks them):
+#   reports/paper/          the paper's figures, fits and calibration (reports/paper/regenerate.sh;
+#                           about 48 min on 2 cores, resumable)
+#   reports/machine-tool/   the sizing job of designs/examples/machine-tool.toml (about 2 min)
+# Run from anywhere:   bash reports/regenerate-all.sh
+# The commands write into the committed folders on purpose (explicit --out), so review
+# `git diff reports/` before committing what changed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release
+damper=target/release/damper
+bash reports/paper/regenerate.sh
+"$damper" design designs/examples/machine-tool.toml --out reports/machine-tool
