@@ -1,7 +1,9 @@
 //! The stability matrix (issue 3, part 2): stiff and extreme cases on small scenes. Each case
 //! either runs with the energy balance closing (< 1 %), no non-finite value and the overlap
 //! within its limit, or is refused before it starts with a reason and a suggestion, or is
-//! stopped by a guard that names step, time, grain and cause (and then nothing is measured).
+//! stopped by a guard that names step, time, grain and cause (and then nothing is measured), or
+//! (the extreme values, issue 16) is refused by validation naming the field, with no inf, NaN
+//! or overflowed count in the message.
 //! `cargo test --release --test stability_matrix -- --nocapture` prints the table.
 
 // `!(x < y)` on purpose: it also catches NaN.
@@ -16,6 +18,8 @@ use granular_damper::run::{self as runner, RunError};
 /// What happened to a case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Outcome {
+    /// Refused by validation (exit 2), before any plan.
+    Invalid,
     Runs,
     Refused,
     Stopped,
@@ -50,7 +54,7 @@ cycles_avg = 3
 initial_speed = 0.3
 "#;
 
-fn design(edits: &[(&str, &str)]) -> Design {
+fn design(edits: &[(&str, &str)]) -> Result<Design, String> {
     let mut lines: Vec<String> = BASE.lines().map(str::to_string).collect();
     for (key, new) in edits {
         match lines.iter().position(|l| l.starts_with(key)) {
@@ -67,8 +71,7 @@ fn design(edits: &[(&str, &str)]) -> Design {
             }
         }
     }
-    parse_design(&lines.join("\n"), "matrix", &Overrides::default())
-        .unwrap_or_else(|e| panic!("{e}"))
+    parse_design(&lines.join("\n"), "matrix", &Overrides::default()).map_err(|e| e.to_string())
 }
 
 const CASES: &[Case] = &[
@@ -212,6 +215,31 @@ const CASES: &[Case] = &[
         ],
         expect: Outcome::Stopped,
     },
+    Case {
+        name: "f = 1e308 Hz",
+        edits: &[("frequency", "frequency = 1e308")],
+        expect: Outcome::Invalid,
+    },
+    Case {
+        name: "f = 1e-300 Hz",
+        edits: &[("frequency", "frequency = 1e-300")],
+        expect: Outcome::Invalid,
+    },
+    Case {
+        name: "1e9 grains (open box)",
+        edits: &[("count", "count = 1000000000")],
+        expect: Outcome::Refused,
+    },
+    Case {
+        name: "1e7 grains (open box)",
+        edits: &[("count", "count = 10000000")],
+        expect: Outcome::Refused,
+    },
+    Case {
+        name: "g = 0, open box",
+        edits: &[("name", "name = \"matrix\"\ngravity = 0")],
+        expect: Outcome::Invalid,
+    },
 ];
 
 struct Row {
@@ -222,17 +250,40 @@ struct Row {
 }
 
 fn run_case(c: &Case) -> Row {
-    let d = design(c.edits);
     let mut failures = Vec::new();
+    let d = match design(c.edits) {
+        Ok(d) => d,
+        Err(msg) => {
+            if !msg.contains(" = ") || has_non_finite(&msg) {
+                failures.push(format!(
+                    "validation message without a field or with inf/NaN: {msg}"
+                ));
+            }
+            if c.expect != Outcome::Invalid {
+                failures.push(format!("expected {:?}, refused by validation", c.expect));
+            }
+            return Row {
+                name: c.name,
+                outcome: Outcome::Invalid,
+                detail: msg,
+                failures,
+            };
+        }
+    };
     let t0 = Instant::now();
     let (outcome, detail) = match runner::plan(&d) {
         Err(e) if e.is_refusal() => {
             let msg = e.to_string();
-            if !["raise", "Soften", "Lower", "use fewer"]
+            if !["raise", "soften", "lower", "use fewer"]
                 .iter()
-                .any(|w| msg.contains(w))
+                .any(|w| msg.to_lowercase().contains(w))
             {
                 failures.push(format!("refusal without a suggestion: {msg}"));
+            }
+            if has_non_finite(&msg) {
+                failures.push(format!(
+                    "refusal with inf, NaN or an overflowed count: {msg}"
+                ));
             }
             (Outcome::Refused, msg)
         }
@@ -330,6 +381,12 @@ fn run_case(c: &Case) -> Row {
     }
 }
 
+/// Whether a message shows an infinity, a NaN or a count that overflowed.
+fn has_non_finite(msg: &str) -> bool {
+    msg.split(|c: char| !c.is_alphanumeric())
+        .any(|w| matches!(w, "inf" | "NaN" | "nan" | "18446744073709551615"))
+}
+
 #[test]
 fn stability_matrix() {
     let t0 = Instant::now();
@@ -337,6 +394,7 @@ fn stability_matrix() {
     println!("\n| case | outcome | reason / measured |\n|---|---|---|");
     for r in &rows {
         let outcome = match r.outcome {
+            Outcome::Invalid => "refused by validation (exit 2)",
             Outcome::Runs => "runs",
             Outcome::Refused => "refused before the start",
             Outcome::Stopped => "stopped by a guard",

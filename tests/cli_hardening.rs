@@ -1,0 +1,243 @@
+//! The command line as a tester tries it (issue 16): negative numbers reach our range check,
+//! extreme values are refused naming the field with no inf or NaN, huge grain counts are refused
+//! at once (before any allocation), every message is said once, long inputs are echoed short,
+//! the right field is blamed, and default report folders are not overwritten.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn damper_in(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_damper"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the damper binary runs")
+}
+
+fn damper(args: &[&str]) -> Output {
+    damper_in(Path::new(env!("CARGO_MANIFEST_DIR")), args)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("damper-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// No infinity, NaN or overflowed count in a message.
+fn assert_finite_words(msg: &str) {
+    for bad in ["inf", "NaN", "nan", "18446744073709551615"] {
+        assert!(
+            !msg.split(|c: char| !c.is_alphanumeric()).any(|w| w == bad),
+            "{bad} in: {msg}"
+        );
+    }
+}
+
+#[test]
+fn negative_values_reach_the_range_check_naming_the_field() {
+    for (flag, value, field) in [
+        ("--seed", "-1", "run.seed (from --seed)"),
+        (
+            "--cycles-skip",
+            "-5",
+            "run.cycles_skip (from --cycles-skip)",
+        ),
+        ("--grains", "-3", "damper.grains.count (from --grains)"),
+        ("--tolerance", "-5%", "--tolerance"),
+        (
+            "--frequency",
+            "-5",
+            "mechanism.frequency (from --frequency)",
+        ),
+    ] {
+        let o = damper(&["simulate", "designs/paper.toml", flag, value]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(field), "{flag} {value}: {err}");
+        assert!(
+            !err.contains("'--"),
+            "clap's tip instead of our check: {err}"
+        );
+    }
+    // A count in e-notation is a count.
+    let o = damper(&["simulate", "designs/paper.toml", "--grains", "1.5"]);
+    assert!(stderr(&o).contains("whole number"), "{}", stderr(&o));
+}
+
+#[test]
+fn extreme_values_are_refused_without_inf_or_nan() {
+    let quick = [
+        "--amplitude",
+        "1 mm",
+        "--box-length",
+        "20 cm",
+        "--radius",
+        "2 mm",
+    ];
+    for args in [
+        vec!["simulate", "designs/paper.toml", "--frequency", "1e308"],
+        vec!["simulate", "designs/paper.toml", "--frequency", "1e-300"],
+        vec!["regime", "designs/paper.toml", "--frequency", "1e308"],
+        [vec!["regime", "--frequency", "1e308"], quick.to_vec()].concat(),
+        [vec!["regime", "--frequency", "1e-300"], quick.to_vec()].concat(),
+    ] {
+        let o = damper(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("mechanism.frequency"), "{args:?}: {err}");
+        assert!(err.contains("from 0.001 to 1e5 Hz"), "{args:?}: {err}");
+        assert_finite_words(&err);
+        assert!(o.stdout.is_empty(), "{args:?}: a verdict was printed");
+    }
+}
+
+#[test]
+fn huge_grain_counts_are_refused_at_once() {
+    for n in ["1e7", "1e9", "1e12"] {
+        let t0 = Instant::now();
+        let o = damper(&["simulate", "designs/paper.toml", "--grains", n]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(3), "--grains {n}: {err}");
+        assert!(
+            err.contains("memory budget") && err.contains("run.max_memory") && err.contains("fit"),
+            "--grains {n}: {err}"
+        );
+        assert_finite_words(&err);
+        // Refused before the bed is built (1e9 grains took 25 s and 7.9 GB before).
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "--grains {n} took {:?}",
+            t0.elapsed()
+        );
+    }
+    let o = damper(&["simulate", "designs/paper.toml", "--grains", "1e12"]);
+    assert!(stderr(&o).contains("4294967295 grains the core can number"));
+    // The budget is the user's: a smaller one refuses a smaller run.
+    let o = damper(&[
+        "simulate",
+        "designs/paper.toml",
+        "--grains",
+        "3e6",
+        "--max-memory",
+        "1 GiB",
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("run.max_memory = 1.00 GiB"),
+        "{}",
+        stderr(&o)
+    );
+    let o = damper(&[
+        "simulate",
+        "designs/paper.toml",
+        "--max-memory",
+        "5 furlong",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("run.max_memory (from --max-memory)"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn every_message_is_said_once_and_long_inputs_are_cut() {
+    let dir = scratch("said-once");
+    let o = damper(&["simulate", "no/such/design.toml"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+
+    let binary = dir.join("binary.toml");
+    std::fs::write(&binary, [0xff, 0xfe, 0x00, 0x80, 0x41]).unwrap();
+    let o = damper(&["simulate", binary.to_str().unwrap()]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(err.matches("valid UTF-8").count(), 1, "{err}");
+
+    // A 10 MB garbage line: about 1 kB on stderr, not 20 MB.
+    let garbage = dir.join("garbage.toml");
+    std::fs::write(&garbage, "x".repeat(10_000_000)).unwrap();
+    let o = damper(&["simulate", garbage.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(o.stderr.len() < 3000, "{} bytes on stderr", o.stderr.len());
+    assert!(stderr(&o).contains("line 1"), "{}", stderr(&o));
+    let long = "7".repeat(100_000); // one argument holds at most 128 KiB
+    let o = damper(&["simulate", "designs/paper.toml", "--frequency", &long]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(o.stderr.len() < 1000, "{} bytes on stderr", o.stderr.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_grain_too_large_for_its_box_blames_the_radius() {
+    let o = damper(&[
+        "regime",
+        "--frequency",
+        "20 Hz",
+        "--amplitude",
+        "1 mm",
+        "--box-length",
+        "20 cm",
+        "--radius",
+        "20 cm",
+    ]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: damper.grains.radius (from --radius) = \"20 cm\""),
+        "{err}"
+    );
+    assert!(
+        err.contains("damper.box_length (from --box-length)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn default_report_folders_are_not_overwritten() {
+    let dir = scratch("default-out");
+    // `damper figures` with its default --out reports/paper, which holds a report.
+    std::fs::create_dir_all(dir.join("reports/paper")).unwrap();
+    std::fs::write(dir.join("reports/paper/README.md"), "committed").unwrap();
+    let o = damper_in(&dir, &["figures", "results.jsonl"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("reports/paper") && err.contains("--force"),
+        "{err}"
+    );
+    // `damper design` with the default reports/<name>.
+    let design = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/examples/machine-tool.toml"),
+    )
+    .unwrap();
+    std::fs::write(dir.join("machine-tool.toml"), design).unwrap();
+    std::fs::create_dir_all(dir.join("reports/machine-tool")).unwrap();
+    std::fs::write(dir.join("reports/machine-tool/report.md"), "committed").unwrap();
+    let t0 = Instant::now();
+    let o = damper_in(&dir, &["design", "machine-tool.toml"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("reports/machine-tool") && err.contains("--out"),
+        "{err}"
+    );
+    assert!(
+        t0.elapsed() < Duration::from_secs(10),
+        "refused only after the job"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("reports/machine-tool/report.md")).unwrap(),
+        "committed"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
