@@ -5,7 +5,7 @@
 //! A thousand cases per property: the whole file runs in about two seconds.
 
 use granular_damper::config::overrides::count_flag;
-use granular_damper::config::{flags, parse_design, Design, DesignError, Overrides};
+use granular_damper::config::{flags, parse_design, Design, DesignError, FileError, Overrides};
 use granular_damper::run::{self as runner, ResourceEstimate};
 use proptest::prelude::*;
 use proptest::test_runner::RngSeed;
@@ -154,7 +154,7 @@ fn check(input: &str, result: Result<Design, DesignError>) -> Result<(), TestCas
             let msg = e.to_string();
             prop_assert!(names_a_field(&msg), "names no field: {msg}");
             // The toml crate's syntax hints may say "expected `nan`"; our own checks never may.
-            if !matches!(e, DesignError::Toml { .. }) {
+            if !matches!(e, DesignError::File(FileError::Toml { .. })) {
                 prop_assert!(!has_non_finite(&msg, input), "inf/NaN/overflow: {msg}");
             }
             prop_assert!(msg.len() < 4000, "message of {} bytes", msg.len());

@@ -162,15 +162,16 @@ mod tests {
 
     #[test]
     fn messages_are_said_once_and_cut_short() {
+        // A wrapper that quotes its cause (as the design and sweep errors do).
         let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file (os error 2)");
-        let e = anyhow::Error::new(crate::config::DesignError::Read {
-            path: "x.toml".into(),
-            source: io,
-        });
+        let e = anyhow::Error::new(io).context("cannot read x.toml: No such file (os error 2)");
         assert_eq!(
             said_once(&e),
-            "cannot read design file x.toml: No such file (os error 2)"
+            "cannot read x.toml: No such file (os error 2)"
         );
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let e = anyhow::Error::new(io).context("cannot read x.toml");
+        assert_eq!(said_once(&e), "cannot read x.toml: gone");
         let long = format!(
             "1 | {}\n  | {}^\nkey with no value",
             "x".repeat(5000),
