@@ -211,3 +211,14 @@ pub fn duration(seconds: f64) -> String {
 pub fn shortest(x: f64) -> String {
     format!("{x:?}")
 }
+
+/// A stable fingerprint of `bytes` as 16 hex digits (FNV-1a, 64 bit; std's hasher may change
+/// between releases): the design hash of results lines and reports, the calibration's hash.
+pub fn fingerprint(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}

@@ -8,6 +8,7 @@ use granular_damper::config::{parse_design, Overrides};
 use granular_damper::design::job::{self as sizing, Hooks, JobSettings};
 use granular_damper::design::outcome::{self, RunRecord};
 use granular_damper::design::variants::{apply_mass_budget, design_at};
+use granular_damper::report::provenance::Provenance;
 use granular_damper::run as runner;
 
 /// 20 Hz, Aω = 1 m/s (convective fluid), paper grains of 5 mm in a closed 10 × 8 cm box, 6 + 8
@@ -197,6 +198,20 @@ max_simulations = 5"#,
     ] {
         assert!(md.contains(s), "report.md lacks {s:?}");
     }
+    // The report names what made it (issue 16): this build, this design, this calibration.
+    let made_with = Provenance::find(&md).expect("report.md has a provenance line");
+    let loaded = granular_damper::config::load_design(&design, &Overrides::default()).unwrap();
+    assert_eq!(made_with, Provenance::of(&loaded.name, &loaded), "{md}");
+    // No internal names, the objective once, the 2D caveat beside ζ, links to committed files.
+    assert!(
+        !md.contains("BudgetEvaluations") && !md.contains("; zeta ="),
+        "{md}"
+    );
+    assert!(md.contains("one grain layer deep"), "{md}");
+    assert!(
+        !md.contains(".svg"),
+        "report.md links SVGs, which .gitignore keeps out"
+    );
     // The resolved inputs repeat the job: they load back to the same design.
     let resolved = std::fs::read_to_string(out.join("design.resolved.toml")).unwrap();
     let a = parse_design(&resolved, "tiny", &Overrides::default()).unwrap();

@@ -7,8 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use granular_damper::config::{load_design, Overrides};
 use granular_damper::physics::regime::Calibration;
 use granular_damper::report::paper_figures::{self, STEMS};
+use granular_damper::report::provenance::Provenance;
 use granular_damper::studies::paper::{self, Fallback, FitPoints};
 use granular_damper::studies::sweep::{read_results, PointRecord};
 
@@ -308,6 +310,13 @@ fn figures_command_writes_every_figure_the_readme_and_a_calibration_that_parses(
     assert_eq!(code, 0, "{stderr}");
     assert!(stdout.contains("C_l = 0.4"), "{stdout}");
     let readme = assert_figures(&out);
+    // The README names what made it: this build, the base design, the calibration (issue 16).
+    let paper = load_design(&root().join("designs/paper.toml"), &Overrides::default()).unwrap();
+    assert_eq!(
+        Provenance::find(&readme),
+        Some(Provenance::of("designs/paper.toml", &paper)),
+        "{readme}"
+    );
     for needle in [
         "| quantity | paper | ours |",
         "| C_l in b = C_l g/(Aω)",

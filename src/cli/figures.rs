@@ -9,9 +9,11 @@ use anyhow::{anyhow, Context};
 use super::output::report_dir;
 use super::Failure;
 use crate::config::units::{parse_cli_quantity, Kind};
+use crate::config::{load_design, Overrides};
 use crate::format::plus_minus;
 use crate::physics::regime::Calibration;
 use crate::report::paper_figures::{self, ReadmeContext};
+use crate::report::provenance::Provenance;
 use crate::studies::paper::{self, Fallback};
 use crate::studies::sweep::{read_results, PointRecord};
 
@@ -58,6 +60,16 @@ fn sweep_command(name: &str, inputs: &[String]) -> String {
     } else {
         format!("damper sweep {name}.toml   # the sweep file named {name}")
     }
+}
+
+/// The base design of the paper's sweeps, as the README's provenance names it.
+const PAPER_DESIGN: &str = "designs/paper.toml";
+
+/// The provenance of the paper's README: this build, the base design (when it can be read from
+/// the working directory) and the calibration.
+fn paper_provenance() -> Option<Provenance> {
+    let design = load_design(Path::new(PAPER_DESIGN), &Overrides::default()).ok()?;
+    Some(Provenance::of(PAPER_DESIGN, &design))
 }
 
 /// Runs the command.
@@ -134,6 +146,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         sweep_commands: names.iter().map(|n| sweep_command(n, &inputs)).collect(),
         machine: args.machine.clone(),
         discussion: std::fs::read_to_string(out.join("discussion.md")).ok(),
+        provenance: paper_provenance(),
     };
     let sources = paper_figures::field_sources(&records);
     let text = paper_figures::readme(&ctx, &records, &numbers, &sources);

@@ -254,6 +254,12 @@ fn law_table(name: Option<&str>, law: &ContactLaw) -> String {
 }
 
 impl Design {
+    /// The design hash: the fingerprint of [`Design::to_resolved_toml`], as results lines and
+    /// reports record it (the same design gives the same hash, whatever file it came from).
+    pub fn hash(&self) -> String {
+        crate::format::fingerprint(self.to_resolved_toml().as_bytes())
+    }
+
     /// The design as a design file in SI, every default and derived value written out (the
     /// "inputs as resolved" of a report). Reading it back gives an equal `Design`.
     pub fn to_resolved_toml(&self) -> String {

@@ -464,12 +464,12 @@ fn tune_design(
     }
     let best_x = result.best.x.clone();
     r.log(&format!(
-        "tuned: best {} → {} = {} ({} evaluations, stopped: {:?})",
+        "tuned: best {} → {} = {} ({} evaluations; stopped: {})",
         fmt_x(&names, &best_x),
         objective.as_str(),
         with_error(result.best.value, result.best.stderr),
         result.evaluations.len(),
-        result.stopped
+        result.stopped.describe()
     ));
     let optimum = design_at(design, &best_x);
     Ok(Some((
@@ -487,7 +487,7 @@ fn tune_design(
             best_x,
             best_value: result.best.value,
             best_stderr: result.best.stderr,
-            stopped: format!("{:?}", result.stopped),
+            stopped: result.stopped.describe().to_string(),
             notes,
             log,
             wall_seconds: tune_started.elapsed().as_secs_f64(),

@@ -32,6 +32,8 @@ use argmin::solver::brent::BrentOpt;
 use argmin::solver::neldermead::NelderMead;
 use serde::{Deserialize, Serialize};
 
+use crate::format::sig;
+
 /// Default number of points of the 1-D coarse scan.
 pub const DEFAULT_SCAN_POINTS: usize = 5;
 /// Default tolerance on x, as a fraction of each variable's range.
@@ -222,6 +224,32 @@ pub enum StopReason {
     BudgetEvaluations,
     /// The wall-time budget ran out first.
     BudgetTime,
+}
+
+/// A point of the tuner in words: `0.553`, or `(0.553, 0.12)` in 2-D.
+fn xs(x: &[f64]) -> String {
+    let v: Vec<String> = x.iter().map(|v| sig(*v, 4)).collect();
+    if v.len() == 1 {
+        v[0].clone()
+    } else {
+        format!("({})", v.join(", "))
+    }
+}
+
+impl StopReason {
+    /// Why the tuning stopped, in words, naming the setting a user would change (the report
+    /// shows this, never the variant's name).
+    pub fn describe(self) -> &'static str {
+        match self {
+            StopReason::Converged => "converged (the optimizer met its x tolerance)",
+            StopReason::BudgetEvaluations => {
+                "the evaluation budget (tune.max_simulations) ran out before convergence"
+            }
+            StopReason::BudgetTime => {
+                "the wall-time budget (tune.max_wall_time) ran out before convergence"
+            }
+        }
+    }
 }
 
 /// Which bound.
@@ -544,9 +572,14 @@ where
             let err = best.stderr.max(runner_up.stderr);
             if err > 0.0 && gap <= err {
                 notes.push(format!(
-                    "the top two evaluations (x = {:?}: {:.6} ± {:.2e}; x = {:?}: {:.6} ± {:.2e}) \
-                     agree within their standard errors: the optimum is flat to within the noise",
-                    best.x, best.value, best.stderr, runner_up.x, runner_up.value, runner_up.stderr
+                    "the top two evaluations (x = {}: {} ± {}; x = {}: {} ± {}) agree within \
+                     their standard errors: the optimum is flat to within the noise",
+                    xs(&best.x),
+                    sig(best.value, 4),
+                    sig(best.stderr, 2),
+                    xs(&runner_up.x),
+                    sig(runner_up.value, 4),
+                    sig(runner_up.stderr, 2)
                 ));
             }
         }

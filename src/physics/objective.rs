@@ -56,6 +56,16 @@ impl Objective {
         }
     }
 
+    /// Its symbol in reports (`ζ`, not the file's `zeta`).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Objective::Power => "P",
+            Objective::B => "b",
+            Objective::CEq => "c_eq",
+            Objective::Zeta => "ζ",
+        }
+    }
+
     /// Its unit (`-` for a plain number).
     pub fn unit(self) -> &'static str {
         match self {

@@ -68,12 +68,10 @@ fn table(s: &mut String, t: &Table) {
     s.push('\n');
 }
 
+/// The PNG and its caption. The SVG twin is written beside it but not linked: `.gitignore`
+/// keeps SVGs out of the repository, and a committed report links only committed files.
 fn figure(s: &mut String, f: &Figure) {
-    let _ = writeln!(
-        s,
-        "![{}]({}.png)\n\n*{}* ([SVG]({}.svg))\n",
-        f.alt, f.stem, f.caption, f.stem
-    );
+    let _ = writeln!(s, "![{}]({}.png)\n\n*{}*\n", f.alt, f.stem, f.caption);
 }
 
 #[cfg(test)]
@@ -98,7 +96,7 @@ mod tests {
         assert_eq!(
             md,
             "# T\n\n## S\n\np\n\n- a\n- b\n\n| x | y |\n|---|---|\n| 1\\|2 | 3 |\n\n\
-             ![alt](f.png)\n\n*cap* ([SVG](f.svg))\n\n```toml\na = 1\n```\n\n1. one\n   - sub\n\n"
+             ![alt](f.png)\n\n*cap*\n\n```toml\na = 1\n```\n\n1. one\n   - sub\n\n"
         );
     }
 }

@@ -7,5 +7,6 @@ pub mod document;
 pub mod fonts;
 pub mod markdown;
 pub mod paper_figures;
+pub mod provenance;
 pub mod regime;
 pub mod tables;

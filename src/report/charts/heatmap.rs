@@ -12,6 +12,17 @@ use super::legend::*;
 use super::scale::*;
 use super::xy::Curve;
 
+/// A text at a place of the plot, in data coordinates: the name of a region.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlotLabel {
+    /// x, in the axis unit.
+    pub x: f64,
+    /// y, in the axis unit.
+    pub y: f64,
+    /// The text, centred on (x, y).
+    pub text: String,
+}
+
 /// A marked point on a heatmap, e.g. the operating point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MarkedPoint {
@@ -57,6 +68,8 @@ pub struct Heatmap {
     pub overlays: Vec<Curve>,
     /// Marked points.
     pub points: Vec<MarkedPoint>,
+    /// Texts on the plot (region names), drawn on a white halo above the overlays.
+    pub labels: Vec<PlotLabel>,
     /// Image width in px (default 900).
     pub width: u32,
     /// Image height in px (default 650).
@@ -87,6 +100,7 @@ impl Heatmap {
             value_range: None,
             overlays: vec![],
             points: vec![],
+            labels: vec![],
             width: DEFAULT_WIDTH,
             height: DEFAULT_HEIGHT,
         }
@@ -216,6 +230,7 @@ pub(super) fn draw_heatmap<DB: DrawingBackend>(
         draw_cells(&scr, &f, c, &shades, &th, &mut st)?;
     }
     draw_overlays(&scr, &f, c, &th, &mut st)?;
+    draw_labels(&scr, &f, c, &th, &mut st)?;
     draw_points(&scr, &f, c, &th, &mut st)?;
     if empty || shades.vals.iter().all(|v| v.is_none()) {
         no_data(&scr, &f, &th)?;
@@ -590,6 +605,60 @@ fn draw_overlays<DB: DrawingBackend>(
             col.stroke_width(th.px(2.2).max(1) as u32),
             o.dashed,
             th,
+        )?;
+    }
+    Ok(())
+}
+
+/// The labels, bold, black on a white halo (the text drawn white around its place first).
+fn draw_labels<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    f: &Frame,
+    c: &Heatmap,
+    th: &Theme,
+    st: &mut DrawStats,
+) -> Result<(), ChartError> {
+    for l in &c.labels {
+        if !(usable(c.x_scale, l.x, st) && usable(c.y_scale, l.y, st)) {
+            continue;
+        }
+        let q = f.to_px((l.x, l.y));
+        if !f.inside(q) {
+            st.outside_range += 1;
+            continue;
+        }
+        let d = th.px(1.5).max(1);
+        let (x, y) = ip(q);
+        for (dx, dy) in [
+            (-d, 0),
+            (d, 0),
+            (0, -d),
+            (0, d),
+            (-d, -d),
+            (d, d),
+            (-d, d),
+            (d, -d),
+        ] {
+            put_text(
+                scr,
+                &l.text,
+                (x + dx, y + dy),
+                th.desc(),
+                true,
+                WHITE,
+                HPos::Center,
+                VPos::Center,
+            )?;
+        }
+        put_text(
+            scr,
+            &l.text,
+            (x, y),
+            th.desc(),
+            true,
+            BLACK,
+            HPos::Center,
+            VPos::Center,
         )?;
     }
     Ok(())

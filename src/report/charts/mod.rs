@@ -40,7 +40,7 @@ pub use base::{
     Rgb, Scale, DEFAULT_HEIGHT, DEFAULT_WIDTH, PALETTE,
 };
 pub use field::{panel, Arrow, Panel, VectorField};
-pub use heatmap::{edges_from_centers, Heatmap, MarkedPoint};
+pub use heatmap::{edges_from_centers, Heatmap, MarkedPoint, PlotLabel};
 pub use xy::{Curve, Orientation, RefLine, Series, XyChart};
 
 #[cfg(test)]

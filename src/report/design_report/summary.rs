@@ -5,6 +5,10 @@ use comfy_table::{presets::UTF8_FULL, Table};
 
 use crate::design::outcome::{DesignOutcome, Estimate, RunRecord, TuningOutcome};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
+use crate::physics::objective::Objective;
+
+/// Beside every headline ζ: the model is two-dimensional (README "The model").
+pub(super) const TWO_D_CAVEAT: &str = "2D model: one grain layer deep";
 
 pub(super) fn fmt_est(e: &Estimate) -> String {
     fmt(e.mean, e.err)
@@ -65,7 +69,7 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
             "ζ = c_eq/(2Mω)".into(),
             fmt_est(z),
             format!(
-                "same runs, M = {} kg",
+                "same runs, M = {} kg; {TWO_D_CAVEAT}",
                 sig(o.modal_mass.unwrap_or(f64::NAN), 4)
             ),
         ]);
@@ -97,12 +101,21 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
             ),
         ]);
         rows.push([
-            format!("{} at the optimum", o.objective),
+            format!("{} at the optimum", o.objective.symbol()),
             format!("{}{}", fmt_est(&p.objective), unit(o)),
-            format!("{} seeds, {}", p.runs.len(), secs(p.wall_seconds)),
+            format!(
+                "{} seeds, {}{}",
+                p.runs.len(),
+                secs(p.wall_seconds),
+                if o.objective == Objective::Zeta {
+                    format!("; {TWO_D_CAVEAT}")
+                } else {
+                    String::new()
+                }
+            ),
         ]);
         rows.push([
-            format!("{} at the operating point", o.objective),
+            format!("{} at the operating point", o.objective.symbol()),
             format!("{}{}", fmt_est(&op.objective), unit(o)),
             "for comparison".into(),
         ]);
@@ -122,7 +135,7 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         ]);
     } else {
         rows.push([
-            format!("{} (reported objective)", o.objective),
+            format!("{} (reported objective)", o.objective.symbol()),
             format!("{}{}", fmt_est(&op.objective), unit(o)),
             "not tuned (no [tune])".into(),
         ]);
@@ -150,7 +163,7 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
                     } else {
                         "LEAVES its regime".to_string()
                     },
-                    o.objective,
+                    o.objective.symbol(),
                     fmt(
                         100.0 * w.objective_change,
                         w.objective_change_err.map(|e| 100.0 * e)
@@ -215,7 +228,7 @@ pub(super) fn run_rows(runs: &[&RunRecord], zeta: bool) -> Vec<Vec<String>> {
             }
             row.extend([
                 format!("{:.1e}", r.energy_balance_rel_error()),
-                format!("{:.3}", r.max_overlap_ratio()),
+                sig(r.max_overlap_ratio(), 2),
                 if r.steady() {
                     "yes".into()
                 } else {

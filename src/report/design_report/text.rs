@@ -1,12 +1,15 @@
 //! The design report as a [`Document`]: one function per section, in the order of the report.
 
-use super::summary::{fmt_bounds, fmt_est, fmt_xs, run_header, run_rows, summary_rows, unit};
+use super::summary::{
+    fmt_bounds, fmt_est, fmt_xs, run_header, run_rows, summary_rows, TWO_D_CAVEAT,
+};
 use super::ReportChart;
 use crate::config::design::Design;
 use crate::design::outcome::{DesignOutcome, PointResult, RunRecord, TuningOutcome};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
 use crate::report::document::{Document, Figure};
 use crate::report::markdown;
+use crate::report::provenance::Provenance;
 
 /// The report as Markdown.
 pub fn markdown(
@@ -37,6 +40,7 @@ pub fn document(
         }
     };
     d.paragraph(introduction(o, design));
+    d.paragraph(Provenance::of(&design.name, design).line());
     d.section("Summary");
     let rows = summary_rows(o).into_iter().map(|r| r.to_vec()).collect();
     d.table(["quantity", "value", "from / cost"], rows);
@@ -110,8 +114,8 @@ fn introduction(o: &DesignOutcome, design: &Design) -> String {
     let regime = &o.operating.regime;
     format!(
         "Mode at f = {} Hz, amplitude A = {} mm (Aω = {} cm/s{}){}. Damper: box L = {} cm × {}, {} \
-         {} grains of radius {} mm (spread {}), density {} kg/m³, g = {} m/s². Objective: **{}** [{}]. \
-         Written by `damper design` ({} v{}).",
+         {} grains of radius {} mm (spread {}), density {} kg/m³, g = {} m/s². Objective: **{}** \
+         (`{}`) [{}]. Written by `damper design` ({} v{}).",
         sig(m.frequency, 4),
         sig(1e3 * m.amplitude, 4),
         sig(100.0 * regime.velocity_amplitude, 4),
@@ -132,6 +136,7 @@ fn introduction(o: &DesignOutcome, design: &Design) -> String {
         d.radius_spread,
         sig(d.density, 4),
         design.gravity,
+        o.objective.symbol(),
         o.objective,
         o.objective_unit,
         env!("CARGO_PKG_NAME"),
@@ -191,20 +196,19 @@ fn point(d: &mut Document, p: &PointResult, o: &DesignOutcome) {
     let zeta = p.zeta.is_some();
     let runs: Vec<&RunRecord> = p.runs.iter().collect();
     d.table(run_header(zeta), run_rows(&runs, zeta));
+    // Every objective is among these numbers: the objective is named, not repeated.
     d.paragraph(format!(
         "Over the {} seeds (mean; error the larger of the seeds' scatter and the propagated run \
-         errors): b = {} 1/s, P = {} W, c_eq = {} kg/s{}; {} = {}{}. Run time {}.",
+         errors): b = {} 1/s, P = {} W, c_eq = {} kg/s{} (the objective is {}). Run time {}.",
         p.runs.len(),
         fmt_est(&p.b),
         fmt_est(&p.power),
         fmt_est(&p.c_eq),
         p.zeta
             .as_ref()
-            .map(|z| format!(", ζ = {}", fmt_est(z)))
+            .map(|z| format!(", ζ = {} ({TWO_D_CAVEAT})", fmt_est(z)))
             .unwrap_or_default(),
-        o.objective,
-        fmt_est(&p.objective),
-        unit(o),
+        o.objective.symbol(),
         secs(p.wall_seconds)
     ));
 }
@@ -214,7 +218,7 @@ fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
     d.paragraph(format!(
         "Maximised **{}** over {} with argmin ({}), every evaluation with seed {} (common random \
          numbers). Bounds given {}, used {}. Stopped: {}. {} evaluations, {} simulated, {}.",
-        t.objective,
+        t.objective.symbol(),
         t.variables.join(" and "),
         if t.variables.len() == 1 {
             "coarse scan, then Brent on the bracket"

@@ -8,6 +8,7 @@ use super::charts::sig_trimmed3;
 use crate::format::{plus_minus as pm, sig};
 use crate::report::document::{Document, Figure, Item};
 use crate::report::markdown;
+use crate::report::provenance::Provenance;
 use crate::studies::paper::{published, Fitted, PaperNumbers, Rms, ONSET_FRACTION, OVERLAP_LIMIT};
 use crate::studies::sweep::{PointRecord, Status};
 
@@ -24,6 +25,9 @@ pub struct ReadmeContext {
     pub machine: Option<String>,
     /// A hand-written discussion (`discussion.md` beside the README) to include, if any.
     pub discussion: Option<String>,
+    /// What the README was made with: the tool's version, the base design of the sweeps and
+    /// the calibration (None when the base design could not be read).
+    pub provenance: Option<Provenance>,
 }
 
 /// The text of `reports/paper/README.md`.
@@ -90,6 +94,9 @@ pub fn document(
         }
     }
     d.paragraph(format!("Inputs: {}.", ctx.inputs.join(", ")));
+    if let Some(p) = &ctx.provenance {
+        d.paragraph(p.line());
+    }
     d
 }
 

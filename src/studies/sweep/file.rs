@@ -377,7 +377,7 @@ impl Fields {
                         ),
                         error: Box::new(error),
                     })?;
-                let design_hash = format!("{:016x}", fnv1a(design.to_resolved_toml().as_bytes()));
+                let design_hash = design.hash();
                 points.push(Point {
                     index: points.len(),
                     chain,
@@ -418,16 +418,6 @@ fn geometric(from: f64, to: f64, factor: f64) -> Result<Vec<f64>, usize> {
     }
     let step = if to < from { 1.0 / factor } else { factor };
     Ok((0..n).map(|k| from * step.powi(k as i32)).collect())
-}
-
-/// FNV-1a, 64 bit: a stable fingerprint (std's hasher may change between releases).
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
 }
 
 /// The base design's TOML with the sweep's overrides and the point's frequency and `Aω`.
