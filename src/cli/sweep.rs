@@ -10,6 +10,7 @@ use indicatif::ProgressBar;
 
 use super::Failure;
 use crate::config::{FileError, Overrides};
+use crate::run::RunShape;
 use crate::studies::sweep::{
     self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress,
 };
@@ -23,8 +24,9 @@ pub struct Args {
     /// The sweep file (TOML): base design, protocol, frequencies, velocity amplitudes.
     #[arg(required = true)]
     sweep: Option<PathBuf>,
-    /// Results file (JSON lines); default: the sweep's `output`, or `<sweep>.jsonl` beside it
-    /// (with `--shard K/N`: `<name>.shard-K-of-N.jsonl`).
+    /// Results file (JSON lines); default: the sweep's `output`, or `<sweep>.jsonl` beside it.
+    /// With `--shard K/N` the shard writes `<stem>.shard-K-of-N.jsonl` beside it (this one or
+    /// the default), for `damper sweep merge`.
     #[arg(long)]
     output: Option<PathBuf>,
     /// Run only shard K of N (K = 1..N): fast cooling, points with index mod N = K−1; slow
@@ -147,10 +149,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 s.count,
                 sw.points.len()
             )),
-            opts.output
-                .clone()
-                .unwrap_or_else(|| sw.default_output(shard))
-                .display()
+            sw.output_for(opts.output.as_deref(), shard).display()
         );
         return Ok(());
     }
@@ -165,6 +164,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
         e => Failure::bad_input(e),
     })?;
     out!("{}", summary_table(&outcome.records));
+    for w in point_warnings(&outcome.records) {
+        out!("warning: {w}");
+    }
     let failed_total = outcome
         .records
         .iter()
@@ -193,6 +195,29 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
     );
     Ok(())
+}
+
+/// The warnings of each point's figures (the words `damper simulate` prints), prefixed with
+/// its operating point.
+pub fn point_warnings(records: &[PointRecord]) -> Vec<String> {
+    records
+        .iter()
+        .filter(|r| r.status == Status::Ok)
+        .flat_map(|r| {
+            let shape = RunShape {
+                frequency: r.frequency,
+                cycles_skip: r.cycles_skip,
+                cycles_avg: r.cycles_avg,
+            };
+            r.figures.warnings(&shape).into_iter().map(move |w| {
+                format!(
+                    "f = {} Hz, Aω = {} cm/s: {w}",
+                    r.frequency,
+                    crate::format::sig(100.0 * r.velocity_amplitude, 4)
+                )
+            })
+        })
+        .collect()
 }
 
 /// The summary table: f, Aω, Γ, b ± err, balance, steady, time.

@@ -109,6 +109,8 @@ pub struct RunSettings {
     pub max_wall_time: Option<f64>,
     /// Most time steps a run may plan; longer runs are refused before they start.
     pub max_steps: u64,
+    /// Most memory a run may plan [bytes]; larger runs are refused before they allocate.
+    pub max_memory: f64,
 }
 
 /// The variable(s) the tuner changes.
@@ -259,6 +261,12 @@ fn law_table(name: Option<&str>, law: &ContactLaw) -> String {
 }
 
 impl Design {
+    /// The design hash: the fingerprint of [`Design::to_resolved_toml`], as results lines and
+    /// reports record it (the same design gives the same hash, whatever file it came from).
+    pub fn hash(&self) -> String {
+        crate::format::fingerprint(self.to_resolved_toml().as_bytes())
+    }
+
     /// The design as a design file in SI, every default and derived value written out (the
     /// "inputs as resolved" of a report). Reading it back gives an equal `Design`.
     pub fn to_resolved_toml(&self) -> String {
@@ -353,6 +361,7 @@ impl Design {
             let _ = writeln!(t, "max_wall_time = {} # s", num(w));
         }
         let _ = writeln!(t, "max_steps = {}", r.max_steps);
+        let _ = writeln!(t, "max_memory = {} # bytes", num(r.max_memory));
         if let Some(tu) = &self.tune {
             let _ = writeln!(t, "\n[tune]");
             let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));

@@ -21,7 +21,8 @@ use crate::run::{self, Progress};
 /// How to run a sweep.
 #[derive(Debug, Clone, Default)]
 pub struct RunOptions {
-    /// The results file (default: [`Sweep::default_output`]).
+    /// The results file (default: [`Sweep::default_output`]); with a shard, the shard's file is
+    /// named after it ([`Sweep::output_for`]).
     pub output: Option<PathBuf>,
     /// Run only this shard.
     pub shard: Option<Shard>,
@@ -130,10 +131,7 @@ pub fn run_sweep(
     opts: &RunOptions,
     progress: &dyn SweepProgress,
 ) -> Result<SweepOutcome, SweepError> {
-    let output = opts
-        .output
-        .clone()
-        .unwrap_or_else(|| sweep.default_output(opts.shard));
+    let output = sweep.output_for(opts.output.as_deref(), opts.shard);
     let mine = sweep.shard_points(opts.shard);
     let (partial_bytes, done) = resume(sweep, &mine, &output, progress)?;
     if let Some(dir) = output.parent().filter(|d| !d.as_os_str().is_empty()) {
