@@ -960,3 +960,210 @@ pub fn relative_error(a: f64, reference: f64) -> Result<f64> {
         "relative error overflows",
     )
 }
+
+// ---------------------------------------------------------------------------------------------
+// 8. Student's t for small ensembles
+// ---------------------------------------------------------------------------------------------
+
+/// One-sided probability of a standard normal below 1: the 68.27 % interval is `±1 σ`.
+pub const ONE_SIGMA: f64 = 0.841_344_746_068_542_9;
+
+/// `ln Γ(x)` for `x > 0` (Lanczos, g = 7, 9 terms; relative error < 1e-13).
+fn ln_gamma(x: f64) -> f64 {
+    const G: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // Reflection: Γ(x) Γ(1 − x) = π / sin(πx).
+        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let t = x + 7.5;
+    let mut a = G[0];
+    for (i, g) in G.iter().enumerate().skip(1) {
+        a += g / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
+/// `P(T ≤ t)` for Student's t with `nu` degrees of freedom, `t ≥ 0`: ½ plus the density
+/// integrated from 0 to `t` (Simpson, 200 panels: error < 1e-9 for the `t ≤ 2` of the 68 %
+/// quantiles used here, < 1e-6 up to `t = 10`).
+fn t_cdf(t: f64, nu: f64) -> f64 {
+    let ln_c =
+        ln_gamma(0.5 * (nu + 1.0)) - ln_gamma(0.5 * nu) - 0.5 * (nu * std::f64::consts::PI).ln();
+    let f = |x: f64| (ln_c - 0.5 * (nu + 1.0) * (1.0 + x * x / nu).ln()).exp();
+    let n = 200;
+    let h = t / n as f64;
+    let mut s = f(0.0) + f(t);
+    for i in 1..n {
+        s += f(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    0.5 + s * h / 3.0
+}
+
+/// The `p` quantile (`p ∈ (½, 1)`) of Student's t with `nu ≥ 1` degrees of freedom, by
+/// bisection on [`t_cdf`]. `t_quantile(ONE_SIGMA, nu)` is the factor that turns the scatter
+/// error `s/√k` of `k = nu + 1` values into a 68 % interval: 1.837 (k = 2), 1.321 (3),
+/// 1.197 (4), 1.142 (5), … → 1 (Student 1908; e.g. Press et al., *Numerical Recipes*, §6.14).
+pub fn t_quantile(p: f64, nu: f64) -> Result<f64> {
+    if !(p > 0.5 && p < 1.0) || !(nu >= 1.0) || !nu.is_finite() {
+        return Err(StatsError::Degenerate(
+            "t quantile needs p in (1/2, 1) and nu ≥ 1",
+        ));
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while t_cdf(hi, nu) < p {
+        hi *= 2.0;
+        if hi > 1e3 {
+            return Err(StatsError::Degenerate("t quantile beyond 1000"));
+        }
+    }
+    for _ in 0..48 {
+        let mid = 0.5 * (lo + hi);
+        if t_cdf(mid, nu) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}
+
+// ---------------------------------------------------------------------------------------------
+// 9. Ensembles of independent runs
+// ---------------------------------------------------------------------------------------------
+
+/// The mean of `k` independent runs (seeds) and its error in two parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnsembleMean {
+    /// Plain mean of the runs' values.
+    pub mean: f64,
+    /// The error of the mean from the runs' own (within-run) errors, `sqrt(Σ σ_i²)/k`.
+    pub stderr_within: Option<f64>,
+    /// The error of the mean from the scatter between the runs, t-scaled to a 68 % interval:
+    /// `t(k − 1) · s/√k` (`None` for one run).
+    pub stderr_seeds: Option<f64>,
+    /// The stated error: `max(stderr_seeds, stderr_within)` (see [`ensemble_mean`]).
+    pub stderr: Option<f64>,
+    /// `(s/√k) / stderr_within`, the plain scatter over the within-run error: ≈ 1 when the runs'
+    /// own errors explain their spread, ≫ 1 when the state depends on the initial bed.
+    pub ratio: Option<f64>,
+    /// Runs.
+    pub n: usize,
+}
+
+impl EnsembleMean {
+    /// Which part sets the stated error: `"seeds"` or `"run"` (`None` with no error).
+    pub fn dominated_by(&self) -> Option<&'static str> {
+        match (self.stderr_seeds, self.stderr_within) {
+            (Some(s), Some(w)) => Some(if s >= w { "seeds" } else { "run" }),
+            (Some(_), None) => Some("seeds"),
+            (None, Some(_)) => Some("run"),
+            (None, None) => None,
+        }
+    }
+}
+
+/// Combines `k` independent runs (one per seed): the value is their plain mean (runs of equal
+/// length; weights from noisy error estimates would bias it). The error has two parts:
+///
+/// * **between seeds**: each run's value scatters by `σ_seed² + σ_i²` (the bed's own variation
+///   plus the run's noise), so `s/√k` estimates the whole error of the mean; with few seeds it
+///   rests on `k − 1` degrees of freedom, so it is scaled by Student's `t(k − 1)` at 84.13 %
+///   to give a 68 % interval (1.84 for 2 seeds, 1.32 for 3);
+/// * **within runs**: `sqrt(Σ σ_i²)/k` from the runs' correlated errors, a floor (the mean of
+///   the runs cannot be more precise than its runs).
+///
+/// The stated error is the larger of the two, not their quadrature sum: the scatter already
+/// contains the runs' noise, and adding it again would overstate the error by up to √2 when
+/// the seeds agree. Needs `k ≥ 1`; errors, if given, must be ≥ 0 and one per value.
+pub fn ensemble_mean(values: &[f64], errors: Option<&[f64]>) -> Result<EnsembleMean> {
+    let s = combine_seeds(values, errors)?;
+    let k = values.len();
+    let stderr_seeds = match s.scatter_err {
+        Some(e) => Some(e * t_quantile(ONE_SIGMA, (k - 1) as f64)?),
+        None => None,
+    };
+    let stderr = match (stderr_seeds, s.propagated_err) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    };
+    Ok(EnsembleMean {
+        mean: s.mean,
+        stderr_within: s.propagated_err,
+        stderr_seeds,
+        stderr,
+        ratio: s.consistency(),
+        n: k,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10. Start-up transient: MSER
+// ---------------------------------------------------------------------------------------------
+
+/// Fewest values MSER is applied to.
+pub const MSER_MIN_POINTS: usize = 8;
+
+/// The truncation point MSER chose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mser {
+    /// Values to discard from the start.
+    pub truncation: usize,
+    /// `MSER(d)` at the chosen `d`.
+    pub statistic: f64,
+    /// The chosen `d` is the last one searched (half the series): the statistic was still
+    /// falling, the transient may not be over, and the series is too short to tell.
+    pub at_limit: bool,
+}
+
+/// MSER, the Marginal Standard Error Rule (K. P. White, Jr., *An effective truncation heuristic
+/// for bias reduction in simulation output*, Simulation 69(6), 323–334, 1997; K. P. White,
+/// M. J. Cobb & S. C. Spratt, WSC 2000): discard the first `d` values, where `d` minimises
+///
+/// ```text
+/// MSER(d) = Σ_{i>d} (x_i − x̄_d)² / (n − d)²,
+/// ```
+///
+/// the squared half-width of a confidence interval on the mean of what remains: discarding
+/// a biased start narrows it, discarding steady data widens it. Searched over
+/// `0 ≤ d ≤ n/2` (the usual guard against the rule's noise at the very end). When the minimum
+/// sits at `n/2` the series is too short to show the end of the transient (`at_limit`).
+/// The values here are per-cycle means, i.e. already batch means (White's MSER-5 batches raw
+/// observations by 5 for the same purpose). Needs `n ≥` [`MSER_MIN_POINTS`].
+pub fn mser(x: &[f64]) -> Result<Mser> {
+    check(x, MSER_MIN_POINTS)?;
+    let n = x.len();
+    // Suffix sums give every MSER(d) in O(n).
+    let (mut s1, mut s2) = (vec![0.0; n + 1], vec![0.0; n + 1]);
+    let shift = mean(x)?;
+    for i in (0..n).rev() {
+        let v = x[i] - shift;
+        s1[i] = s1[i + 1] + v;
+        s2[i] = s2[i + 1] + v * v;
+    }
+    let limit = n / 2;
+    let mut best = (0, f64::INFINITY);
+    for d in 0..=limit {
+        let m = (n - d) as f64;
+        let ss = (s2[d] - s1[d] * s1[d] / m).max(0.0);
+        let stat = ss / (m * m);
+        if stat < best.1 {
+            best = (d, stat);
+        }
+    }
+    Ok(Mser {
+        truncation: best.0,
+        statistic: best.1,
+        at_limit: best.0 == limit,
+    })
+}

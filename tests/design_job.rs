@@ -54,7 +54,11 @@ fn quiet_hooks_run(
     settings: &JobSettings,
 ) -> outcome::DesignOutcome {
     let mut log = |_: &str| {};
-    let mut on_run = |_: &str| -> Box<dyn runner::Progress> { Box::new(()) };
+    let mut on_run = |_: &str, n: usize| -> Vec<Box<dyn runner::Progress + Send>> {
+        (0..n)
+            .map(|_| Box::new(()) as Box<dyn runner::Progress + Send>)
+            .collect()
+    };
     sizing::run_job(
         design,
         settings,
@@ -81,6 +85,7 @@ max_simulations = 10"#,
     let design = parse_design(&text, "tiny", &Overrides::default()).unwrap();
     let settings = JobSettings {
         seeds: 1,
+        robustness_seeds: 1,
         ..JobSettings::default()
     };
     let outcome = quiet_hooks_run(&design, &settings);
@@ -122,7 +127,7 @@ max_simulations = 10"#,
     assert!(t
         .log
         .iter()
-        .all(|e| e.run.as_ref().map(|r| r.seed) == Some(1)));
+        .all(|e| e.runs.iter().map(|r| r.seed).collect::<Vec<_>>() == vec![1]));
     // The job ran what it says: 1 + evaluations (minus reused) + 1 + 4.
     let simulated = t
         .log
@@ -269,6 +274,7 @@ fn added_mass_budget_is_clamped_refused_or_penalised() {
         &d,
         &JobSettings {
             seeds: 1,
+            robustness_seeds: 1,
             ..JobSettings::default()
         },
     );

@@ -5,7 +5,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use super::point::{PointArgs, RunArgs};
-use super::progress::Bar;
+use super::progress::EnsembleBar;
 use super::Failure;
 use crate::config::load_design;
 use crate::design::error::JobError;
@@ -21,7 +21,8 @@ pub struct Args {
     /// Report folder (default: the design's report.dir, `reports/<name>`).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Confirmatory seeds at the operating point and at the optimum.
+    /// Seeds of every ensemble (confirmatory runs, each tuning evaluation, robustness): the
+    /// independent initial beds run in parallel.
     #[arg(long, default_value_t = job::DEFAULT_SEEDS)]
     pub seeds: usize,
     /// Print the outcome as one JSON object (SI units) instead of the table.
@@ -41,6 +42,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         load_design(&args.design, &args.point.with_run(&args.run)).map_err(Failure::bad_input)?;
     let settings = JobSettings {
         seeds: args.seeds,
+        robustness_seeds: args.seeds,
         ..JobSettings::default()
     };
     let show = !args.json && std::io::stderr().is_terminal();
@@ -52,7 +54,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
         lines.push(s.to_string());
     };
-    let mut on_run = |label: &str| -> Box<dyn Progress> { Box::new(Bar::new(label, show)) };
+    let mut on_run = |label: &str, seeds: usize| -> Vec<Box<dyn Progress + Send>> {
+        let bar = EnsembleBar::new(&format!("{label} ({seeds} seeds)"), seeds, show);
+        (0..seeds).map(|k| bar.seed(k)).collect()
+    };
     let outcome = job::run_job(
         &design,
         &settings,

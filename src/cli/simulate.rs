@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use super::point::{PointArgs, RunArgs};
-use super::progress::Bar;
+use super::progress::EnsembleBar;
 use super::Failure;
 use crate::config::{load_design, Overrides};
 use crate::report::tables;
@@ -24,6 +24,10 @@ pub struct Args {
     /// Fidelity and tolerance.
     #[command(flatten)]
     pub fidelity: FidelityArgs,
+    /// Independent initial beds (seeds run.seed, run.seed+1, …), run in parallel: the values
+    /// are their means, the errors combine the spread between seeds and the runs' own errors.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub seeds: u64,
     /// Print one JSON object (SI units) instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -57,18 +61,132 @@ impl FidelityArgs {
 pub fn run(args: Args) -> Result<(), Failure> {
     let overrides = args.fidelity.add_to(args.point.with_run(&args.run));
     let design = load_design(&args.design, &overrides).map_err(Failure::bad_input)?;
-    let plan = run::plan(&design).map_err(Failure::unstable)?;
-    let mut bar = Bar::new(&design.name, !args.json && std::io::stderr().is_terminal());
-    let out = run::run(&plan, None, &mut bar);
-    bar.finish();
-    let out = out.map_err(Failure::unstable)?;
-    if args.json {
-        out!("{}", tables::simulation_json(&design, &out));
+    let seeds = args.seeds as usize;
+    // Refusals before anything runs (the plan of every seed's initial bed).
+    for s in run::seeds_of(&design, seeds) {
+        run::plan(&run::with_seed(&design, s)).map_err(Failure::unstable)?;
+    }
+    let label = if seeds > 1 {
+        format!("{} ({seeds} seeds)", design.name)
     } else {
-        out!("{}", tables::simulation_table(&design, &out));
-        for w in tables::warnings(&out) {
+        design.name.clone()
+    };
+    let bar = EnsembleBar::new(&label, seeds, !args.json && std::io::stderr().is_terminal());
+    let ens = run::run_ensemble(&design, seeds, |k| bar.seed(k));
+    bar.finish();
+    let ens = ens.map_err(Failure::unstable)?;
+    let first = &ens.runs[0];
+    if args.json {
+        out!("{}", ensemble_json(&design, &ens));
+    } else if seeds == 1 {
+        out!("{}", tables::simulation_table(&design, first));
+        for w in tables::warnings(first) {
             out!("warning: {w}");
+        }
+    } else {
+        for line in ensemble_lines(&design, &ens) {
+            out!("{line}");
         }
     }
     Ok(())
+}
+
+/// The JSON of `simulate`: the first seed's record with the ensemble's figures over it (`b`,
+/// `b_stderr`, … are the ensemble's), the error parts and the whole ensemble's cost.
+fn ensemble_json(design: &crate::config::design::Design, ens: &run::Ensemble) -> serde_json::Value {
+    let first = &ens.runs[0];
+    let mut v = tables::simulation_json(design, first);
+    let steps = ens.steps();
+    if let Some(obj) = v.as_object_mut() {
+        for part in [
+            serde_json::to_value(ens.figures()),
+            serde_json::to_value(ens.seed_errors(design)),
+        ] {
+            if let Ok(serde_json::Value::Object(m)) = part {
+                obj.extend(m);
+            }
+        }
+        let warnings: Vec<String> = ens
+            .seeds
+            .iter()
+            .zip(&ens.runs)
+            .flat_map(|(s, o)| {
+                o.warnings().into_iter().map(move |w| {
+                    if ens.runs.len() > 1 {
+                        format!("seed {s}: {w}")
+                    } else {
+                        w
+                    }
+                })
+            })
+            .collect();
+        obj.insert("warnings".into(), serde_json::json!(warnings));
+        obj.insert("steps".into(), serde_json::json!(steps));
+        obj.insert("wall_seconds".into(), serde_json::json!(ens.wall_seconds));
+        obj.insert("run_seconds".into(), serde_json::json!(ens.run_seconds()));
+        obj.insert(
+            "particle_steps_per_second".into(),
+            serde_json::json!(first.grains as f64 * steps as f64 / ens.wall_seconds.max(1e-9)),
+        );
+    }
+    v
+}
+
+/// The ensemble in a few lines: each output with its error, the parts and what dominates,
+/// each seed's `b`, the cost.
+fn ensemble_lines(design: &crate::config::design::Design, ens: &run::Ensemble) -> Vec<String> {
+    use crate::format::value_error;
+    let f = ens.figures();
+    let e = ens.seed_errors(design);
+    let part = |m: &run::SeedMean, unit: &str| {
+        format!(
+            "{} {unit}   (seeds {}, runs {}, spread/run error {}: {} dominate)",
+            value_error(m.mean.unwrap_or(f64::NAN), m.stderr),
+            m.stderr_seeds.map_or("–".into(), |x| format!("{x:.3}")),
+            m.stderr_within.map_or("–".into(), |x| format!("{x:.3}")),
+            m.seeds_ratio.map_or("–".into(), |x| format!("{x:.2}")),
+            m.dominated_by().unwrap_or("–"),
+        )
+    };
+    let b = ens.combine(|o| (o.measurement.b, o.measurement.b_stderr));
+    let p = ens.combine(|o| {
+        (
+            o.measurement.power_contacts,
+            o.measurement.power_contacts_stderr,
+        )
+    });
+    let mut lines = vec![
+        format!("{}: {} seeds ({:?})", design.name, e.seeds, e.seed_list),
+        format!("b             = {}", part(&b, "1/s")),
+        format!("power         = {}", part(&p, "W")),
+        format!(
+            "c_eq          = {} kg/s",
+            value_error(e.c_eq.unwrap_or(f64::NAN), e.c_eq_stderr)
+        ),
+    ];
+    if let Some(z) = e.zeta {
+        lines.push(format!("zeta          = {}", value_error(z, e.zeta_stderr)));
+    }
+    for (s, o) in ens.seeds.iter().zip(&ens.runs) {
+        let m = &o.measurement;
+        lines.push(format!(
+            "  seed {s}: b = {} 1/s, discarded {} cycles ({:.3} s), {}, {:.1} s",
+            value_error(m.b, m.b_stderr),
+            o.discarded,
+            o.steadiness.discarded_seconds,
+            if m.steady { "steady" } else { "not steady" },
+            o.wall_seconds
+        ));
+    }
+    lines.push(format!(
+        "steady: {}; {} steps, {:.1} s wall ({:.1} s of runs)",
+        f.steady == Some(true),
+        ens.steps(),
+        ens.wall_seconds,
+        ens.run_seconds()
+    ));
+    for r in &f.unsteady_reasons {
+        lines.push(format!("warning: not steady: {r}"));
+    }
+    lines
 }

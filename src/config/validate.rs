@@ -27,6 +27,9 @@ pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
 /// Default budget of averaged cycles with a tolerance (`run.max_cycles`), in multiples of
 /// `cycles_avg`.
 pub const DEFAULT_MAX_CYCLES_FACTOR: usize = 8;
+/// Default `run.ramp_cycles` (at most `cycles_skip`): whole cycles, so the box velocity has no
+/// jump at the ramp's end.
+pub const DEFAULT_RAMP_CYCLES: f64 = 2.0;
 
 pub(crate) fn validate(
     spec: DesignSpec,
@@ -346,7 +349,11 @@ fn validate_run(spec: &DesignSpec, ctx: &Origins) -> Result<RunSettings, DesignE
             ))
         }
     };
-    let ramp_cycles = r.ramp_cycles.unwrap_or(0.0);
+    // By default the drive ramps up over whole cycles inside the discarded time (README
+    // "Protocol"): no velocity jump at the start, none at the ramp's end.
+    let ramp_cycles = r
+        .ramp_cycles
+        .unwrap_or(DEFAULT_RAMP_CYCLES.min(cycles_skip as f64));
     if !(ramp_cycles.is_finite() && ramp_cycles >= 0.0 && ramp_cycles <= cycles_skip as f64) {
         return Err(invalid(
             ctx.name("run.ramp_cycles"),

@@ -8,7 +8,10 @@ pub enum Drive {
     /// The box stands still.
     Fixed,
     /// `x_box(t) = A s(t) sin(ωt)` (paper, with `s = 1`), where the optional ramp
-    /// `s(t) = min(1, t/ramp)` lets the amplitude grow from zero at the start of a run.
+    /// `s(t) = s₀ + (1 − s₀) t/ramp` for `t < ramp` (then 1) lets the amplitude grow from
+    /// `s₀ A` (zero at a fresh start, the previous amplitude when a run continues another) to
+    /// `A`. The box velocity starts at `s₀ Aω` and, for a ramp of whole cycles, has no jump at
+    /// its end either (`sin ωt = 0` there).
     Sinusoidal {
         /// Amplitude `A` [m].
         amplitude: f64,
@@ -16,6 +19,8 @@ pub enum Drive {
         omega: f64,
         /// Duration of the amplitude ramp [s] (0: full amplitude from the start).
         ramp: f64,
+        /// Amplitude at `t = 0` over `A` (`s₀`; 0 at a fresh start).
+        ramp_from: f64,
     },
 }
 
@@ -26,11 +31,18 @@ impl Drive {
             amplitude,
             omega: TAU * frequency,
             ramp: 0.0,
+            ramp_from: 0.0,
         }
     }
 
     /// The same drive with its amplitude ramped up from zero over `ramp` [s].
     pub fn with_ramp(self, ramp: f64) -> Self {
+        self.with_ramp_from(ramp, 0.0)
+    }
+
+    /// The same drive with its amplitude ramped from `from × A` to `A` over `ramp` [s] (a run
+    /// that continues another at amplitude `from × A` starts without a velocity jump).
+    pub fn with_ramp_from(self, ramp: f64, from: f64) -> Self {
         match self {
             Drive::Fixed => Drive::Fixed,
             Drive::Sinusoidal {
@@ -39,6 +51,7 @@ impl Drive {
                 amplitude,
                 omega,
                 ramp,
+                ramp_from: from,
             },
         }
     }
@@ -52,7 +65,8 @@ impl Drive {
                 amplitude,
                 omega,
                 ramp,
-            } => amplitude * ramp_factor(t, ramp).0 * (omega * t).sin(),
+                ramp_from,
+            } => amplitude * ramp_factor(t, ramp, ramp_from).0 * (omega * t).sin(),
         }
     }
 
@@ -65,8 +79,9 @@ impl Drive {
                 amplitude,
                 omega,
                 ramp,
+                ramp_from,
             } => {
-                let (s, ds) = ramp_factor(t, ramp);
+                let (s, ds) = ramp_factor(t, ramp, ramp_from);
                 amplitude * (s * omega * (omega * t).cos() + ds * (omega * t).sin())
             }
         }
@@ -91,11 +106,15 @@ impl Drive {
     }
 }
 
-/// The ramp `s(t) = min(1, t/ramp)` and its derivative [1/s].
+/// The ramp `s(t) = s₀ + (1 − s₀) t/ramp` (then 1) and its derivative [1/s]. With `s₀ = 0`
+/// the arithmetic is exactly that of `t/ramp` (the recorded trajectories keep their bits).
 #[inline]
-fn ramp_factor(t: f64, ramp: f64) -> (f64, f64) {
+fn ramp_factor(t: f64, ramp: f64, from: f64) -> (f64, f64) {
     if ramp > 0.0 && t < ramp {
-        (t.max(0.0) / ramp, 1.0 / ramp)
+        (
+            from + (1.0 - from) * (t.max(0.0) / ramp),
+            (1.0 - from) / ramp,
+        )
     } else {
         (1.0, 0.0)
     }

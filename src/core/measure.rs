@@ -49,17 +49,19 @@ pub struct Measurement {
     pub mean_vbox2: f64,
     /// Largest compression seen, as a fraction of the smaller radius.
     pub max_overlap_ratio: f64,
-    /// Whether the window looks steady (see `unsteady_reasons`).
+    /// Whether the window looks steady by the power balance and the drift of `Σ m v²` (see
+    /// `unsteady_reasons`); the run layer adds its transient test and the centre of mass.
     pub steady: bool,
     /// Why it does not, in words.
     pub unsteady_reasons: Vec<String>,
 }
 
-/// Relative mismatch of injected and dissipated power above which a state is called unsteady.
-pub const STEADY_POWER_TOLERANCE: f64 = 0.1;
+/// Relative mismatch of injected and dissipated power above which a state is called unsteady
+/// (README "Protocol": 2 %).
+pub const STEADY_POWER_TOLERANCE: f64 = 0.02;
 /// Relative drift of `Σ m v²` between the window's halves above which a state is unsteady
-/// (when also beyond 2 standard errors).
-pub const STEADY_DRIFT_TOLERANCE: f64 = 0.1;
+/// (README "Protocol": 3 %).
+pub const STEADY_DRIFT_TOLERANCE: f64 = 0.03;
 
 impl Measurement {
     /// Averages `cycles` (the measured ones only; discarded cycles must be left out).
@@ -100,24 +102,20 @@ impl Measurement {
         } else {
             0.0
         };
-        let drift_sigma = if n >= 4 {
-            let se = error_of_mean(&mv2).unwrap_or(0.0) / sum_mv2;
-            sum_mv2_drift.abs() / (2.0 * se).max(1e-300)
-        } else {
-            0.0
-        };
         let mut reasons = Vec::new();
         let injected_vs_dissipated = (power_walls - power_contacts).abs() / power_contacts;
         if injected_vs_dissipated > STEADY_POWER_TOLERANCE {
             reasons.push(format!(
-                "injected power differs from dissipated power by {:.0} % (the grains' energy is still changing)",
-                100.0 * injected_vs_dissipated
+                "injected power differs from dissipated power by {:.1} % (limit {:.0} %: the grains' energy is still changing)",
+                100.0 * injected_vs_dissipated,
+                100.0 * STEADY_POWER_TOLERANCE
             ));
         }
-        if sum_mv2_drift.abs() > STEADY_DRIFT_TOLERANCE && drift_sigma > 2.0 {
+        if sum_mv2_drift.abs() > STEADY_DRIFT_TOLERANCE {
             reasons.push(format!(
-                "Σ m v² drifts by {:+.0} % between the halves of the window",
-                100.0 * sum_mv2_drift
+                "Σ m v² drifts by {:+.1} % between the halves of the window (limit {:.0} %)",
+                100.0 * sum_mv2_drift,
+                100.0 * STEADY_DRIFT_TOLERANCE
             ));
         }
         Some(Measurement {

@@ -1,15 +1,21 @@
 //! The design job behind `damper design`: from a mechanism's eigenmode to a sized damper.
 //!
 //! 1. The operating point is placed on the phase diagram ([`regime::classify`]).
-//! 2. Confirmatory simulations at the operating point, `seeds` of them (seeds `s, s+1, …` from
-//!    the design's `run.seed`), give the mean and error of `b`, the power, `c_eq`, `ζ` and the
-//!    objective ([`stats::combine_seeds`]), each run with its wall time.
+//! Every simulation of the job is a **seed ensemble** ([`run::run_ensemble`]): `seeds` independent
+//! initial beds (seeds `s, s+1, …` from the design's `run.seed`) run in parallel; a value is the
+//! ensemble mean and its error combines the spread between seeds with the runs' own errors
+//! ([`crate::stats::ensemble_mean`]).
+//!
+//! 2. Confirmatory ensemble at the operating point: `b`, the power, `c_eq`, `ζ` and the
+//!    objective, each with its error, its two parts and its wall time.
 //! 3. With `[tune]`, [`tune::maximize`] tunes the fill fraction, the box length or both. Every
-//!    evaluation uses the design's own seed (common random numbers) and is logged with its
-//!    x, value ± error, wall time, stage, grain count and added-mass ratio.
-//! 4. Confirmatory runs at the optimum (same seeds as in 2.), and robustness runs at ±10 % of the
-//!    mechanism's amplitude (frequency fixed) and ±10 % of its frequency (amplitude fixed), each
-//!    classified on the phase diagram and compared with the nominal run of the same seed.
+//!    evaluation is an ensemble on the same seeds (common random numbers), logged with its x,
+//!    value ± error, why the tuner spent it, wall time, stage, grain count and added-mass ratio.
+//!    A run refused or stopped during tuning is logged and penalised, and the tuning goes on.
+//!    The optimum comes with an interval: the x within the noise of the best.
+//! 4. Confirmatory ensemble at the optimum, and robustness ensembles at ±10 % of the mechanism's
+//!    amplitude (frequency fixed) and ±10 % of its frequency (amplitude fixed), each classified
+//!    on the phase diagram and compared with the nominal runs of the same seeds.
 //!
 //! The job does no I/O: it reports through the `log` and `on_run` callbacks it is given, and
 //! returns a [`DesignOutcome`] that the report writer turns into files.
@@ -29,6 +35,7 @@
 //! its value is `−(m/(r M) − 1)` (negative, worse than any feasible point, rising towards the
 //! budget's edge), with zero error and no simulation; the log marks it `infeasible`.
 
+use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::config::design::Design;
@@ -39,7 +46,7 @@ use crate::design::outcome::{
 };
 use crate::design::tune::{self, Stage, TuneProblem, TuneResult};
 use crate::design::variants::{added_mass_ratio, apply_mass_budget, design_at, shifted, variables};
-use crate::format::{value_error, with_error};
+use crate::format::value_error;
 use crate::physics::objective::Objective;
 use crate::physics::regime::Regime;
 use crate::run::{self, Progress, BALANCE_WARNING, OVERLAP_WARNING};
@@ -52,10 +59,10 @@ pub const ROBUSTNESS_STEP: f64 = 0.1;
 /// Settings of the job that are not in the design file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JobSettings {
-    /// Confirmatory seeds at the operating point and at the optimum (≥ 1).
+    /// Seeds of every ensemble: the confirmatory runs, each tuning evaluation (≥ 1).
     pub seeds: usize,
-    /// Seeds of each robustness run (≥ 1; the comparison is paired with the nominal runs of the
-    /// same seeds).
+    /// Seeds of each robustness ensemble (≥ 1; the comparison is paired with the nominal runs
+    /// of the same seeds).
     pub robustness_seeds: usize,
     /// Relative change of amplitude and frequency in the robustness runs.
     pub robustness_step: f64,
@@ -65,7 +72,7 @@ impl Default for JobSettings {
     fn default() -> Self {
         JobSettings {
             seeds: DEFAULT_SEEDS,
-            robustness_seeds: 1,
+            robustness_seeds: DEFAULT_SEEDS,
             robustness_step: ROBUSTNESS_STEP,
         }
     }
@@ -85,8 +92,9 @@ pub fn job_objective(design: &Design) -> Objective {
 pub struct Hooks<'a> {
     /// A line for the log (progress of the job in words).
     pub log: &'a mut dyn FnMut(&str),
-    /// A progress sink for the run with this label.
-    pub on_run: &'a mut dyn FnMut(&str) -> Box<dyn Progress>,
+    /// Progress sinks for the ensemble with this label, one per seed (the seeds run in
+    /// parallel).
+    pub on_run: &'a mut dyn FnMut(&str, usize) -> Vec<Box<dyn Progress + Send>>,
 }
 
 struct Runner<'a, 'b> {
@@ -99,26 +107,63 @@ impl Runner<'_, '_> {
         (self.hooks.log)(s);
     }
 
-    fn run(&mut self, label: &str, design: &Design) -> Result<RunRecord, JobError> {
+    /// An ensemble of `seeds` runs of `design` in parallel: one record per seed and the
+    /// ensemble's wall time.
+    fn ensemble(
+        &mut self,
+        label: &str,
+        design: &Design,
+        seeds: usize,
+    ) -> Result<(Vec<RunRecord>, f64), JobError> {
         let err = |source| JobError::Run {
             label: label.to_string(),
             source,
         };
-        let plan = run::plan(design).map_err(err)?;
-        let mut progress = (self.hooks.on_run)(label);
-        let out = run::run(&plan, None, progress.as_mut()).map_err(err)?;
-        drop(progress);
-        self.simulations += 1;
-        let rec = RunRecord::new(label, design, &out);
-        let (v, e) = rec.objective(Objective::B);
+        let sinks: Vec<Option<Box<dyn Progress + Send>>> = (self.hooks.on_run)(label, seeds)
+            .into_iter()
+            .map(Some)
+            .collect();
+        let sinks = Mutex::new(sinks);
+        let take = |k: usize| -> Box<dyn Progress + Send> {
+            sinks
+                .lock()
+                .ok()
+                .and_then(|mut v| v.get_mut(k).and_then(Option::take))
+                .unwrap_or_else(|| Box::new(()))
+        };
+        let ens = run::run_ensemble(design, seeds, take).map_err(err)?;
+        self.simulations += ens.runs.len();
+        let recs: Vec<RunRecord> = ens
+            .seeds
+            .iter()
+            .zip(&ens.runs)
+            .map(|(&s, out)| {
+                RunRecord::new(
+                    &format!("{label}, seed {s}"),
+                    &run::with_seed(design, s),
+                    out,
+                )
+            })
+            .collect();
+        let b = ens.combine(|o| (o.measurement.b, o.measurement.b_stderr));
+        let p = ens.combine(|o| {
+            (
+                o.measurement.power_contacts,
+                o.measurement.power_contacts_stderr,
+            )
+        });
+        let ratio = b
+            .seeds_ratio
+            .map_or(String::new(), |r| format!(", seed spread/run error {r:.2}"));
         self.log(&format!(
-            "{label}: {} grains, b = {} 1/s, P = {} W, {:.1} s",
-            rec.grains,
-            value_error(v, e),
-            value_error(rec.power, rec.power_stderr),
-            rec.wall_seconds
+            "{label}: {} grains, {} seeds, b = {} 1/s{ratio}, P = {} W, {:.1} s",
+            design.damper.grains,
+            ens.runs.len(),
+            value_error(b.mean.unwrap_or(f64::NAN), b.stderr),
+            value_error(p.mean.unwrap_or(f64::NAN), p.stderr),
+            ens.wall_seconds
         ));
-        Ok(rec)
+        Ok((recs, ens.wall_seconds))
     }
 
     fn point(
@@ -128,13 +173,8 @@ impl Runner<'_, '_> {
         seeds: usize,
         objective: Objective,
     ) -> Result<PointResult, JobError> {
-        let mut runs = Vec::with_capacity(seeds);
-        for k in 0..seeds {
-            let mut d = design.clone();
-            d.run.seed = design.run.seed + k as u64;
-            runs.push(self.run(&format!("{label}, seed {}", d.run.seed), &d)?);
-        }
-        point_result(label, design, runs, objective)
+        let (runs, wall) = self.ensemble(label, design, seeds)?;
+        point_result(label, design, runs, wall, objective)
     }
 }
 
@@ -142,6 +182,7 @@ fn point_result(
     label: &str,
     design: &Design,
     runs: Vec<RunRecord>,
+    wall_seconds: f64,
     objective: Objective,
 ) -> Result<PointResult, JobError> {
     let combine = |o: Objective| {
@@ -166,7 +207,7 @@ fn point_result(
         c_eq: combine(Objective::CEq).ok_or_else(bad)?,
         zeta,
         objective: combine(objective).ok_or_else(bad)?,
-        wall_seconds: runs.iter().map(|r| r.wall_seconds).sum(),
+        wall_seconds,
         runs,
     })
 }
@@ -244,10 +285,11 @@ pub fn run_job(
     // 2. Confirmatory runs at the operating point.
     let operating = r.point("operating point", design, settings.seeds, objective)?;
     // 3. Tuning.
-    let (tuning, optimum_design) = match tune_design(&mut r, design, objective, &mut warnings)? {
-        Some((t, d)) => (Some(t), Some(d)),
-        None => (None, None),
-    };
+    let (tuning, optimum_design) =
+        match tune_design(&mut r, design, objective, settings.seeds, &mut warnings)? {
+            Some((t, d)) => (Some(t), Some(d)),
+            None => (None, None),
+        };
     // 4. Confirmatory runs at the optimum, robustness.
     let optimum = match &optimum_design {
         Some(d) => Some(r.point("optimum", d, settings.seeds, objective)?),
@@ -327,18 +369,23 @@ struct Tuning<'d> {
     names: Vec<String>,
     /// `(max grains, max ratio)` when infeasible points are penalised.
     penalised: Option<(usize, f64)>,
+    /// Seeds of every evaluation (the same for all: common random numbers).
+    seeds: usize,
     log: Vec<TuneLogEntry>,
 }
 
 impl Tuning<'_> {
-    /// One evaluation of the tuner at `x`: a penalty for an infeasible point, an earlier run
-    /// reused for a point with the same grains and box, else a new run. Logged either way.
+    /// One evaluation of the tuner at `x`: a penalty for an infeasible point, an earlier
+    /// ensemble reused for a point with the same grains and box, else a new ensemble on the
+    /// job's seeds. A run refused or stopped is logged and reported to the tuner as failed
+    /// (−∞, penalised). Logged either way.
     fn evaluate(&mut self, r: &mut Runner<'_, '_>, x: &[f64]) -> Result<(f64, f64), JobError> {
-        let (design, objective, names, max_grains, log) = (
+        let (design, objective, names, max_grains, seeds, log) = (
             self.design,
             self.objective,
             &self.names,
             self.penalised,
+            self.seeds,
             &mut self.log,
         );
         let d = design_at(design, x);
@@ -360,10 +407,13 @@ impl Tuning<'_> {
                     stderr: 0.0,
                     wall_seconds: 0.0,
                     stage: String::new(),
+                    reason: String::new(),
                     grains: d.damper.grains,
                     added_mass_ratio: Some(ratio),
                     feasible: false,
-                    run: None,
+                    failed: None,
+                    objective: None,
+                    runs: Vec::new(),
                     reused_from: None,
                 });
                 return Ok((value, 0.0));
@@ -373,44 +423,71 @@ impl Tuning<'_> {
         let earlier = log
             .iter()
             .find(|e| {
-                e.run.is_some()
+                !e.runs.is_empty()
                     && e.reused_from.is_none()
-                    && (
-                        e.grains,
-                        e.run.as_ref().map(|r| r.box_length.to_bits()).unwrap_or(0),
-                    ) == key
+                    && (e.grains, e.runs[0].box_length.to_bits()) == key
             })
-            .map(|e| (e.index, e.run.clone()));
-        let (rec, reused_from) = match earlier {
-            Some((i, Some(mut rec))) => {
+            .map(|e| (e.index, e.runs.clone()));
+        let label = format!("tuning #{index} at {}", fmt_x(names, x));
+        let (runs, wall, reused_from) = match earlier {
+            Some((i, runs)) => {
                 r.log(&format!(
-                    "tuning #{index}: x = {}, {} grains as in #{i}: its run is reused",
-                    fmt_x(&names, x),
+                    "tuning #{index}: x = {}, {} grains as in #{i}: its ensemble is reused",
+                    fmt_x(names, x),
                     d.damper.grains
                 ));
-                rec.wall_seconds = 0.0;
-                (rec, Some(i))
+                (runs, 0.0, Some(i))
             }
-            _ => (
-                r.run(&format!("tuning #{index} at {}", fmt_x(&names, x)), &d)?,
-                None,
-            ),
+            None => match r.ensemble(&label, &d, seeds) {
+                Ok((runs, wall)) => (runs, wall, None),
+                Err(JobError::Run { label, source }) => {
+                    let why = format!("{source}");
+                    r.log(&format!(
+                        "{label}: failed ({why}): logged, penalised, the tuning goes on"
+                    ));
+                    log.push(TuneLogEntry {
+                        index,
+                        x: x.to_vec(),
+                        value: f64::NAN,
+                        stderr: 0.0,
+                        wall_seconds: 0.0,
+                        stage: String::new(),
+                        reason: String::new(),
+                        grains: d.damper.grains,
+                        added_mass_ratio: ratio,
+                        feasible: true,
+                        failed: Some(why),
+                        objective: None,
+                        runs: Vec::new(),
+                        reused_from: None,
+                    });
+                    return Ok((f64::NEG_INFINITY, 0.0));
+                }
+                Err(e) => return Err(e),
+            },
         };
-        let (v, e) = rec.objective(objective);
+        let (v, e): (Vec<f64>, Vec<Option<f64>>) =
+            runs.iter().map(|rec| rec.objective(objective)).unzip();
+        let est = Estimate::combine(&v, &e)
+            .ok_or_else(|| JobError::BadInput(format!("{label}: no runs to combine")))?;
+        let err = est.err.unwrap_or(0.0);
         log.push(TuneLogEntry {
             index,
             x: x.to_vec(),
-            value: v,
-            stderr: e.unwrap_or(0.0),
-            wall_seconds: rec.wall_seconds,
+            value: est.mean,
+            stderr: err,
+            wall_seconds: wall,
             stage: String::new(),
+            reason: String::new(),
             grains: d.damper.grains,
             added_mass_ratio: ratio,
             feasible: true,
-            run: Some(rec),
+            failed: None,
+            objective: Some(est),
+            runs,
             reused_from,
         });
-        Ok((v, e.unwrap_or(0.0)))
+        Ok((est.mean, err))
     }
 }
 
@@ -419,6 +496,7 @@ fn tune_design(
     r: &mut Runner<'_, '_>,
     design: &Design,
     objective: Objective,
+    seeds: usize,
     warnings: &mut Vec<String>,
 ) -> Result<Option<(TuningOutcome, Design)>, JobError> {
     let Some(t) = &design.tune else {
@@ -448,6 +526,7 @@ fn tune_design(
             .as_ref()
             .filter(|c| c.handling == "penalised")
             .map(|c| (c.max_grains, c.max_ratio)),
+        seeds,
         log: Vec::new(),
     };
     let tune_started = Instant::now();
@@ -463,12 +542,19 @@ fn tune_design(
         warnings.push(format!("tuner: {n}"));
     }
     let best_x = result.best.x.clone();
+    let interval: Vec<String> = names
+        .iter()
+        .zip(&result.interval)
+        .map(|(n, (lo, hi))| format!("{n} in [{lo:.4}, {hi:.4}]"))
+        .collect();
     r.log(&format!(
-        "tuned: best {} → {} = {} ({} evaluations, stopped: {:?})",
+        "tuned: best {} → {} = {}; within the noise of the best: {} ({} evaluations, {} seeds each, stopped: {:?})",
         fmt_x(&names, &best_x),
         objective.as_str(),
-        with_error(result.best.value, result.best.stderr),
+        value_error(result.best.value, Some(result.best.stderr)),
+        interval.join(", "),
         result.evaluations.len(),
+        seeds,
         result.stopped
     ));
     let optimum = design_at(design, &best_x);
@@ -480,13 +566,17 @@ fn tune_design(
             objective,
             constraint,
             seed: design.run.seed,
+            seeds,
             simulations: log
                 .iter()
                 .filter(|e| e.feasible && e.reused_from.is_none())
-                .count(),
+                .map(|e| e.runs.len())
+                .sum(),
             best_x,
             best_value: result.best.value,
             best_stderr: result.best.stderr,
+            interval: result.interval.clone(),
+            noise: result.noise,
             stopped: format!("{:?}", result.stopped),
             notes,
             log,
@@ -507,6 +597,7 @@ fn tuner_notes(log: &mut [TuneLogEntry], result: &TuneResult, clamped: bool) -> 
             Stage::Final => "final",
         }
         .into();
+        entry.reason = ev.reason.clone();
     }
     let mut notes = result.notes.clone();
     if clamped {
@@ -538,15 +629,11 @@ fn robustness(
             let rel = sign * settings.robustness_step;
             let d = shifted(nominal_design, parameter, rel);
             let reg = RegimeSummary::of_design(&d);
-            let mut runs = Vec::new();
-            for k in 0..settings.robustness_seeds {
-                let mut dk = d.clone();
-                dk.run.seed = d.run.seed + k as u64;
-                runs.push(r.run(
-                    &format!("{parameter} {:+.0} %, seed {}", 100.0 * rel, dk.run.seed),
-                    &dk,
-                )?);
-            }
+            let (runs, _) = r.ensemble(
+                &format!("{parameter} {:+.0} %", 100.0 * rel),
+                &d,
+                settings.robustness_seeds,
+            )?;
             let (v, e): (Vec<f64>, Vec<Option<f64>>) =
                 runs.iter().map(|x| x.objective(objective)).unzip();
             let est = Estimate::combine(&v, &e)
@@ -611,7 +698,7 @@ fn run_warnings(
             t.log
                 .iter()
                 .filter(|e| e.reused_from.is_none())
-                .filter_map(|e| e.run.as_ref()),
+                .flat_map(|e| e.runs.iter()),
         );
     }
     if let Some(p) = &optimum {
@@ -624,8 +711,7 @@ fn run_warnings(
             if c > 2.0 {
                 warnings.push(format!(
                     "{}: the seeds scatter {c:.1}× more than their runs' own errors: the state depends \
-                     on the initial bed; trust the seed means, and read single-seed tuning values as \
-                     noisier than their error bars",
+                     on the initial bed; the stated errors are set by the spread between seeds",
                     p.label
                 ));
             }

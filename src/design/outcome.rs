@@ -172,7 +172,7 @@ impl RunRecord {
         };
         let curve = stat_curve(
             &out.cycles,
-            design.run.cycles_skip,
+            out.discarded,
             design.run.steps_per_contact,
             out.wall_seconds,
         );
@@ -241,18 +241,24 @@ impl RunRecord {
     }
 }
 
-/// A mean over seeds with its error.
+/// A mean over seeds with its error ([`stats::ensemble_mean`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Estimate {
     /// Plain mean over the seeds.
     pub mean: f64,
-    /// The more conservative of the scatter and the propagated error (`None` for one seed
-    /// without an error of its own).
+    /// The stated error: the larger of the between-seed part `seeds_err` and the within-run
+    /// part `propagated_err` (`None` for one seed without an error of its own).
     pub err: Option<f64>,
-    /// Scatter-based error `sqrt(s²/k)`.
+    /// Plain scatter error `sqrt(s²/k)` (`None` for one seed).
     pub scatter_err: Option<f64>,
-    /// Propagated error `sqrt(Σσ²)/k`.
+    /// Between-seed part: the scatter error t-scaled to a 68 % interval, `t(k−1) sqrt(s²/k)`.
+    pub seeds_err: Option<f64>,
+    /// Within-run part: `sqrt(Σσ²)/k` from the runs' own errors.
     pub propagated_err: Option<f64>,
+    /// `scatter_err / propagated_err`: ≈ 1 when the runs' errors explain the spread.
+    pub ratio: Option<f64>,
+    /// What sets `err`: `seeds` or `run`.
+    pub dominated_by: Option<&'static str>,
     /// Seeds.
     pub n: usize,
 }
@@ -261,13 +267,19 @@ impl Estimate {
     /// Combines per-seed values and errors; the errors are used only if every run has one.
     pub fn combine(values: &[f64], errors: &[Option<f64>]) -> Option<Estimate> {
         let errs: Option<Vec<f64>> = errors.iter().copied().collect();
-        let s = stats::combine_seeds(values, errs.as_deref()).ok()?;
+        let e = stats::ensemble_mean(values, errs.as_deref()).ok()?;
+        let scatter = stats::combine_seeds(values, errs.as_deref())
+            .ok()
+            .and_then(|s| s.scatter_err);
         Some(Estimate {
-            mean: s.mean,
-            err: s.err(),
-            scatter_err: s.scatter_err,
-            propagated_err: s.propagated_err,
-            n: s.n,
+            mean: e.mean,
+            err: e.stderr,
+            scatter_err: scatter,
+            seeds_err: e.stderr_seeds,
+            propagated_err: e.stderr_within,
+            ratio: e.ratio,
+            dominated_by: e.dominated_by(),
+            n: e.n,
         })
     }
 }
@@ -289,7 +301,7 @@ pub struct PointResult {
     pub added_mass_ratio: Option<f64>,
     /// Where the point lies on the phase diagram.
     pub regime: RegimeSummary,
-    /// The runs, one per seed.
+    /// The runs, one per seed (run in parallel).
     pub runs: Vec<RunRecord>,
     /// `b` over the seeds [1/s].
     pub b: Estimate,
@@ -301,7 +313,7 @@ pub struct PointResult {
     pub zeta: Option<Estimate>,
     /// The job's objective over the seeds.
     pub objective: Estimate,
-    /// Wall time of all runs [s].
+    /// Wall time of the ensemble (its runs in parallel) [s].
     pub wall_seconds: f64,
 }
 
@@ -325,20 +337,26 @@ pub struct TuneLogEntry {
     pub x: Vec<f64>,
     /// The objective's value (penalised, negative, for an infeasible point).
     pub value: f64,
-    /// Its error.
+    /// Its error (the ensemble's stated error).
     pub stderr: f64,
-    /// Wall time of the evaluation [s].
+    /// Wall time of the evaluation (its ensemble) [s].
     pub wall_seconds: f64,
     /// `scan` (coarse scan or initial simplex), `optimizer` or `final`.
     pub stage: String,
+    /// Why the tuner spent it (scan; or what it expected to resolve above the noise).
+    pub reason: String,
     /// Grains at the point.
     pub grains: usize,
     /// Grain mass over modal mass at the point.
     pub added_mass_ratio: Option<f64>,
     /// Whether it meets the added-mass budget (infeasible points are not simulated).
     pub feasible: bool,
-    /// The run, for feasible points.
-    pub run: Option<RunRecord>,
+    /// Why its ensemble failed (a run refused or stopped): penalised, the tuning went on.
+    pub failed: Option<String>,
+    /// The objective over the seeds, with its parts.
+    pub objective: Option<Estimate>,
+    /// The ensemble's runs, one per seed, for feasible points that ran.
+    pub runs: Vec<RunRecord>,
     /// The earlier evaluation whose design (grain count and box) this one repeats: its run is
     /// reused, not simulated again (x differs, the grain count does not).
     pub reused_from: Option<usize>,
@@ -370,8 +388,10 @@ pub struct TuningOutcome {
     pub objective: Objective,
     /// The added-mass budget, if any.
     pub constraint: Option<MassConstraint>,
-    /// Seed of every evaluation (common random numbers).
+    /// First seed of every evaluation (common random numbers).
     pub seed: u64,
+    /// Seeds of every evaluation (`seed`, `seed + 1`, …).
+    pub seeds: usize,
     /// Every evaluation, in order.
     pub log: Vec<TuneLogEntry>,
     /// Best point.
@@ -380,6 +400,10 @@ pub struct TuningOutcome {
     pub best_value: f64,
     /// Its error.
     pub best_stderr: f64,
+    /// Per variable `[lo, hi]`: the x whose objective is within the noise of the best.
+    pub interval: Vec<(f64, f64)>,
+    /// The noise the interval is judged with (the best evaluation's stated error).
+    pub noise: f64,
     /// Why the tuner stopped.
     pub stopped: String,
     /// The tuner's notes (bound, flat optimum, budget).
@@ -401,7 +425,7 @@ pub struct RobustnessCase {
     pub regime: RegimeSummary,
     /// Whether it stays in the nominal regime.
     pub same_regime: bool,
-    /// The runs (one per robustness seed).
+    /// The runs (one per robustness seed, in parallel).
     pub runs: Vec<RunRecord>,
     /// The objective over those seeds.
     pub objective: Estimate,

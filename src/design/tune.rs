@@ -3,10 +3,15 @@
 //! The tuner knows nothing about the simulation. It is handed a closure `x -> (value, stderr)` and
 //! spends a budget of evaluations (and optionally of wall time) on it:
 //!
-//! * **1-D**: a coarse scan over the bounds (evenly spaced, endpoints included), then argmin's
-//!   [`BrentOpt`] minimising `-objective` on the bracket formed by the best scan point and its
-//!   neighbours (at a bound, the bracket runs against the bound). Brent stops when the bracket is
-//!   narrower than the x tolerance.
+//! * **1-D**: a coarse scan over the bounds (evenly spaced, endpoints included), then a
+//!   refinement that only spends an evaluation where it can resolve something above the noise
+//!   (each evaluation's `stderr`): the vertex of the parabola through the best point and its two
+//!   neighbours, when concave and predicted to beat the best by more than the best's error; else
+//!   the middle of the gap between the best and a neighbour, when the two differ beyond the
+//!   noise ([`NOISE_SIGMAS`] combined errors: the edge of the optimum lies between). It stops
+//!   when neither applies ("resolved to the noise") or the gaps are below the x tolerance. A
+//!   line search (Brent) on a noisy objective chases noise: with single-seed noise it spent its
+//!   budget on differences smaller than their errors.
 //! * **2-D**: argmin's [`NelderMead`] from a simplex spread over the box. The optimizer works in
 //!   the unit square; points it proposes outside are clamped onto the box before being evaluated
 //!   and penalised by their distance to the box, so the objective is never evaluated outside the
@@ -18,7 +23,14 @@
 //!
 //! Because the objective may be noisy, the reported best is the evaluation with the highest value
 //! (not necessarily the optimizer's last point), and a note is added when the top two evaluations
-//! agree within their standard errors.
+//! agree within their standard errors. The optimum is reported as an **interval** per variable:
+//! the x whose objective is within the noise of the best (points within [`NOISE_SIGMAS`]
+//! combined errors of the best, extended by linear interpolation to where the objective falls
+//! that far below it, or to the bound).
+//!
+//! An objective may report a **failed** evaluation (a run refused or stopped) as the value
+//! `f64::NEG_INFINITY` with error 0: it is logged, never the best, counts as worse than anything
+//! beyond the noise, and the tuning goes on.
 
 use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
@@ -28,7 +40,6 @@ use argmin::core::{
     CostFunction, Error as ArgminError, Executor, IterState, Problem, Solver, State,
     TerminationReason, TerminationStatus, KV,
 };
-use argmin::solver::brent::BrentOpt;
 use argmin::solver::neldermead::NelderMead;
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +51,9 @@ pub const DEFAULT_X_TOLERANCE: f64 = 0.02;
 pub const DEFAULT_MAX_EVALUATIONS_1D: usize = 30;
 /// Default evaluation budget for two variables.
 pub const DEFAULT_MAX_EVALUATIONS_2D: usize = 60;
+/// Two values differ beyond the noise when they are more than this many combined standard
+/// errors apart (≈ 95 % for Gaussian errors); within it they cannot be told apart.
+pub const NOISE_SIGMAS: f64 = 2.0;
 
 /// Which phase of the tuning produced an evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -68,6 +82,16 @@ pub struct Evaluation {
     pub index: usize,
     /// Phase that asked for this evaluation.
     pub stage: Stage,
+    /// Why the tuner spent it (the scan, or what the refinement expected to resolve).
+    #[serde(default)]
+    pub reason: String,
+    /// How far above the noise the expected difference that justified it was, in units of the
+    /// noise it was compared with (`None` for the scan and the 2-D search; ≥ 1 otherwise).
+    #[serde(default)]
+    pub above_noise: Option<f64>,
+    /// The objective reported a failure (value −∞): logged, penalised, never the best.
+    #[serde(default)]
+    pub failed: bool,
 }
 
 /// A tuned variable and its bounds (inclusive).
@@ -252,6 +276,10 @@ pub struct TuneResult {
     pub cache_hits: usize,
     /// Human-readable remarks (optimum at a bound, optimum flat within the noise, budget, ...).
     pub notes: Vec<String>,
+    /// Per variable, `[lo, hi]`: the x whose objective is within the noise of the best.
+    pub interval: Vec<(f64, f64)>,
+    /// The noise the interval is judged with: the best evaluation's error.
+    pub noise: f64,
 }
 
 impl TuneResult {
@@ -337,6 +365,8 @@ struct Tracker<'p, F, E> {
     started: Instant,
     /// Unit-box points requested (cache hits included), for the Nelder-Mead x-convergence test.
     trials: RefCell<Vec<Vec<f64>>>,
+    /// Why the next evaluation is made, and how far above the noise.
+    reason: RefCell<(String, Option<f64>)>,
 }
 
 impl<'p, F, E> Tracker<'p, F, E>
@@ -354,6 +384,7 @@ where
             stage: Cell::new(Stage::Scan),
             started: Instant::now(),
             trials: RefCell::new(Vec::new()),
+            reason: RefCell::new(("scan".into(), None)),
         }
     }
 
@@ -410,11 +441,13 @@ where
                 return None;
             }
         };
-        if !value.is_finite() || stderr.is_nan() || stderr.is_infinite() {
+        let failed = value == f64::NEG_INFINITY;
+        if !(value.is_finite() || failed) || stderr.is_nan() || stderr.is_infinite() {
             self.set_halt(Halt::NonFinite { x, value, stderr });
             return None;
         }
-        let stderr = stderr.abs();
+        let stderr = if failed { 0.0 } else { stderr.abs() };
+        let (reason, above_noise) = self.reason.borrow().clone();
         self.evaluations.borrow_mut().push(Evaluation {
             x,
             value,
@@ -422,6 +455,9 @@ where
             wall_seconds,
             index: n,
             stage: self.stage.get(),
+            reason,
+            above_noise,
+            failed,
         });
         self.cache.borrow_mut().insert(key, n);
         Some((value, stderr))
@@ -482,15 +518,28 @@ where
         };
         let evaluations = self.evaluations.into_inner();
         let problem = self.problem;
-        // The first evaluation is always made unless the objective failed, handled above.
+        // The best of the evaluations that did not fail.
         let best = evaluations
             .iter()
+            .filter(|e| !e.failed)
             .fold(None::<&Evaluation>, |acc, e| match acc {
                 Some(b) if b.value >= e.value => Some(b),
                 _ => Some(e),
             })
             .cloned()
-            .ok_or_else(|| TuneError::Solver("no evaluation was made".into()))?;
+            .ok_or_else(|| {
+                TuneError::Solver(format!(
+                    "no evaluation succeeded ({} made, all failed)",
+                    evaluations.len()
+                ))
+            })?;
+        let failed = evaluations.iter().filter(|e| e.failed).count();
+        if failed > 0 {
+            notes.push(format!(
+                "{failed} of {} evaluations failed (logged and penalised; the tuning went on)",
+                evaluations.len()
+            ));
+        }
 
         match stopped {
             StopReason::BudgetEvaluations => notes.push(format!(
@@ -533,13 +582,14 @@ where
             }
         }
 
-        if let Some(runner_up) = evaluations.iter().filter(|e| e.index != best.index).fold(
-            None::<&Evaluation>,
-            |acc, e| match acc {
+        if let Some(runner_up) = evaluations
+            .iter()
+            .filter(|e| e.index != best.index && !e.failed)
+            .fold(None::<&Evaluation>, |acc, e| match acc {
                 Some(b) if b.value >= e.value => Some(b),
                 _ => Some(e),
-            },
-        ) {
+            })
+        {
             let gap = best.value - runner_up.value;
             let err = best.stderr.max(runner_up.stderr);
             if err > 0.0 && gap <= err {
@@ -551,13 +601,21 @@ where
             }
         }
 
+        let interval = problem
+            .variables
+            .iter()
+            .enumerate()
+            .map(|(d, var)| noise_interval(&evaluations, &best, d, var))
+            .collect();
         Ok(TuneResult {
+            noise: best.stderr,
             best,
             evaluations,
             stopped,
             at_bound,
             cache_hits: self.cache_hits.get(),
             notes,
+            interval,
         })
     }
 }
@@ -597,24 +655,120 @@ fn map_termination(status: &TerminationStatus, cap: u64) -> (StopReason, Vec<Str
 }
 
 // ---------------------------------------------------------------------------------------------
-// 1-D: coarse scan + Brent.
+// The interval of x within the noise of the best.
 
-/// `-objective` on the unit interval, for BrentOpt.
-struct Line<'t, 'p, F, E>(&'t Tracker<'p, F, E>);
+/// Along variable `d`: the x whose objective is within the noise of the best. A point is within
+/// it when `f_best − f_i ≤ NOISE_SIGMAS sqrt(σ_best² + σ_i²)`; the interval runs from the outermost such
+/// point (on a line through the best, in 2-D: all points count) towards the nearest point
+/// beyond the noise, to where the straight line between them falls one combined error below
+/// the best by that much, or to the bound when no point beyond the noise lies that way.
+fn noise_interval(evals: &[Evaluation], best: &Evaluation, d: usize, var: &Variable) -> (f64, f64) {
+    let within = |e: &Evaluation| {
+        !e.failed
+            && best.value - e.value
+                <= NOISE_SIGMAS * (best.stderr.powi(2) + e.stderr.powi(2)).sqrt()
+    };
+    let inside: Vec<&Evaluation> = evals.iter().filter(|e| within(e)).collect();
+    let lo_in = inside.iter().map(|e| e.x[d]).fold(best.x[d], f64::min);
+    let hi_in = inside.iter().map(|e| e.x[d]).fold(best.x[d], f64::max);
+    // The nearest point beyond the noise on each side, and the crossing towards it.
+    let crossing = |edge: f64, beyond: Option<&Evaluation>, bound: f64| -> f64 {
+        let Some(o) = beyond else { return bound };
+        if o.failed {
+            return 0.5 * (edge + o.x[d]);
+        }
+        let e_edge = inside
+            .iter()
+            .find(|e| e.x[d] == edge)
+            .copied()
+            .unwrap_or(best);
+        let level = best.value - NOISE_SIGMAS * (best.stderr.powi(2) + o.stderr.powi(2)).sqrt();
+        let (f0, f1) = (e_edge.value, o.value);
+        if f0 - f1 <= 0.0 {
+            return edge;
+        }
+        let t = ((f0 - level) / (f0 - f1)).clamp(0.0, 1.0);
+        edge + t * (o.x[d] - edge)
+    };
+    let below = evals
+        .iter()
+        .filter(|e| !within(e) && e.x[d] < lo_in)
+        .max_by(|a, b| a.x[d].total_cmp(&b.x[d]));
+    let above = evals
+        .iter()
+        .filter(|e| !within(e) && e.x[d] > hi_in)
+        .min_by(|a, b| a.x[d].total_cmp(&b.x[d]));
+    (
+        crossing(lo_in, below, var.lower),
+        crossing(hi_in, above, var.upper),
+    )
+}
 
-impl<F, E> CostFunction for Line<'_, '_, F, E>
-where
-    F: FnMut(&[f64]) -> Result<(f64, f64), E>,
-{
-    type Param = f64;
-    type Output = f64;
+// ---------------------------------------------------------------------------------------------
+// 1-D: coarse scan, then refinement above the noise.
 
-    fn cost(&self, u: &f64) -> Result<f64, ArgminError> {
-        self.0
-            .evaluate_unit(&[*u])
-            .map(|(v, _)| -v)
-            .ok_or_else(halted_error)
+/// An evaluated point on the unit interval: `(u, value, stderr)`; failed points have value −∞.
+type Pt = (f64, f64, f64);
+
+/// The next point of the 1-D refinement and why, or `None` when nothing above the noise is
+/// left to resolve. `pts` sorted by `u`; `tol` the x tolerance on the unit interval.
+fn propose_1d(pts: &[Pt], tol: f64) -> Option<(f64, String, f64)> {
+    let b = pts
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.1.is_finite())
+        .max_by(|a, c| a.1 .1.total_cmp(&c.1 .1))?
+        .0;
+    let (ub, fb, sb) = pts[b];
+    let far = |u: f64| pts.iter().all(|p| (p.0 - u).abs() >= tol);
+    // (a) The vertex of the parabola through the best and its two neighbours.
+    if b > 0 && b + 1 < pts.len() && pts[b - 1].1.is_finite() && pts[b + 1].1.is_finite() {
+        let (u0, f0, _) = pts[b - 1];
+        let (u2, f2, _) = pts[b + 1];
+        let s01 = (fb - f0) / (ub - u0);
+        let s12 = (f2 - fb) / (u2 - ub);
+        let curvature = 2.0 * (s12 - s01) / (u2 - u0);
+        if curvature < 0.0 {
+            // f(u) = fb + s (u − ub) + ½ c (u − ub)², with s the slope at ub.
+            let slope = s01 + 0.5 * curvature * (ub - u0);
+            let du = -slope / curvature;
+            let uv = (ub + du).clamp(u0, u2);
+            let gain = slope * (uv - ub) + 0.5 * curvature * (uv - ub).powi(2);
+            let ratio = if sb > 0.0 { gain / sb } else { f64::INFINITY };
+            if gain > 0.0 && ratio > 1.0 && far(uv) {
+                return Some((
+                    uv,
+                    format!("vertex of the parabola through the best and its neighbours: predicted gain {gain:.3e} over the best's error {sb:.3e}"),
+                    ratio,
+                ));
+            }
+        }
     }
+    // (b) The widest gap beside the best whose ends differ beyond the noise.
+    let mut pick: Option<(f64, f64, String, f64)> = None;
+    for j in [b.checked_sub(1), Some(b + 1)].into_iter().flatten() {
+        let Some(&(uj, fj, sj)) = pts.get(j) else {
+            continue;
+        };
+        let sigma = (sb * sb + sj * sj).sqrt();
+        let diff = fb - fj;
+        let ratio = if sigma > 0.0 {
+            diff / (NOISE_SIGMAS * sigma)
+        } else {
+            f64::INFINITY
+        };
+        let gap = (uj - ub).abs();
+        let mid = 0.5 * (uj + ub);
+        if ratio > 1.0 && gap >= 2.0 * tol && far(mid) && pick.as_ref().is_none_or(|p| gap > p.0) {
+            let why = if fj.is_finite() {
+                format!("the best and its neighbour differ by {diff:.3e}, beyond the noise ({NOISE_SIGMAS} × {sigma:.3e}): the edge of the optimum lies between")
+            } else {
+                "the neighbour of the best failed: where it starts lies between".to_string()
+            };
+            pick = Some((gap, mid, why, ratio));
+        }
+    }
+    pick.map(|(_, u, why, r)| (u, why, r))
 }
 
 fn run_1d<F, E>(tracker: &Tracker<'_, F, E>) -> Outcome
@@ -634,42 +788,45 @@ where
         .collect();
 
     tracker.stage.set(Stage::Scan);
-    let mut values = Vec::with_capacity(n);
+    *tracker.reason.borrow_mut() = ("scan".into(), None);
     for &u in &grid {
-        match tracker.evaluate_unit(&[u]) {
-            Some((v, _)) => values.push(v),
-            None => return Outcome::Halted,
+        if tracker.evaluate_unit(&[u]).is_none() {
+            return Outcome::Halted;
         }
     }
-    let k = values
-        .iter()
-        .enumerate()
-        .fold(0, |best, (i, &v)| if v > values[best] { i } else { best });
-    let a = grid[k.saturating_sub(1)];
-    let b = grid[(k + 1).min(n - 1)];
 
     tracker.stage.set(Stage::Optimizer);
-    // Brent returns x to within 3 * (eps |x| + t); t = tol / 3 keeps that within the tolerance.
-    let solver = BrentOpt::new(a, b).set_tolerance(f64::EPSILON.sqrt(), problem.x_tolerance / 3.0);
-    let cap = iteration_cap(problem);
-    let run = Executor::new(Line(tracker), solver)
-        .configure(|s| s.max_iters(cap))
-        .run();
-    match run {
-        Ok(res) => {
-            let (reason, notes) = map_termination(&res.state.termination_status, cap);
-            if let Some(u) = res.state.best_param {
-                tracker.final_check(&[u]);
+    let var = &problem.variables[0];
+    for _ in 0..iteration_cap(problem) {
+        let mut pts: Vec<Pt> = tracker
+            .evaluations
+            .borrow()
+            .iter()
+            .map(|e| ((e.x[0] - var.lower) / var.range(), e.value, e.stderr))
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        match propose_1d(&pts, problem.x_tolerance) {
+            None => {
+                return Outcome::Done(
+                    StopReason::Converged,
+                    vec!["refined until nothing beside the best was left to resolve above the noise (or within the x tolerance)".into()],
+                )
             }
-            if tracker.halted() {
-                Outcome::Halted
-            } else {
-                Outcome::Done(reason, notes)
+            Some((u, why, ratio)) => {
+                *tracker.reason.borrow_mut() = (why, Some(ratio));
+                if tracker.evaluate_unit(&[u]).is_none() {
+                    return Outcome::Halted;
+                }
             }
         }
-        Err(_) if tracker.halted() => Outcome::Halted,
-        Err(e) => Outcome::SolverFailed(e.to_string()),
     }
+    Outcome::Done(
+        StopReason::Converged,
+        vec![format!(
+            "the refinement reached its iteration cap ({})",
+            iteration_cap(problem)
+        )],
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -703,7 +860,15 @@ where
             .sqrt();
         self.tracker
             .evaluate_unit(u)
-            .map(|(v, _)| -v + self.penalty * outside)
+            .map(|(v, _)| {
+                // A failed point (−∞) is worse than anything the search will see.
+                let v = if v.is_finite() {
+                    v
+                } else {
+                    -1e3 * self.penalty
+                };
+                -v + self.penalty * outside
+            })
             .ok_or_else(halted_error)
     }
 }
@@ -771,9 +936,11 @@ where
     // cost (it unwraps); NelderMead then finds these points in the cache.
     tracker.stage.set(Stage::Scan);
     let mut values = Vec::with_capacity(SIMPLEX.len());
+    *tracker.reason.borrow_mut() = ("initial simplex".into(), None);
     for p in SIMPLEX {
         match tracker.evaluate_unit(&p) {
-            Some((v, _)) => values.push(v),
+            Some((v, _)) if v.is_finite() => values.push(v),
+            Some(_) => {}
             None => return Outcome::Halted,
         }
     }
@@ -787,6 +954,7 @@ where
     let penalty = if scale > 0.0 { scale } else { 1.0 };
 
     tracker.stage.set(Stage::Optimizer);
+    *tracker.reason.borrow_mut() = ("Nelder–Mead step".into(), None);
     let solver = BoxedNelderMead {
         inner: NelderMead::new(SIMPLEX.iter().map(|p| p.to_vec()).collect()),
         window: 2 * (SIMPLEX.len()),

@@ -2,11 +2,14 @@
 //! measure, average on towards a tolerance), with progress and observers plugged in from
 //! outside; and the benchmark of the engine.
 pub mod bench;
+mod ensemble;
 mod error;
 mod plan;
 mod point;
 mod record;
+mod steady;
 
+pub use ensemble::{response, run_ensemble, seeds_of, with_seed, Ensemble, SeedErrors, SeedMean};
 pub use error::{OverlapRefusal, RunError, StepBudgetRefusal};
 pub use plan::{
     initial_scene, plan, RunPlan, FIELD_SAMPLES_PER_CYCLE, NOMINAL_PARTICLE_STEPS_PER_SECOND,
@@ -16,3 +19,7 @@ pub use point::{
     OVERLAP_WARNING,
 };
 pub use record::Figures;
+pub use steady::{
+    judge, transient_cut, CentreOfMass, Steadiness, TransientCut, TransientTest,
+    COM_SAMPLES_PER_CYCLE, STEADY_COM_TOLERANCE,
+};

@@ -55,6 +55,26 @@ impl RunPlan {
     pub fn total_steps(&self) -> u64 {
         self.steps_per_cycle * (self.cycles_skip + self.cycles_avg) as u64
     }
+
+    /// The plan for a run that continues the final state of a run at `previous_amplitude` [m]
+    /// (slow cooling): the ramp starts from that amplitude, so the box velocity at `t = 0`
+    /// equals the previous run's last one (both runs end and start at whole cycles). Without a
+    /// ramp (`run.ramp_cycles = 0`) the drive jumps to its own amplitude.
+    pub fn continuing(&self, previous_amplitude: f64) -> RunPlan {
+        let mut p = self.clone();
+        if let Drive::Sinusoidal {
+            amplitude, ramp, ..
+        } = p.model.drive
+        {
+            if amplitude > 0.0 {
+                p.model.drive = p
+                    .model
+                    .drive
+                    .with_ramp_from(ramp, previous_amplitude / amplitude);
+            }
+        }
+        p
+    }
 }
 
 /// Derives the run plan: the model, the initial state, and `dt` from the Hertz time of the

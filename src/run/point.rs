@@ -16,14 +16,21 @@ use crate::core::CoreError;
 
 use super::error::RunError;
 use super::plan::{initial_scene, RunPlan, FIELD_SAMPLES_PER_CYCLE};
+use super::steady::{judge, transient_cut, CentreOfMass, Steadiness, TransientTest};
 
 /// What a run produced.
 #[derive(Debug, Clone)]
 pub struct RunOutput {
-    /// The figures over the measured cycles.
+    /// The figures over the measured cycles (its `steady` and `unsteady_reasons` are the
+    /// protocol's verdict, `steadiness`).
     pub measurement: Measurement,
     /// Every cycle, discarded ones first.
     pub cycles: Vec<CycleRecord>,
+    /// Cycles discarded: the minimum `run.cycles_skip` plus the rest of the start-up transient
+    /// found by MSER; the measured window is `cycles[discarded..]`.
+    pub discarded: usize,
+    /// The protocol's verdict: discarded time, transient test, drifts, reasons.
+    pub steadiness: Steadiness,
     /// The time step used.
     pub timestep: TimeStep,
     /// Steps taken.
@@ -134,7 +141,11 @@ impl<P: Progress + ?Sized> Observer for Ticker<'_, P> {
     }
 }
 
-/// Runs `plan` from `start` (or its random initial state): discards, then measures.
+/// Runs `plan` from `start` (or its random initial state): discards the minimum, measures, finds
+/// the end of the start-up transient by MSER and runs on until `cycles_avg` cycles lie beyond
+/// it (within `run.max_cycles` measured cycles and `run.max_steps`), then judges steadiness.
+/// A run that continues another's final state should use [`RunPlan::continuing`], so that the
+/// drive starts at the previous amplitude.
 pub fn run<P: Progress + ?Sized>(
     plan: &RunPlan,
     start: Option<Scene>,
@@ -152,11 +163,7 @@ pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
     progress: &mut P,
     observer: &mut O,
 ) -> Result<RunOutput, RunError> {
-    // A run that continues from a previous state (slow cooling) starts at full amplitude.
-    let mut model = plan.model;
-    if start.is_some() {
-        model.drive = model.drive.with_ramp(0.0);
-    }
+    let model = plan.model;
     let scene = match start {
         Some(s) => Scene {
             time: 0.0,
@@ -188,6 +195,8 @@ pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
         },
         field: None,
         observer,
+        com: CentreOfMass::new(plan.steps_per_cycle, plan.cycles_skip + plan.cycles_avg),
+        skip: plan.cycles_skip,
     };
     let started = Instant::now();
     run.discard()?;
@@ -196,20 +205,28 @@ pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
         VelocityField::new(c, r, plan.model.container.length, h, every)
     });
     run.average(plan.cycles_avg)?;
-    let (steps, stopped_because, tolerance_met) = run.average_to_tolerance(started)?;
+    let (transient, extra_steps) = run.pass_transient()?;
+    let (steps, stopped_because, tolerance_met) = run.average_to_tolerance(started, extra_steps)?;
     let wall_seconds = started.elapsed().as_secs_f64();
     let Stepper {
         sim,
         scene,
         recorder,
         field,
+        com,
+        skip,
         ..
     } = run;
     let cycles = recorder.cycles;
-    let measurement = measure(plan, &cycles).ok_or(RunError::NothingDissipated)?;
+    let mut measurement = measure(skip, &cycles).ok_or(RunError::NothingDissipated)?;
+    let steadiness = judge(&measurement, &cycles, &com.heights, skip, transient);
+    measurement.steady = steadiness.steady;
+    measurement.unsteady_reasons = steadiness.reasons.clone();
     Ok(RunOutput {
         measurement,
         cycles,
+        discarded: skip,
+        steadiness,
         timestep: plan.timestep,
         steps,
         grains,
@@ -224,9 +241,9 @@ pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
     })
 }
 
-/// The measurement over the cycles after the discarded ones.
-fn measure(plan: &RunPlan, cycles: &[CycleRecord]) -> Option<Measurement> {
-    Measurement::from_cycles(&cycles[plan.cycles_skip.min(cycles.len())..])
+/// The measurement over the cycles after the `skip` discarded ones.
+fn measure(skip: usize, cycles: &[CycleRecord]) -> Option<Measurement> {
+    Measurement::from_cycles(&cycles[skip.min(cycles.len())..])
 }
 
 /// A run in progress: the simulation, its state and everything that watches it.
@@ -238,13 +255,19 @@ struct Stepper<'a, 'p, P: Progress + ?Sized, O: Observer + ?Sized> {
     ticker: Ticker<'p, P>,
     field: Option<VelocityField>,
     observer: &'a mut O,
+    com: CentreOfMass,
+    /// Cycles discarded so far (the minimum, then what MSER adds).
+    skip: usize,
 }
 
 impl<P: Progress + ?Sized, O: Observer + ?Sized> Stepper<'_, '_, P, O> {
     /// The discarded cycles (no velocity field yet).
     fn discard(&mut self) -> Result<(), RunError> {
         let steps = self.plan.steps_per_cycle * self.plan.cycles_skip as u64;
-        let watch = &mut (&mut self.recorder, (&mut self.ticker, &mut *self.observer));
+        let watch = &mut (
+            &mut self.recorder,
+            (&mut self.com, (&mut self.ticker, &mut *self.observer)),
+        );
         Ok(self.sim.run(&mut self.scene, steps, watch)?)
     }
 
@@ -254,11 +277,57 @@ impl<P: Progress + ?Sized, O: Observer + ?Sized> Stepper<'_, '_, P, O> {
         let (sim, scene) = (&mut self.sim, &mut self.scene);
         let (recorder, ticker, observer) =
             (&mut self.recorder, &mut self.ticker, &mut *self.observer);
+        let com = &mut self.com;
         match self.field.as_mut() {
-            Some(f) => sim.run(scene, steps, &mut (recorder, (ticker, (f, observer)))),
-            None => sim.run(scene, steps, &mut (recorder, (ticker, observer))),
+            Some(f) => sim.run(
+                scene,
+                steps,
+                &mut (recorder, (com, (ticker, (f, observer)))),
+            ),
+            None => sim.run(scene, steps, &mut (recorder, (com, (ticker, observer)))),
         }?;
         Ok(())
+    }
+
+    /// Finds the end of the start-up transient (MSER on the cycles after the minimum discard)
+    /// and averages on until `cycles_avg` cycles lie beyond it, within the budgets of measured
+    /// cycles (`run.max_cycles`) and steps (`run.max_steps`). Sets `skip`; returns the last
+    /// cut and the steps added.
+    fn pass_transient(&mut self) -> Result<(super::steady::TransientCut, u64), RunError> {
+        let plan = self.plan;
+        let mut added = 0u64;
+        loop {
+            let cycles = &self.recorder.cycles;
+            let cut = transient_cut(cycles, &self.com.heights, plan.cycles_skip);
+            let measured = cycles.len() - plan.cycles_skip;
+            let window = measured - cut.extra;
+            if window >= plan.cycles_avg || cut.test == TransientTest::TooShort {
+                self.skip = plan.cycles_skip + cut.extra;
+                return Ok((cut, added));
+            }
+            let steps_done = plan.total_steps() + added;
+            let room_steps =
+                plan.max_steps.saturating_sub(steps_done) / plan.steps_per_cycle.max(1);
+            let room = plan
+                .max_cycles
+                .saturating_sub(measured)
+                .min(room_steps as usize);
+            let more = (plan.cycles_avg - window).min(room);
+            if more == 0 {
+                // Out of budget: measure what lies beyond the cut; too short a window or a
+                // transient still running is reported by the verdict.
+                self.skip = plan.cycles_skip + cut.extra;
+                let test = if cut.test == TransientTest::Passed {
+                    TransientTest::Failed
+                } else {
+                    cut.test
+                };
+                return Ok((super::steady::TransientCut { test, ..cut }, added));
+            }
+            self.ticker.total += plan.steps_per_cycle * more as u64;
+            self.average(more)?;
+            added += plan.steps_per_cycle * more as u64;
+        }
     }
 
     /// With a tolerance, keeps averaging in batches until the relative error of `b` is below it
@@ -266,15 +335,16 @@ impl<P: Progress + ?Sized, O: Observer + ?Sized> Stepper<'_, '_, P, O> {
     fn average_to_tolerance(
         &mut self,
         started: Instant,
+        extra_steps: u64,
     ) -> Result<(u64, StopReason, Option<bool>), RunError> {
         let plan = self.plan;
-        let mut steps = plan.total_steps();
-        let mut measured = plan.cycles_avg;
+        let mut steps = plan.total_steps() + extra_steps;
+        let mut measured = self.recorder.cycles.len() - self.skip;
         let Some(tol) = plan.tolerance else {
             return Ok((steps, StopReason::CyclesAvg, None));
         };
         loop {
-            let rel = measure(plan, &self.recorder.cycles)
+            let rel = measure(self.skip, &self.recorder.cycles)
                 .and_then(|m| m.b_stderr.map(|e| e / m.b.abs()))
                 .unwrap_or(f64::INFINITY);
             if rel < tol {

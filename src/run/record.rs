@@ -29,6 +29,20 @@ pub struct Figures {
     /// Why not, in words.
     #[serde(default)]
     pub unsteady_reasons: Vec<String>,
+    /// Cycles discarded: the minimum `run.cycles_skip` and the rest of the start-up transient
+    /// (MSER, README "Protocol").
+    pub discarded_cycles: Option<usize>,
+    /// Their duration [s].
+    pub discarded_seconds: Option<f64>,
+    /// The transient test: `passed`, `failed` (MSER's minimum at the end of its search) or
+    /// `too_short` (fewer measured cycles than it needs).
+    pub transient_test: Option<String>,
+    /// `|P_walls − P_contacts| / P_contacts` over the window (steady: ≤ 2 %).
+    pub power_mismatch: Option<f64>,
+    /// Relative change of `Σ m v²` between the window's halves (steady: ≤ 3 %).
+    pub sum_mv2_drift: Option<f64>,
+    /// Relative change of the centre of mass's height between the halves (steady: ≤ 5 %).
+    pub com_drift: Option<f64>,
     /// Largest compression over the smaller radius.
     pub max_overlap_ratio: Option<f64>,
     /// Largest cell speed `V` of the cycle-averaged velocity field [m/s], if sampled.
@@ -53,6 +67,12 @@ impl Figures {
             energy_balance_rel_error: fin(m.energy_balance_rel_error),
             steady: Some(m.steady),
             unsteady_reasons: m.unsteady_reasons.clone(),
+            discarded_cycles: Some(out.steadiness.discarded_cycles),
+            discarded_seconds: fin(out.steadiness.discarded_seconds),
+            transient_test: Some(out.steadiness.transient_test.as_str().to_string()),
+            power_mismatch: fin(out.steadiness.power_mismatch),
+            sum_mv2_drift: fin(out.steadiness.sum_mv2_drift),
+            com_drift: fin(out.steadiness.com_drift),
             max_overlap_ratio: fin(m.max_overlap_ratio),
             max_convective_speed: out.field.as_ref().and_then(|f| fin(f.max_speed())),
         }
