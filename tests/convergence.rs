@@ -302,7 +302,8 @@ fn command_writes_chart_table_and_json() {
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
     assert_eq!(v["tolerance"], 0.1);
-    assert_eq!(v["statistical"]["points"].as_array().unwrap().len(), 3); // 4, 8, 16
+    // 4, 8, 16 (and 32 when the transient cut made the long run longer).
+    assert!(v["statistical"]["points"].as_array().unwrap().len() >= 3);
     assert_eq!(v["discretisation"]["points"].as_array().unwrap().len(), 2);
     assert!(v["recommendation"]["status"].is_string());
     // A bad tolerance is refused as bad input.

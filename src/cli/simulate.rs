@@ -120,6 +120,26 @@ fn ensemble_json(design: &crate::config::design::Design, ens: &run::Ensemble) ->
                 })
             })
             .collect();
+        // The error parts are there even where they cannot be estimated (null).
+        for k in [
+            "seeds",
+            "b_stderr_within",
+            "b_stderr_seeds",
+            "b_seeds_ratio",
+            "b_error_from",
+            "power_contacts_stderr_within",
+            "power_contacts_stderr_seeds",
+            "c_eq",
+            "c_eq_stderr",
+            "c_eq_stderr_within",
+            "c_eq_stderr_seeds",
+            "zeta",
+            "zeta_stderr",
+            "zeta_stderr_within",
+            "zeta_stderr_seeds",
+        ] {
+            obj.entry(k).or_insert(serde_json::Value::Null);
+        }
         obj.insert("warnings".into(), serde_json::json!(warnings));
         obj.insert("steps".into(), serde_json::json!(steps));
         obj.insert("wall_seconds".into(), serde_json::json!(ens.wall_seconds));

@@ -34,6 +34,10 @@ pub struct Args {
     /// Threads (default: all cores, or RAYON_NUM_THREADS).
     #[arg(long)]
     jobs: Option<usize>,
+    /// Seeds of every point (replaces the sweep file's `seeds`): independent initial beds run
+    /// in parallel, the line their ensemble (fast cooling).
+    #[arg(long)]
+    seeds: Option<usize>,
     /// List the points (of the shard) and their planned steps, run nothing.
     #[arg(long)]
     list: bool,
@@ -90,7 +94,12 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .transpose()
         .map_err(Failure::bad_input)?;
     let overrides = args.fidelity.add_to(Overrides::default());
-    let sw = sweep::load_sweep_with(path, &overrides).map_err(Failure::bad_input)?;
+    let mut sw = sweep::load_sweep_with(path, &overrides).map_err(Failure::bad_input)?;
+    if let Some(n) = args.seeds {
+        sw = sw
+            .with_seeds(n, &path.display().to_string(), "--seeds")
+            .map_err(Failure::bad_input)?;
+    }
     if args.jobs == Some(0) {
         return Err(Failure::bad_input(anyhow::anyhow!(
             "--jobs 0: give at least 1 thread"

@@ -13,7 +13,8 @@
 //!    value ± error, why the tuner spent it, wall time, stage, grain count and added-mass ratio.
 //!    A run refused or stopped during tuning is logged and penalised, and the tuning goes on.
 //!    The optimum comes with an interval: the x within the noise of the best.
-//! 4. Confirmatory ensemble at the optimum, and robustness ensembles at ±10 % of the mechanism's
+//! 4. Confirmatory ensemble at the optimum on fresh seeds (the tuning's ensemble at the best x
+//!    was picked for being high), and robustness ensembles at ±10 % of the mechanism's
 //!    amplitude (frequency fixed) and ±10 % of its frequency (amplitude fixed), each classified
 //!    on the phase diagram and compared with the nominal runs of the same seeds.
 //!
@@ -557,7 +558,10 @@ fn tune_design(
         seeds,
         result.stopped
     ));
-    let optimum = design_at(design, &best_x);
+    // The optimum is confirmed on fresh seeds (the next ones after the tuning's): the tuning's
+    // own ensemble at the best x was chosen for being high, a fresh one is not.
+    let mut optimum = design_at(design, &best_x);
+    optimum.run.seed = design.run.seed + seeds as u64;
     Ok(Some((
         TuningOutcome {
             variables: names,

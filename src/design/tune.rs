@@ -591,11 +591,11 @@ where
             })
         {
             let gap = best.value - runner_up.value;
-            let err = best.stderr.max(runner_up.stderr);
+            let err = NOISE_SIGMAS * (best.stderr.powi(2) + runner_up.stderr.powi(2)).sqrt();
             if err > 0.0 && gap <= err {
                 notes.push(format!(
                     "the top two evaluations (x = {:?}: {:.6} ± {:.2e}; x = {:?}: {:.6} ± {:.2e}) \
-                     agree within their standard errors: the optimum is flat to within the noise",
+                     agree within the noise ({NOISE_SIGMAS} combined errors): the optimum is flat to within the noise",
                     best.x, best.value, best.stderr, runner_up.x, runner_up.value, runner_up.stderr
                 ));
             }
@@ -809,7 +809,7 @@ where
             None => {
                 return Outcome::Done(
                     StopReason::Converged,
-                    vec!["refined until nothing beside the best was left to resolve above the noise (or within the x tolerance)".into()],
+                    vec!["refined until nothing beside the best was left to resolve: the remaining differences lie within their errors, or the gaps within the x tolerance".into()],
                 )
             }
             Some((u, why, ratio)) => {

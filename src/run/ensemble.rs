@@ -67,43 +67,65 @@ impl From<EnsembleMean> for SeedMean {
 }
 
 /// The ensemble's error parts with the keys every record shows (flattened beside the
-/// [`Figures`], whose `b`, `b_stderr`, `power_contacts`, … are then the ensemble's).
+/// [`Figures`], whose `b`, `b_stderr`, `power_contacts`, … are then the ensemble's). Empty
+/// parts are left out of a serialised record (lines of one seed keep their old keys).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct SeedErrors {
     /// Seeds in the ensemble.
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub seeds: usize,
     /// The seeds, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub seed_list: Vec<u64>,
     /// `b` from each seed [1/s].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub b_per_seed: Vec<Option<f64>>,
     /// Error of `b` from the runs' own errors [1/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub b_stderr_within: Option<f64>,
     /// Error of `b` from the spread between seeds, t-scaled [1/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub b_stderr_seeds: Option<f64>,
     /// Spread of `b` between seeds over the within-run error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub b_seeds_ratio: Option<f64>,
     /// What sets the error of `b`: `seeds` or `run`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub b_error_from: Option<String>,
     /// Error of the contacts' power from the runs' own errors [W].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub power_contacts_stderr_within: Option<f64>,
     /// Error of the contacts' power from the spread between seeds [W].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub power_contacts_stderr_seeds: Option<f64>,
     /// `c_eq = P/⟨v_box²⟩` [kg/s], ensemble mean.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_eq: Option<f64>,
     /// Its stated error [kg/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_eq_stderr: Option<f64>,
     /// Its within-run part [kg/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_eq_stderr_within: Option<f64>,
     /// Its between-seed part [kg/s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub c_eq_stderr_seeds: Option<f64>,
     /// `ζ = c_eq/(2Mω)`, with a modal mass.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zeta: Option<f64>,
     /// Its stated error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zeta_stderr: Option<f64>,
     /// Its within-run part.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zeta_stderr_within: Option<f64>,
     /// Its between-seed part.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zeta_stderr_seeds: Option<f64>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// What an ensemble produced.
@@ -146,9 +168,9 @@ pub fn with_seed(design: &Design, seed: u64) -> Design {
 /// Runs `design` from `n ≥ 1` seeds in parallel (rayon's pool: all cores unless the caller
 /// installed a smaller one). `progress(k)` gives the progress sink of the `k`-th seed. The
 /// first failing seed (in seed order) fails the ensemble.
-pub fn run_ensemble<F>(design: &Design, n: usize, progress: F) -> Result<Ensemble, RunError>
+pub fn run_ensemble<'p, F>(design: &Design, n: usize, progress: F) -> Result<Ensemble, RunError>
 where
-    F: Fn(usize) -> Box<dyn Progress + Send> + Sync,
+    F: Fn(usize) -> Box<dyn Progress + Send + 'p> + Sync,
 {
     let seeds = seeds_of(design, n.max(1));
     let started = Instant::now();

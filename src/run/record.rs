@@ -31,17 +31,23 @@ pub struct Figures {
     pub unsteady_reasons: Vec<String>,
     /// Cycles discarded: the minimum `run.cycles_skip` and the rest of the start-up transient
     /// (MSER, README "Protocol").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub discarded_cycles: Option<usize>,
     /// Their duration [s].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub discarded_seconds: Option<f64>,
     /// The transient test: `passed`, `failed` (MSER's minimum at the end of its search) or
     /// `too_short` (fewer measured cycles than it needs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub transient_test: Option<String>,
     /// `|P_walls − P_contacts| / P_contacts` over the window (steady: ≤ 2 %).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub power_mismatch: Option<f64>,
     /// Relative change of `Σ m v²` between the window's halves (steady: ≤ 3 %).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sum_mv2_drift: Option<f64>,
     /// Relative change of the centre of mass's height between the halves (steady: ≤ 5 %).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub com_drift: Option<f64>,
     /// Largest compression over the smaller radius.
     pub max_overlap_ratio: Option<f64>,

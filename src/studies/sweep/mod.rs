@@ -50,7 +50,7 @@ use crate::core::math::Vec2;
 use crate::core::observe::VelocityField;
 use crate::core::particles::Particles;
 use crate::core::scene::Scene;
-use crate::run::{self, Figures, Progress};
+use crate::run::{self, Figures, Progress, SeedErrors};
 
 /// The version of the tool, written into every results line.
 pub const TOOL_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -101,6 +101,8 @@ struct SweepSpec {
     #[serde(default)]
     overrides: OverridesSpec,
     output: Option<PathBuf>,
+    /// Seeds of every point (fast cooling): an ensemble of independent initial beds.
+    seeds: Option<u64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -164,6 +166,8 @@ pub struct Sweep {
     pub output: PathBuf,
     /// Every point, ordered by frequency (ascending), then amplitude (descending).
     pub points: Vec<Point>,
+    /// Seeds of every point (1: one run; more: an ensemble, fast cooling only).
+    pub seeds: usize,
 }
 
 /// One point of the grid with its design.
@@ -504,7 +508,9 @@ pub fn parse_sweep(text: &str, path: &Path, cli: &Overrides) -> Result<Sweep, Sw
         overrides,
         output,
         points,
+        seeds: 1,
     })
+    .and_then(|sw| sw.with_seeds(spec.seeds.unwrap_or(1) as usize, &file, "seeds"))
 }
 
 /// Sorts ascending (or descending) and refuses duplicates (returns the duplicate).
@@ -610,6 +616,37 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
 }
 
 impl Sweep {
+    /// The sweep with `n ≥ 1` seeds per point (the sweep file's `seeds`, or `--seeds`): each
+    /// point an ensemble of independent initial beds run in parallel, its line the ensemble's
+    /// figures with the error parts (`seeds`, `b_stderr_within`, `b_stderr_seeds`, …). The
+    /// count is part of each point's fingerprint, so a results file of another count is not
+    /// resumed. Slow cooling carries one bed down each chain and takes `n = 1`.
+    pub fn with_seeds(mut self, n: usize, file: &str, field: &str) -> Result<Sweep, SweepError> {
+        let invalid = |reason: String| SweepError::Invalid {
+            file: file.into(),
+            field: field.into(),
+            reason,
+        };
+        if n == 0 {
+            return Err(invalid("0 seeds: give at least 1".into()));
+        }
+        if n > 1 && self.protocol == Protocol::Slow {
+            return Err(invalid(format!(
+                "{n} seeds: slow cooling carries one bed down each chain; run the sweep once per seed \
+                 ([overrides] seed = …) and combine the lines, or use fast cooling"
+            )));
+        }
+        self.seeds = n;
+        for p in &mut self.points {
+            let mut text = p.design.to_resolved_toml();
+            if n > 1 {
+                text.push_str(&format!("\n# seeds = {n}\n"));
+            }
+            p.design_hash = format!("{:016x}", fnv1a(text.as_bytes()));
+        }
+        Ok(self)
+    }
+
     /// The slow-cooling chains: for each frequency, its points in descending amplitude.
     pub fn chains(&self) -> Vec<Vec<&Point>> {
         let mut chains: Vec<Vec<&Point>> = vec![Vec::new(); self.frequencies.len()];
@@ -773,6 +810,10 @@ pub struct PointRecord {
     /// Why the averaging stopped (`tolerance_met`, `max_cycles`, … or `cycles_avg`).
     #[serde(default)]
     pub stopped_because: Option<String>,
+    /// With `seeds > 1`: the ensemble's error parts (`seeds`, `b_stderr_within`,
+    /// `b_stderr_seeds`, …); the figures above are then the ensemble's. Absent for one seed.
+    #[serde(flatten, default)]
+    pub ensemble: SeedErrors,
 }
 
 /// A cycle-averaged velocity field as stored in a results line: mean grain velocity relative to
@@ -889,7 +930,7 @@ fn fin(x: f64) -> Option<f64> {
 fn record(
     sweep: &Sweep,
     p: &Point,
-    result: Result<(run::RunPlan, run::RunOutput), (Option<run::RunPlan>, String)>,
+    result: Result<(run::RunPlan, run::Ensemble), (Option<run::RunPlan>, String)>,
     started_from: Option<f64>,
     wall_seconds: f64,
 ) -> PointRecord {
@@ -920,15 +961,22 @@ fn record(
         tolerance: d.run.tolerance,
         tolerance_met: None,
         stopped_because: None,
+        ensemble: SeedErrors::default(),
     };
     match result {
-        Ok((_, out)) => {
+        Ok((_, ens)) => {
+            let out = &ens.runs[0];
             let m = &out.measurement;
-            r.figures = Figures::of(&out);
+            r.figures = if ens.runs.len() > 1 {
+                r.ensemble = ens.seed_errors(d);
+                ens.figures()
+            } else {
+                Figures::of(out)
+            };
             r.velocity_field = out.field.as_ref().map(FieldRecord::from_field);
             r.grains = out.grains;
             r.dt = fin(out.timestep.dt);
-            r.steps = Some(out.steps);
+            r.steps = Some(ens.steps());
             r.cycles_avg = m.cycles;
             r.tolerance_met = out.tolerance_met;
             r.stopped_because = Some(out.stopped_because.as_str().to_string());
@@ -1205,15 +1253,41 @@ fn run_point(
     };
     let result = match run::plan(&p.design) {
         Err(e) => Err((None, e.to_string())),
-        Ok(plan) => match run::run(&plan, start, &mut work) {
-            Ok(out) => Ok((plan, out)),
-            Err(e) => Err((Some(plan), e.to_string())),
-        },
+        Ok(plan) if sweep.seeds > 1 => {
+            // An ensemble (fast cooling): the seeds' progress is not forwarded one by one.
+            match run::run_ensemble(&p.design, sweep.seeds, |_| Box::new(())) {
+                Ok(ens) => Ok((plan, ens)),
+                Err(e) => Err((Some(plan), e.to_string())),
+            }
+        }
+        Ok(plan) => {
+            // A slow-cooling point continues the previous point's bed: the drive ramps from
+            // the previous amplitude (same frequency), so the box velocity does not jump.
+            let plan_run = match (&start, started_from) {
+                (Some(_), Some(v)) => plan.continuing(v / p.design.mechanism.omega()),
+                _ => plan.clone(),
+            };
+            let t_run = Instant::now();
+            match run::run(&plan_run, start, &mut work) {
+                Ok(out) => Ok((
+                    plan,
+                    run::Ensemble {
+                        seeds: vec![p.seed()],
+                        runs: vec![out],
+                        wall_seconds: t_run.elapsed().as_secs_f64(),
+                    },
+                )),
+                Err(e) => Err((Some(plan), e.to_string())),
+            }
+        }
     };
     if expected > work.reported {
         progress.advance(expected - work.reported);
     }
-    let scene = result.as_ref().ok().map(|(_, out)| out.final_scene.clone());
+    let scene = result
+        .as_ref()
+        .ok()
+        .map(|(_, ens)| ens.runs[0].final_scene.clone());
     let rec = record(sweep, p, result, started_from, t0.elapsed().as_secs_f64());
     (rec, scene)
 }
