@@ -238,7 +238,7 @@ fn ramped_start_has_no_velocity_jump() {
     );
 
     // A design with the default ramp: the drive starts at rest.
-    let design = parse_design(SCENE, "scene", &Overrides::default()).unwrap();
+    let design = parse_design(&scene(), "scene", &Overrides::default()).unwrap();
     assert_eq!(design.run.ramp_cycles, 2.0);
     let plan = runner::plan(&design).unwrap();
     assert_eq!(plan.model.drive.velocity(0.0), 0.0);
@@ -320,24 +320,12 @@ fn tuner_goes_on_after_a_failed_evaluation() {
 // ---------------------------------------------------------------------------------------------
 // Bias: short against long ensembles on a small scene
 
-/// 40 paper grains of 5 mm in a closed 10 × 8 cm box, 20 Hz, Aω = 1 m/s (a convective fluid).
-const SCENE: &str = r#"
-name = "scene"
-[mechanism]
-frequency = "20 Hz"
-velocity_amplitude = "1 m/s"
-[damper]
-box_length = "10 cm"
-box_height = "8 cm"
-[damper.grains]
-count = 40
-radius = "5 mm"
-radius_spread = 0.1
-material = "paper"
-[run]
-cycles_skip = 5
-cycles_avg = 10
-"#;
+/// The scene of the coverage check (`reports/uncertainty/scene.toml`): 40 paper grains of
+/// 5 mm in a closed 10 × 8 cm box, 20 Hz, Aω = 1 m/s (a convective fluid).
+fn scene() -> String {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("reports/uncertainty/scene.toml");
+    std::fs::read_to_string(p).expect("reports/uncertainty/scene.toml")
+}
 
 fn ensemble(skip: usize, avg: usize, seed: u64, seeds: usize) -> (f64, f64) {
     let o = Overrides {
@@ -346,18 +334,19 @@ fn ensemble(skip: usize, avg: usize, seed: u64, seeds: usize) -> (f64, f64) {
         seed: Some(seed),
         ..Overrides::default()
     };
-    let d = parse_design(SCENE, "scene", &o).unwrap();
+    let d = parse_design(&scene(), "scene", &o).unwrap();
     let e = runner::run_ensemble(&d, seeds, |_| Box::new(())).unwrap();
     let b = e.combine(|o| (o.measurement.b, o.measurement.b_stderr));
     (b.mean.unwrap(), b.stderr.unwrap())
 }
 
-/// Short ensembles (3 seeds, 5 + 10 cycles) against a long one (4 other seeds, 20 + 80
+/// Short ensembles (3 seeds, 5 + 10 cycles) against a long one (4 other seeds, 10 + 50
 /// cycles): each short mean lies within twice the combined stated error of the long, and at
-/// least two of three within one.
+/// least two of three within one. (The full check, 40 short ensembles against 8 seeds of
+/// 20 + 200 cycles, is `reports/uncertainty/coverage.sh`; README "Seed ensembles".)
 #[test]
 fn short_ensembles_agree_with_a_long_one_within_their_errors() {
-    let (long, long_err) = ensemble(20, 80, 100, 4);
+    let (long, long_err) = ensemble(10, 50, 100, 4);
     let mut within_one = 0;
     for k in 0..3 {
         let (short, err) = ensemble(5, 10, 1 + 3 * k, 3);

@@ -7,6 +7,7 @@ use super::point::{PointArgs, RunArgs};
 use super::progress::EnsembleBar;
 use super::Failure;
 use crate::config::{load_design, Overrides};
+use crate::physics::objective::Objective;
 use crate::report::tables;
 use crate::run;
 
@@ -160,12 +161,16 @@ fn ensemble_lines(design: &crate::config::design::Design, ens: &run::Ensemble) -
     let e = ens.seed_errors(design);
     let part = |m: &run::SeedMean, unit: &str| {
         format!(
-            "{} {unit}   (seeds {}, runs {}, spread/run error {}: {} dominate)",
+            "{} {unit}   (seeds {}, runs {}, spread/run error {}: {})",
             value_error(m.mean.unwrap_or(f64::NAN), m.stderr),
             m.stderr_seeds.map_or("–".into(), |x| format!("{x:.3}")),
             m.stderr_within.map_or("–".into(), |x| format!("{x:.3}")),
             m.seeds_ratio.map_or("–".into(), |x| format!("{x:.2}")),
-            m.dominated_by().unwrap_or("–"),
+            match m.dominated_by() {
+                Some("seeds") => "the spread between seeds dominates",
+                Some(_) => "the runs' own errors dominate",
+                None => "no error",
+            },
         )
     };
     let b = ens.combine(|o| (o.measurement.b, o.measurement.b_stderr));
@@ -175,17 +180,16 @@ fn ensemble_lines(design: &crate::config::design::Design, ens: &run::Ensemble) -
             o.measurement.power_contacts_stderr,
         )
     });
+    let c = ens.combine(|o| Objective::CEq.evaluate(&run::response(design, o)));
+    let z = ens.combine(|o| Objective::Zeta.evaluate(&run::response(design, o)));
     let mut lines = vec![
         format!("{}: {} seeds ({:?})", design.name, e.seeds, e.seed_list),
         format!("b             = {}", part(&b, "1/s")),
         format!("power         = {}", part(&p, "W")),
-        format!(
-            "c_eq          = {} kg/s",
-            value_error(e.c_eq.unwrap_or(f64::NAN), e.c_eq_stderr)
-        ),
+        format!("c_eq          = {}", part(&c, "kg/s")),
     ];
-    if let Some(z) = e.zeta {
-        lines.push(format!("zeta          = {}", value_error(z, e.zeta_stderr)));
+    if design.mechanism.modal_mass.is_some() {
+        lines.push(format!("zeta          = {}", part(&z, "")));
     }
     for (s, o) in ens.seeds.iter().zip(&ens.runs) {
         let m = &o.measurement;

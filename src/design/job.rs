@@ -42,8 +42,8 @@ use std::time::Instant;
 use crate::config::design::Design;
 use crate::design::error::JobError;
 use crate::design::outcome::{
-    DesignOutcome, Estimate, PointResult, RegimeSummary, RobustnessCase, RunRecord, TuneLogEntry,
-    TuningOutcome,
+    DesignOutcome, Estimate, PointResult, RegimeSummary, RerunCheck, RobustnessCase, RunRecord,
+    TuneLogEntry, TuningOutcome,
 };
 use crate::design::tune::{self, Stage, TuneProblem, TuneResult};
 use crate::design::variants::{added_mass_ratio, apply_mass_budget, design_at, shifted, variables};
@@ -296,6 +296,7 @@ pub fn run_job(
         Some(d) => Some(r.point("optimum", d, settings.seeds, objective)?),
         None => None,
     };
+    let rerun = rerun_check(&mut r, tuning.as_ref(), optimum.as_ref());
     let (nominal_design, nominal) = match (&optimum_design, &optimum) {
         (Some(d), Some(p)) => (d, p),
         _ => (design, &operating),
@@ -332,6 +333,7 @@ pub fn run_job(
         operating,
         tuning,
         optimum,
+        rerun,
         robustness_of: if optimum_design.is_some() {
             "optimum".into()
         } else {
@@ -617,6 +619,33 @@ fn tuner_notes(log: &mut [TuneLogEntry], result: &TuneResult, clamped: bool) -> 
     notes
 }
 
+/// Step 4a: the optimum's fresh ensemble against the tuning's at the same x, logged.
+fn rerun_check(
+    r: &mut Runner<'_, '_>,
+    tuning: Option<&TuningOutcome>,
+    optimum: Option<&PointResult>,
+) -> Option<RerunCheck> {
+    let (t, p) = (tuning?, optimum?);
+    let best = t
+        .log
+        .iter()
+        .filter(|e| e.x == t.best_x)
+        .find_map(|e| e.objective)?;
+    let c = RerunCheck::of(best, p.objective);
+    let f = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{x:.2}"));
+    r.log(&format!(
+        "optimum on fresh seeds: {} = {} against the tuning's {}: they differ by {} combined errors; \
+         the fresh seeds' spread s/√N is {} of the stated error ({} of the runs' own errors)",
+        t.objective.as_str(),
+        value_error(c.fresh.mean, c.fresh.err),
+        value_error(c.tuning.mean, c.tuning.err),
+        f(c.difference_in_errors),
+        f(c.spread_over_stated),
+        f(c.fresh.ratio)
+    ));
+    Some(c)
+}
+
 /// Step 4b: the nominal design at ±`robustness_step` of the mode's amplitude and frequency, each
 /// compared with the nominal runs of the same seeds.
 fn robustness(
@@ -642,28 +671,27 @@ fn robustness(
                 runs.iter().map(|x| x.objective(objective)).unzip();
             let est = Estimate::combine(&v, &e)
                 .ok_or_else(|| JobError::BadInput("robustness: no runs".into()))?;
-            // Paired with the nominal runs of the same seeds (common random numbers).
-            let base: Vec<(f64, Option<f64>)> = nominal
-                .runs
+            // Paired with the nominal runs of the same seeds (common random numbers): each
+            // seed's relative change, combined over the seeds as any ensemble (the spread of the
+            // paired changes, t-scaled, against their runs' own errors), so that a change that
+            // depends on the bed is not stated with the runs' errors alone.
+            let (dv, de): (Vec<f64>, Vec<Option<f64>>) = runs
                 .iter()
-                .take(runs.len())
-                .map(|x| x.objective(objective))
-                .collect();
-            let n = base.len().min(runs.len()).max(1) as f64;
-            let b0 = base.iter().map(|x| x.0).sum::<f64>() / n;
-            let v0 = v.iter().take(base.len()).sum::<f64>() / n;
-            let change = v0 / b0 - 1.0;
-            let var = |xs: &[Option<f64>]| -> Option<f64> {
-                xs.iter().map(|e| e.map(|e| e * e)).sum::<Option<f64>>()
-            };
-            let be: Vec<Option<f64>> = base.iter().map(|x| x.1).collect();
-            let change_err = match (var(&e[..base.len().min(e.len())]), var(&be)) {
-                (Some(a), Some(b)) => {
-                    let (sa, sb) = (a.sqrt() / n, b.sqrt() / n);
-                    Some((v0 / b0) * ((sa / v0).powi(2) + (sb / b0).powi(2)).sqrt())
-                }
-                _ => None,
-            };
+                .zip(&nominal.runs)
+                .map(|(x, x0)| {
+                    let ((v, e), (v0, e0)) = (x.objective(objective), x0.objective(objective));
+                    let q = v / v0;
+                    let err = match (e, e0) {
+                        (Some(e), Some(e0)) => {
+                            Some(q.abs() * ((e / v).powi(2) + (e0 / v0).powi(2)).sqrt())
+                        }
+                        _ => None,
+                    };
+                    (q - 1.0, err)
+                })
+                .unzip();
+            let change = Estimate::combine(&dv, &de)
+                .ok_or_else(|| JobError::BadInput("robustness: no paired runs".into()))?;
             let same = reg.regime == nominal.regime.regime;
             if !same {
                 warnings.push(format!(
@@ -680,8 +708,9 @@ fn robustness(
                 regime: reg,
                 runs,
                 objective: est,
-                objective_change: change,
-                objective_change_err: change_err,
+                objective_change: change.mean,
+                objective_change_err: change.err,
+                objective_change_estimate: change,
             });
         }
     }

@@ -431,8 +431,48 @@ pub struct RobustnessCase {
     pub objective: Estimate,
     /// Relative change of the objective against the nominal runs of the same seeds.
     pub objective_change: f64,
-    /// Its error (from both runs' errors; the seeds are paired).
+    /// Its stated error: the paired changes' spread between seeds (t-scaled) or their runs'
+    /// own errors, the larger.
     pub objective_change_err: Option<f64>,
+    /// The paired change over the seeds with both parts of its error.
+    pub objective_change_estimate: Estimate,
+}
+
+/// The objective at the optimum from two independent ensembles: the tuning's (on the job's
+/// seeds) and the confirmation's (on fresh seeds). Both errors honest means the difference is
+/// about one combined error or less (about two times in three); the tuning's value was picked
+/// for being the highest, so it tends to lie above.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RerunCheck {
+    /// The tuning's ensemble at the best x.
+    pub tuning: Estimate,
+    /// The confirmatory ensemble on fresh seeds.
+    pub fresh: Estimate,
+    /// `(tuning − fresh) / sqrt(err_tuning² + err_fresh²)`.
+    pub difference_in_errors: Option<f64>,
+    /// The fresh ensemble's plain seed spread `s/√N` over its stated error (≤ 1: the stated
+    /// error covers the spread; it is `1/t(N−1)` when the spread sets it).
+    pub spread_over_stated: Option<f64>,
+}
+
+impl RerunCheck {
+    /// From the tuning's and the fresh ensemble's estimates.
+    pub fn of(tuning: Estimate, fresh: Estimate) -> RerunCheck {
+        let difference_in_errors = match (tuning.err, fresh.err) {
+            (Some(a), Some(b)) if a.hypot(b) > 0.0 => Some((tuning.mean - fresh.mean) / a.hypot(b)),
+            _ => None,
+        };
+        let spread_over_stated = match (fresh.scatter_err, fresh.err) {
+            (Some(s), Some(e)) if e > 0.0 => Some(s / e),
+            _ => None,
+        };
+        RerunCheck {
+            tuning,
+            fresh,
+            difference_in_errors,
+            spread_over_stated,
+        }
+    }
 }
 
 /// Everything the job found.
@@ -459,6 +499,9 @@ pub struct DesignOutcome {
     pub tuning: Option<TuningOutcome>,
     /// Confirmatory runs at the optimum, when tuned.
     pub optimum: Option<PointResult>,
+    /// The optimum's objective on fresh seeds against the tuning's ensemble at the same x: the
+    /// check that a rerun with other beds lands within the stated errors.
+    pub rerun: Option<RerunCheck>,
     /// Which point the robustness runs shift (`optimum` or `operating point`).
     pub robustness_of: String,
     /// Robustness runs.
