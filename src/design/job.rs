@@ -418,6 +418,7 @@ impl Tuning<'_> {
                     objective: None,
                     runs: Vec::new(),
                     reused_from: None,
+                    above_noise: None,
                 });
                 return Ok((value, 0.0));
             }
@@ -463,6 +464,7 @@ impl Tuning<'_> {
                         objective: None,
                         runs: Vec::new(),
                         reused_from: None,
+                        above_noise: None,
                     });
                     return Ok((f64::NEG_INFINITY, 0.0));
                 }
@@ -489,6 +491,7 @@ impl Tuning<'_> {
             objective: Some(est),
             runs,
             reused_from,
+            above_noise: None,
         });
         Ok((est.mean, err))
     }
@@ -604,6 +607,7 @@ fn tuner_notes(log: &mut [TuneLogEntry], result: &TuneResult, clamped: bool) -> 
         }
         .into();
         entry.reason = ev.reason.clone();
+        entry.above_noise = ev.above_noise;
     }
     let mut notes = result.notes.clone();
     if clamped {

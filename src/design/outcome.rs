@@ -360,6 +360,10 @@ pub struct TuneLogEntry {
     /// The earlier evaluation whose design (grain count and box) this one repeats: its run is
     /// reused, not simulated again (x differs, the grain count does not).
     pub reused_from: Option<usize>,
+    /// How far above the noise the difference that justified this evaluation was, in units of
+    /// the noise it was compared with (`None` for the scan and the 2-D search).
+    #[serde(default)]
+    pub above_noise: Option<f64>,
 }
 
 /// How the added-mass budget was applied.

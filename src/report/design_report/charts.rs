@@ -158,10 +158,14 @@ pub(super) fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> 
         label,
         format!("{} [{}]", o.objective, o.objective_unit),
     );
-    let feasible: Vec<_> = t.log.iter().filter(|e| e.feasible).collect();
+    let feasible: Vec<_> = t
+        .log
+        .iter()
+        .filter(|e| e.feasible && e.failed.is_none())
+        .collect();
     c.series.push(
         Series::new(
-            format!("evaluations (seed {}, one run each)", t.seed),
+            format!("evaluations ({} seeds each)", t.seeds),
             feasible.iter().map(|e| (conv(e.x[var]), e.value)).collect(),
         )
         .with_errors(feasible.iter().map(|e| e.stderr).collect())
@@ -193,6 +197,15 @@ pub(super) fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> 
             .with_errors(vec![p.objective.err.unwrap_or(0.0)])
             .marker(Marker::Diamond),
         );
+    }
+    // The interval within the noise of the best: solid, unlabelled (the caption says so; it
+    // often ends at a bound, whose label would collide).
+    if let Some(&(lo, hi)) = t.interval.get(var) {
+        for x in [lo, hi] {
+            let mut l = RefLine::vertical(conv(x), "");
+            l.dashed = false;
+            c.ref_lines.push(l);
+        }
     }
     let (glo, ghi) = t.bounds_given[var];
     let (_, uhi) = t.bounds_used[var];

@@ -112,9 +112,11 @@ pub fn write(
                     &|d, s| chart_files::save(&c, d, s),
                     &format!("tuning_{v}"),
                     format!(
-                        "{} against {v}: every evaluation of the tuner (one seed each, error bars \
-                         from the run's cycles) and the confirmatory runs",
-                        o.objective
+                        "{} against {v}: every evaluation of the tuner (an ensemble of {} seeds \
+                         each, the same seeds for all; error bars the ensemble's stated error), the \
+                         interval within the noise of the best between the solid lines, and the \
+                         confirmatory runs",
+                        o.objective, t.seeds
                     ),
                 )?;
             }

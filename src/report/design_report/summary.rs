@@ -10,6 +10,20 @@ pub(super) fn fmt_est(e: &Estimate) -> String {
     fmt(e.mean, e.err)
 }
 
+/// What sets an ensemble's stated error, and the seeds' spread over the runs' own errors.
+pub(super) fn fmt_origin(e: &Estimate) -> String {
+    let ratio = e
+        .ratio
+        .map(|r| format!(" (spread/run error {})", sig(r, 2)))
+        .unwrap_or_default();
+    match e.dominated_by {
+        Some("seeds") => format!("error set by the seeds' spread{ratio}"),
+        Some(_) if e.n > 1 => format!("error set by the runs' own errors{ratio}"),
+        Some(_) => "error from the run's own cycles".into(),
+        None => "no error (one seed, one cycle)".into(),
+    }
+}
+
 pub(super) fn unit(o: &DesignOutcome) -> String {
     if o.objective_unit == "-" {
         String::new()
@@ -47,17 +61,21 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         [
             "b at the operating point".into(),
             format!("{} 1/s", fmt_est(&op.b)),
-            format!("{k} seeds, {}", secs(op.wall_seconds)),
+            format!(
+                "{k} seeds, {}; {}",
+                secs(op.wall_seconds),
+                fmt_origin(&op.b)
+            ),
         ],
         [
             "dissipated power".into(),
             format!("{} W", fmt_est(&op.power)),
-            "same runs".into(),
+            format!("same runs; {}", fmt_origin(&op.power)),
         ],
         [
             "c_eq = P/⟨v_box²⟩".into(),
             format!("{} kg/s", fmt_est(&op.c_eq)),
-            "same runs".into(),
+            format!("same runs; {}", fmt_origin(&op.c_eq)),
         ],
     ];
     if let Some(z) = &op.zeta {
@@ -65,8 +83,9 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
             "ζ = c_eq/(2Mω)".into(),
             fmt_est(z),
             format!(
-                "same runs, M = {} kg",
-                sig(o.modal_mass.unwrap_or(f64::NAN), 4)
+                "same runs, M = {} kg; {}",
+                o.modal_mass.map_or("–".into(), |m| sig(m, 4)),
+                fmt_origin(z)
             ),
         ]);
     }
@@ -87,20 +106,46 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
     if let (Some(t), Some(p)) = (&o.tuning, &o.optimum) {
         rows.push([
             format!("tuned {}", t.variables.join(" + ")),
-            fmt_xs(t, &t.best_x),
             format!(
-                "{} evaluations ({} simulated), {}, stopped: {}",
+                "best {}; within the noise of the best: {}",
+                fmt_xs(t, &t.best_x),
+                fmt_interval(t)
+            ),
+            format!(
+                "{} evaluations of {} seeds ({} simulated), {}; {}",
                 t.log.len(),
+                t.seeds,
                 t.simulations,
                 secs(t.wall_seconds),
-                t.stopped
+                refinements(t)
             ),
         ]);
         rows.push([
             format!("{} at the optimum", o.objective),
             format!("{}{}", fmt_est(&p.objective), unit(o)),
-            format!("{} seeds, {}", p.runs.len(), secs(p.wall_seconds)),
+            format!(
+                "{} fresh seeds, {}; {}",
+                p.runs.len(),
+                secs(p.wall_seconds),
+                fmt_origin(&p.objective)
+            ),
         ]);
+        if let Some(c) = &o.rerun {
+            rows.push([
+                "rerun check at the optimum".into(),
+                format!(
+                    "fresh seeds {} against the tuning's {}: {} combined errors apart",
+                    fmt_est(&c.fresh),
+                    fmt_est(&c.tuning),
+                    c.difference_in_errors
+                        .map_or("–".into(), |z| format!("{z:+.2}"))
+                ),
+                format!(
+                    "the fresh seeds' spread s/√N is {} of the stated error",
+                    c.spread_over_stated.map_or("–".into(), |r| sig(r, 2))
+                ),
+            ]);
+        }
         rows.push([
             format!("{} at the operating point", o.objective),
             format!("{}{}", fmt_est(&op.objective), unit(o)),
@@ -185,6 +230,43 @@ pub fn summary_table(o: &DesignOutcome) -> Table {
     }
     t
 }
+/// The interval of each variable within the noise of the best.
+pub(super) fn fmt_interval(t: &TuningOutcome) -> String {
+    t.variables
+        .iter()
+        .zip(&t.interval)
+        .map(|(n, (lo, hi))| {
+            if n == "box_length" {
+                format!("L in [{}, {}] cm", sig(100.0 * lo, 4), sig(100.0 * hi, 4))
+            } else {
+                format!("fill in [{lo:.3}, {hi:.3}]")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The evaluations after the scan and how far above the noise the least justified one was.
+pub(super) fn refinements(t: &TuningOutcome) -> String {
+    let r: Vec<f64> = t
+        .log
+        .iter()
+        .filter(|e| e.stage == "optimizer")
+        .filter_map(|e| e.above_noise)
+        .collect();
+    if t.variables.len() > 1 {
+        return "Nelder–Mead after the initial simplex".into();
+    }
+    match r.iter().copied().reduce(f64::min) {
+        None => "no refinement: nothing beside the best differed beyond the noise".into(),
+        Some(m) => format!(
+            "{} refinements, each on a difference at least {}× the noise",
+            r.len(),
+            sig(m, 2)
+        ),
+    }
+}
+
 pub(super) fn fmt_xs(t: &TuningOutcome, x: &[f64]) -> String {
     t.variables
         .iter()

@@ -1,9 +1,12 @@
 //! The design report as a [`Document`]: one function per section, in the order of the report.
 
-use super::summary::{fmt_bounds, fmt_est, fmt_xs, run_header, run_rows, summary_rows, unit};
+use super::summary::{
+    fmt_bounds, fmt_est, fmt_interval, fmt_xs, refinements, run_header, run_rows, summary_rows,
+    unit,
+};
 use super::ReportChart;
 use crate::config::design::Design;
-use crate::design::outcome::{DesignOutcome, PointResult, RunRecord, TuningOutcome};
+use crate::design::outcome::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
 use crate::report::document::{Document, Figure};
 use crate::report::markdown;
@@ -47,7 +50,7 @@ pub fn document(
     figure(&mut d, "phase_diagram");
 
     d.section("2. Confirmatory simulations at the operating point");
-    point(&mut d, &o.operating, o);
+    point(&mut d, &o.operating);
 
     d.section("3. Tuning");
     match &o.tuning {
@@ -74,9 +77,9 @@ pub fn document(
                 fmt_xs(t, &t.best_x),
                 p.regime.verdict
             ));
-            point(&mut d, p, o);
+            point(&mut d, p);
         }
-        (Some(p), None) => point(&mut d, p, o),
+        (Some(p), None) => point(&mut d, p),
         (None, _) => {
             d.paragraph("No optimum to confirm: the design was not tuned.");
         }
@@ -187,47 +190,94 @@ fn operating_point(d: &mut Document, o: &DesignOutcome) {
 }
 
 /// The runs of one point and their mean over seeds.
-fn point(d: &mut Document, p: &PointResult, o: &DesignOutcome) {
+fn point(d: &mut Document, p: &PointResult) {
     let zeta = p.zeta.is_some();
     let runs: Vec<&RunRecord> = p.runs.iter().collect();
     d.table(run_header(zeta), run_rows(&runs, zeta));
     d.paragraph(format!(
-        "Over the {} seeds (mean; error the larger of the seeds' scatter and the propagated run \
-         errors): b = {} 1/s, P = {} W, c_eq = {} kg/s{}; {} = {}{}. Run time {}.",
+        "Over the {} seeds: the mean, its stated error the larger of two parts — between seeds \
+         t(N−1)·s/√N (Student's t for a 68 % interval with few seeds) and within runs √Σσ²/N — \
+         and their ratio s/√N over the within-run part (≈ 1 when the runs' errors explain the \
+         spread, ≫ 1 when the state depends on the initial bed). Wall time {} (the seeds ran \
+         in parallel; {} of runs in all).",
         p.runs.len(),
-        fmt_est(&p.b),
-        fmt_est(&p.power),
-        fmt_est(&p.c_eq),
-        p.zeta
-            .as_ref()
-            .map(|z| format!(", ζ = {}", fmt_est(z)))
-            .unwrap_or_default(),
-        o.objective,
-        fmt_est(&p.objective),
-        unit(o),
-        secs(p.wall_seconds)
+        secs(p.wall_seconds),
+        secs(p.runs.iter().map(|r| r.wall_seconds).sum())
     ));
+    let mut rows = vec![
+        parts_row("b [1/s]", &p.b),
+        parts_row("P [W]", &p.power),
+        parts_row("c_eq [kg/s]", &p.c_eq),
+    ];
+    if let Some(z) = &p.zeta {
+        rows.push(parts_row("ζ", z));
+    }
+    d.table(
+        [
+            "output",
+            "mean ± error",
+            "between seeds",
+            "within runs",
+            "spread/run error",
+            "error set by",
+        ],
+        rows,
+    );
+}
+
+/// One output of an ensemble: mean ± error, both parts, their ratio and which one sets it.
+fn parts_row(name: &str, e: &Estimate) -> Vec<String> {
+    let g = |x: Option<f64>| x.map_or("–".into(), |x| sig(x, 2));
+    vec![
+        name.to_string(),
+        fmt_est(e),
+        g(e.seeds_err),
+        g(e.propagated_err),
+        g(e.ratio),
+        match e.dominated_by {
+            Some("seeds") => "the seeds".into(),
+            Some(_) => "the runs".into(),
+            None => "–".into(),
+        },
+    ]
 }
 
 /// How the tuner ran and every evaluation it made.
 fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
     d.paragraph(format!(
-        "Maximised **{}** over {} with argmin ({}), every evaluation with seed {} (common random \
-         numbers). Bounds given {}, used {}. Stopped: {}. {} evaluations, {} simulated, {}.",
+        "Maximised **{}** over {} ({}). Every evaluation is an ensemble of {} seeds, {}…{}, the \
+         same for all (common random numbers), its value the mean and its error the ensemble's. \
+         Bounds given {}, used {}. Stopped: {}. {} evaluations, {} simulated, {}; {}.",
         t.objective,
         t.variables.join(" and "),
         if t.variables.len() == 1 {
-            "coarse scan, then Brent on the bracket"
+            "a coarse scan, then a refinement that spends an evaluation only where a difference \
+             lies above the noise: the vertex of the parabola through the best and its \
+             neighbours when it promises more than the best's error, else the middle between the \
+             best and a neighbour that differs from it by more than 2 combined errors"
         } else {
-            "Nelder–Mead"
+            "argmin's Nelder–Mead in the unit square"
         },
+        t.seeds,
         t.seed,
+        t.seed + t.seeds as u64 - 1,
         fmt_bounds(&t.bounds_given),
         fmt_bounds(&t.bounds_used),
         t.stopped,
         t.log.len(),
         t.simulations,
-        secs(t.wall_seconds)
+        secs(t.wall_seconds),
+        refinements(t)
+    ));
+    d.paragraph(format!(
+        "The optimum: best {} with {} = {}{}; within the noise of the best (the x whose {} lies \
+         within 2 combined errors of it): **{}**. The optimum is confirmed below on fresh seeds.",
+        fmt_xs(t, &t.best_x),
+        t.objective,
+        fmt(t.best_value, Some(t.best_stderr)),
+        unit(o),
+        t.objective,
+        fmt_interval(t)
     ));
     d.paragraph(
         "How the grain count follows: a fill fraction sets N = round(fill · 0.82 L H/⟨πR²⟩); \
@@ -248,11 +298,30 @@ fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
                 fmt_xs(t, &e.x),
                 e.grains.to_string(),
                 e.added_mass_ratio.map(pct).unwrap_or_else(|| "–".into()),
-                if e.feasible {
-                    fmt(e.value, Some(e.stderr))
-                } else {
-                    format!("{:.3} (infeasible, penalised, not simulated)", e.value)
+                match (&e.failed, e.feasible) {
+                    (Some(why), _) => format!("failed ({why}): penalised, the tuning went on"),
+                    (None, true) => fmt(e.value, Some(e.stderr)),
+                    (None, false) => {
+                        format!("{:.3} (infeasible, penalised, not simulated)", e.value)
+                    }
                 },
+                e.objective.as_ref().map_or("–".into(), |est| {
+                    let r = est
+                        .ratio
+                        .map_or(String::new(), |r| format!(" (spread/run {})", sig(r, 2)));
+                    match est.dominated_by {
+                        Some("seeds") => format!("the seeds{r}"),
+                        Some(_) => format!("the runs{r}"),
+                        None => "–".into(),
+                    }
+                }),
+                if e.stage == "scan" || e.reason.is_empty() {
+                    e.stage.clone()
+                } else {
+                    e.reason.clone()
+                },
+                e.above_noise
+                    .map_or("–".into(), |a| format!("{}×", sig(a, 2))),
                 match e.reused_from {
                     Some(i) => format!("0 (same grains as #{})", i + 1),
                     None => secs(e.wall_seconds),
@@ -268,6 +337,9 @@ fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
             "grains".into(),
             "added mass".into(),
             format!("{} [{}]", t.objective, o.objective_unit),
+            "error set by".into(),
+            "why this evaluation".into(),
+            "above the noise".into(),
             "wall time".into(),
         ],
         rows,
@@ -278,7 +350,9 @@ fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
 fn robustness(d: &mut Document, o: &DesignOutcome) {
     d.paragraph(format!(
         "The {} at ±10 % of the mode's amplitude (frequency fixed) and ±10 % of its frequency \
-         (amplitude fixed); each change is against the nominal run of the same seed.",
+         (amplitude fixed). Each change is the mean over the seeds of the change against the \
+         nominal run of the same seed (paired: common random numbers); its error is the larger of \
+         the paired changes' spread between seeds (t-scaled) and their runs' own errors.",
         o.robustness_of
     ));
     let rows = o
