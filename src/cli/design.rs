@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use super::output::report_dir;
 use super::point::{PointArgs, RunArgs};
-use super::progress::Bar;
+use super::progress::EnsembleBar;
 use super::Failure;
 use crate::config::load_design;
 use crate::design::error::JobError;
@@ -26,7 +26,8 @@ pub struct Args {
     /// Write into the default folder even if it already holds a report.
     #[arg(long)]
     pub force: bool,
-    /// Confirmatory seeds at the operating point and at the optimum.
+    /// Seeds of every ensemble (confirmatory runs, each tuning evaluation, robustness): the
+    /// independent initial beds run in parallel.
     #[arg(long, default_value_t = job::DEFAULT_SEEDS)]
     pub seeds: usize,
     /// Print the outcome as one JSON object (SI units) instead of the table.
@@ -50,6 +51,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let dir = report_dir(args.out.as_deref(), design.report.dir.clone(), args.force)?;
     let settings = JobSettings {
         seeds: args.seeds,
+        robustness_seeds: args.seeds,
         ..JobSettings::default()
     };
     let show = !args.json && std::io::stderr().is_terminal();
@@ -61,7 +63,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
         lines.push(s.to_string());
     };
-    let mut on_run = |label: &str| -> Box<dyn Progress> { Box::new(Bar::new(label, show)) };
+    let mut on_run = |label: &str, seeds: usize| -> Vec<Box<dyn Progress + Send>> {
+        let bar = EnsembleBar::new(&format!("{label} ({seeds} seeds)"), seeds, show);
+        (0..seeds).map(|k| bar.seed(k)).collect()
+    };
     let outcome = job::run_job(
         &design,
         &settings,

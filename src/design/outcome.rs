@@ -176,7 +176,7 @@ impl RunRecord {
         };
         let curve = stat_curve(
             &out.cycles,
-            design.run.cycles_skip,
+            out.discarded,
             design.run.steps_per_contact,
             out.wall_seconds,
         );
@@ -245,18 +245,24 @@ impl RunRecord {
     }
 }
 
-/// A mean over seeds with its error.
+/// A mean over seeds with its error ([`stats::ensemble_mean`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Estimate {
     /// Plain mean over the seeds.
     pub mean: f64,
-    /// The more conservative of the scatter and the propagated error (`None` for one seed
-    /// without an error of its own).
+    /// The stated error: the larger of the between-seed part `seeds_err` and the within-run
+    /// part `propagated_err` (`None` for one seed without an error of its own).
     pub err: Option<f64>,
-    /// Scatter-based error `sqrt(s²/k)`.
+    /// Plain scatter error `sqrt(s²/k)` (`None` for one seed).
     pub scatter_err: Option<f64>,
-    /// Propagated error `sqrt(Σσ²)/k`.
+    /// Between-seed part: the scatter error t-scaled to a 68 % interval, `t(k−1) sqrt(s²/k)`.
+    pub seeds_err: Option<f64>,
+    /// Within-run part: `sqrt(Σσ²)/k` from the runs' own errors.
     pub propagated_err: Option<f64>,
+    /// `scatter_err / propagated_err`: ≈ 1 when the runs' errors explain the spread.
+    pub ratio: Option<f64>,
+    /// What sets `err`: `seeds` or `run`.
+    pub dominated_by: Option<&'static str>,
     /// Seeds.
     pub n: usize,
 }
@@ -265,13 +271,19 @@ impl Estimate {
     /// Combines per-seed values and errors; the errors are used only if every run has one.
     pub fn combine(values: &[f64], errors: &[Option<f64>]) -> Option<Estimate> {
         let errs: Option<Vec<f64>> = errors.iter().copied().collect();
-        let s = stats::combine_seeds(values, errs.as_deref()).ok()?;
+        let e = stats::ensemble_mean(values, errs.as_deref()).ok()?;
+        let scatter = stats::combine_seeds(values, errs.as_deref())
+            .ok()
+            .and_then(|s| s.scatter_err);
         Some(Estimate {
-            mean: s.mean,
-            err: s.err(),
-            scatter_err: s.scatter_err,
-            propagated_err: s.propagated_err,
-            n: s.n,
+            mean: e.mean,
+            err: e.stderr,
+            scatter_err: scatter,
+            seeds_err: e.stderr_seeds,
+            propagated_err: e.stderr_within,
+            ratio: e.ratio,
+            dominated_by: e.dominated_by(),
+            n: e.n,
         })
     }
 }
@@ -293,7 +305,7 @@ pub struct PointResult {
     pub added_mass_ratio: Option<f64>,
     /// Where the point lies on the phase diagram.
     pub regime: RegimeSummary,
-    /// The runs, one per seed.
+    /// The runs, one per seed (run in parallel).
     pub runs: Vec<RunRecord>,
     /// `b` over the seeds [1/s].
     pub b: Estimate,
@@ -305,7 +317,7 @@ pub struct PointResult {
     pub zeta: Option<Estimate>,
     /// The job's objective over the seeds.
     pub objective: Estimate,
-    /// Wall time of all runs [s].
+    /// Wall time of the ensemble (its runs in parallel) [s].
     pub wall_seconds: f64,
 }
 
@@ -329,23 +341,33 @@ pub struct TuneLogEntry {
     pub x: Vec<f64>,
     /// The objective's value (penalised, negative, for an infeasible point).
     pub value: f64,
-    /// Its error.
+    /// Its error (the ensemble's stated error).
     pub stderr: f64,
-    /// Wall time of the evaluation [s].
+    /// Wall time of the evaluation (its ensemble) [s].
     pub wall_seconds: f64,
     /// `scan` (coarse scan or initial simplex), `optimizer` or `final`.
     pub stage: String,
+    /// Why the tuner spent it (scan; or what it expected to resolve above the noise).
+    pub reason: String,
     /// Grains at the point.
     pub grains: usize,
     /// Grain mass over modal mass at the point.
     pub added_mass_ratio: Option<f64>,
     /// Whether it meets the added-mass budget (infeasible points are not simulated).
     pub feasible: bool,
-    /// The run, for feasible points.
-    pub run: Option<RunRecord>,
+    /// Why its ensemble failed (a run refused or stopped): penalised, the tuning went on.
+    pub failed: Option<String>,
+    /// The objective over the seeds, with its parts.
+    pub objective: Option<Estimate>,
+    /// The ensemble's runs, one per seed, for feasible points that ran.
+    pub runs: Vec<RunRecord>,
     /// The earlier evaluation whose design (grain count and box) this one repeats: its run is
     /// reused, not simulated again (x differs, the grain count does not).
     pub reused_from: Option<usize>,
+    /// How far above the noise the difference that justified this evaluation was, in units of
+    /// the noise it was compared with (`None` for the scan and the 2-D search).
+    #[serde(default)]
+    pub above_noise: Option<f64>,
 }
 
 /// How the added-mass budget was applied.
@@ -374,8 +396,10 @@ pub struct TuningOutcome {
     pub objective: Objective,
     /// The added-mass budget, if any.
     pub constraint: Option<MassConstraint>,
-    /// Seed of every evaluation (common random numbers).
+    /// First seed of every evaluation (common random numbers).
     pub seed: u64,
+    /// Seeds of every evaluation (`seed`, `seed + 1`, …).
+    pub seeds: usize,
     /// Every evaluation, in order.
     pub log: Vec<TuneLogEntry>,
     /// Best point.
@@ -384,6 +408,10 @@ pub struct TuningOutcome {
     pub best_value: f64,
     /// Its error.
     pub best_stderr: f64,
+    /// Per variable `[lo, hi]`: the x whose objective is within the noise of the best.
+    pub interval: Vec<(f64, f64)>,
+    /// The noise the interval is judged with (the best evaluation's stated error).
+    pub noise: f64,
     /// Why the tuner stopped.
     pub stopped: String,
     /// The tuner's notes (bound, flat optimum, budget).
@@ -405,14 +433,54 @@ pub struct RobustnessCase {
     pub regime: RegimeSummary,
     /// Whether it stays in the nominal regime.
     pub same_regime: bool,
-    /// The runs (one per robustness seed).
+    /// The runs (one per robustness seed, in parallel).
     pub runs: Vec<RunRecord>,
     /// The objective over those seeds.
     pub objective: Estimate,
     /// Relative change of the objective against the nominal runs of the same seeds.
     pub objective_change: f64,
-    /// Its error (from both runs' errors; the seeds are paired).
+    /// Its stated error: the paired changes' spread between seeds (t-scaled) or their runs'
+    /// own errors, the larger.
     pub objective_change_err: Option<f64>,
+    /// The paired change over the seeds with both parts of its error.
+    pub objective_change_estimate: Estimate,
+}
+
+/// The objective at the optimum from two independent ensembles: the tuning's (on the job's
+/// seeds) and the confirmation's (on fresh seeds). Both errors honest means the difference is
+/// about one combined error or less (about two times in three); the tuning's value was picked
+/// for being the highest, so it tends to lie above.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RerunCheck {
+    /// The tuning's ensemble at the best x.
+    pub tuning: Estimate,
+    /// The confirmatory ensemble on fresh seeds.
+    pub fresh: Estimate,
+    /// `(tuning − fresh) / sqrt(err_tuning² + err_fresh²)`.
+    pub difference_in_errors: Option<f64>,
+    /// The fresh ensemble's plain seed spread `s/√N` over its stated error (≤ 1: the stated
+    /// error covers the spread; it is `1/t(N−1)` when the spread sets it).
+    pub spread_over_stated: Option<f64>,
+}
+
+impl RerunCheck {
+    /// From the tuning's and the fresh ensemble's estimates.
+    pub fn of(tuning: Estimate, fresh: Estimate) -> RerunCheck {
+        let difference_in_errors = match (tuning.err, fresh.err) {
+            (Some(a), Some(b)) if a.hypot(b) > 0.0 => Some((tuning.mean - fresh.mean) / a.hypot(b)),
+            _ => None,
+        };
+        let spread_over_stated = match (fresh.scatter_err, fresh.err) {
+            (Some(s), Some(e)) if e > 0.0 => Some(s / e),
+            _ => None,
+        };
+        RerunCheck {
+            tuning,
+            fresh,
+            difference_in_errors,
+            spread_over_stated,
+        }
+    }
 }
 
 /// Everything the job found.
@@ -439,6 +507,9 @@ pub struct DesignOutcome {
     pub tuning: Option<TuningOutcome>,
     /// Confirmatory runs at the optimum, when tuned.
     pub optimum: Option<PointResult>,
+    /// The optimum's objective on fresh seeds against the tuning's ensemble at the same x: the
+    /// check that a rerun with other beds lands within the stated errors.
+    pub rerun: Option<RerunCheck>,
     /// Which point the robustness runs shift (`optimum` or `operating point`).
     pub robustness_of: String,
     /// Robustness runs.

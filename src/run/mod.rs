@@ -2,11 +2,14 @@
 //! measure, average on towards a tolerance), with progress and observers plugged in from
 //! outside; and the benchmark of the engine.
 pub mod bench;
+mod ensemble;
 mod error;
 mod plan;
 mod point;
 mod record;
+mod steady;
 
+pub use ensemble::{response, run_ensemble, seeds_of, with_seed, Ensemble, SeedErrors, SeedMean};
 pub use error::{MemoryRefusal, OverlapRefusal, RunError, StepBudgetRefusal};
 pub use plan::{
     initial_scene, plan, ResourceEstimate, RunPlan, BYTES_PER_GRAIN, FIELD_SAMPLES_PER_CYCLE,
@@ -17,3 +20,7 @@ pub use point::{
     OVERLAP_WARNING,
 };
 pub use record::{Figures, RunShape, PAPER_SETTLING_TIME};
+pub use steady::{
+    judge, transient_cut, CentreOfMass, Steadiness, TransientCut, TransientTest,
+    COM_SAMPLES_PER_CYCLE, STEADY_COM_TOLERANCE,
+};

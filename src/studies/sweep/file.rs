@@ -21,6 +21,8 @@ struct SweepSpec {
     #[serde(default)]
     overrides: OverridesSpec,
     output: Option<PathBuf>,
+    /// Seeds of every point (fast cooling): an ensemble of independent initial beds.
+    seeds: Option<u64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -84,6 +86,8 @@ pub struct Sweep {
     pub output: PathBuf,
     /// Every point, ordered by frequency (ascending), then amplitude (descending).
     pub points: Vec<Point>,
+    /// Seeds of every point (1: one run; more: an ensemble, fast cooling only).
+    pub seeds: usize,
 }
 
 /// One point of the grid with its design.
@@ -164,6 +168,14 @@ pub fn parse_sweep(text: &str, path: &Path, cli: &Overrides) -> Result<Sweep, Sw
         overrides,
         output,
         points,
+        seeds: 1,
+    })
+    .and_then(|sw| {
+        sw.with_seeds(
+            spec.seeds.unwrap_or(1) as usize,
+            &path.display().to_string(),
+            "seeds",
+        )
     })
 }
 
@@ -481,6 +493,37 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
 }
 
 impl Sweep {
+    /// The sweep with `n ≥ 1` seeds per point (the sweep file's `seeds`, or `--seeds`): each
+    /// point an ensemble of independent initial beds run in parallel, its line the ensemble's
+    /// figures with the error parts (`seeds`, `b_stderr_within`, `b_stderr_seeds`, …). The
+    /// count is part of each point's fingerprint, so a results file of another count is not
+    /// resumed. Slow cooling carries one bed down each chain and takes `n = 1`.
+    pub fn with_seeds(mut self, n: usize, file: &str, field: &str) -> Result<Sweep, SweepError> {
+        let invalid = |reason: String| SweepError::Invalid {
+            file: file.into(),
+            field: field.into(),
+            reason,
+        };
+        if n == 0 {
+            return Err(invalid("0 seeds: give at least 1".into()));
+        }
+        if n > 1 && self.protocol == Protocol::Slow {
+            return Err(invalid(format!(
+                "{n} seeds: slow cooling carries one bed down each chain; run the sweep once per seed \
+                 ([overrides] seed = …) and combine the lines, or use fast cooling"
+            )));
+        }
+        self.seeds = n;
+        for p in &mut self.points {
+            let mut text = p.design.to_resolved_toml();
+            if n > 1 {
+                text.push_str(&format!("\n# seeds = {n}\n"));
+            }
+            p.design_hash = crate::format::fingerprint(text.as_bytes());
+        }
+        Ok(self)
+    }
+
     /// The slow-cooling chains: for each frequency, its points in descending amplitude.
     pub fn chains(&self) -> Vec<Vec<&Point>> {
         let mut chains: Vec<Vec<&Point>> = vec![Vec::new(); self.frequencies.len()];

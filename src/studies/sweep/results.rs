@@ -11,7 +11,7 @@ use super::file::{Point, Sweep};
 use super::{same, Protocol, SweepError, TOOL_VERSION};
 use crate::config::FileError;
 use crate::core::observe::VelocityField;
-use crate::run::{self, Figures};
+use crate::run::{self, Figures, SeedErrors};
 
 /// Whether a point ran.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -86,6 +86,10 @@ pub struct PointRecord {
     /// Why the averaging stopped (`tolerance_met`, `max_cycles`, … or `cycles_avg`).
     #[serde(default)]
     pub stopped_because: Option<String>,
+    /// With `seeds > 1`: the ensemble's error parts (`seeds`, `b_stderr_within`,
+    /// `b_stderr_seeds`, …); the figures above are then the ensemble's. Absent for one seed.
+    #[serde(flatten, default)]
+    pub ensemble: SeedErrors,
 }
 
 /// A cycle-averaged velocity field as stored in a results line: mean grain velocity relative to
@@ -202,7 +206,7 @@ fn fin(x: f64) -> Option<f64> {
 pub(crate) fn record(
     sweep: &Sweep,
     p: &Point,
-    result: Result<(run::RunPlan, run::RunOutput), (Option<run::RunPlan>, String)>,
+    result: Result<(run::RunPlan, run::Ensemble), (Option<run::RunPlan>, String)>,
     started_from: Option<f64>,
     wall_seconds: f64,
 ) -> PointRecord {
@@ -233,15 +237,22 @@ pub(crate) fn record(
         tolerance: d.run.tolerance,
         tolerance_met: None,
         stopped_because: None,
+        ensemble: SeedErrors::default(),
     };
     match result {
-        Ok((_, out)) => {
+        Ok((_, ens)) => {
+            let out = &ens.runs[0];
             let m = &out.measurement;
-            r.figures = Figures::of(&out);
+            r.figures = if ens.runs.len() > 1 {
+                r.ensemble = ens.seed_errors(d);
+                ens.figures()
+            } else {
+                Figures::of(out)
+            };
             r.velocity_field = out.field.as_ref().map(FieldRecord::from_field);
             r.grains = out.grains;
             r.dt = fin(out.timestep.dt);
-            r.steps = Some(out.steps);
+            r.steps = Some(ens.steps());
             r.cycles_avg = m.cycles;
             r.tolerance_met = out.tolerance_met;
             r.stopped_because = Some(out.stopped_because.as_str().to_string());

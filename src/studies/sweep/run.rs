@@ -110,15 +110,41 @@ fn run_point(
     };
     let result = match run::plan(&p.design) {
         Err(e) => Err((None, e.to_string())),
-        Ok(plan) => match run::run(&plan, start, &mut work) {
-            Ok(out) => Ok((plan, out)),
-            Err(e) => Err((Some(plan), e.to_string())),
-        },
+        Ok(plan) if sweep.seeds > 1 => {
+            // An ensemble (fast cooling): the seeds' progress is not forwarded one by one.
+            match run::run_ensemble(&p.design, sweep.seeds, |_| Box::new(())) {
+                Ok(ens) => Ok((plan, ens)),
+                Err(e) => Err((Some(plan), e.to_string())),
+            }
+        }
+        Ok(plan) => {
+            // A slow-cooling point continues the previous point's bed: the drive ramps from
+            // the previous amplitude (same frequency), so the box velocity does not jump.
+            let plan_run = match (&start, started_from) {
+                (Some(_), Some(v)) => plan.continuing(v / p.design.mechanism.omega()),
+                _ => plan.clone(),
+            };
+            let t_run = Instant::now();
+            match run::run(&plan_run, start, &mut work) {
+                Ok(out) => Ok((
+                    plan,
+                    run::Ensemble {
+                        seeds: vec![p.seed()],
+                        runs: vec![out],
+                        wall_seconds: t_run.elapsed().as_secs_f64(),
+                    },
+                )),
+                Err(e) => Err((Some(plan), e.to_string())),
+            }
+        }
     };
     if expected > work.reported {
         progress.advance(expected - work.reported);
     }
-    let scene = result.as_ref().ok().map(|(_, out)| out.final_scene.clone());
+    let scene = result
+        .as_ref()
+        .ok()
+        .map(|(_, ens)| ens.runs[0].final_scene.clone());
     let rec = record(sweep, p, result, started_from, t0.elapsed().as_secs_f64());
     (rec, scene)
 }
