@@ -22,6 +22,7 @@ use granular_damper::core::contact::{contact, PairConstants};
 use granular_damper::core::limits::Limits;
 use granular_damper::core::math::{tangent, Vec2};
 use granular_damper::core::particles::{sphere_mass, Particles};
+use granular_damper::core::plane::Plane;
 use granular_damper::core::scene::Scene;
 use granular_damper::core::simulation::Simulation;
 
@@ -133,7 +134,7 @@ fn co_rotating_pair_feels_no_shear_from_the_contact_function() {
 
         // (a) Contact points co-moving: centre velocities ∓Ω R t̂ with both spins Ω (the pair
         // rolls on itself like two points of one rigid body at the contact arms R): v_rel = 0.
-        let c = contact::<true>(&law, pair, xi, n, t * (-2.0 * omega * R), 2.0 * R * omega);
+        let c = contact::<true, Plane>(&law, pair, xi, n, t * (-2.0 * omega * R), 2.0 * R * omega);
         // |F_S| < 1e-12 F_N: the slip is zero up to the roundoff of t̂·t̂ = 1.
         assert!(
             c.shear.abs() < 1e-12 * f_el,
@@ -143,7 +144,7 @@ fn co_rotating_pair_feels_no_shear_from_the_contact_function() {
         assert!((c.force.dot(&n) - f_el).abs() < 1e-12 * f_el);
 
         // (b) Meshing gears: centres at rest, Ω_i = Ω, Ω_j = −Ω: the surfaces move together.
-        let c = contact::<true>(&law, pair, xi, n, Vec2::zeros(), R * omega + R * -omega);
+        let c = contact::<true, Plane>(&law, pair, xi, n, Vec2::zeros(), R * omega + R * -omega);
         assert_eq!(
             c.shear, 0.0,
             "θ = {theta}: meshing gears feel F_S = {}",
@@ -157,14 +158,15 @@ fn co_rotating_pair_feels_no_shear_from_the_contact_function() {
         // −Ωd + 2RΩ, which cancels to 5e-5 of its terms), and hence ≤ (ξ/2R) of the slip scale.
         let v_i = Vec2::new(-n.y, n.x) * (omega * 0.5 * d);
         let v_j = -v_i;
-        let c = contact::<true>(&law, pair, xi, n, v_i - v_j, R * omega + R * omega);
+        let c = contact::<true, Plane>(&law, pair, xi, n, v_i - v_j, R * omega + R * omega);
         let residue = -law.gamma_s * pair.m_eff * omega * xi;
         assert!(
             (c.shear - residue).abs() < 1e-8 * residue.abs(),
             "θ = {theta}: rigid co-rotation F_S = {}, expected the O(ξ) residue {residue}",
             c.shear
         );
-        let wrong_sign = contact::<true>(&law, pair, xi, n, v_i - v_j, R * omega - R * omega);
+        let wrong_sign =
+            contact::<true, Plane>(&law, pair, xi, n, v_i - v_j, R * omega - R * omega);
         assert!(
             c.shear.abs() < 0.01 * wrong_sign.shear.abs(),
             "θ = {theta}: {} vs {}",
@@ -394,7 +396,7 @@ fn shear_never_increases_slip_in_contact_function() {
         let xi = 1e-4 * (1.0 + rnd());
         let dv = Vec2::new(rnd(), rnd());
         let spin = rnd();
-        let c = contact::<true>(&law, pair, xi, n, dv, spin);
+        let c = contact::<true, Plane>(&law, pair, xi, n, dv, spin);
         let v_rel = dv.dot(&tangent(n)) + spin;
         let f_n = c.force.dot(&n);
         assert!(c.shear * v_rel <= 0.0);

@@ -1,9 +1,13 @@
 //! The contact law of one contact (README "Model"; paper Eqs. 1–3): geometry in, force and
 //! dissipated power out. Grain–grain and grain–wall contacts both go through [`contact`]; a
-//! flat wall is a partner of infinite radius and mass (`R_eff = R_i`, `m_eff = m_i`).
+//! flat wall is a partner of infinite radius and mass (`R_eff = R_i`, `m_eff = m_i`). The law
+//! is written once for both dimensions: the normal part is scalar, the tangential kinematics
+//! (slip, shear direction, torque) come from the [`Space`].
 
 use super::material::ContactLaw;
-use super::math::{tangent, Vec2};
+use super::math::Vector;
+use super::plane::Plane;
+use super::space::Space;
 
 /// The pair constants of a contact, fixed while the pair exists.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,11 +40,13 @@ impl PairConstants {
 
 /// What one contact exerts and dissipates at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactForce {
+pub struct ContactForce<S: Space = Plane> {
     /// Force on grain `i` [N] (the partner feels the opposite).
-    pub force: Vec2,
-    /// Signed shear force `F_S` along `t̂` [N]; the torque on each partner is `F_S R`.
-    pub shear: f64,
+    pub force: S::Vector,
+    /// The shear force: in 2D the signed `F_S` along `t̂` [N], the torque on each partner is
+    /// `F_S R`; in 3D the tangential force `F_t` on `i` [N], the torques `−R n̂ × F_t`
+    /// ([`Space::torque_per_radius`]).
+    pub shear: S::Shear,
     /// Power dissipated by the normal damping term [W], ≥ 0.
     pub power_normal: f64,
     /// Power dissipated by the shear force [W], ≥ 0.
@@ -53,19 +59,20 @@ pub struct ContactForce {
 ///
 /// * `xi` — compression `ξ > 0` [m]; `n` — unit normal from the partner to grain `i`;
 /// * `dv` — `v_i − v_j` [m/s] (the wall's velocity for a wall);
-/// * `spin` — `R_i Ω_i + R_j Ω_j` [m/s] (0 for the partner if it is a wall).
+/// * `spin` — `R_i ω_i + R_j ω_j` [m/s] (no partner term if it is a wall).
 ///
-/// `ξ' = −dv·n̂` and `v_rel = dv·t̂ + spin` (paper Eq. 3, with `t̂ = (n_y, −n_x)`).
-/// `SHEAR = false` skips the tangential law for frictionless scenes.
+/// `ξ' = −dv·n̂`. 2D: `v_rel = dv·t̂ + spin` (paper Eq. 3, with `t̂ = (n_y, −n_x)`); 3D: the
+/// tangential part `v_t` of `v_s = dv − spin × n̂` (physics.md §7), and the shear acts along
+/// `−v_t`. `SHEAR = false` skips the tangential law for frictionless scenes.
 #[inline(always)]
-pub fn contact<const SHEAR: bool>(
+pub fn contact<const SHEAR: bool, S: Space>(
     law: &ContactLaw,
     pair: PairConstants,
     xi: f64,
-    n: Vec2,
-    dv: Vec2,
-    spin: f64,
-) -> ContactForce {
+    n: S::Vector,
+    dv: S::Vector,
+    spin: S::Spin,
+) -> ContactForce<S> {
     let sqrt_xi = xi.sqrt();
     let xi_dot = -dv.dot(&n);
     // Paper Eq. 1: F_N = Y* sqrt(R_eff) ((2/3) ξ^{3/2} + a sqrt(ξ) ξ').
@@ -78,22 +85,22 @@ pub fn contact<const SHEAR: bool>(
     let power_normal = (f_n - f_elastic) * xi_dot;
     let elastic_energy = 0.4 * f_elastic * xi;
     if SHEAR {
-        let t = tangent(n);
-        let v_rel = dv.dot(&t) + spin;
+        let slip = S::slip(n, dv, spin);
+        let speed = S::slip_speed(&slip);
         // Paper Eq. 2: viscous shear, capped by Coulomb friction; opposes the slip.
-        let magnitude = (law.gamma_s * pair.m_eff * v_rel.abs()).min(law.mu * f_n);
-        let shear = -magnitude.copysign(v_rel);
+        let magnitude = (law.gamma_s * pair.m_eff * speed).min(law.mu * f_n);
+        let (tangential, shear) = S::shear(&slip, magnitude);
         ContactForce {
-            force: n * f_n + t * shear,
+            force: n * f_n + tangential,
             shear,
             power_normal,
-            power_shear: magnitude * v_rel.abs(),
+            power_shear: magnitude * speed,
             elastic_energy,
         }
     } else {
         ContactForce {
             force: n * f_n,
-            shear: 0.0,
+            shear: S::no_shear(),
             power_normal,
             power_shear: 0.0,
             elastic_energy,

@@ -74,10 +74,19 @@ pub enum CoreError {
         /// Largest grain diameter [m].
         diameter: f64,
     },
+    /// The 3D box is narrower than one grain.
+    #[error("the box width {width} m is narrower than one grain diameter ({diameter:.4} m)")]
+    BoxTooNarrow {
+        /// Inner box width [m].
+        width: f64,
+        /// Largest grain diameter [m].
+        diameter: f64,
+    },
     /// The grains do not fit the box when scattered for the start.
     #[error(
-        "{grains} grains of radius up to {r_max:.4} m do not fit a {length} m × {height} m box when scattered for the \
-         start (room for {room} on a loose lattice): use fewer grains or a larger box"
+        "{grains} grains of radius up to {r_max:.4} m do not fit a {length} m × {}{height} m box when scattered for the \
+         start (room for {room} on a loose lattice): use fewer grains or a larger box",
+        width.map_or(String::new(), |w| format!("{w} m × "))
     )]
     BedDoesNotFit {
         /// Grains asked for.
@@ -86,6 +95,8 @@ pub enum CoreError {
         r_max: f64,
         /// Inner box length [m].
         length: f64,
+        /// Inner box width [m] (3D).
+        width: Option<f64>,
         /// Inner box height [m].
         height: f64,
         /// Grains that fit.
@@ -121,12 +132,17 @@ pub enum Instability {
         limit: f64,
     },
     /// A grain is outside the box.
-    #[error("the grain left the box (at x = {x:.4} m, y = {y:.4} m)")]
+    #[error(
+        "the grain left the box (at x = {x:.4} m, y = {y:.4} m{})",
+        z.map_or(String::new(), |z| format!(", z = {z:.4} m"))
+    )]
     LeftBox {
         /// Lab-frame x [m].
         x: f64,
         /// Height [m].
         y: f64,
+        /// Depth [m] (3D).
+        z: Option<f64>,
     },
     /// The grains gained more energy than the walls put in.
     #[error(

@@ -1,12 +1,14 @@
 //! THE force pass: every grain–grain pair of the neighbour list and every grain–wall contact
 //! go through the same law ([`contact`]). It also sums what the measurements need (dissipated
 //! power by channel, power injected by the walls, elastic energy, largest overlap), so a
-//! measurement costs no second pass.
+//! measurement costs no second pass. Written once for both dimensions (see [`super::space`]).
 
 use super::contact::{contact, PairConstants};
 use super::material::ContactLaw;
-use super::math::Vec2;
+use super::math::{Spin, Vector};
 use super::neighbors::Pair;
+use super::plane::Plane;
+use super::space::Space;
 
 /// Sums over one force evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -38,6 +40,23 @@ impl ForceSums {
     pub fn dissipated(&self) -> f64 {
         self.normal_grain + self.shear_grain + self.normal_wall + self.shear_wall
     }
+
+    /// Adds the sums of another part of the same force pass (the parallel pass adds its chunks
+    /// in a fixed order, so the result is reproducible).
+    pub fn merge(&mut self, other: &ForceSums) {
+        self.normal_grain += other.normal_grain;
+        self.shear_grain += other.shear_grain;
+        self.normal_wall += other.normal_wall;
+        self.shear_wall += other.shear_wall;
+        self.wall_power += other.wall_power;
+        self.elastic_energy += other.elastic_energy;
+        if other.max_overlap_ratio > self.max_overlap_ratio {
+            self.max_overlap_ratio = other.max_overlap_ratio;
+            self.max_overlap_grain = other.max_overlap_grain;
+        }
+        self.grain_contacts += other.grain_contacts;
+        self.wall_contacts += other.wall_contacts;
+    }
 }
 
 /// The walls as the force pass sees them at one instant (lab frame).
@@ -47,6 +66,8 @@ pub struct WallState {
     pub left: f64,
     /// Inner length [m].
     pub length: f64,
+    /// Inner width [m]: the back wall is at `z = width`, the front wall at `z = 0` (3D only).
+    pub width: f64,
     /// Lid height [m] (unused for an open box).
     pub lid: f64,
     /// Box velocity (horizontal) [m/s].
@@ -54,17 +75,19 @@ pub struct WallState {
 }
 
 /// Read-only inputs of the force pass.
-pub struct ForceInput<'a> {
+pub struct ForceInput<'a, S: Space = Plane> {
     /// Grain–grain law.
     pub grain_law: &'a ContactLaw,
     /// Grain–wall law.
     pub wall_law: &'a ContactLaw,
+    /// The front and back walls' law (3D; the wall law unless the box gives its own).
+    pub front_back_law: &'a ContactLaw,
     /// Positions [m].
-    pub pos: &'a [Vec2],
+    pub pos: &'a [S::Vector],
     /// Velocities at which the forces are evaluated [m/s].
-    pub vel: &'a [Vec2],
+    pub vel: &'a [S::Vector],
     /// Angular velocities at which the forces are evaluated [rad/s].
-    pub omega: &'a [f64],
+    pub omega: &'a [S::Spin],
     /// Radii [m].
     pub radius: &'a [f64],
     /// Constants of each grain against a wall.
@@ -77,115 +100,138 @@ pub struct ForceInput<'a> {
 
 /// Computes forces and torques into `force` and `torque` (overwritten).
 /// `SHEAR = false`: no tangential force and no torque. `LID = false`: no lid test.
-pub fn force_pass<const SHEAR: bool, const LID: bool>(
-    input: &ForceInput<'_>,
-    force: &mut [Vec2],
-    torque: &mut [f64],
+pub fn force_pass<S: Space, const SHEAR: bool, const LID: bool>(
+    input: &ForceInput<'_, S>,
+    force: &mut [S::Vector],
+    torque: &mut [S::Spin],
 ) -> ForceSums {
-    force.fill(Vec2::zeros());
+    force.fill(S::Vector::zeros());
     if SHEAR {
-        torque.fill(0.0);
+        torque.fill(S::Spin::zero());
     }
     let mut sums = ForceSums::default();
-    let (pos, vel, omega, radius) = (input.pos, input.vel, input.omega, input.radius);
-
+    let radius = input.radius;
     for pair in input.pairs {
-        let (i, j) = (pair.i as usize, pair.j as usize);
-        let d = pos[i] - pos[j];
-        let dist2 = d.norm_squared();
-        if dist2 >= pair.r_sum * pair.r_sum {
-            continue;
-        }
-        let dist = dist2.sqrt();
-        let n = d / dist;
-        let xi = pair.r_sum - dist;
-        let spin = if SHEAR {
-            radius[i] * omega[i] + radius[j] * omega[j]
-        } else {
-            0.0
-        };
-        let c = contact::<SHEAR>(
-            input.grain_law,
-            pair.constants,
-            xi,
-            n,
-            vel[i] - vel[j],
-            spin,
-        );
-        force[i] += c.force;
-        force[j] -= c.force;
-        if SHEAR {
-            torque[i] += c.shear * radius[i];
-            torque[j] += c.shear * radius[j];
-        }
-        sums.normal_grain += c.power_normal;
-        sums.shear_grain += c.power_shear;
-        sums.elastic_energy += c.elastic_energy;
-        sums.grain_contacts += 1;
-        let ratio = xi / radius[i].min(radius[j]);
-        if ratio > sums.max_overlap_ratio {
-            sums.max_overlap_ratio = ratio;
-            sums.max_overlap_grain = pair.i;
-        }
-    }
-
-    let w = input.walls;
-    let wall_vel = Vec2::new(w.velocity, 0.0);
-    let right = w.left + w.length;
-    let mut wall_fx = 0.0;
-    let n = pos.len();
-    let (vel, omega, radius, constants) = (
-        &vel[..n],
-        &omega[..n],
-        &radius[..n],
-        &input.wall_constants[..n],
-    );
-    let (force, torque) = (&mut force[..n], &mut torque[..]);
-    for i in 0..n {
-        let (p, r) = (pos[i], radius[i]);
-        // Most grains touch no wall: one combined test skips them.
-        let clear = p.x - w.left > r && right - p.x > r && p.y > r && (!LID || w.lid - p.y > r);
-        if clear {
-            continue;
-        }
-        // Each wall: (compression, inward normal). At most two walls touch a grain at once.
-        let walls = [
-            (r - (p.x - w.left), Vec2::new(1.0, 0.0)),
-            (r - (right - p.x), Vec2::new(-1.0, 0.0)),
-            (r - p.y, Vec2::new(0.0, 1.0)),
-            (
-                if LID { r - (w.lid - p.y) } else { -1.0 },
-                Vec2::new(0.0, -1.0),
-            ),
-        ];
-        for (xi, normal) in walls {
-            if xi <= 0.0 {
-                continue;
-            }
-            let spin = if SHEAR { r * omega[i] } else { 0.0 };
-            let c = contact::<SHEAR>(
-                input.wall_law,
-                constants[i],
-                xi,
-                normal,
-                vel[i] - wall_vel,
-                spin,
-            );
-            force[i] += c.force;
+        if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            force[i] += f;
+            force[j] -= f;
             if SHEAR {
-                torque[i] += c.shear * r;
-            }
-            wall_fx += c.force.x;
-            sums.normal_wall += c.power_normal;
-            sums.shear_wall += c.power_shear;
-            sums.elastic_energy += c.elastic_energy;
-            sums.wall_contacts += 1;
-            if xi > sums.max_overlap_ratio * r {
-                sums.max_overlap_ratio = xi / r;
-                sums.max_overlap_grain = i as u32;
+                torque[i] += arm * radius[i];
+                torque[j] += arm * radius[j];
             }
         }
     }
-    sums.wall_power = wall_fx * w.velocity;
+    let n = input.pos.len();
+    let force = &mut force[..n];
+    let mut wall_fx = 0.0;
+    let mut no_torque = S::Spin::zero();
+    for i in 0..n {
+        let t = if SHEAR {
+            &mut torque[i]
+        } else {
+            &mut no_torque
+        };
+        wall_terms::<S, SHEAR, LID>(input, i, &mut force[i], t, &mut sums, &mut wall_fx);
+    }
+    sums.wall_power = wall_fx * input.walls.velocity;
     sums
+}
+
+/// The contact of one candidate pair, if it touches: the force on `i` and the torque per unit
+/// radius on either grain; its dissipation, energy and overlap go into `sums`.
+#[inline(always)]
+pub(crate) fn pair_contact<S: Space, const SHEAR: bool>(
+    input: &ForceInput<'_, S>,
+    pair: &Pair,
+    sums: &mut ForceSums,
+) -> Option<(S::Vector, S::Spin)> {
+    let (pos, vel, omega, radius) = (input.pos, input.vel, input.omega, input.radius);
+    let (i, j) = (pair.i as usize, pair.j as usize);
+    let d = pos[i] - pos[j];
+    let dist2 = d.norm_squared();
+    if dist2 >= pair.r_sum * pair.r_sum {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    let n = d / dist;
+    let xi = pair.r_sum - dist;
+    let spin = if SHEAR {
+        omega[i] * radius[i] + omega[j] * radius[j]
+    } else {
+        S::Spin::zero()
+    };
+    let c = contact::<SHEAR, S>(
+        input.grain_law,
+        pair.constants,
+        xi,
+        n,
+        vel[i] - vel[j],
+        spin,
+    );
+    sums.normal_grain += c.power_normal;
+    sums.shear_grain += c.power_shear;
+    sums.elastic_energy += c.elastic_energy;
+    sums.grain_contacts += 1;
+    let ratio = xi / radius[i].min(radius[j]);
+    if ratio > sums.max_overlap_ratio {
+        sums.max_overlap_ratio = ratio;
+        sums.max_overlap_grain = pair.i;
+    }
+    let arm = if SHEAR {
+        S::torque_per_radius(n, c.shear)
+    } else {
+        S::Spin::zero()
+    };
+    Some((c.force, arm))
+}
+
+/// The wall contacts of grain `i`: adds their force and torque to `force` and `torque`, the
+/// walls' force along `x` to `wall_fx` [N], and their dissipation, energy and overlap to `sums`.
+#[inline(always)]
+pub(crate) fn wall_terms<S: Space, const SHEAR: bool, const LID: bool>(
+    input: &ForceInput<'_, S>,
+    i: usize,
+    force: &mut S::Vector,
+    torque: &mut S::Spin,
+    sums: &mut ForceSums,
+    wall_fx: &mut f64,
+) {
+    let w = &input.walls;
+    let (p, r) = (input.pos[i], input.radius[i]);
+    let Some(walls) = S::touching_walls::<LID>(w, p, r) else {
+        return;
+    };
+    let wall_vel = S::Vector::along_x(w.velocity);
+    for (xi, normal, front_back) in walls {
+        if xi <= 0.0 {
+            continue;
+        }
+        let spin = if SHEAR {
+            input.omega[i] * r
+        } else {
+            S::Spin::zero()
+        };
+        let (law, constants) = if front_back {
+            let law = input.front_back_law;
+            let m = input.wall_constants[i].m_eff;
+            (law, PairConstants::wall(law, r, m))
+        } else {
+            (input.wall_law, input.wall_constants[i])
+        };
+        let c = contact::<SHEAR, S>(law, constants, xi, normal, input.vel[i] - wall_vel, spin);
+        *force += c.force;
+        if SHEAR {
+            *torque += S::torque_per_radius(normal, c.shear) * r;
+        }
+        *wall_fx += c.force.x();
+        sums.normal_wall += c.power_normal;
+        sums.shear_wall += c.power_shear;
+        sums.elastic_energy += c.elastic_energy;
+        sums.wall_contacts += 1;
+        if xi > sums.max_overlap_ratio * r {
+            sums.max_overlap_ratio = xi / r;
+            sums.max_overlap_grain = i as u32;
+        }
+    }
 }

@@ -1,11 +1,195 @@
-//! Small vector helpers on nalgebra's 2-vectors.
+//! Small vector helpers on nalgebra's 2- and 3-vectors, and the [`Vector`] and [`Spin`] traits
+//! through which the dimension-generic core does arithmetic (see [`super::space`]).
+
+use std::fmt::Debug;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
 /// A 2D vector [m, m/s or N, by context].
 pub type Vec2 = nalgebra::Vector2<f64>;
+
+/// A 3D vector [m, m/s, N, rad/s or N m, by context]; `y` is up, `x` the shaking direction and
+/// `z` the depth of the box.
+pub type Vec3 = nalgebra::Vector3<f64>;
 
 /// The tangent `t̂ = (n_y, −n_x)` of a contact with normal `n̂` (physics convention of the
 /// README "Model": with it both torques are `+F_S R`).
 #[inline(always)]
 pub fn tangent(n: Vec2) -> Vec2 {
     Vec2::new(n.y, -n.x)
+}
+
+/// What the core needs of a position, velocity or force vector. Each method forwards to
+/// nalgebra, so generic code does exactly the floating-point operations the 2D code did.
+pub trait Vector:
+    Copy
+    + Debug
+    + PartialEq
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+{
+    /// The zero vector.
+    fn zeros() -> Self;
+    /// `(x, 0, …)`: a velocity along the shaking direction.
+    fn along_x(x: f64) -> Self;
+    /// Scalar product.
+    fn dot(&self, other: &Self) -> f64;
+    /// `|v|²`.
+    fn norm_squared(&self) -> f64;
+    /// Component along the shaking direction.
+    fn x(&self) -> f64;
+    /// Height (component along `y`, against gravity).
+    fn height(&self) -> f64;
+    /// The height, for writing.
+    fn height_mut(&mut self) -> &mut f64;
+    /// Depth (component along `z`; `None` in 2D).
+    fn depth(&self) -> Option<f64>;
+    /// Whether every component is finite.
+    fn is_finite(&self) -> bool;
+    /// The part in the plane of motion `(x, y)`: the velocity field's view (identity in 2D).
+    fn in_plane(&self) -> Vec2;
+}
+
+impl Vector for Vec2 {
+    #[inline(always)]
+    fn zeros() -> Self {
+        Vec2::zeros()
+    }
+    #[inline(always)]
+    fn along_x(x: f64) -> Self {
+        Vec2::new(x, 0.0)
+    }
+    #[inline(always)]
+    fn dot(&self, other: &Self) -> f64 {
+        nalgebra::Matrix::dot(self, other)
+    }
+    #[inline(always)]
+    fn norm_squared(&self) -> f64 {
+        nalgebra::Matrix::norm_squared(self)
+    }
+    #[inline(always)]
+    fn x(&self) -> f64 {
+        self.x
+    }
+    #[inline(always)]
+    fn height(&self) -> f64 {
+        self.y
+    }
+    #[inline(always)]
+    fn height_mut(&mut self) -> &mut f64 {
+        &mut self.y
+    }
+    #[inline(always)]
+    fn depth(&self) -> Option<f64> {
+        None
+    }
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite()
+    }
+    #[inline(always)]
+    fn in_plane(&self) -> Vec2 {
+        *self
+    }
+}
+
+impl Vector for Vec3 {
+    #[inline(always)]
+    fn zeros() -> Self {
+        Vec3::zeros()
+    }
+    #[inline(always)]
+    fn along_x(x: f64) -> Self {
+        Vec3::new(x, 0.0, 0.0)
+    }
+    #[inline(always)]
+    fn dot(&self, other: &Self) -> f64 {
+        nalgebra::Matrix::dot(self, other)
+    }
+    #[inline(always)]
+    fn norm_squared(&self) -> f64 {
+        nalgebra::Matrix::norm_squared(self)
+    }
+    #[inline(always)]
+    fn x(&self) -> f64 {
+        self.x
+    }
+    #[inline(always)]
+    fn height(&self) -> f64 {
+        self.y
+    }
+    #[inline(always)]
+    fn height_mut(&mut self) -> &mut f64 {
+        &mut self.y
+    }
+    #[inline(always)]
+    fn depth(&self) -> Option<f64> {
+        Some(self.z)
+    }
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+    }
+    #[inline(always)]
+    fn in_plane(&self) -> Vec2 {
+        Vec2::new(self.x, self.y)
+    }
+}
+
+/// What the core needs of an angular velocity or a torque: a scalar about `z` in 2D
+/// (counter-clockwise positive), a vector in 3D.
+pub trait Spin:
+    Copy
+    + Debug
+    + PartialEq
+    + Send
+    + Sync
+    + 'static
+    + Add<Output = Self>
+    + Mul<f64, Output = Self>
+    + AddAssign
+{
+    /// No spin.
+    fn zero() -> Self;
+    /// Scalar product (`Ω₁Ω₂` in 2D): `(ω k)·ω` is the rotational energy term `k ω²`.
+    fn dot(&self, other: &Self) -> f64;
+    /// Whether every component is finite.
+    fn is_finite(&self) -> bool;
+}
+
+impl Spin for f64 {
+    #[inline(always)]
+    fn zero() -> Self {
+        0.0
+    }
+    #[inline(always)]
+    fn dot(&self, other: &Self) -> f64 {
+        self * other
+    }
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        f64::is_finite(*self)
+    }
+}
+
+impl Spin for Vec3 {
+    #[inline(always)]
+    fn zero() -> Self {
+        Vec3::zeros()
+    }
+    #[inline(always)]
+    fn dot(&self, other: &Self) -> f64 {
+        nalgebra::Matrix::dot(self, other)
+    }
+    #[inline(always)]
+    fn is_finite(&self) -> bool {
+        Vector::is_finite(self)
+    }
 }

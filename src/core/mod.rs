@@ -16,10 +16,13 @@ pub mod measure;
 pub mod neighbors;
 pub mod observe;
 pub mod particles;
+pub mod plane;
 pub mod record;
 pub mod restitution;
 pub mod scene;
 pub mod simulation;
+pub mod space;
 pub mod timestep;
+pub mod volume;
 
 pub use error::CoreError;

@@ -1,12 +1,15 @@
 //! Neighbour search: a Verlet list with a skin, built from sorted cell bins in O(N log N)
 //! (nearly sorted input sorts in about O(N)), with no grid array, so a domain that is
 //! unbounded upwards (open box, grains flying metres high) costs nothing extra.
-//! A brute-force pair search is kept as the test oracle.
+//! A brute-force pair search is kept as the test oracle. The cell keys and the stencil of
+//! neighbouring cells come from the [`Space`] (rows in 2D, rows and layers in 3D).
 
 use super::contact::PairConstants;
 use super::material::ContactLaw;
-use super::math::Vec2;
+use super::math::Vector;
 use super::particles::Particles;
+use super::plane::Plane;
+use super::space::{Space, MAX_STENCIL_ROWS};
 
 /// A candidate pair with its constants, fixed between rebuilds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,20 +33,20 @@ pub struct Pair {
 /// `P − C` and `k` grow about linearly with the skin, so the best skin is near
 /// `s·sqrt(c N / (k (P − C)))`. A dense bed keeps a thin skin, a gas of fast grains a thick one.
 #[derive(Debug, Clone)]
-pub struct NeighborList {
+pub struct NeighborList<S: Space = Plane> {
     skin: f64,
     skin_min: f64,
     skin_max: f64,
     steps_since_build: u64,
     pairs: Vec<Pair>,
     keys: Vec<(u64, u32)>,
-    reference: Vec<Vec2>,
+    reference: Vec<S::Vector>,
     /// Upper bound of the largest displacement since the last build [m].
     displacement_bound: f64,
     builds: u64,
 }
 
-impl NeighborList {
+impl<S: Space> NeighborList<S> {
     /// An empty list with the given initial `skin` [m], adapted within `[skin/6, 6 skin]`;
     /// storage for `n` grains is reserved.
     pub fn new(skin: f64, n: usize) -> Self {
@@ -67,7 +70,7 @@ impl NeighborList {
     }
 
     /// The grains in cell order after the last build (a permutation of `0..N`): row by row,
-    /// left to right. Re-sorting the grains in this order keeps neighbours close in memory.
+    /// left to right (in 3D rows front to back within layers bottom up). Re-sorting the grains in this order keeps neighbours close in memory.
     pub fn cell_order(&self, out: &mut Vec<u32>) {
         out.clear();
         out.extend(self.keys.iter().map(|k| k.1));
@@ -75,7 +78,7 @@ impl NeighborList {
 
     /// After the grains were re-sorted into [`cell_order`](Self::cell_order): renumbers the
     /// stored order to match and rebuilds the pairs with the new indices.
-    pub fn rebuild_after_reorder(&mut self, particles: &Particles, law: &ContactLaw) {
+    pub fn rebuild_after_reorder(&mut self, particles: &Particles<S>, law: &ContactLaw) {
         for (k, slot) in self.keys.iter_mut().enumerate() {
             slot.1 = k as u32;
         }
@@ -97,7 +100,7 @@ impl NeighborList {
     pub fn memory_bytes(&self) -> usize {
         self.pairs.capacity() * std::mem::size_of::<Pair>()
             + self.keys.capacity() * 16
-            + self.reference.capacity() * 16
+            + self.reference.capacity() * std::mem::size_of::<S::Vector>()
     }
 
     /// Records that no grain moved farther than `max_step` [m] in the last step, and
@@ -107,7 +110,7 @@ impl NeighborList {
     #[inline]
     pub fn update(
         &mut self,
-        particles: &Particles,
+        particles: &Particles<S>,
         law: &ContactLaw,
         max_step: f64,
         contacts: u32,
@@ -122,7 +125,7 @@ impl NeighborList {
                 .pos
                 .iter()
                 .zip(&self.reference)
-                .map(|(p, r)| (p - r).norm_squared())
+                .map(|(p, r)| (*p - *r).norm_squared())
                 .fold(0.0, f64::max)
                 .sqrt();
             if exact <= 0.5 * self.skin {
@@ -148,7 +151,7 @@ impl NeighborList {
     }
 
     /// Rebuilds the list from the current positions.
-    pub fn build(&mut self, particles: &Particles, law: &ContactLaw) {
+    pub fn build(&mut self, particles: &Particles<S>, law: &ContactLaw) {
         self.builds += 1;
         self.steps_since_build = 0;
         self.pairs.clear();
@@ -159,21 +162,26 @@ impl NeighborList {
         if n < 2 {
             return;
         }
+        let grid = self.sort_keys(particles);
+        let stencil = S::stencil(&grid);
+        collect_pairs(
+            &self.keys,
+            0..n,
+            &stencil,
+            self.skin,
+            particles,
+            law,
+            &mut self.pairs,
+        );
+    }
+
+    /// Sorts the grains by cell key (the keys of the current positions); returns the grid.
+    fn sort_keys(&mut self, particles: &Particles<S>) -> S::Grid {
+        let n = particles.len();
         let r_max = particles.radius.iter().copied().fold(0.0, f64::max);
         let cell = 2.0 * r_max + self.skin;
-        let (mut x_min, mut x_max, mut y_min) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
-        for p in &particles.pos {
-            x_min = x_min.min(p.x);
-            x_max = x_max.max(p.x);
-            y_min = y_min.min(p.y);
-        }
-        // One padding column on each side: the stencil below never wraps into another row.
-        let nx = ((x_max - x_min) / cell) as u64 + 3;
-        let key = |p: &Vec2| {
-            let cx = ((p.x - x_min) / cell) as u64 + 1;
-            let cy = ((p.y - y_min) / cell) as u64;
-            cy * nx + cx
-        };
+        let grid = S::grid(&particles.pos, cell);
+        let key = |p: &S::Vector| S::cell_key(&grid, p);
         if self.keys.len() == n {
             // The previous order is nearly sorted for the new keys: insertion sort is about
             // O(N) then; fall back to a full sort if it would take long.
@@ -194,23 +202,46 @@ impl NeighborList {
             );
             self.keys.sort_unstable();
         }
-        let (keys, pairs, skin) = (&self.keys, &mut self.pairs, self.skin);
-        let mut upper = 0;
-        for a in 0..n {
-            let (key, i) = keys[a];
-            // Same row: the rest of this cell and the cell to the right.
-            let mut b = a + 1;
-            while b < n && keys[b].0 <= key + 1 {
-                consider(pairs, skin, particles, law, i, keys[b].1);
-                b += 1;
+        grid
+    }
+}
+
+/// The candidate pairs of the grains at sorted positions `range` of `keys` (the cell-sorted
+/// `(key, grain)` list of all grains), appended to `pairs` in a fixed order: for each grain,
+/// the rest of its cell and the next cell of its row, then each stencil row ahead.
+fn collect_pairs<S: Space>(
+    keys: &[(u64, u32)],
+    range: std::ops::Range<usize>,
+    stencil: &S::Stencil,
+    skin: f64,
+    particles: &Particles<S>,
+    law: &ContactLaw,
+    pairs: &mut Vec<Pair>,
+) {
+    let n = keys.len();
+    // Where each stencil row's run starts in `keys`: monotone in the grain's key.
+    let mut cursor = [0usize; MAX_STENCIL_ROWS];
+    if let Some(&(first, _)) = keys.get(range.start) {
+        for (c, &offset) in cursor.iter_mut().zip(stencil.as_ref()) {
+            *c = keys.partition_point(|k| k.0 < first + offset);
+        }
+    }
+    for a in range {
+        let (key, i) = keys[a];
+        // Same row: the rest of this cell and the cell to the right.
+        let mut b = a + 1;
+        while b < n && keys[b].0 <= key + 1 {
+            consider(pairs, skin, particles, law, i, keys[b].1);
+            b += 1;
+        }
+        // Other rows: three contiguous cells each (keys are contiguous along a row).
+        for (upper, &offset) in cursor.iter_mut().zip(stencil.as_ref()) {
+            let lo = key + offset;
+            while *upper < n && keys[*upper].0 < lo {
+                *upper += 1;
             }
-            // Row above: the three cells over this one (keys are contiguous).
-            let lo = key + nx - 1;
-            while upper < n && keys[upper].0 < lo {
-                upper += 1;
-            }
-            let mut b = upper;
-            while b < n && keys[b].0 <= key + nx + 1 {
+            let mut b = *upper;
+            while b < n && keys[b].0 <= lo + 2 {
                 consider(pairs, skin, particles, law, i, keys[b].1);
                 b += 1;
             }
@@ -240,10 +271,10 @@ fn insertion_sort_bounded(v: &mut [(u64, u32)], budget: usize) -> bool {
 
 /// Adds `(i, j)` to `pairs` if they are within `R_i + R_j + skin`.
 #[inline]
-fn consider(
+fn consider<S: Space>(
     pairs: &mut Vec<Pair>,
     skin: f64,
-    particles: &Particles,
+    particles: &Particles<S>,
     law: &ContactLaw,
     i: u32,
     j: u32,
@@ -272,7 +303,7 @@ fn consider(
 
 /// All pairs in contact (`|r_i − r_j| < R_i + R_j`), by checking every pair: the oracle the
 /// cell list is tested against. Pairs come as `(min, max)` indices, sorted.
-pub fn brute_force_contacts(particles: &Particles) -> Vec<(u32, u32)> {
+pub fn brute_force_contacts<S: Space>(particles: &Particles<S>) -> Vec<(u32, u32)> {
     let mut out = Vec::new();
     for i in 0..particles.len() {
         for j in i + 1..particles.len() {
@@ -286,7 +317,10 @@ pub fn brute_force_contacts(particles: &Particles) -> Vec<(u32, u32)> {
 }
 
 /// The pairs of `list` actually in contact now, as sorted `(min, max)` indices.
-pub fn list_contacts(list: &NeighborList, particles: &Particles) -> Vec<(u32, u32)> {
+pub fn list_contacts<S: Space>(
+    list: &NeighborList<S>,
+    particles: &Particles<S>,
+) -> Vec<(u32, u32)> {
     let mut out: Vec<(u32, u32)> = list
         .pairs()
         .iter()

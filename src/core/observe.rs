@@ -1,24 +1,26 @@
 //! Observers see every step and may stop the run with an error. Measurements are observers; a
-//! scene that asks for none pays for none.
+//! scene that asks for none pays for none. The observers here serve both dimensions.
 
 use super::error::CoreError;
-use super::math::Vec2;
+use super::math::{Vec2, Vector};
+use super::plane::Plane;
 use super::record::StepRecord;
 use super::scene::Scene;
+use super::space::Space;
 
-/// Sees each step's state and record.
-pub trait Observer {
+/// Sees each step's state and record (of a 2D scene unless `S` says otherwise).
+pub trait Observer<S: Space = Plane> {
     /// Called after every step.
-    fn observe(&mut self, _scene: &Scene, _record: &StepRecord) -> Result<(), CoreError> {
+    fn observe(&mut self, _scene: &Scene<S>, _record: &StepRecord) -> Result<(), CoreError> {
         Ok(())
     }
 }
 
-impl Observer for () {}
+impl<S: Space> Observer<S> for () {}
 
 /// Two observers in turn.
-impl<A: Observer, B: Observer> Observer for (A, B) {
-    fn observe(&mut self, scene: &Scene, record: &StepRecord) -> Result<(), CoreError> {
+impl<S: Space, A: Observer<S>, B: Observer<S>> Observer<S> for (A, B) {
+    fn observe(&mut self, scene: &Scene<S>, record: &StepRecord) -> Result<(), CoreError> {
         self.0.observe(scene, record)?;
         self.1.observe(scene, record)
     }
@@ -106,8 +108,8 @@ impl CycleRecorder {
     }
 }
 
-impl Observer for CycleRecorder {
-    fn observe(&mut self, _scene: &Scene, record: &StepRecord) -> Result<(), CoreError> {
+impl<S: Space> Observer<S> for CycleRecorder {
+    fn observe(&mut self, _scene: &Scene<S>, record: &StepRecord) -> Result<(), CoreError> {
         let half = 0.5 * self.dt;
         let c = &mut self.current;
         c.add_half_step(&self.previous, half);
@@ -130,7 +132,8 @@ impl Observer for CycleRecorder {
 }
 
 /// Cycle-averaged velocity field in the box frame on a `columns × rows` grid over
-/// `[0, L] × [0, height]`: mass-weighted mean velocity of the grains relative to the box.
+/// `[0, L] × [0, height]`: mass-weighted mean velocity of the grains relative to the box. In 3D
+/// each cell spans the box's depth: the field is the depth average of `(v_x, v_y)`.
 #[derive(Debug, Clone)]
 pub struct VelocityField {
     /// Columns of the grid.
@@ -207,17 +210,17 @@ impl VelocityField {
     }
 }
 
-impl Observer for VelocityField {
-    fn observe(&mut self, scene: &Scene, record: &StepRecord) -> Result<(), CoreError> {
+impl<S: Space> Observer<S> for VelocityField {
+    fn observe(&mut self, scene: &Scene<S>, record: &StepRecord) -> Result<(), CoreError> {
         if !scene.step.is_multiple_of(self.every) {
             return Ok(());
         }
         self.samples += 1;
         let p = &scene.particles;
-        let vb = Vec2::new(record.box_velocity, 0.0);
+        let vb = S::Vector::along_x(record.box_velocity);
         for i in 0..p.len() {
-            let xb = p.pos[i].x - record.box_position;
-            let y = p.pos[i].y;
+            let xb = p.pos[i].x() - record.box_position;
+            let y = p.pos[i].height();
             if !(0.0..self.length).contains(&xb) || !(0.0..self.height).contains(&y) {
                 continue;
             }
@@ -225,15 +228,15 @@ impl Observer for VelocityField {
             let r = ((y / self.height * self.rows as f64) as usize).min(self.rows - 1);
             let k = r * self.columns + c;
             self.mass[k] += p.mass[i];
-            self.momentum[k] += (p.vel[i] - vb) * p.mass[i];
+            self.momentum[k] += (p.vel[i] - vb).in_plane() * p.mass[i];
         }
         Ok(())
     }
 }
 
 /// An observer borrowed mutably is an observer.
-impl<O: Observer + ?Sized> Observer for &mut O {
-    fn observe(&mut self, scene: &Scene, record: &StepRecord) -> Result<(), CoreError> {
+impl<S: Space, O: Observer<S> + ?Sized> Observer<S> for &mut O {
+    fn observe(&mut self, scene: &Scene<S>, record: &StepRecord) -> Result<(), CoreError> {
         (**self).observe(scene, record)
     }
 }

@@ -1,16 +1,19 @@
 //! Grain state as columns (struct of arrays): the force pass reads `pos` while it writes forces.
 
-use super::math::Vec2;
+use super::math::Spin;
+use super::plane::Plane;
+use super::space::Space;
 
-/// The grains: spheres moving in the plane. Index `i` is the same grain in every column.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Particles {
+/// The grains: spheres, moving in the plane (2D, the default) or in space (3D). Index `i` is
+/// the same grain in every column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Particles<S: Space = Plane> {
     /// Centre positions in the lab frame [m].
-    pub pos: Vec<Vec2>,
+    pub pos: Vec<S::Vector>,
     /// Velocities in the lab frame [m/s].
-    pub vel: Vec<Vec2>,
-    /// Counter-clockwise angular velocities [rad/s].
-    pub omega: Vec<f64>,
+    pub vel: Vec<S::Vector>,
+    /// Angular velocities [rad/s]: counter-clockwise about `z` in 2D, vectors in 3D.
+    pub omega: Vec<S::Spin>,
     /// Radii [m].
     pub radius: Vec<f64>,
     /// Masses [kg].
@@ -24,7 +27,29 @@ pub struct Particles {
     pub id: Vec<u32>,
 }
 
-impl Particles {
+/// `Particles::default()` is the empty 2D set (written without a type, as before the core
+/// became generic); [`Particles::new`] is the empty set of any space.
+impl Default for Particles<Plane> {
+    fn default() -> Self {
+        Particles::new()
+    }
+}
+
+impl<S: Space> Particles<S> {
+    /// No grains.
+    pub fn new() -> Self {
+        Particles {
+            pos: Vec::new(),
+            vel: Vec::new(),
+            omega: Vec::new(),
+            radius: Vec::new(),
+            mass: Vec::new(),
+            inv_mass: Vec::new(),
+            inv_inertia: Vec::new(),
+            id: Vec::new(),
+        }
+    }
+
     /// Number of grains.
     pub fn len(&self) -> usize {
         self.pos.len()
@@ -36,11 +61,11 @@ impl Particles {
     }
 
     /// Adds a solid sphere of `radius` [m] and `density` [kg/m³].
-    pub fn push_sphere(&mut self, pos: Vec2, vel: Vec2, radius: f64, density: f64) {
+    pub fn push_sphere(&mut self, pos: S::Vector, vel: S::Vector, radius: f64, density: f64) {
         let mass = sphere_mass(radius, density);
         self.pos.push(pos);
         self.vel.push(vel);
-        self.omega.push(0.0);
+        self.omega.push(S::Spin::zero());
         self.radius.push(radius);
         self.mass.push(mass);
         self.inv_mass.push(1.0 / mass);
@@ -50,10 +75,10 @@ impl Particles {
 
     /// Reorders every column so that grain `k` becomes the former grain `order[k]`.
     /// `order` must be a permutation of `0..len`; `scratch` buffers avoid allocation.
-    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<S>) {
         permute_column(&mut self.pos, order, &mut scratch.vectors);
         permute_column(&mut self.vel, order, &mut scratch.vectors);
-        permute_column(&mut self.omega, order, &mut scratch.scalars);
+        permute_column(&mut self.omega, order, &mut scratch.spins);
         permute_column(&mut self.radius, order, &mut scratch.scalars);
         permute_column(&mut self.mass, order, &mut scratch.scalars);
         permute_column(&mut self.inv_mass, order, &mut scratch.scalars);
@@ -68,10 +93,9 @@ impl Particles {
 
     /// Heap memory held by the columns [bytes].
     pub fn memory_bytes(&self) -> usize {
-        self.pos.capacity() * 16
-            + self.vel.capacity() * 16
-            + (self.omega.capacity()
-                + self.radius.capacity()
+        (self.pos.capacity() + self.vel.capacity()) * std::mem::size_of::<S::Vector>()
+            + self.omega.capacity() * std::mem::size_of::<S::Spin>()
+            + (self.radius.capacity()
                 + self.mass.capacity()
                 + self.inv_mass.capacity()
                 + self.inv_inertia.capacity())
@@ -86,24 +110,33 @@ pub fn sphere_mass(radius: f64, density: f64) -> f64 {
 }
 
 /// Scratch buffers for [`Particles::permute`] and the workspace columns permuted with it.
-#[derive(Debug, Clone, Default)]
-pub struct PermuteScratch {
+#[derive(Debug, Clone)]
+pub struct PermuteScratch<S: Space = Plane> {
     /// For vector columns.
-    pub vectors: Vec<Vec2>,
+    pub vectors: Vec<S::Vector>,
+    /// For spin columns.
+    pub spins: Vec<S::Spin>,
     /// For scalar columns.
     pub scalars: Vec<f64>,
     /// For id columns.
     pub ids: Vec<u32>,
 }
 
-impl PermuteScratch {
+impl<S: Space> PermuteScratch<S> {
     /// Buffers for `n` grains.
     pub fn with_capacity(n: usize) -> Self {
         PermuteScratch {
             vectors: Vec::with_capacity(n),
+            spins: Vec::with_capacity(n),
             scalars: Vec::with_capacity(n),
             ids: Vec::with_capacity(n),
         }
+    }
+}
+
+impl<S: Space> Default for PermuteScratch<S> {
+    fn default() -> Self {
+        Self::with_capacity(0)
     }
 }
 

@@ -4,18 +4,23 @@
 //! forces depend on velocity (damping, shear), so they are evaluated at the predicted velocity
 //! `v(t) + dt·a(t)`, which is second-order accurate, rather than at the lagging half-step one.
 //! Each step also advances the energy ledger (trapezoid rule), which guards the run: energy may
-//! only change by what the walls inject minus what the contacts dissipate.
+//! only change by what the walls inject minus what the contacts dissipate. One implementation
+//! for both dimensions (`Simulation` is 2D, `Simulation<Volume>` 3D; see [`super::space`]).
 
 use super::contact::PairConstants;
+use super::container::BoxShape;
 use super::error::{CoreError, Instability};
 use super::forces::{force_pass, ForceInput, ForceSums, WallState};
 use super::limits::Limits;
-use super::math::Vec2;
+use super::material::ContactLaw;
+use super::math::{Spin, Vector};
 use super::neighbors::NeighborList;
 use super::observe::Observer;
 use super::particles::{permute_column, PermuteScratch};
+use super::plane::Plane;
 use super::record::StepRecord;
 use super::scene::{Model, Scene};
+use super::space::Space;
 
 /// Grains from which the columns are re-sorted into cell order now and then: below it the whole
 /// state sits in the cache anyway (and small test scenes keep their grain indices).
@@ -44,19 +49,28 @@ pub struct Features {
 }
 
 /// One time step compiled for one set of [`Features`].
-type StepFn = fn(&mut Simulation, &mut Scene) -> Result<(), CoreError>;
+type StepFn<S> = fn(&mut Simulation<S>, &mut Scene<S>) -> Result<(), CoreError>;
 /// The force pass compiled for one set of [`Features`].
-type ForceFn = fn(&ForceInput<'_>, &mut [Vec2], &mut [f64]) -> ForceSums;
+type ForceFn<S> =
+    fn(&ForceInput<'_, S>, &mut [<S as Space>::Vector], &mut [<S as Space>::Spin]) -> ForceSums;
 
 /// The step and force pass compiled for a scene's [`Features`] (lean scenes: only the terms a
 /// scene needs are in its loops). Chosen once, in [`Simulation::new`], one feature at a time.
-#[derive(Debug, Clone, Copy)]
-struct Kernels {
-    step: StepFn,
-    forces: ForceFn,
+#[derive(Debug)]
+struct Kernels<S: Space> {
+    step: StepFn<S>,
+    forces: ForceFn<S>,
 }
 
-impl Kernels {
+impl<S: Space> Clone for Kernels<S> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<S: Space> Copy for Kernels<S> {}
+
+impl<S: Space> Kernels<S> {
     fn new(f: Features) -> Self {
         if f.shear {
             Self::with_shear::<true>(f)
@@ -76,40 +90,46 @@ impl Kernels {
     fn with_lid<const SHEAR: bool, const LID: bool>(f: Features) -> Self {
         Kernels {
             step: if f.gravity {
-                Simulation::step_with::<SHEAR, LID, true>
+                Simulation::<S>::step_with::<SHEAR, LID, true>
             } else {
-                Simulation::step_with::<SHEAR, LID, false>
+                Simulation::<S>::step_with::<SHEAR, LID, false>
             },
-            forces: force_pass::<SHEAR, LID>,
+            forces: force_pass::<S, SHEAR, LID>,
         }
     }
 }
 
 /// Steps a scene: the model, the time step, and scratch space reused by every step.
 #[derive(Debug, Clone)]
-pub struct Simulation {
-    model: Model,
+pub struct Simulation<S: Space = Plane> {
+    model: Model<S>,
+    front_back_law: ContactLaw,
     dt: f64,
     features: Features,
-    kernels: Kernels,
+    kernels: Kernels<S>,
     limits: Limits,
-    force: Vec<Vec2>,
-    torque: Vec<f64>,
-    vel_pred: Vec<Vec2>,
-    omega_pred: Vec<f64>,
+    force: Vec<S::Vector>,
+    torque: Vec<S::Spin>,
+    vel_pred: Vec<S::Vector>,
+    omega_pred: Vec<S::Spin>,
     wall_constants: Vec<PairConstants>,
-    neighbors: NeighborList,
+    neighbors: NeighborList<S>,
     order: Vec<u32>,
-    scratch: PermuteScratch,
+    scratch: PermuteScratch<S>,
     wall_scratch: Vec<PairConstants>,
     total_mass: f64,
     last: StepRecord,
     ledger: Ledger,
 }
 
-impl Simulation {
+impl<S: Space> Simulation<S> {
     /// Prepares to step `scene` with time step `dt` [s]; evaluates the forces at its time.
-    pub fn new(model: Model, dt: f64, scene: &Scene, limits: Limits) -> Result<Self, CoreError> {
+    pub fn new(
+        model: Model<S>,
+        dt: f64,
+        scene: &Scene<S>,
+        limits: Limits,
+    ) -> Result<Self, CoreError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(CoreError::InvalidTimeStep { dt });
         }
@@ -118,7 +138,7 @@ impl Simulation {
         let r_min = p.radius.iter().copied().fold(f64::INFINITY, f64::min);
         let features = Features {
             shear: model.has_shear(),
-            lid: model.container.height.is_some(),
+            lid: model.container.height().is_some(),
             gravity: model.gravity != 0.0,
         };
         let wall_constants = (0..n)
@@ -127,12 +147,13 @@ impl Simulation {
         let skin = if n > 0 { 0.3 * r_min } else { 0.0 };
         let mut sim = Simulation {
             model,
+            front_back_law: model.front_back_law(),
             dt,
             features,
             kernels: Kernels::new(features),
             limits,
-            force: vec![Vec2::zeros(); n],
-            torque: vec![0.0; n],
+            force: vec![S::Vector::zeros(); n],
+            torque: vec![S::Spin::zero(); n],
             vel_pred: p.vel.clone(),
             omega_pred: p.omega.clone(),
             wall_constants,
@@ -157,7 +178,7 @@ impl Simulation {
                 .pos
                 .iter()
                 .zip(&p.mass)
-                .map(|(x, m)| m * model.gravity * x.y)
+                .map(|(x, m)| m * model.gravity * x.height())
                 .sum(),
             sum_mv2_box,
             box_velocity: model.drive.velocity(scene.time),
@@ -174,7 +195,7 @@ impl Simulation {
     }
 
     /// The model.
-    pub fn model(&self) -> &Model {
+    pub fn model(&self) -> &Model<S> {
         &self.model
     }
 
@@ -194,24 +215,22 @@ impl Simulation {
     }
 
     /// The neighbour list (for tests and diagnostics).
-    pub fn neighbors(&self) -> &NeighborList {
+    pub fn neighbors(&self) -> &NeighborList<S> {
         &self.neighbors
     }
 
     /// Heap memory of the workspace [bytes] (the scene's own columns not included).
     pub fn memory_bytes(&self) -> usize {
-        self.force.capacity() * 16
-            + self.torque.capacity() * 8
-            + self.vel_pred.capacity() * 16
-            + self.omega_pred.capacity() * 8
+        (self.force.capacity() + self.vel_pred.capacity()) * std::mem::size_of::<S::Vector>()
+            + (self.torque.capacity() + self.omega_pred.capacity()) * std::mem::size_of::<S::Spin>()
             + self.wall_constants.capacity() * std::mem::size_of::<PairConstants>()
             + self.neighbors.memory_bytes()
     }
 
     /// Advances `scene` by `steps` steps, handing each record to `observer`.
-    pub fn run<O: Observer + ?Sized>(
+    pub fn run<O: Observer<S> + ?Sized>(
         &mut self,
-        scene: &mut Scene,
+        scene: &mut Scene<S>,
         steps: u64,
         observer: &mut O,
     ) -> Result<(), CoreError> {
@@ -223,7 +242,7 @@ impl Simulation {
     }
 
     /// One time step.
-    pub fn step(&mut self, scene: &mut Scene) -> Result<&StepRecord, CoreError> {
+    pub fn step(&mut self, scene: &mut Scene<S>) -> Result<&StepRecord, CoreError> {
         (self.kernels.step)(self, scene)?;
         Ok(&self.last)
     }
@@ -232,7 +251,7 @@ impl Simulation {
     /// lid test), `GRAVITY` (the gravity term).
     fn step_with<const SHEAR: bool, const LID: bool, const GRAVITY: bool>(
         &mut self,
-        scene: &mut Scene,
+        scene: &mut Scene<S>,
     ) -> Result<(), CoreError> {
         let dt = self.dt;
         let half = 0.5 * dt;
@@ -249,7 +268,7 @@ impl Simulation {
             for i in 0..n {
                 let mut a = force[i] * inv_mass[i];
                 if GRAVITY {
-                    a.y -= g;
+                    *a.height_mut() -= g;
                 }
                 let v0 = vel[i];
                 let vh = v0 + a * half;
@@ -258,7 +277,7 @@ impl Simulation {
                 pos[i] += vh * dt;
                 max_v2 = max_v2.max(vh.norm_squared());
                 if GRAVITY {
-                    potential += mass[i] * g * pos[i].y;
+                    potential += mass[i] * g * pos[i].height();
                 }
             }
             if SHEAR {
@@ -294,6 +313,7 @@ impl Simulation {
         let input = ForceInput {
             grain_law: &self.model.grain_law,
             wall_law: &self.model.wall_law,
+            front_back_law: &self.front_back_law,
             pos: &p.pos,
             vel: if n > 0 { &self.vel_pred } else { &p.vel },
             omega: &self.omega_pred,
@@ -302,7 +322,7 @@ impl Simulation {
             pairs: self.neighbors.pairs(),
             walls,
         };
-        let sums = force_pass::<SHEAR, LID>(&input, &mut self.force, &mut self.torque);
+        let sums = force_pass::<S, SHEAR, LID>(&input, &mut self.force, &mut self.torque);
         // Stage 2: half kick with the new forces; energies on the way.
         let mut sum_mv2 = 0.0;
         let mut sum_mvx = 0.0;
@@ -313,13 +333,13 @@ impl Simulation {
             for i in 0..n {
                 let mut a = force[i] * inv_mass[i];
                 if GRAVITY {
-                    a.y -= g;
+                    *a.height_mut() -= g;
                 }
                 let v = vel[i] + a * half;
                 vel[i] = v;
                 let m = mass[i];
                 sum_mv2 += m * v.norm_squared();
-                sum_mvx += m * v.x;
+                sum_mvx += m * v.x();
             }
             if SHEAR {
                 let (torque, inv_inertia, radius) =
@@ -328,7 +348,8 @@ impl Simulation {
                 for i in 0..n {
                     let w = omega[i] + torque[i] * inv_inertia[i] * half;
                     omega[i] = w;
-                    sum_iw2 += 0.4 * mass[i] * radius[i] * radius[i] * w * w;
+                    // (k ω)·ω = k ω² with k = (2/5) m R² (the 2D order of operations).
+                    sum_iw2 += (w * (0.4 * mass[i] * radius[i] * radius[i])).dot(&w);
                 }
             }
         }
@@ -354,12 +375,12 @@ impl Simulation {
     }
 
     /// Re-sorts the grains (and the per-grain workspace) into cell order for memory locality.
-    fn reorder(&mut self, scene: &mut Scene) {
+    fn reorder(&mut self, scene: &mut Scene<S>) {
         self.neighbors.cell_order(&mut self.order);
         let p = &mut scene.particles;
         p.permute(&self.order, &mut self.scratch);
         permute_column(&mut self.force, &self.order, &mut self.scratch.vectors);
-        permute_column(&mut self.torque, &self.order, &mut self.scratch.scalars);
+        permute_column(&mut self.torque, &self.order, &mut self.scratch.spins);
         permute_column(
             &mut self.wall_constants,
             &self.order,
@@ -370,22 +391,22 @@ impl Simulation {
     }
 
     fn walls(&self, t: f64) -> WallState {
-        WallState {
-            left: self.model.drive.position(t),
-            length: self.model.container.length,
-            lid: self.model.container.height.unwrap_or(f64::INFINITY),
-            velocity: self.model.drive.velocity(t),
-        }
+        S::walls(
+            &self.model.container,
+            self.model.drive.position(t),
+            self.model.drive.velocity(t),
+        )
     }
 
     /// Force pass at the scene's current state with `vel_pred = vel` (initialisation).
-    fn forces(&mut self, scene: &Scene) -> ForceSums {
+    fn forces(&mut self, scene: &Scene<S>) -> ForceSums {
         let p = &scene.particles;
         self.vel_pred.copy_from_slice(&p.vel);
         self.omega_pred.copy_from_slice(&p.omega);
         let input = ForceInput {
             grain_law: &self.model.grain_law,
             wall_law: &self.model.wall_law,
+            front_back_law: &self.front_back_law,
             pos: &p.pos,
             vel: &self.vel_pred,
             omega: &self.omega_pred,
@@ -397,15 +418,15 @@ impl Simulation {
         (self.kernels.forces)(&input, &mut self.force, &mut self.torque)
     }
 
-    fn kinetic(&self, scene: &Scene, vb: f64) -> (f64, f64, f64) {
+    fn kinetic(&self, scene: &Scene<S>, vb: f64) -> (f64, f64, f64) {
         let p = &scene.particles;
         let mut k = 0.0;
         let mut r = 0.0;
         let mut kb = 0.0;
         for i in 0..p.len() {
             k += 0.5 * p.mass[i] * p.vel[i].norm_squared();
-            r += 0.5 * 0.4 * p.mass[i] * p.radius[i].powi(2) * p.omega[i].powi(2);
-            kb += p.mass[i] * (p.vel[i] - Vec2::new(vb, 0.0)).norm_squared();
+            r += 0.5 * 0.4 * p.mass[i] * p.radius[i].powi(2) * p.omega[i].dot(&p.omega[i]);
+            kb += p.mass[i] * (p.vel[i] - S::Vector::along_x(vb)).norm_squared();
         }
         (k, r, kb)
     }
@@ -419,17 +440,15 @@ impl Simulation {
         self.ledger.steps += 1;
     }
 
-    fn check(&mut self, scene: &Scene, record: &StepRecord) -> Result<(), CoreError> {
+    fn check(&mut self, scene: &Scene<S>, record: &StepRecord) -> Result<(), CoreError> {
         let energy = record.energy();
         if !energy.is_finite() {
             let p = &scene.particles;
             let grain = (0..p.len())
                 .find(|&i| {
-                    !(p.pos[i].x.is_finite()
-                        && p.pos[i].y.is_finite()
-                        && p.vel[i].x.is_finite()
-                        && p.vel[i].y.is_finite()
-                        && p.omega[i].is_finite())
+                    !(Vector::is_finite(&p.pos[i])
+                        && Vector::is_finite(&p.vel[i])
+                        && Spin::is_finite(&p.omega[i]))
                 })
                 .unwrap_or(0);
             return Err(self.unstable(scene, grain, Instability::NotFinite));
@@ -479,24 +498,25 @@ impl Simulation {
     }
 
     /// After a neighbour rebuild: every grain is still inside the box.
-    fn check_inside(&self, scene: &Scene) -> Result<(), CoreError> {
+    fn check_inside(&self, scene: &Scene<S>) -> Result<(), CoreError> {
         let w = self.walls(scene.time);
         let p = &scene.particles;
         for i in 0..p.len() {
             let (x, r) = (p.pos[i], p.radius[i]);
-            let outside = x.x < w.left - r
-                || x.x > w.left + w.length + r
-                || x.y < -r
-                || (self.features.lid && x.y > w.lid + r);
-            if outside {
-                return Err(self.unstable(scene, i, Instability::LeftBox { x: x.x, y: x.y }));
+            if S::outside(&w, x, r, self.features.lid) {
+                let cause = Instability::LeftBox {
+                    x: x.x(),
+                    y: x.height(),
+                    z: x.depth(),
+                };
+                return Err(self.unstable(scene, i, cause));
             }
         }
         Ok(())
     }
 
     /// The error for grain at column `index` (named by its stable id).
-    fn unstable(&self, scene: &Scene, index: usize, cause: Instability) -> CoreError {
+    fn unstable(&self, scene: &Scene<S>, index: usize, cause: Instability) -> CoreError {
         let grain = scene
             .particles
             .id
