@@ -41,6 +41,12 @@ pub enum CoreError {
         /// The step given [s].
         dt: f64,
     },
+    /// A thread count of zero.
+    #[error("the thread count must be at least 1 (got {threads})")]
+    InvalidThreads {
+        /// Threads asked for.
+        threads: usize,
+    },
     /// Too few steps per contact were asked for.
     #[error(
         "{steps_per_contact} steps per contact are too few: at least {MIN_STEPS_PER_CONTACT} are needed for a stable, \

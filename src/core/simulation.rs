@@ -25,6 +25,9 @@ use super::space::Space;
 /// Grains from which the columns are re-sorted into cell order now and then: below it the whole
 /// state sits in the cache anyway (and small test scenes keep their grain indices).
 pub const REORDER_MIN_GRAINS: usize = 4096;
+/// Grains from which a simulation with more than one thread steps in parallel; below it the
+/// serial path runs (small scenes stay bit-identical whatever the thread count).
+pub const PARALLEL_MIN_GRAINS: usize = 10_000;
 /// Re-sort every this many neighbour rebuilds.
 pub const REORDER_EVERY_BUILDS: u64 = 16;
 
@@ -120,6 +123,7 @@ pub struct Simulation<S: Space = Plane> {
     total_mass: f64,
     last: StepRecord,
     ledger: Ledger,
+    threads: usize,
 }
 
 impl<S: Space> Simulation<S> {
@@ -164,6 +168,7 @@ impl<S: Space> Simulation<S> {
             total_mass: p.total_mass(),
             last: StepRecord::default(),
             ledger: Ledger::default(),
+            threads: 1,
         };
         sim.neighbors.build(p, &model.grain_law);
         let sums = sim.forces(scene);
@@ -187,6 +192,23 @@ impl<S: Space> Simulation<S> {
         sim.check(scene, &sim.last.clone())?;
         sim.ledger.energy_start = sim.last.energy();
         Ok(sim)
+    }
+
+    /// Runs the large-scene parts of each step on `threads` threads (a rayon pool the simulation
+    /// owns; 1: serial, the default). From [`PARALLEL_MIN_GRAINS`] grains on the force pass and
+    /// the integration are split into `threads` fixed chunks whose sums are added in a fixed
+    /// order, so a run is reproducible for a given thread count.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), CoreError> {
+        if threads == 0 {
+            return Err(CoreError::InvalidThreads { threads });
+        }
+        self.threads = threads;
+        Ok(())
+    }
+
+    /// Threads the large-scene parts of each step use.
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// The time step [s].
