@@ -47,6 +47,12 @@ pub enum CoreError {
         /// Threads asked for.
         threads: usize,
     },
+    /// The thread pool could not be built.
+    #[error("could not start the threads: {reason}")]
+    ThreadPool {
+        /// Why, in words.
+        reason: String,
+    },
     /// Too few steps per contact were asked for.
     #[error(
         "{steps_per_contact} steps per contact are too few: at least {MIN_STEPS_PER_CONTACT} are needed for a stable, \

@@ -24,6 +24,18 @@ pub struct Pair {
     pub constants: PairConstants,
 }
 
+/// The candidate pairs of one chunk of the cell-sorted grains (parallel stepping), with the
+/// range of grain indices they touch.
+#[derive(Debug, Clone, Default)]
+pub struct PairChunk {
+    /// The pairs, in the serial order of their grains.
+    pub pairs: Vec<Pair>,
+    /// Lowest grain index any pair touches.
+    pub lo: usize,
+    /// One past the highest grain index any pair touches (`lo` if there are no pairs).
+    pub hi: usize,
+}
+
 /// Verlet neighbour list: every pair closer than `R_i + R_j + skin` at the last build.
 /// Valid while no grain has moved more than `skin / 2` since then.
 ///
@@ -39,6 +51,8 @@ pub struct NeighborList<S: Space = Plane> {
     skin_max: f64,
     steps_since_build: u64,
     pairs: Vec<Pair>,
+    /// The pairs in chunks instead (parallel stepping; empty when serial).
+    chunks: Vec<PairChunk>,
     keys: Vec<(u64, u32)>,
     reference: Vec<S::Vector>,
     /// Upper bound of the largest displacement since the last build [m].
@@ -56,6 +70,7 @@ impl<S: Space> NeighborList<S> {
             skin_max: 6.0 * skin,
             steps_since_build: 0,
             pairs: Vec::with_capacity(4 * n + 16),
+            chunks: Vec::new(),
             keys: Vec::with_capacity(n),
             reference: Vec::with_capacity(n),
             displacement_bound: f64::INFINITY,
@@ -63,10 +78,46 @@ impl<S: Space> NeighborList<S> {
         }
     }
 
-    /// The candidate pairs.
+    /// The candidate pairs of a serial list (empty when the pairs come in chunks).
     #[inline]
     pub fn pairs(&self) -> &[Pair] {
         &self.pairs
+    }
+
+    /// The candidate pairs in chunks (parallel stepping; empty when serial).
+    #[inline]
+    pub fn pair_chunks(&self) -> &[PairChunk] {
+        &self.chunks
+    }
+
+    /// Every candidate pair, serial or chunked.
+    pub fn all_pairs(&self) -> impl Iterator<Item = &Pair> {
+        self.pairs
+            .iter()
+            .chain(self.chunks.iter().flat_map(|c| c.pairs.iter()))
+    }
+
+    /// Number of candidate pairs.
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len() + self.chunks.iter().map(|c| c.pairs.len()).sum::<usize>()
+    }
+
+    /// Builds the pairs in `chunks` chunks of the cell-sorted grains (`chunks ≤ 1`: one serial
+    /// list); a change empties the list, so the next [`update`](Self::update) rebuilds it. A
+    /// chunked list is built on the current rayon pool.
+    pub fn set_chunks(&mut self, chunks: usize) {
+        let chunks = if chunks > 1 { chunks } else { 0 };
+        if chunks == self.chunks.len() {
+            return;
+        }
+        self.chunks = vec![PairChunk::default(); chunks];
+        self.pairs = Vec::with_capacity(if chunks == 0 {
+            self.keys.len() * 4 + 16
+        } else {
+            0
+        });
+        self.reference.clear();
+        self.displacement_bound = f64::INFINITY;
     }
 
     /// The grains in cell order after the last build (a permutation of `0..N`): row by row,
@@ -98,7 +149,13 @@ impl<S: Space> NeighborList<S> {
 
     /// Heap memory held [bytes].
     pub fn memory_bytes(&self) -> usize {
-        self.pairs.capacity() * std::mem::size_of::<Pair>()
+        (self.pairs.capacity()
+            + self
+                .chunks
+                .iter()
+                .map(|c| c.pairs.capacity())
+                .sum::<usize>())
+            * std::mem::size_of::<Pair>()
             + self.keys.capacity() * 16
             + self.reference.capacity() * std::mem::size_of::<S::Vector>()
     }
@@ -121,13 +178,25 @@ impl<S: Space> NeighborList<S> {
             return false;
         }
         if self.reference.len() == particles.len() {
-            let exact = particles
-                .pos
-                .iter()
-                .zip(&self.reference)
-                .map(|(p, r)| (*p - *r).norm_squared())
-                .fold(0.0, f64::max)
-                .sqrt();
+            let moved = |(p, r): (&S::Vector, &S::Vector)| (*p - *r).norm_squared();
+            let exact = if self.chunks.is_empty() {
+                particles
+                    .pos
+                    .iter()
+                    .zip(&self.reference)
+                    .map(moved)
+                    .fold(0.0, f64::max)
+            } else {
+                // The largest of exact values: the same whatever the order.
+                use rayon::prelude::*;
+                particles
+                    .pos
+                    .par_iter()
+                    .zip(&self.reference)
+                    .map(moved)
+                    .reduce(|| 0.0, f64::max)
+            }
+            .sqrt();
             if exact <= 0.5 * self.skin {
                 self.displacement_bound = exact;
                 return false;
@@ -143,7 +212,7 @@ impl<S: Space> NeighborList<S> {
 
     fn adapt_skin(&mut self, n: usize, contacts: u32) {
         let k = self.steps_since_build.max(1) as f64;
-        let spare = (self.pairs.len() as f64 - contacts as f64).max(1.0);
+        let spare = (self.pair_count() as f64 - contacts as f64).max(1.0);
         let factor = (Self::REBUILD_COST * n as f64 / (k * spare))
             .sqrt()
             .clamp(0.7, 1.4);
@@ -164,15 +233,42 @@ impl<S: Space> NeighborList<S> {
         }
         let grid = self.sort_keys(particles);
         let stencil = S::stencil(&grid);
-        collect_pairs(
-            &self.keys,
-            0..n,
-            &stencil,
-            self.skin,
-            particles,
-            law,
-            &mut self.pairs,
-        );
+        if self.chunks.is_empty() {
+            collect_pairs(
+                &self.keys,
+                0..n,
+                &stencil,
+                self.skin,
+                particles,
+                law,
+                &mut self.pairs,
+            );
+            return;
+        }
+        // Chunk k: the grains at sorted positions [n k / T, n (k + 1) / T).
+        use rayon::prelude::*;
+        let (keys, skin, count) = (&self.keys, self.skin, self.chunks.len());
+        self.chunks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, chunk)| {
+                chunk.pairs.clear();
+                let range = n * k / count..n * (k + 1) / count;
+                collect_pairs(
+                    keys,
+                    range,
+                    &stencil,
+                    skin,
+                    particles,
+                    law,
+                    &mut chunk.pairs,
+                );
+                let (lo, hi) = chunk.pairs.iter().fold((usize::MAX, 0), |(lo, hi), p| {
+                    let (a, b) = (p.i.min(p.j) as usize, p.i.max(p.j) as usize);
+                    (lo.min(a), hi.max(b + 1))
+                });
+                (chunk.lo, chunk.hi) = if lo < hi { (lo, hi) } else { (0, 0) };
+            });
     }
 
     /// Sorts the grains by cell key (the keys of the current positions); returns the grid.
@@ -185,11 +281,24 @@ impl<S: Space> NeighborList<S> {
         if self.keys.len() == n {
             // The previous order is nearly sorted for the new keys: insertion sort is about
             // O(N) then; fall back to a full sort if it would take long.
-            for slot in self.keys.iter_mut() {
-                slot.0 = key(&particles.pos[slot.1 as usize]);
+            if self.chunks.is_empty() {
+                for slot in self.keys.iter_mut() {
+                    slot.0 = key(&particles.pos[slot.1 as usize]);
+                }
+            } else {
+                use rayon::prelude::*;
+                self.keys
+                    .par_iter_mut()
+                    .for_each(|slot| slot.0 = key(&particles.pos[slot.1 as usize]));
             }
             if !insertion_sort_bounded(&mut self.keys, 8 * n) {
-                self.keys.sort_unstable();
+                // (key, grain) pairs are distinct: any sort gives the same order.
+                if self.chunks.is_empty() {
+                    self.keys.sort_unstable();
+                } else {
+                    use rayon::prelude::*;
+                    self.keys.par_sort_unstable();
+                }
             }
         } else {
             self.keys.clear();
@@ -322,8 +431,7 @@ pub fn list_contacts<S: Space>(
     particles: &Particles<S>,
 ) -> Vec<(u32, u32)> {
     let mut out: Vec<(u32, u32)> = list
-        .pairs()
-        .iter()
+        .all_pairs()
         .filter(|p| {
             (particles.pos[p.i as usize] - particles.pos[p.j as usize]).norm_squared()
                 < p.r_sum * p.r_sum

@@ -11,16 +11,20 @@ use super::contact::PairConstants;
 use super::container::BoxShape;
 use super::error::{CoreError, Instability};
 use super::forces::{force_pass, ForceInput, ForceSums, WallState};
+use super::integrator::{Drift, Kick, KickSums};
 use super::limits::Limits;
 use super::material::ContactLaw;
 use super::math::{Spin, Vector};
 use super::neighbors::NeighborList;
 use super::observe::Observer;
+use super::parallel::{force_pass_parallel, split_run, ChunkForces};
 use super::particles::{permute_column, PermuteScratch};
 use super::plane::Plane;
 use super::record::StepRecord;
 use super::scene::{Model, Scene};
 use super::space::Space;
+use rayon::ThreadPool;
+use std::sync::Arc;
 
 /// Grains from which the columns are re-sorted into cell order now and then: below it the whole
 /// state sits in the cache anyway (and small test scenes keep their grain indices).
@@ -74,28 +78,38 @@ impl<S: Space> Clone for Kernels<S> {
 impl<S: Space> Copy for Kernels<S> {}
 
 impl<S: Space> Kernels<S> {
-    fn new(f: Features) -> Self {
+    fn new(f: Features, parallel: bool) -> Self {
         if f.shear {
-            Self::with_shear::<true>(f)
+            Self::with_shear::<true>(f, parallel)
         } else {
-            Self::with_shear::<false>(f)
+            Self::with_shear::<false>(f, parallel)
         }
     }
 
-    fn with_shear<const SHEAR: bool>(f: Features) -> Self {
+    fn with_shear<const SHEAR: bool>(f: Features, parallel: bool) -> Self {
         if f.lid {
-            Self::with_lid::<SHEAR, true>(f)
+            Self::with_lid::<SHEAR, true>(f, parallel)
         } else {
-            Self::with_lid::<SHEAR, false>(f)
+            Self::with_lid::<SHEAR, false>(f, parallel)
         }
     }
 
-    fn with_lid<const SHEAR: bool, const LID: bool>(f: Features) -> Self {
+    fn with_lid<const SHEAR: bool, const LID: bool>(f: Features, parallel: bool) -> Self {
+        if f.gravity {
+            Self::with_gravity::<SHEAR, LID, true>(parallel)
+        } else {
+            Self::with_gravity::<SHEAR, LID, false>(parallel)
+        }
+    }
+
+    fn with_gravity<const SHEAR: bool, const LID: bool, const GRAVITY: bool>(
+        parallel: bool,
+    ) -> Self {
         Kernels {
-            step: if f.gravity {
-                Simulation::<S>::step_with::<SHEAR, LID, true>
+            step: if parallel {
+                Simulation::<S>::step_with::<SHEAR, LID, GRAVITY, true>
             } else {
-                Simulation::<S>::step_with::<SHEAR, LID, false>
+                Simulation::<S>::step_with::<SHEAR, LID, GRAVITY, false>
             },
             forces: force_pass::<S, SHEAR, LID>,
         }
@@ -124,6 +138,8 @@ pub struct Simulation<S: Space = Plane> {
     last: StepRecord,
     ledger: Ledger,
     threads: usize,
+    pool: Option<Arc<ThreadPool>>,
+    chunk_forces: Vec<ChunkForces<S>>,
 }
 
 impl<S: Space> Simulation<S> {
@@ -154,7 +170,7 @@ impl<S: Space> Simulation<S> {
             front_back_law: model.front_back_law(),
             dt,
             features,
-            kernels: Kernels::new(features),
+            kernels: Kernels::new(features, false),
             limits,
             force: vec![S::Vector::zeros(); n],
             torque: vec![S::Spin::zero(); n],
@@ -169,6 +185,8 @@ impl<S: Space> Simulation<S> {
             last: StepRecord::default(),
             ledger: Ledger::default(),
             threads: 1,
+            pool: None,
+            chunk_forces: Vec::new(),
         };
         sim.neighbors.build(p, &model.grain_law);
         let sums = sim.forces(scene);
@@ -202,8 +220,35 @@ impl<S: Space> Simulation<S> {
         if threads == 0 {
             return Err(CoreError::InvalidThreads { threads });
         }
-        self.threads = threads;
+        let pool = if threads > 1 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| CoreError::ThreadPool {
+                    reason: e.to_string(),
+                })?;
+            Some(Arc::new(pool))
+        } else {
+            None
+        };
+        self.use_pool(pool);
         Ok(())
+    }
+
+    /// Runs the large-scene parts of each step on `pool`, a rayon pool the caller owns and may
+    /// share between simulations (one chunk per pool thread; see [`set_threads`](Self::set_threads)).
+    pub fn set_pool(&mut self, pool: Arc<ThreadPool>) {
+        self.use_pool(Some(pool));
+    }
+
+    fn use_pool(&mut self, pool: Option<Arc<ThreadPool>>) {
+        self.threads = pool.as_ref().map_or(1, |p| p.current_num_threads().max(1));
+        let parallel = self.threads > 1 && self.force.len() >= PARALLEL_MIN_GRAINS;
+        self.pool = pool.filter(|_| parallel);
+        self.kernels = Kernels::new(self.features, parallel);
+        // The pairs are rebuilt, serial or in one chunk per thread, at the next step.
+        self.neighbors
+            .set_chunks(if parallel { self.threads } else { 1 });
     }
 
     /// Threads the large-scene parts of each step use.
@@ -265,54 +310,43 @@ impl<S: Space> Simulation<S> {
 
     /// One time step.
     pub fn step(&mut self, scene: &mut Scene<S>) -> Result<&StepRecord, CoreError> {
-        (self.kernels.step)(self, scene)?;
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| (self.kernels.step)(self, scene))?,
+            None => (self.kernels.step)(self, scene)?,
+        }
         Ok(&self.last)
     }
 
     /// One step with only the terms named: `SHEAR` (tangential force and rotation), `LID` (the
-    /// lid test), `GRAVITY` (the gravity term).
-    fn step_with<const SHEAR: bool, const LID: bool, const GRAVITY: bool>(
+    /// lid test), `GRAVITY` (the gravity term); `PARALLEL`: in fixed chunks on the current rayon
+    /// pool ([`super::parallel`]).
+    fn step_with<const SHEAR: bool, const LID: bool, const GRAVITY: bool, const PARALLEL: bool>(
         &mut self,
         scene: &mut Scene<S>,
     ) -> Result<(), CoreError> {
         let dt = self.dt;
-        let half = 0.5 * dt;
         let g = self.model.gravity;
         let p = &mut scene.particles;
         let n = p.len();
-        let mut max_v2: f64 = 0.0;
-        let mut potential = 0.0;
-        // Stage 1: half kick, predicted velocity, drift. Every column is sliced to `n` first,
-        // so the compiler drops the bounds checks.
-        {
-            let (force, inv_mass, mass) = (&self.force[..n], &p.inv_mass[..n], &p.mass[..n]);
-            let (vel, pos, vel_pred) = (&mut p.vel[..n], &mut p.pos[..n], &mut self.vel_pred[..n]);
-            for i in 0..n {
-                let mut a = force[i] * inv_mass[i];
-                if GRAVITY {
-                    *a.height_mut() -= g;
-                }
-                let v0 = vel[i];
-                let vh = v0 + a * half;
-                vel_pred[i] = v0 + a * dt;
-                vel[i] = vh;
-                pos[i] += vh * dt;
-                max_v2 = max_v2.max(vh.norm_squared());
-                if GRAVITY {
-                    potential += mass[i] * g * pos[i].height();
-                }
-            }
-            if SHEAR {
-                let (torque, inv_inertia) = (&self.torque[..n], &p.inv_inertia[..n]);
-                let (omega, omega_pred) = (&mut p.omega[..n], &mut self.omega_pred[..n]);
-                for i in 0..n {
-                    let alpha = torque[i] * inv_inertia[i];
-                    let w0 = omega[i];
-                    omega[i] = w0 + alpha * half;
-                    omega_pred[i] = w0 + alpha * dt;
-                }
-            }
-        }
+        let drift = Drift::<S> {
+            force: &self.force[..n],
+            torque: &self.torque[..n],
+            inv_mass: &p.inv_mass[..n],
+            mass: &p.mass[..n],
+            inv_inertia: &p.inv_inertia[..n],
+            vel: &mut p.vel[..n],
+            pos: &mut p.pos[..n],
+            vel_pred: &mut self.vel_pred[..n],
+            omega: &mut p.omega[..n],
+            omega_pred: &mut self.omega_pred[..n],
+        };
+        let (max_v2, potential) = if PARALLEL {
+            let run = |d: Drift<'_, S>, _| d.run::<SHEAR, GRAVITY>(dt, g);
+            let combine = |(va, pa): (f64, f64), (vb, pb): (f64, f64)| (va.max(vb), pa + pb);
+            split_run(drift, 0, self.threads, &run, &combine)
+        } else {
+            drift.run::<SHEAR, GRAVITY>(dt, g)
+        };
         scene.time += dt;
         scene.step += 1;
         let rebuilt = self.neighbors.update(
@@ -344,37 +378,37 @@ impl<S: Space> Simulation<S> {
             pairs: self.neighbors.pairs(),
             walls,
         };
-        let sums = force_pass::<S, SHEAR, LID>(&input, &mut self.force, &mut self.torque);
-        // Stage 2: half kick with the new forces; energies on the way.
-        let mut sum_mv2 = 0.0;
-        let mut sum_mvx = 0.0;
-        let mut sum_iw2 = 0.0;
-        {
-            let (force, inv_mass, mass) = (&self.force[..n], &p.inv_mass[..n], &p.mass[..n]);
-            let vel = &mut p.vel[..n];
-            for i in 0..n {
-                let mut a = force[i] * inv_mass[i];
-                if GRAVITY {
-                    *a.height_mut() -= g;
-                }
-                let v = vel[i] + a * half;
-                vel[i] = v;
-                let m = mass[i];
-                sum_mv2 += m * v.norm_squared();
-                sum_mvx += m * v.x();
-            }
-            if SHEAR {
-                let (torque, inv_inertia, radius) =
-                    (&self.torque[..n], &p.inv_inertia[..n], &p.radius[..n]);
-                let omega = &mut p.omega[..n];
-                for i in 0..n {
-                    let w = omega[i] + torque[i] * inv_inertia[i] * half;
-                    omega[i] = w;
-                    // (k ω)·ω = k ω² with k = (2/5) m R² (the 2D order of operations).
-                    sum_iw2 += (w * (0.4 * mass[i] * radius[i] * radius[i])).dot(&w);
-                }
-            }
-        }
+        let sums = if PARALLEL {
+            force_pass_parallel::<S, SHEAR, LID>(
+                &input,
+                self.neighbors.pair_chunks(),
+                &mut self.chunk_forces,
+                &mut self.force,
+                &mut self.torque,
+            )
+        } else {
+            force_pass::<S, SHEAR, LID>(&input, &mut self.force, &mut self.torque)
+        };
+        let kick = Kick::<S> {
+            force: &self.force[..n],
+            torque: &self.torque[..n],
+            inv_mass: &p.inv_mass[..n],
+            mass: &p.mass[..n],
+            inv_inertia: &p.inv_inertia[..n],
+            radius: &p.radius[..n],
+            vel: &mut p.vel[..n],
+            omega: &mut p.omega[..n],
+        };
+        let KickSums {
+            sum_mv2,
+            sum_mvx,
+            sum_iw2,
+        } = if PARALLEL {
+            let run = |k: Kick<'_, S>, _| k.run::<SHEAR, GRAVITY>(dt, g);
+            split_run(kick, 0, self.threads, &run, &KickSums::add)
+        } else {
+            kick.run::<SHEAR, GRAVITY>(dt, g)
+        };
         let vb = walls.velocity;
         let record = StepRecord {
             time: t,
@@ -397,12 +431,16 @@ impl<S: Space> Simulation<S> {
     }
 
     /// Re-sorts the grains (and the per-grain workspace) into cell order for memory locality.
+    /// It runs between the drift and the force pass, so the predicted velocities and spins the
+    /// force pass reads are re-sorted with the grains.
     fn reorder(&mut self, scene: &mut Scene<S>) {
         self.neighbors.cell_order(&mut self.order);
         let p = &mut scene.particles;
         p.permute(&self.order, &mut self.scratch);
         permute_column(&mut self.force, &self.order, &mut self.scratch.vectors);
         permute_column(&mut self.torque, &self.order, &mut self.scratch.spins);
+        permute_column(&mut self.vel_pred, &self.order, &mut self.scratch.vectors);
+        permute_column(&mut self.omega_pred, &self.order, &mut self.scratch.spins);
         permute_column(
             &mut self.wall_constants,
             &self.order,

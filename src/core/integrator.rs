@@ -1,0 +1,226 @@
+//! The two stages of velocity Verlet around the force pass, on a contiguous range of grains:
+//! the serial step runs each over all grains, the parallel step over fixed chunks
+//! ([`super::parallel`]), so both run the same loops.
+//!
+//! Stage 1 ([`Drift`]): half kick, predicted velocity `v + dt a` (the forces depend on velocity,
+//! so they are evaluated at it), drift. Stage 2 ([`Kick`]): half kick with the new forces, and
+//! the energies on the way. Every column of a range has the range's length.
+
+use super::math::{Spin, Vector};
+use super::parallel::Split;
+use super::space::Space;
+
+/// The columns stage 1 reads and writes, for a contiguous range of grains.
+pub(crate) struct Drift<'a, S: Space> {
+    pub force: &'a [S::Vector],
+    pub torque: &'a [S::Spin],
+    pub inv_mass: &'a [f64],
+    pub mass: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    pub vel: &'a mut [S::Vector],
+    pub pos: &'a mut [S::Vector],
+    pub vel_pred: &'a mut [S::Vector],
+    pub omega: &'a mut [S::Spin],
+    pub omega_pred: &'a mut [S::Spin],
+}
+
+impl<S: Space> Drift<'_, S> {
+    /// Stage 1 with time step `dt` [s] and gravity `g` [m/s²]; returns the largest `|v|²` of the
+    /// half-step velocities [m²/s²] and the potential energy at the new positions [J].
+    #[inline(always)]
+    pub fn run<const SHEAR: bool, const GRAVITY: bool>(self, dt: f64, g: f64) -> (f64, f64) {
+        let half = 0.5 * dt;
+        let n = self.vel.len();
+        let mut max_v2: f64 = 0.0;
+        let mut potential = 0.0;
+        // Every column is sliced to `n` first, so the compiler drops the bounds checks.
+        let (force, inv_mass, mass) = (&self.force[..n], &self.inv_mass[..n], &self.mass[..n]);
+        let (vel, pos, vel_pred) = (
+            &mut self.vel[..n],
+            &mut self.pos[..n],
+            &mut self.vel_pred[..n],
+        );
+        for i in 0..n {
+            let mut a = force[i] * inv_mass[i];
+            if GRAVITY {
+                *a.height_mut() -= g;
+            }
+            let v0 = vel[i];
+            let vh = v0 + a * half;
+            vel_pred[i] = v0 + a * dt;
+            vel[i] = vh;
+            pos[i] += vh * dt;
+            max_v2 = max_v2.max(vh.norm_squared());
+            if GRAVITY {
+                potential += mass[i] * g * pos[i].height();
+            }
+        }
+        if SHEAR {
+            let (torque, inv_inertia) = (&self.torque[..n], &self.inv_inertia[..n]);
+            let (omega, omega_pred) = (&mut self.omega[..n], &mut self.omega_pred[..n]);
+            for i in 0..n {
+                let alpha = torque[i] * inv_inertia[i];
+                let w0 = omega[i];
+                omega[i] = w0 + alpha * half;
+                omega_pred[i] = w0 + alpha * dt;
+            }
+        }
+        (max_v2, potential)
+    }
+}
+
+impl<S: Space> Split for Drift<'_, S> {
+    fn len(&self) -> usize {
+        self.vel.len()
+    }
+
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (force, force_b) = self.force.split_at(mid);
+        let (inv_mass, inv_mass_b) = self.inv_mass.split_at(mid);
+        let (mass, mass_b) = self.mass.split_at(mid);
+        let (inv_inertia, inv_inertia_b) = self.inv_inertia.split_at(mid);
+        let (vel, vel_b) = self.vel.split_at_mut(mid);
+        let (pos, pos_b) = self.pos.split_at_mut(mid);
+        let (vel_pred, vel_pred_b) = self.vel_pred.split_at_mut(mid);
+        let (torque, torque_b) = self.torque.split_at(mid);
+        let (omega, omega_b) = self.omega.split_at_mut(mid);
+        let (omega_pred, omega_pred_b) = self.omega_pred.split_at_mut(mid);
+        (
+            Drift {
+                force,
+                torque,
+                inv_mass,
+                mass,
+                inv_inertia,
+                vel,
+                pos,
+                vel_pred,
+                omega,
+                omega_pred,
+            },
+            Drift {
+                force: force_b,
+                torque: torque_b,
+                inv_mass: inv_mass_b,
+                mass: mass_b,
+                inv_inertia: inv_inertia_b,
+                vel: vel_b,
+                pos: pos_b,
+                vel_pred: vel_pred_b,
+                omega: omega_b,
+                omega_pred: omega_pred_b,
+            },
+        )
+    }
+}
+
+/// The columns stage 2 reads and writes, for a contiguous range of grains.
+pub(crate) struct Kick<'a, S: Space> {
+    pub force: &'a [S::Vector],
+    pub torque: &'a [S::Spin],
+    pub inv_mass: &'a [f64],
+    pub mass: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    pub radius: &'a [f64],
+    pub vel: &'a mut [S::Vector],
+    pub omega: &'a mut [S::Spin],
+}
+
+/// Sums of stage 2 over a range of grains: `Σ m v²` [J], `Σ m v_x` [kg m/s] and `Σ I ω²` [J].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct KickSums {
+    pub sum_mv2: f64,
+    pub sum_mvx: f64,
+    pub sum_iw2: f64,
+}
+
+impl KickSums {
+    /// The sums of two consecutive ranges.
+    pub fn add(self, other: KickSums) -> KickSums {
+        KickSums {
+            sum_mv2: self.sum_mv2 + other.sum_mv2,
+            sum_mvx: self.sum_mvx + other.sum_mvx,
+            sum_iw2: self.sum_iw2 + other.sum_iw2,
+        }
+    }
+}
+
+impl<S: Space> Kick<'_, S> {
+    /// Stage 2 with time step `dt` [s] and gravity `g` [m/s²].
+    #[inline(always)]
+    pub fn run<const SHEAR: bool, const GRAVITY: bool>(self, dt: f64, g: f64) -> KickSums {
+        let half = 0.5 * dt;
+        let n = self.vel.len();
+        let mut sum_mv2 = 0.0;
+        let mut sum_mvx = 0.0;
+        let mut sum_iw2 = 0.0;
+        let (force, inv_mass, mass) = (&self.force[..n], &self.inv_mass[..n], &self.mass[..n]);
+        let vel = &mut self.vel[..n];
+        for i in 0..n {
+            let mut a = force[i] * inv_mass[i];
+            if GRAVITY {
+                *a.height_mut() -= g;
+            }
+            let v = vel[i] + a * half;
+            vel[i] = v;
+            let m = mass[i];
+            sum_mv2 += m * v.norm_squared();
+            sum_mvx += m * v.x();
+        }
+        if SHEAR {
+            let (torque, inv_inertia, radius) =
+                (&self.torque[..n], &self.inv_inertia[..n], &self.radius[..n]);
+            let omega = &mut self.omega[..n];
+            for i in 0..n {
+                let w = omega[i] + torque[i] * inv_inertia[i] * half;
+                omega[i] = w;
+                // (k ω)·ω = k ω² with k = (2/5) m R² (the 2D order of operations).
+                sum_iw2 += (w * (0.4 * mass[i] * radius[i] * radius[i])).dot(&w);
+            }
+        }
+        KickSums {
+            sum_mv2,
+            sum_mvx,
+            sum_iw2,
+        }
+    }
+}
+
+impl<S: Space> Split for Kick<'_, S> {
+    fn len(&self) -> usize {
+        self.vel.len()
+    }
+
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (force, force_b) = self.force.split_at(mid);
+        let (inv_mass, inv_mass_b) = self.inv_mass.split_at(mid);
+        let (mass, mass_b) = self.mass.split_at(mid);
+        let (inv_inertia, inv_inertia_b) = self.inv_inertia.split_at(mid);
+        let (radius, radius_b) = self.radius.split_at(mid);
+        let (vel, vel_b) = self.vel.split_at_mut(mid);
+        let (torque, torque_b) = self.torque.split_at(mid);
+        let (omega, omega_b) = self.omega.split_at_mut(mid);
+        (
+            Kick {
+                force,
+                torque,
+                inv_mass,
+                mass,
+                inv_inertia,
+                radius,
+                vel,
+                omega,
+            },
+            Kick {
+                force: force_b,
+                torque: torque_b,
+                inv_mass: inv_mass_b,
+                mass: mass_b,
+                inv_inertia: inv_inertia_b,
+                radius: radius_b,
+                vel: vel_b,
+                omega: omega_b,
+            },
+        )
+    }
+}

@@ -1,0 +1,114 @@
+//! Parallel stepping (`Simulation::set_threads`): reproducible for a given thread count, the
+//! same physics as the serial path, and no effect at all below `PARALLEL_MIN_GRAINS`.
+
+mod common3d;
+
+use common3d::{shaken, Shaken};
+use granular_damper::core::container::Cuboid;
+use granular_damper::core::limits::Limits;
+use granular_damper::core::scene::Scene;
+use granular_damper::core::simulation::{Simulation, PARALLEL_MIN_GRAINS};
+use granular_damper::core::volume::Volume;
+
+/// 2 · 10⁴ paper grains in an open 80 × 40 cm box, 20 Hz at Aω = 1 m/s.
+fn large() -> Shaken {
+    let container = Cuboid {
+        length: 0.8,
+        width: 0.4,
+        height: None,
+        front_back_law: None,
+    };
+    shaken(container, 20_000, 20.0, 1.0, 21)
+}
+
+/// `steps` steps of `s` on `threads` threads (None: the default, serial).
+fn run(s: &Shaken, threads: Option<usize>, steps: u64) -> (Scene<Volume>, Simulation<Volume>) {
+    let mut scene = s.scene.clone();
+    let mut sim = Simulation::new(s.model, s.dt, &scene, Limits::default()).unwrap();
+    if let Some(t) = threads {
+        sim.set_threads(t).unwrap();
+    }
+    sim.run(&mut scene, steps, &mut ()).unwrap();
+    (scene, sim)
+}
+
+#[test]
+fn two_threads_give_bit_identical_runs_of_a_large_scene() {
+    let s = large();
+    assert!(s.scene.particles.len() >= PARALLEL_MIN_GRAINS);
+    // 400 steps: the grains fall onto each other, the list is rebuilt and the grains re-sorted
+    // in cell order (every 16 rebuilds) several times.
+    let (a, sim_a) = run(&s, Some(2), 400);
+    let (b, sim_b) = run(&s, Some(2), 400);
+    println!(
+        "{} rebuilds, {} contacts",
+        sim_a.neighbor_builds(),
+        sim_a.last_record().sums.grain_contacts
+    );
+    assert!(sim_a.neighbor_builds() >= 16, "too few rebuilds");
+    assert!(sim_a.last_record().sums.grain_contacts > 1000);
+    // Bit for bit: every column of every grain, and the step record.
+    assert_eq!(a, b);
+    assert_eq!(sim_a.last_record(), sim_b.last_record());
+    for (p, q) in a.particles.pos.iter().zip(&b.particles.pos) {
+        assert!(p
+            .iter()
+            .zip(q.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+    // The same physics as the serial run: the sums differ in order only (at the chunks'
+    // borders), so after 400 steps the states agree to roundoff (1e-9 m). This also holds the
+    // re-sorting of the columns to account: the two runs re-sort at different steps (the
+    // parallel one rebuilds once more when it switches to chunks), so a re-sort that lost a
+    // column (it once left the predicted velocities unsorted) shows here as a jump of mm/s.
+    // The grains are compared by id: the columns are re-sorted at different rebuilds.
+    let (c, sim_c) = run(&s, None, 400);
+    let by_id = |p: &granular_damper::core::particles::Particles<Volume>| {
+        let mut v: Vec<_> = p.id.iter().zip(&p.pos).map(|(&i, &x)| (i, x)).collect();
+        v.sort_by_key(|e| e.0);
+        v
+    };
+    let worst = by_id(&a.particles)
+        .iter()
+        .zip(&by_id(&c.particles))
+        .map(|(p, q)| (p.1 - q.1).norm())
+        .fold(0.0, f64::max);
+    let (ea, ec) = (sim_a.last_record().energy(), sim_c.last_record().energy());
+    println!("parallel vs serial: largest position difference {worst:.2e} m, energy {ea:.9e} vs {ec:.9e} J");
+    assert!(worst < 1e-9, "parallel and serial runs differ by {worst} m");
+    assert!((ea - ec).abs() < 1e-9 * ea.abs());
+    assert_eq!(
+        sim_a.last_record().sums.grain_contacts,
+        sim_c.last_record().sums.grain_contacts
+    );
+}
+
+#[test]
+fn small_scenes_ignore_the_thread_count() {
+    // Below PARALLEL_MIN_GRAINS the serial path runs whatever the thread count: bit-identical.
+    let container = Cuboid {
+        length: 0.2,
+        width: 0.1,
+        height: None,
+        front_back_law: None,
+    };
+    let s = shaken(container, 300, 20.0, 1.0, 4);
+    let (a, sim_a) = run(&s, None, 2000);
+    let (b, sim_b) = run(&s, Some(2), 2000);
+    assert_eq!(a, b);
+    assert_eq!(sim_a.last_record(), sim_b.last_record());
+}
+
+#[test]
+fn zero_threads_are_refused() {
+    let container = Cuboid {
+        length: 0.2,
+        width: 0.1,
+        height: None,
+        front_back_law: None,
+    };
+    let s = shaken(container, 10, 20.0, 1.0, 4);
+    let mut sim = Simulation::new(s.model, s.dt, &s.scene, Limits::default()).unwrap();
+    let e = sim.set_threads(0).unwrap_err();
+    assert!(e.to_string().contains("at least 1"), "{e}");
+}
