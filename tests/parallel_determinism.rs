@@ -112,3 +112,61 @@ fn zero_threads_are_refused() {
     let e = sim.set_threads(0).unwrap_err();
     assert!(e.to_string().contains("at least 1"), "{e}");
 }
+
+#[test]
+fn two_threads_give_bit_identical_runs_of_a_large_2d_scene() {
+    use granular_damper::core::container::{BoxShape, Container};
+    use granular_damper::core::drive::Drive;
+    use granular_damper::core::init::{random_bed, InitialState};
+    use granular_damper::core::scene::Model;
+    // 2 · 10⁴ paper grains in a 20 m open box (the bench's dense-100, 20× longer), 600 steps.
+    let law = common3d::paper_law();
+    let container = Container {
+        length: 20.0,
+        height: None,
+    };
+    let init = InitialState {
+        grains: 20_000,
+        radius: 0.01,
+        radius_spread: 0.1,
+        density: 1000.0,
+        region_height: 2.0 * container.bed_height(20_000, 0.01, 0.1),
+        speed: 1.0,
+        seed: 1,
+    };
+    let model = Model {
+        grain_law: law,
+        wall_law: law,
+        container,
+        drive: Drive::sinusoidal(20.0, 1.0 / (std::f64::consts::TAU * 20.0)),
+        gravity: 9.81,
+    };
+    let start = Scene::new(random_bed(&container, &init).unwrap());
+    let run = |threads: usize| {
+        let mut scene = start.clone();
+        let mut sim = Simulation::new(model, 2e-5, &scene, Limits::default()).unwrap();
+        sim.set_threads(threads).unwrap();
+        sim.run(&mut scene, 600, &mut ()).unwrap();
+        (scene, *sim.last_record())
+    };
+    let (a, b, c) = (run(2), run(2), run(1));
+    assert_eq!(a, b);
+    assert!(
+        a.1.sums.grain_contacts > 1000,
+        "{}",
+        a.1.sums.grain_contacts
+    );
+    // The same physics as serial (roundoff only), compared by grain id.
+    let sorted = |s: &Scene| {
+        let mut v: Vec<_> = s.particles.id.iter().zip(&s.particles.pos).collect();
+        v.sort_by_key(|e| *e.0);
+        v.into_iter().map(|e| *e.1).collect::<Vec<_>>()
+    };
+    let worst = sorted(&a.0)
+        .iter()
+        .zip(&sorted(&c.0))
+        .map(|(p, q)| (p - q).norm())
+        .fold(0.0, f64::max);
+    println!("2D parallel vs serial: largest position difference {worst:.2e} m");
+    assert!(worst < 1e-9);
+}

@@ -24,16 +24,11 @@ pub struct Pair {
     pub constants: PairConstants,
 }
 
-/// The candidate pairs of one chunk of the cell-sorted grains (parallel stepping), with the
-/// range of grain indices they touch.
+/// The candidate pairs of one chunk of the cell-sorted grains (parallel stepping).
 #[derive(Debug, Clone, Default)]
 pub struct PairChunk {
     /// The pairs, in the serial order of their grains.
     pub pairs: Vec<Pair>,
-    /// Lowest grain index any pair touches.
-    pub lo: usize,
-    /// One past the highest grain index any pair touches (`lo` if there are no pairs).
-    pub hi: usize,
 }
 
 /// Verlet neighbour list: every pair closer than `R_i + R_j + skin` at the last build.
@@ -263,11 +258,6 @@ impl<S: Space> NeighborList<S> {
                     law,
                     &mut chunk.pairs,
                 );
-                let (lo, hi) = chunk.pairs.iter().fold((usize::MAX, 0), |(lo, hi), p| {
-                    let (a, b) = (p.i.min(p.j) as usize, p.i.max(p.j) as usize);
-                    (lo.min(a), hi.max(b + 1))
-                });
-                (chunk.lo, chunk.hi) = if lo < hi { (lo, hi) } else { (0, 0) };
             });
     }
 

@@ -8,12 +8,15 @@
 //! not matter.
 //!
 //! The force pass: the candidate pairs come in `T` chunks (those of the grains in each chunk of
-//! the cell-sorted keys, [`PairChunk`]). Each chunk accumulates its pairs' forces into a buffer
-//! of its own covering the grain indices its pairs touch (about `N/T` plus a layer of cells,
-//! since the grains are kept close to cell order); then every grain adds the buffers that
-//! cover it, in chunk order, and its wall contacts. Memory stays linear in `N`.
+//! the cell-sorted keys, [`PairChunk`]), and chunk `k` owns the `k`-th range of grain indices.
+//! Since the grains are kept close to cell order (re-sorted every few rebuilds), most pairs of a
+//! chunk join two of its own grains: their forces go straight into the force column; the few
+//! others (grains within a layer of cells of the range's end) are listed and added after, in
+//! chunk and pair order. Then every grain gets its wall contacts and its stage-2 kick while its
+//! force is in cache. Memory stays linear in `N`.
 
 use super::forces::{pair_contact, wall_terms, ForceInput, ForceSums};
+use super::integrator::{Kick, KickSums};
 use super::math::{Spin, Vector};
 use super::neighbors::PairChunk;
 use super::space::Space;
@@ -49,138 +52,255 @@ where
     combine(ra, rb)
 }
 
-/// A chunk's force and torque buffers (grain `g` at `g − lo` of its [`PairChunk`]) and sums.
+/// What a chunk of pairs leaves for later: contributions to grains outside its own index
+/// range (grain, force, torque), in pair order, and its sums.
 #[derive(Debug, Clone)]
-pub struct ChunkForces<S: Space> {
-    force: Vec<S::Vector>,
-    torque: Vec<S::Spin>,
+pub struct ChunkWork<S: Space> {
+    foreign: Vec<(u32, S::Vector, S::Spin)>,
     sums: ForceSums,
 }
 
-impl<S: Space> Default for ChunkForces<S> {
+impl<S: Space> Default for ChunkWork<S> {
     fn default() -> Self {
-        ChunkForces {
-            force: Vec::new(),
-            torque: Vec::new(),
+        ChunkWork {
+            foreign: Vec::new(),
             sums: ForceSums::default(),
         }
     }
 }
 
-impl<S: Space> ChunkForces<S> {
+impl<S: Space> ChunkWork<S> {
     /// Heap memory held [bytes].
     pub fn memory_bytes(&self) -> usize {
-        self.force.capacity() * std::mem::size_of::<S::Vector>()
-            + self.torque.capacity() * std::mem::size_of::<S::Spin>()
+        self.foreign.capacity() * std::mem::size_of::<(u32, S::Vector, S::Spin)>()
     }
 }
 
-/// The output columns of the force pass for a range of grains.
-struct Output<'a, S: Space> {
-    force: &'a mut [S::Vector],
-    torque: &'a mut [S::Spin],
+/// Phase 1 of the parallel force pass: chunk `k` of the pairs on the `k`-th contiguous range
+/// of grain indices (bounds `len · k / pieces`, split in a fixed binary tree). Forces on grains
+/// of its own range go straight into `force` and `torque`; the others into its `foreign` list.
+fn pair_phase<S: Space, const SHEAR: bool>(
+    input: &ForceInput<'_, S>,
+    chunks: &[PairChunk],
+    work: &mut [ChunkWork<S>],
+    force: &mut [S::Vector],
+    torque: &mut [S::Spin],
+    offset: usize,
+) {
+    if chunks.len() > 1 {
+        let left = chunks.len() / 2;
+        let mid = force.len() * left / chunks.len();
+        let (force_a, force_b) = force.split_at_mut(mid);
+        let (torque_a, torque_b) = torque.split_at_mut(mid);
+        let (chunks_a, chunks_b) = chunks.split_at(left);
+        let (work_a, work_b) = work.split_at_mut(left);
+        rayon::join(
+            || pair_phase::<S, SHEAR>(input, chunks_a, work_a, force_a, torque_a, offset),
+            || pair_phase::<S, SHEAR>(input, chunks_b, work_b, force_b, torque_b, offset + mid),
+        );
+        return;
+    }
+    let (Some(chunk), Some(w)) = (chunks.first(), work.first_mut()) else {
+        return;
+    };
+    force.fill(S::Vector::zeros());
+    if SHEAR {
+        torque.fill(S::Spin::zero());
+    }
+    w.foreign.clear();
+    let mut sums = ForceSums::default();
+    let (radius, own) = (input.radius, force.len());
+    for pair in &chunk.pairs {
+        if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
+            for (g, f) in [(pair.i as usize, f), (pair.j as usize, -f)] {
+                let t = if SHEAR {
+                    arm * radius[g]
+                } else {
+                    S::Spin::zero()
+                };
+                match g.checked_sub(offset).filter(|&k| k < own) {
+                    Some(k) => {
+                        force[k] += f;
+                        if SHEAR {
+                            torque[k] += t;
+                        }
+                    }
+                    None => w.foreign.push((g as u32, f, t)),
+                }
+            }
+        }
+    }
+    w.sums = sums;
 }
 
-impl<S: Space> Split for Output<'_, S> {
+/// The columns the fused wall pass and stage-2 kick write, for a range of grains.
+struct Piece<'a, S: Space> {
+    force: &'a mut [S::Vector],
+    torque: &'a mut [S::Spin],
+    inv_mass: &'a [f64],
+    mass: &'a [f64],
+    inv_inertia: &'a [f64],
+    radius: &'a [f64],
+    vel: &'a mut [S::Vector],
+    omega: &'a mut [S::Spin],
+}
+
+impl<S: Space> Split for Piece<'_, S> {
     fn len(&self) -> usize {
         self.force.len()
     }
 
     fn split_at(self, mid: usize) -> (Self, Self) {
         let (force, force_b) = self.force.split_at_mut(mid);
-        let (torque, torque_b) = self.torque.split_at_mut(mid.min(self.torque.len()));
+        let (torque, torque_b) = self.torque.split_at_mut(mid);
+        let (inv_mass, inv_mass_b) = self.inv_mass.split_at(mid);
+        let (mass, mass_b) = self.mass.split_at(mid);
+        let (inv_inertia, inv_inertia_b) = self.inv_inertia.split_at(mid);
+        let (radius, radius_b) = self.radius.split_at(mid);
+        let (vel, vel_b) = self.vel.split_at_mut(mid);
+        let (omega, omega_b) = self.omega.split_at_mut(mid);
         (
-            Output { force, torque },
-            Output {
+            Piece {
+                force,
+                torque,
+                inv_mass,
+                mass,
+                inv_inertia,
+                radius,
+                vel,
+                omega,
+            },
+            Piece {
                 force: force_b,
                 torque: torque_b,
+                inv_mass: inv_mass_b,
+                mass: mass_b,
+                inv_inertia: inv_inertia_b,
+                radius: radius_b,
+                vel: vel_b,
+                omega: omega_b,
             },
         )
     }
 }
 
-/// The force pass of [`super::forces::force_pass`] over the pair chunks, on the current rayon
-/// pool: forces and torques into `force` and `torque` (overwritten), the same sums.
-/// `work` holds one buffer set per chunk (resized here; no allocation once large enough).
-pub fn force_pass_parallel<S: Space, const SHEAR: bool, const LID: bool>(
+/// Grains per block of the fused wall pass and kick (their forces are still in cache when the
+/// kick reads them).
+const BLOCK: usize = 512;
+
+/// The force pass of [`super::forces::force_pass`] over the pair chunks, fused with stage 2 of
+/// the step ([`Kick`]), on the current rayon pool. `kick` holds every grain's columns, its
+/// `force` and `torque` (all `N` long) are overwritten with the new forces and torques.
+/// `work` holds each chunk's leftovers (resized here; no allocation once large enough).
+/// Returns the force pass's sums and the kick's.
+pub(crate) fn force_pass_and_kick<
+    S: Space,
+    const SHEAR: bool,
+    const LID: bool,
+    const GRAVITY: bool,
+>(
     input: &ForceInput<'_, S>,
     chunks: &[PairChunk],
-    work: &mut Vec<ChunkForces<S>>,
-    force: &mut [S::Vector],
-    torque: &mut [S::Spin],
-) -> ForceSums {
-    use rayon::prelude::*;
-    work.resize_with(chunks.len(), ChunkForces::default);
-    // 1. Each chunk's pairs into its own buffers.
-    work.par_iter_mut().zip(chunks).for_each(|(w, chunk)| {
-        let span = chunk.hi.saturating_sub(chunk.lo);
-        w.force.clear();
-        w.force.resize(span, S::Vector::zeros());
-        if SHEAR {
-            w.torque.clear();
-            w.torque.resize(span, S::Spin::zero());
-        }
-        let mut sums = ForceSums::default();
-        let radius = input.radius;
-        for pair in &chunk.pairs {
-            if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
-                let (i, j) = (pair.i as usize, pair.j as usize);
-                w.force[i - chunk.lo] += f;
-                w.force[j - chunk.lo] -= f;
-                if SHEAR {
-                    w.torque[i - chunk.lo] += arm * radius[i];
-                    w.torque[j - chunk.lo] += arm * radius[j];
-                }
+    work: &mut Vec<ChunkWork<S>>,
+    kick: KickMut<'_, S>,
+    dt: f64,
+    g: f64,
+) -> (ForceSums, KickSums) {
+    let n = input.pos.len();
+    work.resize_with(chunks.len(), ChunkWork::default);
+    // 1. The pairs, chunk by chunk in parallel.
+    pair_phase::<S, SHEAR>(
+        input,
+        chunks,
+        work,
+        &mut kick.force[..n],
+        &mut kick.torque[..n],
+        0,
+    );
+    // The contributions across ranges, in chunk and pair order.
+    for w in work.iter() {
+        for &(g, f, t) in &w.foreign {
+            kick.force[g as usize] += f;
+            if SHEAR {
+                kick.torque[g as usize] += t;
             }
         }
-        w.sums = sums;
-    });
-    // 2. Every grain: the buffers covering it in chunk order, then its walls.
-    let work: &[ChunkForces<S>] = work;
-    let pieces = chunks.len().max(1);
-    let n = input.pos.len();
-    let reduce = |out: Output<'_, S>, offset: usize| {
+    }
+    // 2. Every grain, block by block: its walls, then the block's kick.
+    let reduce = |piece: Piece<'_, S>, offset: usize| {
         let mut sums = ForceSums::default();
         let mut wall_fx = 0.0;
+        let mut kicked = KickSums::default();
+        let n = piece.force.len();
         let mut no_torque = S::Spin::zero();
-        for (k, f) in out.force.iter_mut().enumerate() {
-            let g = offset + k;
-            let mut total = S::Vector::zeros();
-            let mut spin = S::Spin::zero();
-            for (chunk, w) in chunks.iter().zip(work) {
-                if chunk.lo <= g && g < chunk.hi {
-                    total += w.force[g - chunk.lo];
-                    if SHEAR {
-                        spin += w.torque[g - chunk.lo];
-                    }
-                }
+        let mut start = 0;
+        while start < n {
+            let end = (start + BLOCK).min(n);
+            for k in start..end {
+                let t = if SHEAR {
+                    &mut piece.torque[k]
+                } else {
+                    &mut no_torque
+                };
+                wall_terms::<S, SHEAR, LID>(
+                    input,
+                    offset + k,
+                    &mut piece.force[k],
+                    t,
+                    &mut sums,
+                    &mut wall_fx,
+                );
             }
-            let t = if SHEAR {
-                &mut out.torque[k]
-            } else {
-                &mut no_torque
+            let block = Kick::<S> {
+                force: &piece.force[start..end],
+                torque: &piece.torque[start..end],
+                inv_mass: &piece.inv_mass[start..end],
+                mass: &piece.mass[start..end],
+                inv_inertia: &piece.inv_inertia[start..end],
+                radius: &piece.radius[start..end],
+                vel: &mut piece.vel[start..end],
+                omega: &mut piece.omega[start..end],
             };
-            *t = spin;
-            wall_terms::<S, SHEAR, LID>(input, g, &mut total, t, &mut sums, &mut wall_fx);
-            *f = total;
+            kicked = kicked.add(block.run::<SHEAR, GRAVITY>(dt, g));
+            start = end;
         }
-        (sums, wall_fx)
+        (sums, wall_fx, kicked)
     };
-    let combine = |(mut a, fa): (ForceSums, f64), (b, fb): (ForceSums, f64)| {
+    let combine = |(mut a, fa, ka): (ForceSums, f64, KickSums),
+                   (b, fb, kb): (ForceSums, f64, KickSums)| {
         a.merge(&b);
-        (a, fa + fb)
+        (a, fa + fb, ka.add(kb))
     };
-    let out = Output {
-        force: &mut force[..n],
-        torque: if SHEAR { &mut torque[..n] } else { &mut [] },
+    let piece = Piece {
+        force: kick.force,
+        torque: kick.torque,
+        inv_mass: kick.inv_mass,
+        mass: kick.mass,
+        inv_inertia: kick.inv_inertia,
+        radius: kick.radius,
+        vel: kick.vel,
+        omega: kick.omega,
     };
-    let (wall, wall_fx) = split_run(out, 0, pieces, &reduce, &combine);
+    let (wall, wall_fx, kicked) = split_run(piece, 0, chunks.len().max(1), &reduce, &combine);
     // 3. The sums: the chunks' pair sums in order, then the walls'.
+    let work: &[ChunkWork<S>] = work;
     let mut sums = ForceSums::default();
     for w in work {
         sums.merge(&w.sums);
     }
     sums.merge(&wall);
     sums.wall_power = wall_fx * input.walls.velocity;
-    sums
+    (sums, kicked)
+}
+
+/// Every grain's columns of stage 2, with the force and torque columns to overwrite.
+pub(crate) struct KickMut<'a, S: Space> {
+    pub force: &'a mut [S::Vector],
+    pub torque: &'a mut [S::Spin],
+    pub inv_mass: &'a [f64],
+    pub mass: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    pub radius: &'a [f64],
+    pub vel: &'a mut [S::Vector],
+    pub omega: &'a mut [S::Spin],
 }

@@ -17,7 +17,7 @@ use super::material::ContactLaw;
 use super::math::{Spin, Vector};
 use super::neighbors::NeighborList;
 use super::observe::Observer;
-use super::parallel::{force_pass_parallel, split_run, ChunkForces};
+use super::parallel::{force_pass_and_kick, split_run, ChunkWork, KickMut};
 use super::particles::{permute_column, PermuteScratch};
 use super::plane::Plane;
 use super::record::StepRecord;
@@ -139,7 +139,7 @@ pub struct Simulation<S: Space = Plane> {
     ledger: Ledger,
     threads: usize,
     pool: Option<Arc<ThreadPool>>,
-    chunk_forces: Vec<ChunkForces<S>>,
+    chunk_work: Vec<ChunkWork<S>>,
 }
 
 impl<S: Space> Simulation<S> {
@@ -186,7 +186,7 @@ impl<S: Space> Simulation<S> {
             ledger: Ledger::default(),
             threads: 1,
             pool: None,
-            chunk_forces: Vec::new(),
+            chunk_work: Vec::new(),
         };
         sim.neighbors.build(p, &model.grain_law);
         let sums = sim.forces(scene);
@@ -292,6 +292,11 @@ impl<S: Space> Simulation<S> {
             + (self.torque.capacity() + self.omega_pred.capacity()) * std::mem::size_of::<S::Spin>()
             + self.wall_constants.capacity() * std::mem::size_of::<PairConstants>()
             + self.neighbors.memory_bytes()
+            + self
+                .chunk_work
+                .iter()
+                .map(ChunkWork::memory_bytes)
+                .sum::<usize>()
     }
 
     /// Advances `scene` by `steps` steps, handing each record to `observer`.
@@ -371,44 +376,52 @@ impl<S: Space> Simulation<S> {
             wall_law: &self.model.wall_law,
             front_back_law: &self.front_back_law,
             pos: &p.pos,
-            vel: if n > 0 { &self.vel_pred } else { &p.vel },
+            vel: &self.vel_pred,
             omega: &self.omega_pred,
             radius: &p.radius,
             wall_constants: &self.wall_constants,
             pairs: self.neighbors.pairs(),
             walls,
         };
-        let sums = if PARALLEL {
-            force_pass_parallel::<S, SHEAR, LID>(
+        let (sums, kicked) = if PARALLEL {
+            let kick = KickMut::<S> {
+                force: &mut self.force[..n],
+                torque: &mut self.torque[..n],
+                inv_mass: &p.inv_mass[..n],
+                mass: &p.mass[..n],
+                inv_inertia: &p.inv_inertia[..n],
+                radius: &p.radius[..n],
+                vel: &mut p.vel[..n],
+                omega: &mut p.omega[..n],
+            };
+            let chunks = self.neighbors.pair_chunks();
+            force_pass_and_kick::<S, SHEAR, LID, GRAVITY>(
                 &input,
-                self.neighbors.pair_chunks(),
-                &mut self.chunk_forces,
-                &mut self.force,
-                &mut self.torque,
+                chunks,
+                &mut self.chunk_work,
+                kick,
+                dt,
+                g,
             )
         } else {
-            force_pass::<S, SHEAR, LID>(&input, &mut self.force, &mut self.torque)
-        };
-        let kick = Kick::<S> {
-            force: &self.force[..n],
-            torque: &self.torque[..n],
-            inv_mass: &p.inv_mass[..n],
-            mass: &p.mass[..n],
-            inv_inertia: &p.inv_inertia[..n],
-            radius: &p.radius[..n],
-            vel: &mut p.vel[..n],
-            omega: &mut p.omega[..n],
+            let sums = force_pass::<S, SHEAR, LID>(&input, &mut self.force, &mut self.torque);
+            let kick = Kick::<S> {
+                force: &self.force[..n],
+                torque: &self.torque[..n],
+                inv_mass: &p.inv_mass[..n],
+                mass: &p.mass[..n],
+                inv_inertia: &p.inv_inertia[..n],
+                radius: &p.radius[..n],
+                vel: &mut p.vel[..n],
+                omega: &mut p.omega[..n],
+            };
+            (sums, kick.run::<SHEAR, GRAVITY>(dt, g))
         };
         let KickSums {
             sum_mv2,
             sum_mvx,
             sum_iw2,
-        } = if PARALLEL {
-            let run = |k: Kick<'_, S>, _| k.run::<SHEAR, GRAVITY>(dt, g);
-            split_run(kick, 0, self.threads, &run, &KickSums::add)
-        } else {
-            kick.run::<SHEAR, GRAVITY>(dt, g)
-        };
+        } = kicked;
         let vb = walls.velocity;
         let record = StepRecord {
             time: t,
