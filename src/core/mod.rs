@@ -15,7 +15,7 @@
 //! | vectors, spins | `Vec2`, `f64` about `z` | `Vec3`, `Vec3` |
 //! | slip, shear, torque | `v_rel` along `t̂ = (n_y, −n_x)`, `F_S`, `+F_S R` | `v_t` of `dv − spin × n̂`, `F_t` along `−v_t`, `−R n̂ × F_t` |
 //! | box ([`container`]) | `Container`: side walls, floor, lid | `Cuboid`: also front/back walls (own law possible) |
-//! | cell key | rows | rows in layers (13-cell half stencil) |
+//! | cell key | rows | columns in slabs along `x` (13-cell half stencil) |
 //! | initial bed ([`init`]) | triangular lattice | close-packed layers |
 //! | resting packing | 0.82 | 0.64 |
 //!

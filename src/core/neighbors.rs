@@ -29,6 +29,9 @@ pub struct Pair {
 pub struct PairChunk {
     /// The pairs, in the serial order of their grains.
     pub pairs: Vec<Pair>,
+    /// The sorted positions of the chunk's grains (the chunks' ranges tile `0..N`; after a
+    /// re-sort into cell order these are grain indices too).
+    pub range: std::ops::Range<usize>,
 }
 
 /// Verlet neighbour list: every pair closer than `R_i + R_j + skin` at the last build.
@@ -116,7 +119,8 @@ impl<S: Space> NeighborList<S> {
     }
 
     /// The grains in cell order after the last build (a permutation of `0..N`): row by row,
-    /// left to right (in 3D rows front to back within layers bottom up). Re-sorting the grains in this order keeps neighbours close in memory.
+    /// left to right (in 3D slabs left to right, columns bottom up within a slab, cells front to
+    /// back). Re-sorting the grains in this order keeps neighbours close in memory.
     pub fn cell_order(&self, out: &mut Vec<u32>) {
         out.clear();
         out.extend(self.keys.iter().map(|k| k.1));
@@ -240,25 +244,23 @@ impl<S: Space> NeighborList<S> {
             );
             return;
         }
-        // Chunk k: the grains at sorted positions [n k / T, n (k + 1) / T).
+        // Chunk k: a contiguous run of sorted positions with about 1/T of the work.
+        balance_chunks(&self.keys, &mut self.chunks);
         use rayon::prelude::*;
-        let (keys, skin, count) = (&self.keys, self.skin, self.chunks.len());
-        self.chunks
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, chunk)| {
-                chunk.pairs.clear();
-                let range = n * k / count..n * (k + 1) / count;
-                collect_pairs(
-                    keys,
-                    range,
-                    &stencil,
-                    skin,
-                    particles,
-                    law,
-                    &mut chunk.pairs,
-                );
-            });
+        let (keys, skin) = (&self.keys, self.skin);
+        self.chunks.par_iter_mut().for_each(|chunk| {
+            chunk.pairs.clear();
+            let range = chunk.range.clone();
+            collect_pairs(
+                keys,
+                range,
+                &stencil,
+                skin,
+                particles,
+                law,
+                &mut chunk.pairs,
+            );
+        });
     }
 
     /// Sorts the grains by cell key (the keys of the current positions); returns the grid.
@@ -346,6 +348,48 @@ fn collect_pairs<S: Space>(
             }
         }
     }
+}
+
+/// The runs of equal keys in the sorted `keys`: one cell each.
+fn cell_runs(keys: &[(u64, u32)]) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    let mut a = 0;
+    std::iter::from_fn(move || {
+        let &(key, _) = keys.get(a)?;
+        let start = a;
+        while a < keys.len() && keys[a].0 == key {
+            a += 1;
+        }
+        Some(start..a)
+    })
+}
+
+/// Sets the chunks' ranges of sorted positions so that each holds about the same share of the
+/// force pass's work. A grain's candidate pairs grow with the grains around it, so its weight
+/// is one plus the grains in its cell: dense and dilute parts of the box (in 2D the cell keys
+/// run row by row, bottom up) then get about the same work, not the same grains. Depends on the
+/// keys only, so a run stays reproducible for a given thread count.
+fn balance_chunks(keys: &[(u64, u32)], chunks: &mut [PairChunk]) {
+    let count = chunks.len();
+    if count == 0 {
+        return;
+    }
+    let total: usize = cell_runs(keys).map(|c| c.len() * (1 + c.len())).sum();
+    let (mut k, mut start, mut done) = (0, 0, 0usize);
+    for cell in cell_runs(keys) {
+        let weight = 1 + cell.len();
+        for g in cell {
+            done += weight;
+            while k + 1 < count && done * count >= total * (k + 1) {
+                chunks[k].range = start..g + 1;
+                start = g + 1;
+                k += 1;
+            }
+        }
+    }
+    for c in &mut chunks[k..] {
+        c.range = start..start;
+    }
+    chunks[count - 1].range = start..keys.len();
 }
 
 /// Sorts `v` by insertion, giving up (returning `false`, `v` a permutation of itself) after

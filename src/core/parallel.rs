@@ -2,13 +2,14 @@
 //! stages into fixed chunks.
 //!
 //! Determinism for a given thread count `T`: the grains (and the neighbour list's cell-sorted
-//! keys) are split into `T` chunks whose bounds depend only on `N` and `T`; each chunk's sums
+//! keys) are split into `T` chunks whose bounds depend only on the state and `T`; each chunk's sums
 //! are formed in the serial order within it, and the chunks' results are combined in a fixed
 //! order (a fixed binary tree over the chunks). Which thread runs which chunk, and when, does
 //! not matter.
 //!
 //! The force pass: the candidate pairs come in `T` chunks (those of the grains in each chunk of
-//! the cell-sorted keys, [`PairChunk`]), and chunk `k` owns the `k`-th range of grain indices.
+//! the cell-sorted keys, [`PairChunk`], balanced by the grains around each grain), and chunk
+//! `k` owns the range of grain indices of its sorted positions.
 //! Since the grains are kept close to cell order (re-sorted every few rebuilds), most pairs of a
 //! chunk join two of its own grains: their forces go straight into the force column; the few
 //! others (grains within a layer of cells of the range's end) are listed and added after, in
@@ -76,8 +77,8 @@ impl<S: Space> ChunkWork<S> {
     }
 }
 
-/// Phase 1 of the parallel force pass: chunk `k` of the pairs on the `k`-th contiguous range
-/// of grain indices (bounds `len · k / pieces`, split in a fixed binary tree). Forces on grains
+/// Phase 1 of the parallel force pass: chunk `k` of the pairs on its own contiguous range of
+/// grain indices ([`PairChunk::range`], split in a fixed binary tree). Forces on grains
 /// of its own range go straight into `force` and `torque`; the others into its `foreign` list.
 fn pair_phase<S: Space, const SHEAR: bool>(
     input: &ForceInput<'_, S>,
@@ -89,7 +90,11 @@ fn pair_phase<S: Space, const SHEAR: bool>(
 ) {
     if chunks.len() > 1 {
         let left = chunks.len() / 2;
-        let mid = force.len() * left / chunks.len();
+        let mid = chunks[left]
+            .range
+            .start
+            .saturating_sub(offset)
+            .min(force.len());
         let (force_a, force_b) = force.split_at_mut(mid);
         let (torque_a, torque_b) = torque.split_at_mut(mid);
         let (chunks_a, chunks_b) = chunks.split_at(left);

@@ -29,7 +29,7 @@ use super::error::CoreError;
 use super::forces::WallState;
 use super::math::{Spin, Vector};
 
-/// Most stencil rows ahead of a cell in any space (3D: one in the same layer, three above).
+/// Most stencil rows ahead of a cell in any space (3D: one in the same slab, three in the next).
 pub const MAX_STENCIL_ROWS: usize = 4;
 
 /// A wall a grain touches: compression `ξ` [m], unit normal into the box, and whether it is

@@ -25,7 +25,7 @@ pub struct VolumeGrid {
     y_min: f64,
     z_min: f64,
     cell: f64,
-    nx: u64,
+    ny: u64,
     nz: u64,
 }
 
@@ -136,26 +136,28 @@ impl Space for Volume {
             y_min: lo.y,
             z_min: lo.z,
             cell,
-            nx: ((hi.x - lo.x) / cell) as u64 + 3,
+            ny: ((hi.y - lo.y) / cell) as u64 + 3,
             nz: ((hi.z - lo.z) / cell) as u64 + 3,
         }
     }
 
-    /// Layers bottom up (unbounded upwards), rows front to back within a layer, cells left to
-    /// right within a row.
+    /// Slabs along the box length (left to right), columns bottom up within a slab, cells
+    /// front to back within a column. Slabs rather than layers, so that the equal chunks of
+    /// the sorted keys (parallel stepping) each hold the full height of the bed, dense bottom
+    /// and dilute top alike: equal work per chunk.
     #[inline(always)]
     fn cell_key(g: &VolumeGrid, p: &Vec3) -> u64 {
-        let cx = ((p.x - g.x_min) / g.cell) as u64 + 1;
+        let cx = ((p.x - g.x_min) / g.cell) as u64;
+        let cy = ((p.y - g.y_min) / g.cell) as u64 + 1;
         let cz = ((p.z - g.z_min) / g.cell) as u64 + 1;
-        let cy = ((p.y - g.y_min) / g.cell) as u64;
-        (cy * g.nz + cz) * g.nx + cx
+        (cx * g.ny + cy) * g.nz + cz
     }
 
-    /// The next row of the same layer, and the three rows over the cell in the layer above.
+    /// The next column of the same slab, and the three columns about the cell in the next slab.
     #[inline(always)]
     fn stencil(g: &VolumeGrid) -> [u64; 4] {
-        let layer = g.nx * g.nz;
-        [g.nx - 1, layer - g.nx - 1, layer - 1, layer + g.nx - 1]
+        let slab = g.ny * g.nz;
+        [g.nz - 1, slab - g.nz - 1, slab - 1, slab + g.nz - 1]
     }
 
     /// Layers of triangular lattices (pitch: the largest diameter plus 2 %) stacked as close
