@@ -9,7 +9,8 @@ use comfy_table::{presets::UTF8_FULL, Table};
 use indicatif::ProgressBar;
 
 use super::Failure;
-use crate::design::sweep::{
+use crate::config::{FileError, Overrides};
+use crate::studies::sweep::{
     self, PointRecord, RunOptions, Shard, Status, SweepError, SweepProgress,
 };
 
@@ -88,11 +89,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .map(str::parse::<Shard>)
         .transpose()
         .map_err(Failure::bad_input)?;
-    let mut sw = sweep::load_sweep(path).map_err(Failure::bad_input)?;
-    let (fidelity, tolerance) = args.fidelity.parse()?;
-    if fidelity.is_some() || tolerance.is_some() {
-        sw.set_fidelity(fidelity, tolerance);
-    }
+    let overrides = args.fidelity.add_to(Overrides::default());
+    let sw = sweep::load_sweep_with(path, &overrides).map_err(Failure::bad_input)?;
     if args.jobs == Some(0) {
         return Err(Failure::bad_input(anyhow::anyhow!(
             "--jobs 0: give at least 1 thread"
@@ -117,7 +115,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             "steps",
         ]);
         for p in &mine {
-            let plan = crate::design::runner::plan(&p.design);
+            let plan = crate::run::plan(&p.design);
             let (dt, steps) = match &plan {
                 Ok(pl) => (
                     format!("{:.2e}", pl.timestep.dt),
@@ -125,14 +123,13 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 ),
                 Err(e) => ("refused".to_string(), e.to_string()),
             };
-            let omega = p.design.mechanism.omega();
             t.add_row(vec![
                 p.index.to_string(),
                 format!("{}", p.frequency),
                 format!("{:.4}", p.velocity_amplitude),
                 format!(
                     "{:.3}",
-                    p.design.mechanism.amplitude * omega * omega / p.design.gravity
+                    p.design.operating_point().gamma().unwrap_or(f64::INFINITY)
                 ),
                 p.design.damper.grains.to_string(),
                 dt,
@@ -162,7 +159,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let outcome = sweep::run_sweep(&sw, &opts, &bar);
     bar.bar.finish_and_clear();
     let outcome = outcome.map_err(|e| match e {
-        SweepError::Io { .. } => Failure::from(anyhow::Error::new(e)),
+        SweepError::File(FileError::Read { .. } | FileError::Write { .. }) => {
+            Failure::from(anyhow::Error::new(e))
+        }
         e => Failure::bad_input(e),
     })?;
     out!("{}", summary_table(&outcome.records));
@@ -214,10 +213,10 @@ pub fn summary_table(records: &[PointRecord]) -> Table {
     for r in records {
         let (b, err, bal, steady) = match r.status {
             Status::Ok => (
-                o(r.b, &|x| format!("{x:.4}")),
-                o(r.b_stderr, &|x| format!("{x:.4}")),
-                o(r.energy_balance_rel_error, &|x| format!("{x:.1e}")),
-                r.steady.map_or("–".into(), |s| {
+                o(r.figures.b, &|x| format!("{x:.4}")),
+                o(r.figures.b_stderr, &|x| format!("{x:.4}")),
+                o(r.figures.energy_balance_rel_error, &|x| format!("{x:.1e}")),
+                r.figures.steady.map_or("–".into(), |s| {
                     if s {
                         "yes".to_string()
                     } else {

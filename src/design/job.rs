@@ -1,0 +1,710 @@
+//! The design job behind `damper design`: from a mechanism's eigenmode to a sized damper.
+//!
+//! 1. The operating point is placed on the phase diagram ([`regime::classify`]).
+//! 2. Confirmatory simulations at the operating point, `seeds` of them (seeds `s, s+1, …` from
+//!    the design's `run.seed`), give the mean and error of `b`, the power, `c_eq`, `ζ` and the
+//!    objective ([`stats::combine_seeds`]), each run with its wall time.
+//! 3. With `[tune]`, [`tune::maximize`] tunes the fill fraction, the box length or both. Every
+//!    evaluation uses the design's own seed (common random numbers) and is logged with its
+//!    x, value ± error, wall time, stage, grain count and added-mass ratio.
+//! 4. Confirmatory runs at the optimum (same seeds as in 2.), and robustness runs at ±10 % of the
+//!    mechanism's amplitude (frequency fixed) and ±10 % of its frequency (amplitude fixed), each
+//!    classified on the phase diagram and compared with the nominal run of the same seed.
+//!
+//! The job does no I/O: it reports through the `log` and `on_run` callbacks it is given, and
+//! returns a [`DesignOutcome`] that the report writer turns into files.
+//!
+//! # The tuned variables
+//! * `fill_fraction` (closed box): the grain count follows, `N = round(fill · φ L H / ⟨π R²⟩)`
+//!   ([`grains_for_fill`], the rule of the design files), at most what packs.
+//! * `box_length`: in a closed box the fill fraction is held at the design's value, so the grain
+//!   count grows with `L` (`N ∝ L`); in an open box the count is held fixed.
+//! * both: `(fill_fraction, box_length)`, Nelder–Mead.
+//!
+//! # The added-mass budget (`max_added_mass_ratio`, grain mass over modal mass)
+//! Points that break it are never simulated. In 1-D the grain count grows monotonically with the
+//! variable, so the upper bound is **clamped** to the largest feasible value before tuning (and
+//! the job is refused as bad input, before any simulation, when even the lower bound is
+//! infeasible). In 2-D the feasible set is not a box, so an infeasible point is **penalised**:
+//! its value is `−(m/(r M) − 1)` (negative, worse than any feasible point, rising towards the
+//! budget's edge), with zero error and no simulation; the log marks it `infeasible`.
+
+use std::time::Instant;
+
+use crate::config::design::Design;
+use crate::design::error::JobError;
+use crate::design::outcome::{
+    DesignOutcome, Estimate, PointResult, RegimeSummary, RobustnessCase, RunRecord, TuneLogEntry,
+    TuningOutcome,
+};
+use crate::design::tune::{self, Stage, TuneProblem, TuneResult};
+use crate::design::variants::{added_mass_ratio, apply_mass_budget, design_at, shifted, variables};
+use crate::format::{value_error, with_error};
+use crate::physics::objective::Objective;
+use crate::physics::regime::Regime;
+use crate::run::{self, Progress, BALANCE_WARNING, OVERLAP_WARNING};
+
+/// Default number of confirmatory seeds.
+pub const DEFAULT_SEEDS: usize = 3;
+/// Default relative step of the robustness runs (±10 %).
+pub const ROBUSTNESS_STEP: f64 = 0.1;
+
+/// Settings of the job that are not in the design file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobSettings {
+    /// Confirmatory seeds at the operating point and at the optimum (≥ 1).
+    pub seeds: usize,
+    /// Seeds of each robustness run (≥ 1; the comparison is paired with the nominal runs of the
+    /// same seeds).
+    pub robustness_seeds: usize,
+    /// Relative change of amplitude and frequency in the robustness runs.
+    pub robustness_step: f64,
+}
+
+impl Default for JobSettings {
+    fn default() -> Self {
+        JobSettings {
+            seeds: DEFAULT_SEEDS,
+            robustness_seeds: 1,
+            robustness_step: ROBUSTNESS_STEP,
+        }
+    }
+}
+
+/// The objective the job reports: the tuner's; without `[tune]`, `zeta` with a modal mass, else
+/// `c_eq`.
+pub fn job_objective(design: &Design) -> Objective {
+    match &design.tune {
+        Some(t) => t.objective,
+        None if design.mechanism.modal_mass.is_some() => Objective::Zeta,
+        None => Objective::CEq,
+    }
+}
+
+/// Callbacks of the job.
+pub struct Hooks<'a> {
+    /// A line for the log (progress of the job in words).
+    pub log: &'a mut dyn FnMut(&str),
+    /// A progress sink for the run with this label.
+    pub on_run: &'a mut dyn FnMut(&str) -> Box<dyn Progress>,
+}
+
+struct Runner<'a, 'b> {
+    hooks: &'a mut Hooks<'b>,
+    simulations: usize,
+}
+
+impl Runner<'_, '_> {
+    fn log(&mut self, s: &str) {
+        (self.hooks.log)(s);
+    }
+
+    fn run(&mut self, label: &str, design: &Design) -> Result<RunRecord, JobError> {
+        let err = |source| JobError::Run {
+            label: label.to_string(),
+            source,
+        };
+        let plan = run::plan(design).map_err(err)?;
+        let mut progress = (self.hooks.on_run)(label);
+        let out = run::run(&plan, None, progress.as_mut()).map_err(err)?;
+        drop(progress);
+        self.simulations += 1;
+        let rec = RunRecord::new(label, design, &out);
+        let (v, e) = rec.objective(Objective::B);
+        self.log(&format!(
+            "{label}: {} grains, b = {} 1/s, P = {} W, {:.1} s",
+            rec.grains,
+            value_error(v, e),
+            value_error(rec.power, rec.power_stderr),
+            rec.wall_seconds
+        ));
+        Ok(rec)
+    }
+
+    fn point(
+        &mut self,
+        label: &str,
+        design: &Design,
+        seeds: usize,
+        objective: Objective,
+    ) -> Result<PointResult, JobError> {
+        let mut runs = Vec::with_capacity(seeds);
+        for k in 0..seeds {
+            let mut d = design.clone();
+            d.run.seed = design.run.seed + k as u64;
+            runs.push(self.run(&format!("{label}, seed {}", d.run.seed), &d)?);
+        }
+        point_result(label, design, runs, objective)
+    }
+}
+
+fn point_result(
+    label: &str,
+    design: &Design,
+    runs: Vec<RunRecord>,
+    objective: Objective,
+) -> Result<PointResult, JobError> {
+    let combine = |o: Objective| {
+        let (v, e): (Vec<f64>, Vec<Option<f64>>) = runs.iter().map(|r| r.objective(o)).unzip();
+        Estimate::combine(&v, &e)
+    };
+    let bad = || JobError::BadInput(format!("{label}: no runs to combine"));
+    let zeta = design
+        .mechanism
+        .modal_mass
+        .and_then(|_| combine(Objective::Zeta));
+    Ok(PointResult {
+        label: label.to_string(),
+        grains: design.damper.grains,
+        box_length: design.damper.box_length,
+        fill_fraction: design.damper.fill_fraction(),
+        grain_mass: design.damper.total_grain_mass(),
+        added_mass_ratio: added_mass_ratio(design),
+        regime: RegimeSummary::of_design(design),
+        b: combine(Objective::B).ok_or_else(bad)?,
+        power: combine(Objective::Power).ok_or_else(bad)?,
+        c_eq: combine(Objective::CEq).ok_or_else(bad)?,
+        zeta,
+        objective: combine(objective).ok_or_else(bad)?,
+        wall_seconds: runs.iter().map(|r| r.wall_seconds).sum(),
+        runs,
+    })
+}
+
+/// Checks what can be checked before any simulation: settings, the budget, and that every point
+/// known in advance (the operating point, its robustness shifts, the tuner's bounds' corners)
+/// gets a valid run plan.
+pub fn preflight(design: &Design, settings: &JobSettings) -> Result<(), JobError> {
+    if settings.seeds == 0 || settings.robustness_seeds == 0 {
+        return Err(JobError::BadInput("--seeds must be at least 1".to_string()));
+    }
+    if !(settings.robustness_step > 0.0 && settings.robustness_step < 1.0) {
+        return Err(JobError::BadInput(format!(
+            "robustness step {} must lie in (0, 1)",
+            settings.robustness_step
+        )));
+    }
+    // A plan and the random start (cheap) for each point known in advance.
+    let plan = |label: &str, d: &Design| {
+        run::plan(d)
+            .and_then(|p| run::initial_scene(&p))
+            .map(|_| ())
+            .map_err(|source| JobError::Run {
+                label: label.to_string(),
+                source,
+            })
+    };
+    plan("operating point", design)?;
+    for p in ["amplitude", "frequency"] {
+        for s in [-1.0, 1.0] {
+            plan(
+                &format!("{p} {:+.0} %", 100.0 * s * settings.robustness_step),
+                &shifted(design, p, s * settings.robustness_step),
+            )?;
+        }
+    }
+    let (vars, _) = apply_mass_budget(design)?;
+    if !vars.is_empty() {
+        let corners: Vec<Vec<f64>> = if vars.len() == 1 {
+            vec![vec![vars[0].lower], vec![vars[0].upper]]
+        } else {
+            let mut c = vec![];
+            for a in [vars[0].lower, vars[0].upper] {
+                for b in [vars[1].lower, vars[1].upper] {
+                    c.push(vec![a, b]);
+                }
+            }
+            c
+        };
+        for x in corners {
+            plan(&format!("tuning bound {x:?}"), &design_at(design, &x))?;
+        }
+    }
+    Ok(())
+}
+
+/// Runs the whole job, in the four steps of the module docs. Nothing is simulated before
+/// [`preflight`] has passed.
+pub fn run_job(
+    design: &Design,
+    settings: &JobSettings,
+    hooks: &mut Hooks<'_>,
+) -> Result<DesignOutcome, JobError> {
+    preflight(design, settings)?;
+    let started = Instant::now();
+    let objective = job_objective(design);
+    let mut r = Runner {
+        hooks,
+        simulations: 0,
+    };
+    let mut warnings = Vec::new();
+
+    // 1. The phase diagram.
+    place(&mut r, design, &mut warnings);
+    // 2. Confirmatory runs at the operating point.
+    let operating = r.point("operating point", design, settings.seeds, objective)?;
+    // 3. Tuning.
+    let (tuning, optimum_design) = match tune_design(&mut r, design, objective, &mut warnings)? {
+        Some((t, d)) => (Some(t), Some(d)),
+        None => (None, None),
+    };
+    // 4. Confirmatory runs at the optimum, robustness.
+    let optimum = match &optimum_design {
+        Some(d) => Some(r.point("optimum", d, settings.seeds, objective)?),
+        None => None,
+    };
+    let (nominal_design, nominal) = match (&optimum_design, &optimum) {
+        (Some(d), Some(p)) => (d, p),
+        _ => (design, &operating),
+    };
+    let robustness = robustness(
+        &mut r,
+        nominal_design,
+        nominal,
+        settings,
+        objective,
+        &mut warnings,
+    )?;
+
+    warnings.extend(run_warnings(
+        &operating,
+        tuning.as_ref(),
+        optimum.as_ref(),
+        &robustness,
+    ));
+    let simulations = r.simulations;
+    Ok(DesignOutcome {
+        name: design.name.clone(),
+        resolved_toml: design.to_resolved_toml(),
+        optimum_toml: optimum_design.as_ref().map(|d| {
+            let mut d = d.clone();
+            d.tune = None;
+            d.name = format!("{}-optimum", design.name);
+            d.to_resolved_toml()
+        }),
+        objective,
+        objective_unit: objective.unit().into(),
+        modal_mass: design.mechanism.modal_mass,
+        seeds: settings.seeds,
+        operating,
+        tuning,
+        optimum,
+        robustness_of: if optimum_design.is_some() {
+            "optimum".into()
+        } else {
+            "operating point".into()
+        },
+        robustness,
+        warnings,
+        simulations,
+        wall_seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Step 1: the operating point on the phase diagram, and whether the design as written breaks
+/// its own added-mass budget.
+fn place(r: &mut Runner<'_, '_>, design: &Design, warnings: &mut Vec<String>) {
+    let regime = RegimeSummary::of_design(design);
+    r.log(&format!("phase diagram: {}", regime.verdict));
+    if let Some(x) = added_mass_ratio(design) {
+        if let Some(max) = design.tune.as_ref().and_then(|t| t.max_added_mass_ratio) {
+            if x > max {
+                warnings.push(format!(
+                    "the design as written carries {:.2} % of the modal mass in grains, above the budget of {:.2} %",
+                    100.0 * x,
+                    100.0 * max
+                ));
+            }
+        }
+    }
+}
+
+/// The tuner's view of the added-mass budget: with two variables, points above it are
+/// penalised, not simulated.
+struct Tuning<'d> {
+    design: &'d Design,
+    objective: Objective,
+    names: Vec<String>,
+    /// `(max grains, max ratio)` when infeasible points are penalised.
+    penalised: Option<(usize, f64)>,
+    log: Vec<TuneLogEntry>,
+}
+
+impl Tuning<'_> {
+    /// One evaluation of the tuner at `x`: a penalty for an infeasible point, an earlier run
+    /// reused for a point with the same grains and box, else a new run. Logged either way.
+    fn evaluate(&mut self, r: &mut Runner<'_, '_>, x: &[f64]) -> Result<(f64, f64), JobError> {
+        let (design, objective, names, max_grains, log) = (
+            self.design,
+            self.objective,
+            &self.names,
+            self.penalised,
+            &mut self.log,
+        );
+        let d = design_at(design, x);
+        let index = log.len();
+        let ratio = added_mass_ratio(&d);
+        if let (Some((max_n, max_r)), Some(ratio)) = (max_grains, ratio) {
+            if d.damper.grains > max_n {
+                let value = -(ratio / max_r - 1.0);
+                r.log(&format!(
+                    "tuning #{index}: x = {x:?}, {} grains, added mass {:.2} % > {:.2} %: infeasible, penalised {value:.3}, not simulated",
+                    d.damper.grains,
+                    100.0 * ratio,
+                    100.0 * max_r
+                ));
+                log.push(TuneLogEntry {
+                    index,
+                    x: x.to_vec(),
+                    value,
+                    stderr: 0.0,
+                    wall_seconds: 0.0,
+                    stage: String::new(),
+                    grains: d.damper.grains,
+                    added_mass_ratio: Some(ratio),
+                    feasible: false,
+                    run: None,
+                    reused_from: None,
+                });
+                return Ok((value, 0.0));
+            }
+        }
+        let key = (d.damper.grains, d.damper.box_length.to_bits());
+        let earlier = log
+            .iter()
+            .find(|e| {
+                e.run.is_some()
+                    && e.reused_from.is_none()
+                    && (
+                        e.grains,
+                        e.run.as_ref().map(|r| r.box_length.to_bits()).unwrap_or(0),
+                    ) == key
+            })
+            .map(|e| (e.index, e.run.clone()));
+        let (rec, reused_from) = match earlier {
+            Some((i, Some(mut rec))) => {
+                r.log(&format!(
+                    "tuning #{index}: x = {}, {} grains as in #{i}: its run is reused",
+                    fmt_x(names, x),
+                    d.damper.grains
+                ));
+                rec.wall_seconds = 0.0;
+                (rec, Some(i))
+            }
+            _ => (
+                r.run(&format!("tuning #{index} at {}", fmt_x(names, x)), &d)?,
+                None,
+            ),
+        };
+        let (v, e) = rec.objective(objective);
+        log.push(TuneLogEntry {
+            index,
+            x: x.to_vec(),
+            value: v,
+            stderr: e.unwrap_or(0.0),
+            wall_seconds: rec.wall_seconds,
+            stage: String::new(),
+            grains: d.damper.grains,
+            added_mass_ratio: ratio,
+            feasible: true,
+            run: Some(rec),
+            reused_from,
+        });
+        Ok((v, e.unwrap_or(0.0)))
+    }
+}
+
+/// Step 3: tunes the design (with `[tune]`); returns the tuning and the optimum's design.
+fn tune_design(
+    r: &mut Runner<'_, '_>,
+    design: &Design,
+    objective: Objective,
+    warnings: &mut Vec<String>,
+) -> Result<Option<(TuningOutcome, Design)>, JobError> {
+    let Some(t) = &design.tune else {
+        return Ok(None);
+    };
+    let (vars, constraint) = apply_mass_budget(design)?;
+    if let Some(c) = &constraint {
+        r.log(&format!("added mass: {}", c.note));
+    }
+    let bounds_given: Vec<(f64, f64)> = variables(design)
+        .iter()
+        .map(|v| (v.lower, v.upper))
+        .collect();
+    let bounds_used: Vec<(f64, f64)> = vars.iter().map(|v| (v.lower, v.upper)).collect();
+    let mut problem = TuneProblem::new(vars.clone()).with_max_evaluations(t.max_simulations);
+    if vars.len() == 1 {
+        problem = problem.with_scan_points(tune::DEFAULT_SCAN_POINTS.min(t.max_simulations).max(2));
+    }
+    if let Some(w) = t.max_wall_time {
+        problem = problem.with_max_wall_seconds(w);
+    }
+    let mut tuning = Tuning {
+        design,
+        objective,
+        names: vars.iter().map(|v| v.name.clone()).collect(),
+        penalised: constraint
+            .as_ref()
+            .filter(|c| c.handling == "penalised")
+            .map(|c| (c.max_grains, c.max_ratio)),
+        log: Vec::new(),
+    };
+    let tune_started = Instant::now();
+    let result =
+        tune::maximize(&problem, |x: &[f64]| tuning.evaluate(r, x)).map_err(|e| match e {
+            tune::TuneError::Objective(j) => j,
+            other => JobError::Tune(other.to_string()),
+        })?;
+    let Tuning { names, mut log, .. } = tuning;
+    let clamped = constraint.as_ref().is_some_and(|c| c.handling == "clamped");
+    let notes = tuner_notes(&mut log, &result, clamped);
+    for n in &notes {
+        warnings.push(format!("tuner: {n}"));
+    }
+    let best_x = result.best.x.clone();
+    r.log(&format!(
+        "tuned: best {} → {} = {} ({} evaluations, stopped: {:?})",
+        fmt_x(&names, &best_x),
+        objective.as_str(),
+        with_error(result.best.value, result.best.stderr),
+        result.evaluations.len(),
+        result.stopped
+    ));
+    let optimum = design_at(design, &best_x);
+    Ok(Some((
+        TuningOutcome {
+            variables: names,
+            bounds_given,
+            bounds_used,
+            objective,
+            constraint,
+            seed: design.run.seed,
+            simulations: log
+                .iter()
+                .filter(|e| e.feasible && e.reused_from.is_none())
+                .count(),
+            best_x,
+            best_value: result.best.value,
+            best_stderr: result.best.stderr,
+            stopped: format!("{:?}", result.stopped),
+            notes,
+            log,
+            wall_seconds: tune_started.elapsed().as_secs_f64(),
+        },
+        optimum,
+    )))
+}
+
+/// Stamps each log entry with the tuner's stage of it and returns the tuner's notes (at a
+/// clamped upper bound, the budget rather than the bounds decides: the note says so).
+fn tuner_notes(log: &mut [TuneLogEntry], result: &TuneResult, clamped: bool) -> Vec<String> {
+    // The tuner's own log gives the stage of each evaluation.
+    for (entry, ev) in log.iter_mut().zip(&result.evaluations) {
+        entry.stage = match ev.stage {
+            Stage::Scan => "scan",
+            Stage::Optimizer => "optimizer",
+            Stage::Final => "final",
+        }
+        .into();
+    }
+    let mut notes = result.notes.clone();
+    if clamped {
+        // At a clamped upper bound the budget, not the bounds, decides: say so.
+        for n in notes.iter_mut() {
+            if n.contains("upper bound") {
+                *n = "optimum at the added-mass limit (the clamped upper bound): the budget, \
+                      not the bounds, decides; more grains would damp more"
+                    .into();
+            }
+        }
+    }
+    notes
+}
+
+/// Step 4b: the nominal design at ±`robustness_step` of the mode's amplitude and frequency, each
+/// compared with the nominal runs of the same seeds.
+fn robustness(
+    r: &mut Runner<'_, '_>,
+    nominal_design: &Design,
+    nominal: &PointResult,
+    settings: &JobSettings,
+    objective: Objective,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<RobustnessCase>, JobError> {
+    let mut robustness = Vec::new();
+    for parameter in ["amplitude", "frequency"] {
+        for sign in [-1.0, 1.0] {
+            let rel = sign * settings.robustness_step;
+            let d = shifted(nominal_design, parameter, rel);
+            let reg = RegimeSummary::of_design(&d);
+            let mut runs = Vec::new();
+            for k in 0..settings.robustness_seeds {
+                let mut dk = d.clone();
+                dk.run.seed = d.run.seed + k as u64;
+                runs.push(r.run(
+                    &format!("{parameter} {:+.0} %, seed {}", 100.0 * rel, dk.run.seed),
+                    &dk,
+                )?);
+            }
+            let (v, e): (Vec<f64>, Vec<Option<f64>>) =
+                runs.iter().map(|x| x.objective(objective)).unzip();
+            let est = Estimate::combine(&v, &e)
+                .ok_or_else(|| JobError::BadInput("robustness: no runs".into()))?;
+            // Paired with the nominal runs of the same seeds (common random numbers).
+            let base: Vec<(f64, Option<f64>)> = nominal
+                .runs
+                .iter()
+                .take(runs.len())
+                .map(|x| x.objective(objective))
+                .collect();
+            let n = base.len().min(runs.len()).max(1) as f64;
+            let b0 = base.iter().map(|x| x.0).sum::<f64>() / n;
+            let v0 = v.iter().take(base.len()).sum::<f64>() / n;
+            let change = v0 / b0 - 1.0;
+            let var = |xs: &[Option<f64>]| -> Option<f64> {
+                xs.iter().map(|e| e.map(|e| e * e)).sum::<Option<f64>>()
+            };
+            let be: Vec<Option<f64>> = base.iter().map(|x| x.1).collect();
+            let change_err = match (var(&e[..base.len().min(e.len())]), var(&be)) {
+                (Some(a), Some(b)) => {
+                    let (sa, sb) = (a.sqrt() / n, b.sqrt() / n);
+                    Some((v0 / b0) * ((sa / v0).powi(2) + (sb / b0).powi(2)).sqrt())
+                }
+                _ => None,
+            };
+            let same = reg.regime == nominal.regime.regime;
+            if !same {
+                warnings.push(format!(
+                    "robustness: at {parameter} {:+.0} % the design leaves its regime ({} → {})",
+                    100.0 * rel,
+                    nominal.regime.label,
+                    reg.label
+                ));
+            }
+            robustness.push(RobustnessCase {
+                parameter: parameter.into(),
+                rel_change: rel,
+                same_regime: same,
+                regime: reg,
+                runs,
+                objective: est,
+                objective_change: change,
+                objective_change_err: change_err,
+            });
+        }
+    }
+    Ok(robustness)
+}
+
+/// The runs' warnings grouped by kind, and the job's own about seeds and the glassy regime.
+fn run_warnings(
+    operating: &PointResult,
+    tuning: Option<&TuningOutcome>,
+    optimum: Option<&PointResult>,
+    robustness: &[RobustnessCase],
+) -> Vec<String> {
+    let mut warnings = Vec::new();
+    let mut all_runs: Vec<&RunRecord> = operating.runs.iter().collect();
+    if let Some(t) = &tuning {
+        all_runs.extend(
+            t.log
+                .iter()
+                .filter(|e| e.reused_from.is_none())
+                .filter_map(|e| e.run.as_ref()),
+        );
+    }
+    if let Some(p) = &optimum {
+        all_runs.extend(p.runs.iter());
+    }
+    all_runs.extend(robustness.iter().flat_map(|c| c.runs.iter()));
+    warnings.extend(grouped_warnings(&all_runs));
+    for p in std::iter::once(&operating).chain(optimum.iter()) {
+        if let Some(c) = p.objective_consistency() {
+            if c > 2.0 {
+                warnings.push(format!(
+                    "{}: the seeds scatter {c:.1}× more than their runs' own errors: the state depends \
+                     on the initial bed; trust the seed means, and read single-seed tuning values as \
+                     noisier than their error bars",
+                    p.label
+                ));
+            }
+        }
+    }
+    if operating.regime.regime == Regime::SolidGlassy.as_str() {
+        warnings.push(
+            "glassy solid (Γ < 1): the bed barely moves against the box and b depends on its history; \
+             the seeds' spread is the honest error here"
+                .into(),
+        );
+    }
+    warnings
+}
+
+/// The runs' warnings, one line per kind (overlap, unsteady, energy balance) with how many runs
+/// it concerns and the worst of them.
+pub fn grouped_warnings(runs: &[&RunRecord]) -> Vec<String> {
+    let n = runs.len();
+    let mut out = Vec::new();
+    let worst = |f: &dyn Fn(&RunRecord) -> f64, flagged: &dyn Fn(&RunRecord) -> bool| {
+        let hit: Vec<&&RunRecord> = runs.iter().filter(|r| flagged(r)).collect();
+        let w = hit
+            .iter()
+            .max_by(|a, b| f(a).total_cmp(&f(b)))
+            .map(|r| (r.label.clone(), f(r)));
+        (hit.len(), w)
+    };
+    let (k, w) = worst(&|r| r.max_overlap_ratio(), &|r| {
+        r.max_overlap_ratio() > OVERLAP_WARNING
+    });
+    if let Some((label, v)) = w {
+        out.push(format!(
+            "overlap above {:.0} % of the radius in {k} of {n} runs (largest {:.0} %, {label}): the Hertz \
+             law is outside its range there; a stiffer grain material or a gentler drive lowers it",
+            100.0 * OVERLAP_WARNING,
+            100.0 * v
+        ));
+    }
+    let (k, w) = worst(&|r| r.energy_balance_rel_error(), &|r| {
+        r.energy_balance_rel_error() > BALANCE_WARNING
+    });
+    if let Some((label, v)) = w {
+        out.push(format!(
+            "energy balance off by more than {:.0} % in {k} of {n} runs (worst {:.2} %, {label}): raise run.steps_per_contact",
+            100.0 * BALANCE_WARNING,
+            100.0 * v
+        ));
+    }
+    let unsteady: Vec<&&RunRecord> = runs.iter().filter(|r| !r.steady()).collect();
+    if let Some(r) = unsteady.first() {
+        let why = r
+            .warnings
+            .iter()
+            .find(|w| w.starts_with("not steady"))
+            .cloned()
+            .unwrap_or_else(|| "not steady".into());
+        out.push(format!(
+            "not steady in {} of {n} runs (e.g. {}: {}): raise run.cycles_skip",
+            unsteady.len(),
+            r.label,
+            why.trim_start_matches("not steady: ")
+        ));
+    }
+    out
+}
+
+/// `fill_fraction = 0.52, box_length = 0.1 m`.
+pub fn fmt_x(names: &[String], x: &[f64]) -> String {
+    names
+        .iter()
+        .zip(x)
+        .map(|(n, v)| {
+            if n == "box_length" {
+                format!("{n} = {:.4} m", v)
+            } else {
+                format!("{n} = {:.4}", v)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -1,0 +1,6 @@
+//! Studies over many runs: sweeps of the operating point, convergence of `b`, and the numbers of
+//! the paper's reproduction.
+pub mod convergence;
+pub mod paper;
+pub mod softening;
+pub mod sweep;
