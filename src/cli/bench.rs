@@ -1,4 +1,5 @@
-//! `damper bench`: particle-steps per second of the core on named scenes.
+//! `damper bench`: particle-steps per second of the core on named scenes (2D and 3D), on one
+//! or more threads.
 
 use super::Failure;
 use crate::config::{parse_design, Overrides};
@@ -23,6 +24,10 @@ pub struct Args {
     /// Driving cycles run before timing (default: each scene's own, about 10).
     #[arg(long)]
     pub warmup: Option<usize>,
+    /// Threads for scenes of 10⁴ grains or more (smaller ones run on one); with more than one,
+    /// each such scene is also timed on one thread and the speed-up reported.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub threads: u16,
     /// Print JSON lines instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -38,16 +43,20 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .collect();
     let mut results = Vec::new();
     for s in &scenes {
-        let r = run_scene(s, args.steps, args.warmup).map_err(Failure::unstable)?;
+        let r = run_scene(s, args.steps, args.warmup, args.threads.into())
+            .map_err(Failure::unstable)?;
         if args.json {
             out!(
                 "{}",
                 serde_json::to_string(&r).map_err(anyhow::Error::from)?
             );
         } else {
+            let speedup = r
+                .speedup
+                .map_or(String::new(), |x| format!(", {x:.2}× one thread"));
             eprintln!(
-                "{:<26} {:>10.3e} particle-steps/s",
-                r.scene, r.particle_steps_per_second
+                "{:<26} {:>10.3e} particle-steps/s on {} thread(s){speedup}",
+                r.scene, r.particle_steps_per_second, r.threads
             );
         }
         results.push(r);

@@ -1,23 +1,51 @@
 //! The benchmark scenes of `damper bench`: particle-steps per second of the core on named
-//! scenes derived from the paper preset. Speed is measured here, never in a test.
+//! scenes derived from the paper preset, 2D and 3D, on one or more threads. Speed is measured
+//! here, never in a test.
 
 use std::time::Instant;
 
-use crate::core::simulation::Simulation;
+use crate::core::container::Cuboid;
+use crate::core::init::{random_bed, InitialState};
+use crate::core::limits::Limits;
+use crate::core::observe::Observer;
+use crate::core::scene::{Model, Scene};
+use crate::core::simulation::{Simulation, PARALLEL_MIN_GRAINS};
+use crate::core::space::Space;
+use crate::core::volume::Volume;
 use crate::run::RunError;
 
 use crate::config::design::Design;
 use crate::run::{initial_scene, plan};
 
+/// The box of a benchmark scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SceneBox {
+    /// The design's 2D box (one grain layer).
+    Plane,
+    /// The design made 3D: its grains' size, material, drive and time step, but `grains`
+    /// spheres in a cuboid `length × width` with the design's box height, starting on the
+    /// close-packed lattice from the floor up.
+    Cuboid {
+        /// Number of spheres.
+        grains: usize,
+        /// Inner length `L` along the shaking [m].
+        length: f64,
+        /// Inner width `W` [m].
+        width: f64,
+    },
+}
+
 /// A named benchmark scene: a variant of a base design.
 #[derive(Debug, Clone)]
 pub struct BenchScene {
-    /// Short name.
+    /// Short name (no name contains another: `--scene` matches substrings).
     pub name: String,
     /// What it shows.
     pub description: String,
-    /// The design to run.
+    /// The design to run (its material, drive, grains and time step).
     pub design: Design,
+    /// 2D, or the 3D box.
+    pub space: SceneBox,
     /// Driving cycles run before timing (to reach the state the scene is about).
     pub warmup_cycles: usize,
 }
@@ -29,8 +57,12 @@ pub struct BenchResult {
     pub scene: String,
     /// Grains.
     pub grains: usize,
-    /// Threads used (the core is single-threaded).
+    /// Threads the timed steps ran on (1 below the core's parallel threshold of
+    /// [`PARALLEL_MIN_GRAINS`] grains, whatever was asked).
     pub threads: usize,
+    /// With more than one thread: particle-steps per second on `threads` threads over those on
+    /// one, timed right after on the same simulation for the same number of steps.
+    pub speedup: Option<f64>,
     /// Timed steps.
     pub steps: u64,
     /// Wall-clock seconds of the timed steps.
@@ -58,6 +90,7 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
             name: name.into(),
             description: description.into(),
             design: d,
+            space: SceneBox::Plane,
             warmup_cycles: warmup,
         }
     };
@@ -89,7 +122,32 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
     );
     field.design.run.velocity_field = Some((40, 20));
     scenes.push(field);
+    // dense-100 made 3D (designs/lammps/shaken3d.in): 10⁴ spheres in a 1 m × 20 cm open box,
+    // at the 2D scene's time step (dense-100's plan).
+    let mut shaken3d = at(
+        "shaken3d",
+        "3D: dense-100 as 10⁴ spheres in a 1 m × 20 cm open box",
+        1.0,
+        10,
+    );
+    shaken3d.space = SceneBox::Cuboid {
+        grains: 10_000,
+        length: 1.0,
+        width: 0.2,
+    };
+    scenes.push(shaken3d);
     if scaling {
+        // shaken3d ten times larger: √10 longer and wider, the same bed depth.
+        let mut big = scenes.last().expect("shaken3d").clone();
+        big.name = "box3d-N100000".into();
+        big.description = "3D: shaken3d in a √10 longer and wider box, 10⁵ spheres".into();
+        big.space = SceneBox::Cuboid {
+            grains: 100_000,
+            length: 10f64.sqrt(),
+            width: 0.2 * 10f64.sqrt(),
+        };
+        big.warmup_cycles = 3;
+        scenes.push(big);
         for factor in [10usize, 100] {
             let mut s = at(
                 &format!("dense-100-N{}", base.damper.grains * factor),
@@ -105,42 +163,128 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
     scenes
 }
 
-/// Runs `scene`: warm-up, then `steps` timed steps (a single thread).
+/// Runs `scene`: warm-up, then `steps` timed steps on `threads` threads (and, with more than
+/// one, `steps` more on one thread for the speed-up).
 pub fn run_scene(
     scene: &BenchScene,
     steps: u64,
     warmup_cycles: Option<usize>,
+    threads: usize,
 ) -> Result<BenchResult, RunError> {
     let p = plan(&scene.design)?;
-    let mut state = initial_scene(&p)?;
-    let mut sim = Simulation::new(p.model, p.timestep.dt, &state, p.limits)?;
-    sim.run(
-        &mut state,
-        p.steps_per_cycle * warmup_cycles.unwrap_or(scene.warmup_cycles) as u64,
-        &mut (),
-    )?;
-    let sampler = scene.design.run.velocity_field.map(|(c, r)| {
-        let every = (p.steps_per_cycle / crate::run::FIELD_SAMPLES_PER_CYCLE).max(1);
-        crate::core::observe::VelocityField::new(c, r, p.model.container.length, 1.0, every)
-    });
-    let builds = sim.neighbor_builds();
-    let started = Instant::now();
-    match sampler {
-        Some(mut f) => sim.run(&mut state, steps, &mut f)?,
-        None => sim.run(&mut state, steps, &mut ())?,
-    }
-    let wall = started.elapsed().as_secs_f64();
-    let n = state.particles.len();
-    Ok(BenchResult {
-        scene: scene.name.clone(),
-        grains: n,
-        threads: 1,
+    let warmup = p.steps_per_cycle * warmup_cycles.unwrap_or(scene.warmup_cycles) as u64;
+    let timing = Timing {
         steps,
-        wall_seconds: wall,
-        particle_steps_per_second: n as f64 * steps as f64 / wall.max(1e-9),
-        contacts_per_grain: sim.last_record().sums.grain_contacts as f64 / n.max(1) as f64,
-        rebuilds_per_100_steps: 100.0 * (sim.neighbor_builds() - builds) as f64
-            / steps.max(1) as f64,
-        memory_bytes: state.particles.memory_bytes() + sim.memory_bytes(),
-    })
+        warmup,
+        threads,
+    };
+    match scene.space {
+        SceneBox::Plane => {
+            let state = initial_scene(&p)?;
+            let sampler = scene.design.run.velocity_field.map(|(c, r)| {
+                let every = (p.steps_per_cycle / crate::run::FIELD_SAMPLES_PER_CYCLE).max(1);
+                crate::core::observe::VelocityField::new(c, r, p.model.container.length, 1.0, every)
+            });
+            let mut observer: Box<dyn Observer> = match sampler {
+                Some(f) => Box::new(f),
+                None => Box::new(()),
+            };
+            timing.run(
+                scene,
+                p.model,
+                p.timestep.dt,
+                p.limits,
+                state,
+                &mut *observer,
+            )
+        }
+        SceneBox::Cuboid {
+            grains,
+            length,
+            width,
+        } => {
+            let container = Cuboid {
+                length,
+                width,
+                height: p.model.container.height,
+                front_back_law: None,
+            };
+            let model = Model::<Volume> {
+                grain_law: p.model.grain_law,
+                wall_law: p.model.wall_law,
+                container,
+                drive: p.model.drive,
+                gravity: p.model.gravity,
+            };
+            let init = InitialState {
+                grains,
+                region_height: 0.0,
+                ..p.initial
+            };
+            let state = Scene::new(random_bed(&container, &init).map_err(RunError::setting)?);
+            timing.run(scene, model, p.timestep.dt, p.limits, state, &mut ())
+        }
+    }
+}
+
+/// How a scene is timed.
+struct Timing {
+    steps: u64,
+    warmup: u64,
+    threads: usize,
+}
+
+impl Timing {
+    fn run<S: Space>(
+        &self,
+        scene: &BenchScene,
+        model: Model<S>,
+        dt: f64,
+        limits: Limits,
+        mut state: Scene<S>,
+        observer: &mut dyn Observer<S>,
+    ) -> Result<BenchResult, RunError> {
+        let n = state.particles.len();
+        let threads = if n >= PARALLEL_MIN_GRAINS {
+            self.threads
+        } else {
+            1
+        };
+        let mut sim = Simulation::new(model, dt, &state, limits)?;
+        sim.set_threads(threads)?;
+        sim.run(&mut state, self.warmup, &mut ())?;
+        let builds = sim.neighbor_builds();
+        let rate = |sim: &mut Simulation<S>,
+                    state: &mut Scene<S>,
+                    observer: &mut dyn Observer<S>|
+         -> Result<(f64, f64), RunError> {
+            let started = Instant::now();
+            sim.run(state, self.steps, observer)?;
+            let wall = started.elapsed().as_secs_f64();
+            Ok((wall, n as f64 * self.steps as f64 / wall.max(1e-9)))
+        };
+        let (wall, speed) = rate(&mut sim, &mut state, observer)?;
+        let rebuilds = sim.neighbor_builds() - builds;
+        let record = *sim.last_record();
+        let memory_bytes = state.particles.memory_bytes() + sim.memory_bytes();
+        let speedup = if threads > 1 {
+            sim.set_threads(1)?;
+            let (_, one) = rate(&mut sim, &mut state, observer)?;
+            Some(speed / one)
+        } else {
+            None
+        };
+        Ok(BenchResult {
+            scene: scene.name.clone(),
+            grains: n,
+            threads,
+            speedup,
+            steps: self.steps,
+            wall_seconds: wall,
+            particle_steps_per_second: speed,
+            contacts_per_grain: record.sums.grain_contacts as f64 / n.max(1) as f64,
+            rebuilds_per_100_steps: 100.0 * rebuilds as f64 / self.steps.max(1) as f64,
+            memory_bytes,
+        })
+    }
 }
