@@ -1,12 +1,15 @@
 //! Neighbour search: a Verlet list with a skin, built from sorted cell bins in O(N log N)
 //! (nearly sorted input sorts in about O(N)), with no grid array, so a domain that is
 //! unbounded upwards (open box, grains flying metres high) costs nothing extra.
-//! A brute-force pair search is kept as the test oracle.
+//! A brute-force pair search is kept as the test oracle. The cell keys and the stencil of
+//! neighbouring cells come from the [`Space`] (rows in 2D, rows and layers in 3D).
 
 use super::contact::PairConstants;
 use super::material::ContactLaw;
-use super::math::Vec2;
+use super::math::Vector;
 use super::particles::Particles;
+use super::plane::Plane;
+use super::space::{Space, MAX_STENCIL_ROWS};
 
 /// A candidate pair with its constants, fixed between rebuilds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,6 +24,16 @@ pub struct Pair {
     pub constants: PairConstants,
 }
 
+/// The candidate pairs of one chunk of the cell-sorted grains (parallel stepping).
+#[derive(Debug, Clone, Default)]
+pub struct PairChunk {
+    /// The pairs, in the serial order of their grains.
+    pub pairs: Vec<Pair>,
+    /// The sorted positions of the chunk's grains (the chunks' ranges tile `0..N`; after a
+    /// re-sort into cell order these are grain indices too).
+    pub range: std::ops::Range<usize>,
+}
+
 /// Verlet neighbour list: every pair closer than `R_i + R_j + skin` at the last build.
 /// Valid while no grain has moved more than `skin / 2` since then.
 ///
@@ -30,20 +43,22 @@ pub struct Pair {
 /// `P − C` and `k` grow about linearly with the skin, so the best skin is near
 /// `s·sqrt(c N / (k (P − C)))`. A dense bed keeps a thin skin, a gas of fast grains a thick one.
 #[derive(Debug, Clone)]
-pub struct NeighborList {
+pub struct NeighborList<S: Space = Plane> {
     skin: f64,
     skin_min: f64,
     skin_max: f64,
     steps_since_build: u64,
     pairs: Vec<Pair>,
+    /// The pairs in chunks instead (parallel stepping; empty when serial).
+    chunks: Vec<PairChunk>,
     keys: Vec<(u64, u32)>,
-    reference: Vec<Vec2>,
+    reference: Vec<S::Vector>,
     /// Upper bound of the largest displacement since the last build [m].
     displacement_bound: f64,
     builds: u64,
 }
 
-impl NeighborList {
+impl<S: Space> NeighborList<S> {
     /// An empty list with the given initial `skin` [m], adapted within `[skin/6, 6 skin]`;
     /// storage for `n` grains is reserved.
     pub fn new(skin: f64, n: usize) -> Self {
@@ -53,6 +68,7 @@ impl NeighborList {
             skin_max: 6.0 * skin,
             steps_since_build: 0,
             pairs: Vec::with_capacity(4 * n + 16),
+            chunks: Vec::new(),
             keys: Vec::with_capacity(n),
             reference: Vec::with_capacity(n),
             displacement_bound: f64::INFINITY,
@@ -60,14 +76,51 @@ impl NeighborList {
         }
     }
 
-    /// The candidate pairs.
+    /// The candidate pairs of a serial list (empty when the pairs come in chunks).
     #[inline]
     pub fn pairs(&self) -> &[Pair] {
         &self.pairs
     }
 
+    /// The candidate pairs in chunks (parallel stepping; empty when serial).
+    #[inline]
+    pub fn pair_chunks(&self) -> &[PairChunk] {
+        &self.chunks
+    }
+
+    /// Every candidate pair, serial or chunked.
+    pub fn all_pairs(&self) -> impl Iterator<Item = &Pair> {
+        self.pairs
+            .iter()
+            .chain(self.chunks.iter().flat_map(|c| c.pairs.iter()))
+    }
+
+    /// Number of candidate pairs.
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len() + self.chunks.iter().map(|c| c.pairs.len()).sum::<usize>()
+    }
+
+    /// Builds the pairs in `chunks` chunks of the cell-sorted grains (`chunks ≤ 1`: one serial
+    /// list); a change empties the list, so the next [`update`](Self::update) rebuilds it. A
+    /// chunked list is built on the current rayon pool.
+    pub fn set_chunks(&mut self, chunks: usize) {
+        let chunks = if chunks > 1 { chunks } else { 0 };
+        if chunks == self.chunks.len() {
+            return;
+        }
+        self.chunks = vec![PairChunk::default(); chunks];
+        self.pairs = Vec::with_capacity(if chunks == 0 {
+            self.keys.len() * 4 + 16
+        } else {
+            0
+        });
+        self.reference.clear();
+        self.displacement_bound = f64::INFINITY;
+    }
+
     /// The grains in cell order after the last build (a permutation of `0..N`): row by row,
-    /// left to right. Re-sorting the grains in this order keeps neighbours close in memory.
+    /// left to right (in 3D slabs left to right, columns bottom up within a slab, cells front to
+    /// back). Re-sorting the grains in this order keeps neighbours close in memory.
     pub fn cell_order(&self, out: &mut Vec<u32>) {
         out.clear();
         out.extend(self.keys.iter().map(|k| k.1));
@@ -75,7 +128,7 @@ impl NeighborList {
 
     /// After the grains were re-sorted into [`cell_order`](Self::cell_order): renumbers the
     /// stored order to match and rebuilds the pairs with the new indices.
-    pub fn rebuild_after_reorder(&mut self, particles: &Particles, law: &ContactLaw) {
+    pub fn rebuild_after_reorder(&mut self, particles: &Particles<S>, law: &ContactLaw) {
         for (k, slot) in self.keys.iter_mut().enumerate() {
             slot.1 = k as u32;
         }
@@ -95,9 +148,15 @@ impl NeighborList {
 
     /// Heap memory held [bytes].
     pub fn memory_bytes(&self) -> usize {
-        self.pairs.capacity() * std::mem::size_of::<Pair>()
+        (self.pairs.capacity()
+            + self
+                .chunks
+                .iter()
+                .map(|c| c.pairs.capacity())
+                .sum::<usize>())
+            * std::mem::size_of::<Pair>()
             + self.keys.capacity() * 16
-            + self.reference.capacity() * 16
+            + self.reference.capacity() * std::mem::size_of::<S::Vector>()
     }
 
     /// Records that no grain moved farther than `max_step` [m] in the last step, and
@@ -107,7 +166,7 @@ impl NeighborList {
     #[inline]
     pub fn update(
         &mut self,
-        particles: &Particles,
+        particles: &Particles<S>,
         law: &ContactLaw,
         max_step: f64,
         contacts: u32,
@@ -118,13 +177,25 @@ impl NeighborList {
             return false;
         }
         if self.reference.len() == particles.len() {
-            let exact = particles
-                .pos
-                .iter()
-                .zip(&self.reference)
-                .map(|(p, r)| (p - r).norm_squared())
-                .fold(0.0, f64::max)
-                .sqrt();
+            let moved = |(p, r): (&S::Vector, &S::Vector)| (*p - *r).norm_squared();
+            let exact = if self.chunks.is_empty() {
+                particles
+                    .pos
+                    .iter()
+                    .zip(&self.reference)
+                    .map(moved)
+                    .fold(0.0, f64::max)
+            } else {
+                // The largest of exact values: the same whatever the order.
+                use rayon::prelude::*;
+                particles
+                    .pos
+                    .par_iter()
+                    .zip(&self.reference)
+                    .map(moved)
+                    .reduce(|| 0.0, f64::max)
+            }
+            .sqrt();
             if exact <= 0.5 * self.skin {
                 self.displacement_bound = exact;
                 return false;
@@ -140,7 +211,7 @@ impl NeighborList {
 
     fn adapt_skin(&mut self, n: usize, contacts: u32) {
         let k = self.steps_since_build.max(1) as f64;
-        let spare = (self.pairs.len() as f64 - contacts as f64).max(1.0);
+        let spare = (self.pair_count() as f64 - contacts as f64).max(1.0);
         let factor = (Self::REBUILD_COST * n as f64 / (k * spare))
             .sqrt()
             .clamp(0.7, 1.4);
@@ -148,7 +219,7 @@ impl NeighborList {
     }
 
     /// Rebuilds the list from the current positions.
-    pub fn build(&mut self, particles: &Particles, law: &ContactLaw) {
+    pub fn build(&mut self, particles: &Particles<S>, law: &ContactLaw) {
         self.builds += 1;
         self.steps_since_build = 0;
         self.pairs.clear();
@@ -159,29 +230,67 @@ impl NeighborList {
         if n < 2 {
             return;
         }
+        let grid = self.sort_keys(particles);
+        let stencil = S::stencil(&grid);
+        if self.chunks.is_empty() {
+            collect_pairs(
+                &self.keys,
+                0..n,
+                &stencil,
+                self.skin,
+                particles,
+                law,
+                &mut self.pairs,
+            );
+            return;
+        }
+        // Chunk k: a contiguous run of sorted positions with about 1/T of the work.
+        balance_chunks(&self.keys, &mut self.chunks);
+        use rayon::prelude::*;
+        let (keys, skin) = (&self.keys, self.skin);
+        self.chunks.par_iter_mut().for_each(|chunk| {
+            chunk.pairs.clear();
+            let range = chunk.range.clone();
+            collect_pairs(
+                keys,
+                range,
+                &stencil,
+                skin,
+                particles,
+                law,
+                &mut chunk.pairs,
+            );
+        });
+    }
+
+    /// Sorts the grains by cell key (the keys of the current positions); returns the grid.
+    fn sort_keys(&mut self, particles: &Particles<S>) -> S::Grid {
+        let n = particles.len();
         let r_max = particles.radius.iter().copied().fold(0.0, f64::max);
         let cell = 2.0 * r_max + self.skin;
-        let (mut x_min, mut x_max, mut y_min) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY);
-        for p in &particles.pos {
-            x_min = x_min.min(p.x);
-            x_max = x_max.max(p.x);
-            y_min = y_min.min(p.y);
-        }
-        // One padding column on each side: the stencil below never wraps into another row.
-        let nx = ((x_max - x_min) / cell) as u64 + 3;
-        let key = |p: &Vec2| {
-            let cx = ((p.x - x_min) / cell) as u64 + 1;
-            let cy = ((p.y - y_min) / cell) as u64;
-            cy * nx + cx
-        };
+        let grid = S::grid(&particles.pos, cell);
+        let key = |p: &S::Vector| S::cell_key(&grid, p);
         if self.keys.len() == n {
             // The previous order is nearly sorted for the new keys: insertion sort is about
             // O(N) then; fall back to a full sort if it would take long.
-            for slot in self.keys.iter_mut() {
-                slot.0 = key(&particles.pos[slot.1 as usize]);
+            if self.chunks.is_empty() {
+                for slot in self.keys.iter_mut() {
+                    slot.0 = key(&particles.pos[slot.1 as usize]);
+                }
+            } else {
+                use rayon::prelude::*;
+                self.keys
+                    .par_iter_mut()
+                    .for_each(|slot| slot.0 = key(&particles.pos[slot.1 as usize]));
             }
             if !insertion_sort_bounded(&mut self.keys, 8 * n) {
-                self.keys.sort_unstable();
+                // (key, grain) pairs are distinct: any sort gives the same order.
+                if self.chunks.is_empty() {
+                    self.keys.sort_unstable();
+                } else {
+                    use rayon::prelude::*;
+                    self.keys.par_sort_unstable();
+                }
             }
         } else {
             self.keys.clear();
@@ -194,28 +303,93 @@ impl NeighborList {
             );
             self.keys.sort_unstable();
         }
-        let (keys, pairs, skin) = (&self.keys, &mut self.pairs, self.skin);
-        let mut upper = 0;
-        for a in 0..n {
-            let (key, i) = keys[a];
-            // Same row: the rest of this cell and the cell to the right.
-            let mut b = a + 1;
-            while b < n && keys[b].0 <= key + 1 {
-                consider(pairs, skin, particles, law, i, keys[b].1);
-                b += 1;
+        grid
+    }
+}
+
+/// The candidate pairs of the grains at sorted positions `range` of `keys` (the cell-sorted
+/// `(key, grain)` list of all grains), appended to `pairs` in a fixed order: for each grain,
+/// the rest of its cell and the next cell of its row, then each stencil row ahead.
+fn collect_pairs<S: Space>(
+    keys: &[(u64, u32)],
+    range: std::ops::Range<usize>,
+    stencil: &S::Stencil,
+    skin: f64,
+    particles: &Particles<S>,
+    law: &ContactLaw,
+    pairs: &mut Vec<Pair>,
+) {
+    let n = keys.len();
+    // Where each stencil row's run starts in `keys`: monotone in the grain's key.
+    let mut cursor = [0usize; MAX_STENCIL_ROWS];
+    if let Some(&(first, _)) = keys.get(range.start) {
+        for (c, &offset) in cursor.iter_mut().zip(stencil.as_ref()) {
+            *c = keys.partition_point(|k| k.0 < first + offset);
+        }
+    }
+    for a in range {
+        let (key, i) = keys[a];
+        // Same row: the rest of this cell and the cell to the right.
+        let mut b = a + 1;
+        while b < n && keys[b].0 <= key + 1 {
+            consider(pairs, skin, particles, law, i, keys[b].1);
+            b += 1;
+        }
+        // Other rows: three contiguous cells each (keys are contiguous along a row).
+        for (upper, &offset) in cursor.iter_mut().zip(stencil.as_ref()) {
+            let lo = key + offset;
+            while *upper < n && keys[*upper].0 < lo {
+                *upper += 1;
             }
-            // Row above: the three cells over this one (keys are contiguous).
-            let lo = key + nx - 1;
-            while upper < n && keys[upper].0 < lo {
-                upper += 1;
-            }
-            let mut b = upper;
-            while b < n && keys[b].0 <= key + nx + 1 {
+            let mut b = *upper;
+            while b < n && keys[b].0 <= lo + 2 {
                 consider(pairs, skin, particles, law, i, keys[b].1);
                 b += 1;
             }
         }
     }
+}
+
+/// The runs of equal keys in the sorted `keys`: one cell each.
+fn cell_runs(keys: &[(u64, u32)]) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+    let mut a = 0;
+    std::iter::from_fn(move || {
+        let &(key, _) = keys.get(a)?;
+        let start = a;
+        while a < keys.len() && keys[a].0 == key {
+            a += 1;
+        }
+        Some(start..a)
+    })
+}
+
+/// Sets the chunks' ranges of sorted positions so that each holds about the same share of the
+/// force pass's work. A grain's candidate pairs grow with the grains around it, so its weight
+/// is one plus the grains in its cell: dense and dilute parts of the box (in 2D the cell keys
+/// run row by row, bottom up) then get about the same work, not the same grains. Depends on the
+/// keys only, so a run stays reproducible for a given thread count.
+fn balance_chunks(keys: &[(u64, u32)], chunks: &mut [PairChunk]) {
+    let count = chunks.len();
+    if count == 0 {
+        return;
+    }
+    let total: usize = cell_runs(keys).map(|c| c.len() * (1 + c.len())).sum();
+    let (mut k, mut start, mut done) = (0, 0, 0usize);
+    for cell in cell_runs(keys) {
+        let weight = 1 + cell.len();
+        for g in cell {
+            done += weight;
+            while k + 1 < count && done * count >= total * (k + 1) {
+                chunks[k].range = start..g + 1;
+                start = g + 1;
+                k += 1;
+            }
+        }
+    }
+    for c in &mut chunks[k..] {
+        c.range = start..start;
+    }
+    chunks[count - 1].range = start..keys.len();
 }
 
 /// Sorts `v` by insertion, giving up (returning `false`, `v` a permutation of itself) after
@@ -240,10 +414,10 @@ fn insertion_sort_bounded(v: &mut [(u64, u32)], budget: usize) -> bool {
 
 /// Adds `(i, j)` to `pairs` if they are within `R_i + R_j + skin`.
 #[inline]
-fn consider(
+fn consider<S: Space>(
     pairs: &mut Vec<Pair>,
     skin: f64,
-    particles: &Particles,
+    particles: &Particles<S>,
     law: &ContactLaw,
     i: u32,
     j: u32,
@@ -272,7 +446,7 @@ fn consider(
 
 /// All pairs in contact (`|r_i − r_j| < R_i + R_j`), by checking every pair: the oracle the
 /// cell list is tested against. Pairs come as `(min, max)` indices, sorted.
-pub fn brute_force_contacts(particles: &Particles) -> Vec<(u32, u32)> {
+pub fn brute_force_contacts<S: Space>(particles: &Particles<S>) -> Vec<(u32, u32)> {
     let mut out = Vec::new();
     for i in 0..particles.len() {
         for j in i + 1..particles.len() {
@@ -286,10 +460,12 @@ pub fn brute_force_contacts(particles: &Particles) -> Vec<(u32, u32)> {
 }
 
 /// The pairs of `list` actually in contact now, as sorted `(min, max)` indices.
-pub fn list_contacts(list: &NeighborList, particles: &Particles) -> Vec<(u32, u32)> {
+pub fn list_contacts<S: Space>(
+    list: &NeighborList<S>,
+    particles: &Particles<S>,
+) -> Vec<(u32, u32)> {
     let mut out: Vec<(u32, u32)> = list
-        .pairs()
-        .iter()
+        .all_pairs()
         .filter(|p| {
             (particles.pos[p.i as usize] - particles.pos[p.j as usize]).norm_squared()
                 < p.r_sum * p.r_sum
