@@ -203,7 +203,12 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
                     w.parameter,
                     100.0 * w.rel_change
                 ),
-                format!("{} runs, {}", o.robustness.len(), secs(t)),
+                format!(
+                    "{} ensembles of {} seeds, {} of runs",
+                    o.robustness.len(),
+                    o.robustness.first().map_or(0, |c| c.runs.len()),
+                    secs(t)
+                ),
             ]);
         }
     }
