@@ -1015,7 +1015,8 @@ fn t_cdf(t: f64, nu: f64) -> f64 {
 /// error `s/√k` of `k = nu + 1` values into a 68 % interval: 1.837 (k = 2), 1.321 (3),
 /// 1.197 (4), 1.142 (5), … → 1 (Student 1908; e.g. Press et al., *Numerical Recipes*, §6.14).
 pub fn t_quantile(p: f64, nu: f64) -> Result<f64> {
-    if !(p > 0.5 && p < 1.0) || !(nu >= 1.0) || !nu.is_finite() {
+    let valid = p > 0.5 && p < 1.0 && nu >= 1.0 && nu.is_finite();
+    if !valid {
         return Err(StatsError::Degenerate(
             "t quantile needs p in (1/2, 1) and nu ≥ 1",
         ));

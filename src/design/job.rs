@@ -1,11 +1,11 @@
 //! The design job behind `damper design`: from a mechanism's eigenmode to a sized damper.
 //!
-//! 1. The operating point is placed on the phase diagram ([`regime::classify`]).
 //! Every simulation of the job is a **seed ensemble** ([`run::run_ensemble`]): `seeds` independent
 //! initial beds (seeds `s, s+1, …` from the design's `run.seed`) run in parallel; a value is the
 //! ensemble mean and its error combines the spread between seeds with the runs' own errors
 //! ([`crate::stats::ensemble_mean`]).
 //!
+//! 1. The operating point is placed on the phase diagram ([`regime::classify`]).
 //! 2. Confirmatory ensemble at the operating point: `b`, the power, `c_eq`, `ζ` and the
 //!    objective, each with its error, its two parts and its wall time.
 //! 3. With `[tune]`, [`tune::maximize`] tunes the fill fraction, the box length or both. Every
@@ -89,13 +89,16 @@ pub fn job_objective(design: &Design) -> Objective {
     }
 }
 
+/// One progress sink per seed of an ensemble.
+pub type SeedSinks = Vec<Box<dyn Progress + Send>>;
+
 /// Callbacks of the job.
 pub struct Hooks<'a> {
     /// A line for the log (progress of the job in words).
     pub log: &'a mut dyn FnMut(&str),
     /// Progress sinks for the ensemble with this label, one per seed (the seeds run in
     /// parallel).
-    pub on_run: &'a mut dyn FnMut(&str, usize) -> Vec<Box<dyn Progress + Send>>,
+    pub on_run: &'a mut dyn FnMut(&str, usize) -> SeedSinks,
 }
 
 struct Runner<'a, 'b> {

@@ -291,16 +291,11 @@ pub(super) fn robustness_chart(o: &DesignOutcome) -> XyChart {
         .take(n)
         .map(|r| r.objective(o.objective))
         .collect();
-    let b0 = base.iter().map(|x| x.0).sum::<f64>() / base.len().max(1) as f64;
-    let e0 = if base.iter().all(|x| x.1.is_some()) {
-        base.iter()
-            .map(|x| x.1.unwrap_or(0.0).powi(2))
-            .sum::<f64>()
-            .sqrt()
-            / base.len().max(1) as f64
-    } else {
-        0.0
-    };
+    // The nominal point over the same seeds, with the ensemble's stated error (the larger of
+    // the seeds' spread and the runs' own errors).
+    let (v, e): (Vec<f64>, Vec<Option<f64>>) = base.into_iter().unzip();
+    let (b0, e0) =
+        Estimate::combine(&v, &e).map_or((f64::NAN, 0.0), |est| (est.mean, est.err.unwrap_or(0.0)));
     for (k, (param, marker)) in [
         ("amplitude", Marker::TriangleUp),
         ("frequency", Marker::Square),
