@@ -3,7 +3,7 @@
 # design hash and calibration it was made with (tests/provenance.rs checks them):
 #   reports/paper/          the paper's figures, fits and calibration (reports/paper/regenerate.sh;
 #                           about 48 min on 2 cores, resumable)
-#   reports/machine-tool/   the sizing job of designs/examples/machine-tool.toml (about 2 min)
+#   reports/machine-tool/   the sizing job of designs/examples/machine-tool.toml (about 10 min on 2 cores: 33 simulations, 612 s)
 # Run from anywhere:   bash reports/regenerate-all.sh
 # The commands write into the committed folders on purpose (explicit --out), so review
 # `git diff reports/` before committing what changed.

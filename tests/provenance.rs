@@ -47,8 +47,6 @@ fn a_provenance_line_reads_back() {
 }
 
 #[test]
-#[ignore = "passes once the committed reports are regenerated with provenance \
-            (bash reports/regenerate-all.sh); then remove this ignore"]
 fn committed_reports_match_the_current_tree() {
     let mut stale = vec![];
     for (report, design, label) in COMMITTED {
