@@ -4,7 +4,8 @@ use comfy_table::{presets::UTF8_FULL, ContentArrangement, Table};
 use serde_json::{json, Value};
 
 use crate::format::sig;
-use crate::physics::regime::{Boundary, Calibration, Classification};
+use crate::physics::regime::{Boundary, Calibration, Classification, Regime};
+use crate::report::charts::PlotLabel;
 
 fn opt(x: Option<f64>, digits: usize) -> String {
     x.map_or_else(|| "n/a (g = 0)".into(), |v| sig(v, digits))
@@ -179,4 +180,37 @@ pub fn to_json(c: &Classification, cal: &Calibration) -> Value {
             "bed_layers": d.bed_layers,
         })),
     })
+}
+
+/// The name of each regime, placed on the cell of that regime nearest (in log–log) to the mean
+/// of its cells, so that every label sits inside the region it names.
+pub fn region_labels(cells: &[(f64, f64, Regime)]) -> Vec<PlotLabel> {
+    [
+        Regime::SolidGlassy,
+        Regime::Solid,
+        Regime::ConvectiveFluid,
+        Regime::Gas,
+    ]
+    .into_iter()
+    .filter_map(|regime| {
+        let mine: Vec<(f64, f64)> = cells
+            .iter()
+            .filter(|c| c.2 == regime)
+            .map(|c| (c.0.log10(), c.1.log10()))
+            .collect();
+        let n = mine.len() as f64;
+        let (mx, my) = mine
+            .iter()
+            .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+        let (x, y) = mine.into_iter().min_by(|a, b| {
+            let d = |p: &(f64, f64)| (p.0 - mx).powi(2) + (p.1 - my).powi(2);
+            d(a).total_cmp(&d(b))
+        })?;
+        Some(PlotLabel {
+            x: 10f64.powf(x),
+            y: 10f64.powf(y),
+            text: regime.label().to_string(),
+        })
+    })
+    .collect()
 }

@@ -2,14 +2,14 @@
 //! evaluations and history, robustness, and error against run time.
 
 use super::super::charts::{
-    edges_from_centers, Axis, Curve, Heatmap, MarkedPoint, Marker, PlotLabel, RefLine, Rgb, Scale,
-    Series, XyChart,
+    edges_from_centers, Axis, Curve, Heatmap, MarkedPoint, Marker, RefLine, Rgb, Scale, Series,
+    XyChart,
 };
 use crate::config::design::Design;
 use crate::design::outcome::{DesignOutcome, Estimate, PointResult, TuningOutcome};
 use crate::format::sig;
 use crate::physics::operating::{self, OperatingPoint};
-use crate::physics::regime::{classify, Calibration, Regime};
+use crate::physics::regime::{classify, Calibration};
 
 // ---------------------------------------------------------------------------------------------
 // Charts
@@ -133,7 +133,7 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
             .map(|&x| (x, cal.triple_amplitude.value))
             .collect(),
     ));
-    h.labels = region_labels(&regimes);
+    h.labels = crate::report::regime::region_labels(&regimes);
     h.points = pts
         .into_iter()
         .map(|(label, marker, x, y)| MarkedPoint {
@@ -146,39 +146,6 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
     h.width = 1000;
     h.height = 760;
     Some(h)
-}
-
-/// The name of each regime, placed on the cell of that regime nearest (in log–log) to the mean
-/// of its cells, so that every label sits inside the region it names.
-fn region_labels(cells: &[(f64, f64, Regime)]) -> Vec<PlotLabel> {
-    [
-        Regime::SolidGlassy,
-        Regime::Solid,
-        Regime::ConvectiveFluid,
-        Regime::Gas,
-    ]
-    .into_iter()
-    .filter_map(|regime| {
-        let mine: Vec<(f64, f64)> = cells
-            .iter()
-            .filter(|c| c.2 == regime)
-            .map(|c| (c.0.log10(), c.1.log10()))
-            .collect();
-        let n = mine.len() as f64;
-        let (mx, my) = mine
-            .iter()
-            .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
-        let (x, y) = mine.into_iter().min_by(|a, b| {
-            let d = |p: &(f64, f64)| (p.0 - mx).powi(2) + (p.1 - my).powi(2);
-            d(a).total_cmp(&d(b))
-        })?;
-        Some(PlotLabel {
-            x: 10f64.powf(x),
-            y: 10f64.powf(y),
-            text: regime.label().to_string(),
-        })
-    })
-    .collect()
 }
 
 pub(super) fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> XyChart {

@@ -465,9 +465,10 @@ pub fn phase_diagram(
         .iter()
         .filter(|p| FitPoints::Steady.admits(p) && p.b.is_some())
         .collect();
+    // Short enough for the 1000 px width; the flagged and failed counts are those of Figs. 3.
     let title = format!(
-        "b over the (ω, A) plane (steady points; white = highest){}",
-        flag_note(&numbers.counts)
+        "b over (ω, A), steady points, white highest ({} flagged, {} failed)",
+        numbers.counts.flagged, numbers.counts.failed
     );
     let (Some(geo), false) = (geometry(points), good.is_empty()) else {
         return Heatmap::new(
@@ -513,6 +514,19 @@ pub fn phase_diagram(
             values.push(interp_column(col, a));
         }
     }
+    // The regimes of our calibration at the same cells, to name the regions.
+    let (l, g, r) = geo;
+    let cal = our_calibration(numbers, prior);
+    let mut cells = vec![];
+    for j in 0..rows {
+        let y = (y_edges[j] * y_edges[j + 1]).sqrt();
+        for &x in &xc {
+            let f = x * (g / l).sqrt() / std::f64::consts::TAU;
+            if let Ok(op) = OperatingPoint::new(f, y * l, l, r, g) {
+                cells.push((x, y, classify_with(&op, &cal).regime));
+            }
+        }
+    }
     let mut h = Heatmap::new(title, "ω √(L/g)", "A / L", x_edges.clone(), y_edges, values);
     h.x_scale = Scale::Log10;
     h.y_scale = Scale::Log10;
@@ -529,6 +543,7 @@ pub fn phase_diagram(
         prior.glass_gamma.value,
         prior.triple_amplitude.value,
     );
+    h.labels = crate::report::regime::region_labels(&cells);
     h
 }
 
@@ -577,20 +592,24 @@ pub fn regime_map(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibra
     let x_edges = geomspace(x_lo, x_hi, nx + 1);
     let y_edges = geomspace(y_lo, y_hi, ny + 1);
     let mut values = vec![];
+    let mut cells = vec![];
     for j in 0..ny {
-        let a = (y_edges[j] * y_edges[j + 1]).sqrt() * l;
+        let y = (y_edges[j] * y_edges[j + 1]).sqrt();
         for i in 0..nx {
-            let w = (x_edges[i] * x_edges[i + 1]).sqrt() * (g / l).sqrt();
-            let f = w / std::f64::consts::TAU;
-            let code = OperatingPoint::new(f, a, l, r, g).ok().map(|op| {
-                match classify_with(&op, &cal).regime {
-                    Regime::SolidGlassy => 1.0,
-                    Regime::Solid => 2.0,
-                    Regime::ConvectiveFluid => 3.0,
-                    Regime::Gas | Regime::NoGravity => 4.0,
-                }
-            });
-            values.push(code);
+            let x = (x_edges[i] * x_edges[i + 1]).sqrt();
+            let f = x * (g / l).sqrt() / std::f64::consts::TAU;
+            let regime = OperatingPoint::new(f, y * l, l, r, g)
+                .ok()
+                .map(|op| classify_with(&op, &cal).regime);
+            if let Some(rg) = regime {
+                cells.push((x, y, rg));
+            }
+            values.push(regime.map(|rg| match rg {
+                Regime::SolidGlassy => 1.0,
+                Regime::Solid => 2.0,
+                Regime::ConvectiveFluid => 3.0,
+                Regime::Gas | Regime::NoGravity => 4.0,
+            }));
         }
     }
     let mut h = Heatmap::new(title, "ω √(L/g)", "A / L", x_edges, y_edges, values);
@@ -609,6 +628,7 @@ pub fn regime_map(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibra
         prior.glass_gamma.value,
         prior.triple_amplitude.value,
     );
+    h.labels = crate::report::regime::region_labels(&cells);
     h
 }
 
