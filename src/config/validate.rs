@@ -602,6 +602,40 @@ fn validate_hold(
     }
 }
 
+/// `[tune] objective = "peak_reduction"`: the mode with the damper under a given force. It
+/// needs the mode (`mechanism.modal_mass`) and the force (`[response] force`, given: the
+/// default `2 ζ_s k A` ties the force to the amplitude the prescribed-motion objectives use, and
+/// a peak under a force nobody chose is no design target).
+fn validate_coupled_objective(
+    spec: &DesignSpec,
+    t: &crate::config::spec::TuneSpec,
+    mechanism: &Mechanism,
+) -> Result<(), DesignError> {
+    let shown = format!("\"{}\"", t.objective);
+    if mechanism.modal_mass.is_none() {
+        return Err(invalid(
+            "tune.objective",
+            shown,
+            "the peak reduction of the mode needs mechanism.modal_mass (kg), the mass of the mode; \
+             without it use power, b or c_eq",
+        ));
+    }
+    if spec
+        .response
+        .as_ref()
+        .and_then(|r| r.force.as_ref())
+        .is_none()
+    {
+        return Err(invalid(
+            "tune.objective",
+            shown,
+            "the peak reduction is the peak under a given force: give [response] force (N), the \
+             harmonic force on the mode; or tune a prescribed-motion objective (zeta, c_eq, b, power)",
+        ));
+    }
+    Ok(())
+}
+
 fn validate_tune(
     spec: &DesignSpec,
     mechanism: &Mechanism,
@@ -684,6 +718,9 @@ fn validate_tune(
         }
     };
     let hold = validate_hold(spec, t, damper, box_length_bounds)?;
+    if t.objective.is_coupled() {
+        validate_coupled_objective(spec, t, mechanism)?;
+    }
     if t.objective.needs_modal_mass() && mechanism.modal_mass.is_none() {
         return Err(invalid(
             "tune.objective",

@@ -40,6 +40,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::config::design::Design;
+use crate::design::coupled::{self, PeakEstimate};
 use crate::design::error::JobError;
 use crate::design::outcome::{
     DesignOutcome, Estimate, PointResult, RegimeSummary, RerunCheck, RobustnessCase, RunRecord,
@@ -79,11 +80,12 @@ impl Default for JobSettings {
     }
 }
 
-/// The objective the job reports: the tuner's; without `[tune]`, `zeta` with a modal mass, else
-/// `c_eq`.
+/// The objective the job reports at every point: the tuner's (`zeta` for the coupled objective,
+/// whose own values are the tuning's and [`coupled::CoupledOutcome`]'s); without `[tune]`, `zeta` with a
+/// modal mass, else `c_eq`.
 pub fn job_objective(design: &Design) -> Objective {
     match &design.tune {
-        Some(t) => t.objective,
+        Some(t) => t.objective.prescribed(),
         None if design.mechanism.modal_mass.is_some() => Objective::Zeta,
         None => Objective::CEq,
     }
@@ -168,6 +170,48 @@ impl Runner<'_, '_> {
             ens.wall_seconds
         ));
         Ok((recs, ens.wall_seconds))
+    }
+
+    /// The describing function's peak over `seeds` seeds (coupled objective, search).
+    fn predicted_peak(
+        &mut self,
+        label: &str,
+        design: &Design,
+        seeds: usize,
+    ) -> Result<PeakEstimate, JobError> {
+        self.peak(label, design, seeds, "predicted", coupled::predicted)
+    }
+
+    /// One coupled ensemble's peak (predicted or confirmed), logged.
+    fn peak(
+        &mut self,
+        label: &str,
+        design: &Design,
+        seeds: usize,
+        what: &str,
+        f: fn(&Design, usize) -> Result<PeakEstimate, run::RunError>,
+    ) -> Result<PeakEstimate, JobError> {
+        let p = f(design, seeds).map_err(|source| JobError::Run {
+            label: label.to_string(),
+            source,
+        })?;
+        // A prediction is the describing function's prescribed-motion runs per seed; a
+        // confirmation one coupled sweep per seed.
+        self.simulations += p.seeds.len()
+            * if what == "predicted" {
+                crate::run::coupled::DESCRIBING_FRACTIONS.len()
+            } else {
+                1
+            };
+        self.log(&format!(
+            "{label}: {} grains, {} seeds, {what} peak {} mm (peak reduction {}), {:.1} s",
+            design.damper.grains,
+            p.seeds.len(),
+            value_error(1e3 * p.amplitude.mean, p.amplitude.err.map(|e| 1e3 * e)),
+            value_error(p.reduction.mean, p.reduction.err),
+            p.wall_seconds
+        ));
+        Ok(p)
     }
 
     fn point(
@@ -289,10 +333,10 @@ pub fn run_job(
     // 2. Confirmatory runs at the operating point.
     let operating = r.point("operating point", design, settings.seeds, objective)?;
     // 3. Tuning.
-    let (tuning, optimum_design) =
-        match tune_design(&mut r, design, objective, settings.seeds, &mut warnings)? {
-            Some((t, d)) => (Some(t), Some(d)),
-            None => (None, None),
+    let (tuning, optimum_design, predicted) =
+        match tune_design(&mut r, design, settings.seeds, &mut warnings)? {
+            Some((t, d, p)) => (Some(t), Some(d), p),
+            None => (None, None, None),
         };
     // 4. Confirmatory runs at the optimum, robustness.
     let optimum = match &optimum_design {
@@ -300,6 +344,39 @@ pub fn run_job(
         None => None,
     };
     let rerun = rerun_check(&mut r, tuning.as_ref(), optimum.as_ref());
+    // 4'. The coupled objective: the prediction at the optimum confirmed by coupled sweeps on
+    // the optimum's fresh seeds, and the untreated mode simulated.
+    let coupled = match (predicted, &optimum_design) {
+        (Some(p), Some(d)) => {
+            let c = r.peak(
+                "optimum, coupled",
+                d,
+                settings.seeds,
+                "confirmed",
+                coupled::confirmed,
+            )?;
+            let out = coupled::outcome(d, p, c).map_err(|source| JobError::Run {
+                label: "untreated mode".into(),
+                source,
+            })?;
+            r.log(&format!(
+                "coupled objective at the optimum: {}",
+                out.verdict
+            ));
+            r.log(&format!(
+                "untreated mode simulated (empty box) at {:.3} Hz: {:.4} mm against {:.4} mm analytic ({:+.2} %)",
+                out.untreated.frequency,
+                1e3 * out.untreated.simulated,
+                1e3 * out.untreated.analytic,
+                100.0 * out.untreated.rel_error
+            ));
+            if !out.agree {
+                warnings.push(format!("coupled objective: {}", out.verdict));
+            }
+            Some(out)
+        }
+        _ => None,
+    };
     let (nominal_design, nominal) = match (&optimum_design, &optimum) {
         (Some(d), Some(p)) => (d, p),
         _ => (design, &operating),
@@ -343,6 +420,7 @@ pub fn run_job(
             "operating point".into()
         },
         robustness,
+        coupled,
         warnings,
         simulations,
         wall_seconds: started.elapsed().as_secs_f64(),
@@ -378,6 +456,8 @@ struct Tuning<'d> {
     /// Seeds of every evaluation (the same for all: common random numbers).
     seeds: usize,
     log: Vec<TuneLogEntry>,
+    /// The coupled objective's predictions, by log index.
+    predictions: Vec<(usize, PeakEstimate)>,
 }
 
 impl Tuning<'_> {
@@ -385,6 +465,8 @@ impl Tuning<'_> {
     /// ensemble reused for a point with the same grains and box, else a new ensemble on the
     /// job's seeds. A run refused or stopped is logged and reported to the tuner as failed
     /// (−∞, penalised). Logged either way.
+    /// With the coupled objective the describing function's peak is predicted instead
+    /// (no reuse: the prescribed runs are not kept).
     fn evaluate(&mut self, r: &mut Runner<'_, '_>, x: &[f64]) -> Result<(f64, f64), JobError> {
         let (design, objective, names, max_grains, seeds, log) = (
             self.design,
@@ -436,48 +518,64 @@ impl Tuning<'_> {
             })
             .map(|e| (e.index, e.runs.clone()));
         let label = format!("tuning #{index} at {}", fmt_x(names, x));
-        let (runs, wall, reused_from) = match earlier {
-            Some((i, runs)) => {
-                r.log(&format!(
-                    "tuning #{index}: x = {}, {} grains as in #{i}: its ensemble is reused",
-                    fmt_x(names, x),
-                    d.damper.grains
-                ));
-                (runs, 0.0, Some(i))
-            }
-            None => match r.ensemble(&label, &d, seeds) {
-                Ok((runs, wall)) => (runs, wall, None),
-                Err(JobError::Run { label, source }) => {
-                    let why = format!("{source}");
-                    r.log(&format!(
-                        "{label}: failed ({why}): logged, penalised, the tuning goes on"
-                    ));
-                    log.push(TuneLogEntry {
-                        index,
-                        x: x.to_vec(),
-                        value: f64::NAN,
-                        stderr: 0.0,
-                        wall_seconds: 0.0,
-                        stage: String::new(),
-                        reason: String::new(),
-                        grains: d.damper.grains,
-                        added_mass_ratio: ratio,
-                        feasible: true,
-                        failed: Some(why),
-                        objective: None,
-                        runs: Vec::new(),
-                        reused_from: None,
-                        above_noise: None,
-                    });
-                    return Ok((f64::NEG_INFINITY, 0.0));
-                }
-                Err(e) => return Err(e),
-            },
+        let combine = |runs: &[RunRecord]| {
+            let (v, e): (Vec<f64>, Vec<Option<f64>>) =
+                runs.iter().map(|rec| rec.objective(objective)).unzip();
+            Estimate::combine(&v, &e)
+                .ok_or_else(|| JobError::BadInput(format!("{label}: no runs to combine")))
         };
-        let (v, e): (Vec<f64>, Vec<Option<f64>>) =
-            runs.iter().map(|rec| rec.objective(objective)).unzip();
-        let est = Estimate::combine(&v, &e)
-            .ok_or_else(|| JobError::BadInput(format!("{label}: no runs to combine")))?;
+        let measured = if objective.is_coupled() {
+            r.predicted_peak(&label, &d, seeds).map(|p| {
+                let (est, wall) = (p.reduction, p.wall_seconds);
+                self.predictions.push((index, p));
+                (Vec::new(), Ok(est), wall, None)
+            })
+        } else {
+            match earlier {
+                Some((i, runs)) => {
+                    r.log(&format!(
+                        "tuning #{index}: x = {}, {} grains as in #{i}: its ensemble is reused",
+                        fmt_x(names, x),
+                        d.damper.grains
+                    ));
+                    let est = combine(&runs);
+                    Ok((runs, est, 0.0, Some(i)))
+                }
+                None => r.ensemble(&label, &d, seeds).map(|(runs, wall)| {
+                    let est = combine(&runs);
+                    (runs, est, wall, None)
+                }),
+            }
+        };
+        let (runs, est, wall, reused_from) = match measured {
+            Ok(m) => m,
+            Err(JobError::Run { label, source }) => {
+                let why = format!("{source}");
+                r.log(&format!(
+                    "{label}: failed ({why}): logged, penalised, the tuning goes on"
+                ));
+                log.push(TuneLogEntry {
+                    index,
+                    x: x.to_vec(),
+                    value: f64::NAN,
+                    stderr: 0.0,
+                    wall_seconds: 0.0,
+                    stage: String::new(),
+                    reason: String::new(),
+                    grains: d.damper.grains,
+                    added_mass_ratio: ratio,
+                    feasible: true,
+                    failed: Some(why),
+                    objective: None,
+                    runs: Vec::new(),
+                    reused_from: None,
+                    above_noise: None,
+                });
+                return Ok((f64::NEG_INFINITY, 0.0));
+            }
+            Err(e) => return Err(e),
+        };
+        let est = est?;
         let err = est.err.unwrap_or(0.0);
         log.push(TuneLogEntry {
             index,
@@ -500,17 +598,21 @@ impl Tuning<'_> {
     }
 }
 
-/// Step 3: tunes the design (with `[tune]`); returns the tuning and the optimum's design.
+/// What the tuning leaves: the outcome, the optimum's design and, with the coupled objective,
+/// the prediction at the best x.
+type Tuned = (TuningOutcome, Design, Option<PeakEstimate>);
+
+/// Step 3: tunes the design (with `[tune]`) for the tuner's objective.
 fn tune_design(
     r: &mut Runner<'_, '_>,
     design: &Design,
-    objective: Objective,
     seeds: usize,
     warnings: &mut Vec<String>,
-) -> Result<Option<(TuningOutcome, Design)>, JobError> {
+) -> Result<Option<Tuned>, JobError> {
     let Some(t) = &design.tune else {
         return Ok(None);
     };
+    let objective = t.objective;
     let (vars, constraint) = apply_mass_budget(design)?;
     if let Some(c) = &constraint {
         r.log(&format!("added mass: {}", c.note));
@@ -537,6 +639,7 @@ fn tune_design(
             .map(|c| (c.max_grains, c.max_ratio)),
         seeds,
         log: Vec::new(),
+        predictions: Vec::new(),
     };
     let tune_started = Instant::now();
     let result =
@@ -544,7 +647,12 @@ fn tune_design(
             tune::TuneError::Objective(j) => j,
             other => JobError::Tune(other.to_string()),
         })?;
-    let Tuning { names, mut log, .. } = tuning;
+    let Tuning {
+        names,
+        mut log,
+        predictions,
+        ..
+    } = tuning;
     let clamped = constraint.as_ref().is_some_and(|c| c.handling == "clamped");
     let notes = tuner_notes(&mut log, &result, clamped);
     for n in &notes {
@@ -570,6 +678,10 @@ fn tune_design(
     // own ensemble at the best x was chosen for being high, a fresh one is not.
     let mut optimum = design_at(design, &best_x);
     optimum.run.seed = design.run.seed + seeds as u64;
+    let predicted = predictions
+        .into_iter()
+        .find(|(i, _)| log.get(*i).is_some_and(|e| e.x == best_x))
+        .map(|(_, p)| p);
     Ok(Some((
         TuningOutcome {
             variables: names,
@@ -595,6 +707,7 @@ fn tune_design(
             wall_seconds: tune_started.elapsed().as_secs_f64(),
         },
         optimum,
+        predicted,
     )))
 }
 
@@ -633,6 +746,11 @@ fn rerun_check(
     optimum: Option<&PointResult>,
 ) -> Option<RerunCheck> {
     let (t, p) = (tuning?, optimum?);
+    if t.objective.is_coupled() {
+        // The tuning's values are peak reductions, the optimum's point ζ: the coupled outcome
+        // compares the prediction with its confirmation instead.
+        return None;
+    }
     let best = t
         .log
         .iter()

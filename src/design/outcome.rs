@@ -520,6 +520,8 @@ pub struct DesignOutcome {
     pub robustness_of: String,
     /// Robustness runs.
     pub robustness: Vec<RobustnessCase>,
+    /// With the coupled objective: the predicted and the confirmed peak at the optimum.
+    pub coupled: Option<crate::design::coupled::CoupledOutcome>,
     /// Warnings for the report (run warnings with the run's label, and the job's own).
     pub warnings: Vec<String>,
     /// Simulations run in all.

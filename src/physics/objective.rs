@@ -16,6 +16,11 @@ pub enum Objective {
     CEq,
     /// Added damping ratio `ζ = c_eq / (2 M ω)` [-]; needs the modal mass `M`.
     Zeta,
+    /// Peak reduction factor of the mode under the design's force (README "damper design with
+    /// the coupled objective"): the bare mode's resonance peak over the peak with the damper [-].
+    /// Not a property of one prescribed-motion run: the design job searches it with the
+    /// describing function and confirms it with coupled runs (`run::coupled`).
+    PeakReduction,
 }
 
 /// The response of a damper in one run, from which every objective follows.
@@ -38,7 +43,7 @@ pub struct Response {
 }
 
 impl Objective {
-    /// Every objective, in the order reports list them.
+    /// The prescribed-motion objectives (one run gives each), in the order reports list them.
     pub const ALL: [Objective; 4] = [
         Objective::Power,
         Objective::B,
@@ -53,6 +58,7 @@ impl Objective {
             Objective::B => "b",
             Objective::CEq => "c_eq",
             Objective::Zeta => "zeta",
+            Objective::PeakReduction => "peak_reduction",
         }
     }
 
@@ -63,6 +69,7 @@ impl Objective {
             Objective::B => "b",
             Objective::CEq => "c_eq",
             Objective::Zeta => "ζ",
+            Objective::PeakReduction => "peak reduction",
         }
     }
 
@@ -72,7 +79,7 @@ impl Objective {
             Objective::Power => "W",
             Objective::B => "1/s",
             Objective::CEq => "kg/s",
-            Objective::Zeta => "-",
+            Objective::Zeta | Objective::PeakReduction => "-",
         }
     }
 
@@ -88,15 +95,37 @@ impl Objective {
                  coefficient on the mode dissipates the same power."
             }
             Objective::Zeta => "the added damping ratio c_eq/(2 M ω) of a mode of modal mass M.",
+            Objective::PeakReduction => {
+                "the bare mode's resonance peak over the peak with the damper under the design's \
+                 force ([response] force), predicted by the describing function (prescribed-motion \
+                 runs at a few amplitudes) and confirmed by coupled runs."
+            }
         }
     }
 
     /// Whether it needs the mode's modal mass.
     pub fn needs_modal_mass(self) -> bool {
-        matches!(self, Objective::Zeta)
+        matches!(self, Objective::Zeta | Objective::PeakReduction)
     }
 
-    /// Its value and standard error in a run (`NaN` for ζ without a modal mass).
+    /// Whether it is an objective of the mode with the damper (coupled), not of one
+    /// prescribed-motion run.
+    pub fn is_coupled(self) -> bool {
+        matches!(self, Objective::PeakReduction)
+    }
+
+    /// The prescribed-motion objective the job reports beside it at every point: itself, or `ζ`
+    /// for a coupled objective.
+    pub fn prescribed(self) -> Objective {
+        if self.is_coupled() {
+            Objective::Zeta
+        } else {
+            self
+        }
+    }
+
+    /// Its value and standard error in a run (`NaN` for ζ without a modal mass, and for a
+    /// coupled objective, which no single run gives: the job never asks for it).
     pub fn evaluate(self, r: &Response) -> (f64, Option<f64>) {
         match self {
             Objective::Power => (r.power, r.power_stderr),
@@ -115,6 +144,7 @@ impl Objective {
                 }
                 None => (f64::NAN, None),
             },
+            Objective::PeakReduction => (f64::NAN, None),
         }
     }
 }

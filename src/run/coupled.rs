@@ -185,45 +185,68 @@ pub fn sweep_frequencies(design: &Design) -> Vec<f64> {
         .collect()
 }
 
-/// Runs the sweep and the ring-down of `design`; `progress(done, total)` after each stage.
-pub fn coupled_response(
+/// What the sweep needs of a design: its plan, the model with the box held by the mode, the
+/// initial bed, the bare mode loaded with the grains' weight (vertical) and the force.
+struct Setup {
+    run_plan: super::RunPlan,
+    model: Model,
+    scene: Scene,
+    bare: Mode,
+    force: f64,
+}
+
+impl Setup {
+    fn of(design: &Design) -> Result<Setup, RunError> {
+        let (bare, force) = bare_mode(design)?;
+        let run_plan = plan(design)?;
+        let model = Model {
+            drive: Drive::Fixed,
+            ..run_plan.model
+        };
+        let scene = initial_scene(&run_plan)?;
+        let preload = match bare.direction {
+            Direction::Vertical => scene.particles.total_mass() * design.gravity,
+            Direction::Horizontal => 0.0,
+        };
+        Ok(Setup {
+            bare: bare.with_preload(preload),
+            run_plan,
+            model,
+            scene,
+            force,
+        })
+    }
+}
+
+/// The stepped-sine sweep with the damper: the steady states at `freqs` (upwards, each frequency
+/// continuing the previous state, the force keeping its phase), and the steps taken;
+/// `progress(i)` after the `i`-th frequency.
+fn sweep(
     design: &Design,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<CoupledResponse, RunError> {
-    let start = Instant::now();
-    let (bare, force) = bare_mode(design)?;
-    let run_plan = plan(design)?;
-    let dt = run_plan.timestep.dt;
-    let model = Model {
-        drive: Drive::Fixed,
-        ..run_plan.model
-    };
-    let mut scene = initial_scene(&run_plan)?;
-    let grain_mass = scene.particles.total_mass();
-    let preload = match bare.direction {
-        Direction::Vertical => grain_mass * design.gravity,
-        Direction::Horizontal => 0.0,
-    };
-    let bare = bare.with_preload(preload);
+    setup: &mut Setup,
+    freqs: &[f64],
+    mut progress: impl FnMut(usize),
+) -> Result<(Vec<SteadyState>, u64), RunError> {
     let stopped = |core| RunError::Stopped { core };
+    let (bare, force, dt) = (setup.bare, setup.force, setup.run_plan.timestep.dt);
     let r = &design.response;
-    let freqs = sweep_frequencies(design);
-    let total = freqs.len() + 2;
+    let scene = &mut setup.scene;
     let mut state = ModeState::default();
     let mut phase = 0.0;
     let mut steps = 0u64;
     let mut states = Vec::with_capacity(freqs.len());
     for (i, &f) in freqs.iter().enumerate() {
         let mode = bare.forced(force, f, phase);
-        let mut sim = Simulation::coupled(model, dt, &scene, run_plan.limits, mode, state)
-            .map_err(stopped)?;
+        let mut sim =
+            Simulation::coupled(setup.model, dt, scene, setup.run_plan.limits, mode, state)
+                .map_err(stopped)?;
         let per_cycle = ((1.0 / f) / dt).round().max(1.0) as u64;
         let settle = r.settle_cycles * if i == 0 { 2 } else { 1 };
-        sim.run(&mut scene, per_cycle * settle as u64, &mut ())
+        sim.run(scene, per_cycle * settle as u64, &mut ())
             .map_err(stopped)?;
         let mut cycles = Vec::with_capacity(r.measure_cycles);
         for _ in 0..r.measure_cycles {
-            cycles.push(measure_cycle(&mut sim, &mut scene, &mode, per_cycle).map_err(stopped)?);
+            cycles.push(measure_cycle(&mut sim, scene, &mode, per_cycle).map_err(stopped)?);
         }
         steps += per_cycle * (settle + r.measure_cycles) as u64;
         states.push(steady_state(&bare, force, f, &cycles));
@@ -232,8 +255,32 @@ pub fn coupled_response(
         // The force continues its phase at the next frequency.
         let t = scene.time;
         phase = (TAU * f * t + phase) - TAU * freqs.get(i + 1).copied().unwrap_or(f) * t;
-        progress(i + 1, total);
+        progress(i + 1);
     }
+    Ok((states, steps))
+}
+
+/// Runs the sweep and the ring-down of `design`; `progress(done, total)` after each stage.
+pub fn coupled_response(
+    design: &Design,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<CoupledResponse, RunError> {
+    let start = Instant::now();
+    let mut setup = Setup::of(design)?;
+    let grain_mass = setup.scene.particles.total_mass();
+    let stopped = |core| RunError::Stopped { core };
+    let r = &design.response;
+    let freqs = sweep_frequencies(design);
+    let total = freqs.len() + 2;
+    let (mut states, mut steps) = sweep(design, &mut setup, &freqs, |i| progress(i, total))?;
+    let Setup {
+        run_plan,
+        model,
+        bare,
+        force,
+        ..
+    } = setup;
+    let dt = run_plan.timestep.dt;
     let (ringdown, ring_steps) = ring_down(design, &run_plan, model, bare).map_err(stopped)?;
     steps += ring_steps;
     let (describing, df_steps) = describing_function(design, &run_plan, &bare).map_err(stopped)?;
@@ -288,6 +335,168 @@ pub fn coupled_response(
         dt,
         steps,
         wall_time: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// A peak of the mode with the damper under the design's force, over the swept frequencies
+/// (`sweep_frequencies`): the describing function's prediction or the coupled sweep's.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Peak {
+    /// Largest amplitude over the swept frequencies [m].
+    pub amplitude: f64,
+    /// Its standard error [m]: for a prediction from the describing points' errors (each of
+    /// `m_a`, `c_d` shifted by its error, in quadrature); for a sweep over the measured cycles.
+    pub amplitude_stderr: f64,
+    /// The frequency of the largest amplitude [Hz].
+    pub frequency: f64,
+    /// The bare mode's analytic resonance peak under the same force [m].
+    pub amplitude_without: f64,
+    /// Whether every swept state is steady (a prediction is).
+    pub steady: bool,
+    /// Wall time [s].
+    pub wall_time: f64,
+}
+
+impl Peak {
+    /// `amplitude_without / amplitude` and its standard error [-].
+    pub fn reduction(&self) -> (f64, f64) {
+        let q = self.amplitude_without / self.amplitude;
+        (q, q * self.amplitude_stderr / self.amplitude)
+    }
+}
+
+/// The largest predicted amplitude over `freqs`: `(amplitude [m], frequency [Hz])`.
+fn predicted_peak(bare: &Mode, force: f64, df: &[DescribingPoint], freqs: &[f64]) -> (f64, f64) {
+    freqs
+        .iter()
+        .map(|&f| (predict(bare, force, df, f), f))
+        .fold(
+            (f64::NAN, f64::NAN),
+            |m, p| if !(p.0 <= m.0) { p } else { m },
+        )
+}
+
+/// The describing function's prediction of the peak of `design` (one bed: the design's seed),
+/// over the sweep's frequencies: the search of `damper design`'s coupled objective. Costs the
+/// six prescribed-motion runs of [`describing_function`], no coupled run.
+pub fn predict_peak(design: &Design) -> Result<(Peak, Vec<DescribingPoint>), RunError> {
+    let start = Instant::now();
+    let setup = Setup::of(design)?;
+    let (bare, force) = (setup.bare, setup.force);
+    let (df, _) = describing_function(design, &setup.run_plan, &bare)
+        .map_err(|core| RunError::Stopped { core })?;
+    let freqs = sweep_frequencies(design);
+    let (amplitude, frequency) = predicted_peak(&bare, force, &df, &freqs);
+    // Each of m_a(A) and c_d(A) shifted by ± its error at every amplitude: half the change of
+    // the peak, in quadrature.
+    let shifted = |dm: f64, dc: f64| -> Vec<DescribingPoint> {
+        df.iter()
+            .map(|p| DescribingPoint {
+                added_mass: p.added_mass + dm * p.added_mass_stderr,
+                damping: p.damping + dc * p.damping_stderr,
+                ..*p
+            })
+            .collect()
+    };
+    let half = |a: &[DescribingPoint], b: &[DescribingPoint]| {
+        0.5 * (predicted_peak(&bare, force, a, &freqs).0
+            - predicted_peak(&bare, force, b, &freqs).0)
+    };
+    let e_m = half(&shifted(1.0, 0.0), &shifted(-1.0, 0.0));
+    let e_c = half(&shifted(0.0, 1.0), &shifted(0.0, -1.0));
+    Ok((
+        Peak {
+            amplitude,
+            amplitude_stderr: e_m.hypot(e_c),
+            frequency,
+            amplitude_without: bare_peak(&bare, force),
+            steady: true,
+            wall_time: start.elapsed().as_secs_f64(),
+        },
+        df,
+    ))
+}
+
+/// The coupled sweep's peak of `design` (one bed: the design's seed), without the ring-down and
+/// the describing function: the confirmation of `damper design`'s coupled objective.
+pub fn sweep_peak(design: &Design) -> Result<(Peak, Vec<SteadyState>), RunError> {
+    let start = Instant::now();
+    let mut setup = Setup::of(design)?;
+    let (states, _) = sweep(design, &mut setup, &sweep_frequencies(design), |_| {})?;
+    let peak = states
+        .iter()
+        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+        .expect("a sweep has at least 3 frequencies");
+    Ok((
+        Peak {
+            amplitude: peak.amplitude,
+            amplitude_stderr: peak.amplitude_stderr,
+            frequency: peak.frequency,
+            amplitude_without: bare_peak(&setup.bare, setup.force),
+            steady: states.iter().all(|s| s.steady),
+            wall_time: start.elapsed().as_secs_f64(),
+        },
+        states,
+    ))
+}
+
+/// The untreated mode simulated: the empty box on the mode, forced at the bare resonance
+/// `ω_n √(1 − 2ζ_s²)` until the transient has decayed to 1e-4 (`ln 10⁴ / (2π ζ_s)` cycles),
+/// then measured over `measure_cycles`, against the analytic peak.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct UntreatedCheck {
+    /// The frequency [Hz].
+    pub frequency: f64,
+    /// Analytic peak `F / |k − Mω² + icω|` [m].
+    pub analytic: f64,
+    /// Simulated amplitude [m].
+    pub simulated: f64,
+    /// `simulated / analytic − 1` [-].
+    pub rel_error: f64,
+}
+
+/// Runs the [`UntreatedCheck`] of `design` (no grains: fast).
+pub fn untreated_peak(design: &Design) -> Result<UntreatedCheck, RunError> {
+    let (bare, force) = bare_mode(design)?;
+    let run_plan = plan(design)?;
+    let dt = run_plan.timestep.dt;
+    let z = bare.damping_ratio();
+    let f = bare.natural_omega() * (1.0 - 2.0 * z * z).max(0.0).sqrt() / TAU;
+    let mode = bare.forced(force, f, 0.0);
+    let model = Model {
+        drive: Drive::Fixed,
+        ..run_plan.model
+    };
+    let mut scene = Scene::new(crate::core::particles::Particles::new());
+    let stopped = |core| RunError::Stopped { core };
+    let mut sim = Simulation::coupled(
+        model,
+        dt,
+        &scene,
+        run_plan.limits,
+        mode,
+        ModeState::default(),
+    )
+    .map_err(stopped)?;
+    let per_cycle = ((1.0 / f) / dt).round().max(1.0) as u64;
+    let settle = (1e4f64.ln() / (TAU * z.max(1e-3))).ceil() as u64;
+    sim.run(&mut scene, per_cycle * settle, &mut ())
+        .map_err(stopped)?;
+    let mut amps = Vec::with_capacity(design.response.measure_cycles);
+    for _ in 0..design.response.measure_cycles.max(1) {
+        amps.push(
+            measure_cycle(&mut sim, &mut scene, &mode, per_cycle)
+                .map_err(stopped)?
+                .amplitude,
+        );
+    }
+    let simulated = mean_stderr(&amps).0;
+    let analytic = mode.linear_steady_state().0;
+    Ok(UntreatedCheck {
+        frequency: f,
+        analytic,
+        simulated,
+        rel_error: simulated / analytic - 1.0,
     })
 }
 
@@ -382,8 +591,16 @@ fn steady_state(bare: &Mode, force: f64, f: f64, cycles: &[Cycle]) -> SteadyStat
     }
 }
 
-/// Fractions of the mechanism's amplitude `A` of the describing function's runs.
+/// Fractions of the describing function's top amplitude ([`describing_top`]) of its runs.
 pub const DESCRIBING_FRACTIONS: [f64; 6] = [0.05, 0.15, 0.3, 0.5, 0.75, 1.0];
+
+/// The describing function's largest amplitude [m]: the mechanism's amplitude `A`, or the bare
+/// mode's resonance peak under the force when that is larger (a force given in `[response]` may
+/// drive the mode beyond `A`; with the default force the two are equal to `O(ζ_s²)`).
+pub fn describing_top(design: &Design, bare: &Mode) -> f64 {
+    let force = bare_mode(design).map_or(0.0, |(_, f)| f);
+    design.mechanism.amplitude.max(bare_peak(bare, force))
+}
 
 /// The describing function of the damper at `f_n`: for each amplitude the box is moved as
 /// `A sin(ω_n t)` (the drive of `damper simulate`, ramped in over the first cycles), and per
@@ -403,7 +620,7 @@ pub fn describing_function(
     let mut out = vec![];
     let mut steps = 0;
     for frac in DESCRIBING_FRACTIONS {
-        let a = frac * design.mechanism.amplitude;
+        let a = frac * describing_top(design, bare);
         let model = Model {
             drive: Drive::sinusoidal(f, a)
                 .with_ramp(2.0 / f)

@@ -165,30 +165,45 @@ pub fn with_seed(design: &Design, seed: u64) -> Design {
     d
 }
 
-/// Runs `design` from `n ≥ 1` seeds in parallel (rayon's pool: all cores unless the caller
-/// installed a smaller one). `progress(k)` gives the progress sink of the `k`-th seed. The
-/// first failing seed (in seed order) fails the ensemble.
+/// Runs `each` on `design` from `n ≥ 1` seeds in parallel (rayon's pool: all cores unless the
+/// caller installed a smaller one): the seeds, one result per seed in their order, and the wall
+/// time [s]. `each(k, design)` gets the seed's index and the design with that seed. The first
+/// failing seed (in seed order) fails the ensemble. Every ensemble of the crate runs through here.
+pub fn par_seeds<T, F>(
+    design: &Design,
+    n: usize,
+    each: F,
+) -> Result<(Vec<u64>, Vec<T>, f64), RunError>
+where
+    T: Send,
+    F: Fn(usize, &Design) -> Result<T, RunError> + Sync,
+{
+    let seeds = seeds_of(design, n.max(1));
+    let started = Instant::now();
+    let results: Vec<Result<T, RunError>> = seeds
+        .par_iter()
+        .enumerate()
+        .map(|(k, &seed)| each(k, &with_seed(design, seed)))
+        .collect();
+    let out = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    Ok((seeds, out, started.elapsed().as_secs_f64()))
+}
+
+/// Runs `design` from `n ≥ 1` seeds in parallel ([`par_seeds`]). `progress(k)` gives the
+/// progress sink of the `k`-th seed.
 pub fn run_ensemble<'p, F>(design: &Design, n: usize, progress: F) -> Result<Ensemble, RunError>
 where
     F: Fn(usize) -> Box<dyn Progress + Send + 'p> + Sync,
 {
-    let seeds = seeds_of(design, n.max(1));
-    let started = Instant::now();
-    let results: Vec<Result<RunOutput, RunError>> = seeds
-        .par_iter()
-        .enumerate()
-        .map(|(k, &seed)| {
-            let d = with_seed(design, seed);
-            let plan = super::plan(&d)?;
-            let mut p = progress(k);
-            run(&plan, None, p.as_mut())
-        })
-        .collect();
-    let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let (seeds, runs, wall_seconds) = par_seeds(design, n, |k, d| {
+        let plan = super::plan(d)?;
+        let mut p = progress(k);
+        run(&plan, None, p.as_mut())
+    })?;
     Ok(Ensemble {
         seeds,
         runs,
-        wall_seconds: started.elapsed().as_secs_f64(),
+        wall_seconds,
     })
 }
 

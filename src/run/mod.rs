@@ -14,7 +14,9 @@ mod record;
 mod steady;
 pub mod trajectory;
 
-pub use ensemble::{response, run_ensemble, seeds_of, with_seed, Ensemble, SeedErrors, SeedMean};
+pub use ensemble::{
+    par_seeds, response, run_ensemble, seeds_of, with_seed, Ensemble, SeedErrors, SeedMean,
+};
 pub use error::{MemoryRefusal, OverlapRefusal, RunError, StepBudgetRefusal};
 pub use plan::{
     initial_scene, plan, ResourceEstimate, RunPlan, BYTES_PER_GRAIN, FIELD_SAMPLES_PER_CYCLE,

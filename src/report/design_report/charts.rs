@@ -158,9 +158,9 @@ pub(super) fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> 
         "fill fraction".to_string()
     };
     let mut c = XyChart::new(
-        format!("{}: {} against {}", o.name, o.objective, name),
+        format!("{}: {} against {}", o.name, t.objective, name),
         label,
-        format!("{} [{}]", o.objective, o.objective_unit),
+        format!("{} [{}]", t.objective, t.objective.unit()),
     );
     let feasible: Vec<_> = t
         .log
@@ -184,15 +184,29 @@ pub(super) fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> 
         }
     };
     let op = &o.operating;
-    c.series.push(
-        Series::new(
-            format!("operating point ({} seeds)", op.runs.len()),
-            vec![(conv(xv(op)), op.objective.mean)],
-        )
-        .with_errors(vec![op.objective.err.unwrap_or(0.0)])
-        .marker(Marker::Square),
-    );
-    if let Some(p) = &o.optimum {
+    if let (Some(cp), Some(p)) = (&o.coupled, &o.optimum) {
+        // The coupled objective: the tuning's values are predictions; the optimum's confirmed
+        // peak reduction (coupled sweeps) beside them. The points' ζ is another objective.
+        let q = &cp.confirmed.reduction;
+        c.series.push(
+            Series::new(
+                format!("optimum confirmed, coupled sweeps ({} seeds)", q.n),
+                vec![(conv(xv(p)), q.mean)],
+            )
+            .with_errors(vec![q.err.unwrap_or(0.0)])
+            .marker(Marker::Diamond),
+        );
+    } else if !t.objective.is_coupled() {
+        c.series.push(
+            Series::new(
+                format!("operating point ({} seeds)", op.runs.len()),
+                vec![(conv(xv(op)), op.objective.mean)],
+            )
+            .with_errors(vec![op.objective.err.unwrap_or(0.0)])
+            .marker(Marker::Square),
+        );
+    }
+    if let Some(p) = o.optimum.as_ref().filter(|_| !t.objective.is_coupled()) {
         c.series.push(
             Series::new(
                 format!("optimum confirmed ({} seeds)", p.runs.len()),
@@ -229,7 +243,7 @@ pub(super) fn history_chart(o: &DesignOutcome, t: &TuningOutcome) -> XyChart {
     let mut c = XyChart::new(
         format!("{}: the optimizer's evaluations in order", o.name),
         "evaluation",
-        format!("{} [{}]", o.objective, o.objective_unit),
+        format!("{} [{}]", t.objective, t.objective.unit()),
     );
     for (stage, marker, name) in [
         ("scan", Marker::Circle, "coarse scan / initial simplex"),

@@ -149,6 +149,35 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
                 }
             ),
         ]);
+        if let Some(c) = &o.coupled {
+            let mm = |e: &Estimate| fmt(1e3 * e.mean, e.err.map(|x| 1e3 * x));
+            rows.push([
+                "peak at the optimum under the force".into(),
+                format!(
+                    "predicted {} mm, confirmed {} mm (without damper {} mm): {}",
+                    mm(&c.predicted.amplitude),
+                    mm(&c.confirmed.amplitude),
+                    sig(1e3 * c.confirmed.amplitude_without, 4),
+                    if c.agree { "agree" } else { "DISAGREE" }
+                ),
+                format!(
+                    "describing function ({} seeds), coupled sweeps ({} fresh seeds); {}",
+                    c.predicted.seeds.len(),
+                    c.confirmed.seeds.len(),
+                    c.difference_in_errors
+                        .map_or("not judged".into(), |z| format!("{z:+.2} combined errors"))
+                ),
+            ]);
+            rows.push([
+                "peak reduction at the optimum".into(),
+                format!(
+                    "predicted {}, confirmed {}",
+                    fmt_est(&c.predicted.reduction),
+                    fmt_est(&c.confirmed.reduction)
+                ),
+                "bare analytic peak over the peak with the damper".into(),
+            ]);
+        }
         if let Some(c) = &o.rerun {
             rows.push([
                 "rerun check at the optimum".into(),

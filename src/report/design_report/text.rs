@@ -78,6 +78,11 @@ pub fn document(
         }
     }
 
+    if let Some(c) = &o.coupled {
+        d.subsection("The coupled objective: predicted and confirmed peak");
+        coupled(&mut d, c);
+    }
+
     d.section("5. Robustness");
     robustness(&mut d, o);
     figure(&mut d, "robustness");
@@ -409,6 +414,63 @@ fn robustness(d: &mut Document, o: &DesignOutcome) {
     d.table(run_header(zeta), run_rows(&runs, zeta));
 }
 
+/// The describing function's peak at the optimum against the coupled sweeps', and the untreated
+/// mode simulated against its analytic peak.
+fn coupled(d: &mut Document, c: &crate::design::coupled::CoupledOutcome) {
+    let mm = |e: &Estimate| fmt(1e3 * e.mean, e.err.map(|x| 1e3 * x));
+    d.paragraph(format!(
+        "Under the force F = {} N over {} swept frequencies ({:.2}–{:.2} Hz): the tuning searched          the peak the describing function predicts (prescribed-motion runs at six amplitudes per          seed, the tuning's seeds); the optimum is confirmed by coupled stepped-sine sweeps on          fresh seeds. Errors: the seeds' spread (t-scaled) or the within-seed error (the          describing points' errors for the prediction, the measured cycles for the sweeps), the          larger.",
+        sig(c.force, 4),
+        c.frequencies.len(),
+        c.frequencies.first().copied().unwrap_or(f64::NAN),
+        c.frequencies.last().copied().unwrap_or(f64::NAN),
+    ));
+    let row = |name: &str, p: &crate::design::coupled::PeakEstimate| {
+        vec![
+            name.to_string(),
+            mm(&p.amplitude),
+            fmt(p.reduction.mean, p.reduction.err),
+            p.per_seed
+                .iter()
+                .map(|x| format!("{:.2}", x.frequency))
+                .collect::<Vec<_>>()
+                .join(", "),
+            format!("{:?}", p.seeds),
+            if p.steady { "yes" } else { "no" }.to_string(),
+        ]
+    };
+    d.table(
+        [
+            "",
+            "peak with damper [mm]",
+            "peak reduction",
+            "at [Hz]",
+            "seeds",
+            "steady",
+        ],
+        vec![
+            row("predicted (describing function)", &c.predicted),
+            row("confirmed (coupled sweeps)", &c.confirmed),
+        ],
+    );
+    d.paragraph(format!(
+        "**{}.** {}",
+        if c.agree {
+            "They agree"
+        } else {
+            "They disagree"
+        },
+        c.verdict
+    ));
+    d.paragraph(format!(
+        "The untreated mode: {:.4} mm analytic at {:.3} Hz; simulated (the empty box on the mode)          {:.4} mm ({:+.2} %).",
+        1e3 * c.untreated.analytic,
+        c.untreated.frequency,
+        1e3 * c.untreated.simulated,
+        100.0 * c.untreated.rel_error
+    ));
+}
+
 fn objectives(d: &mut Document) {
     d.section("Objectives");
     d.bullets([
@@ -417,6 +479,9 @@ fn objectives(d: &mut Document) {
         "`c_eq`: the equivalent viscous coefficient P/⟨v_box²⟩ [kg/s]: a dashpot of this \
          coefficient on the mode dissipates the same power.",
         "`zeta`: the added damping ratio c_eq/(2 M ω) of a mode of modal mass M.",
+        "`peak_reduction`: the bare mode's resonance peak over the peak with the damper under \
+         [response] force, searched with the describing function, confirmed by coupled sweeps; \
+         every point also reports ζ.",
     ]);
     d.paragraph(
         "The simulation is 2D (grains move in a plane, one layer deep): grain mass, power and \
