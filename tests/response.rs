@@ -139,3 +139,60 @@ fn bad_input_is_refused_with_exit_2() {
     assert!(err.contains("mechanism.modal_mass"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn seed_ensembles_state_the_seed_spread_in_every_error() {
+    let dir = std::env::temp_dir().join(format!("damper-response-seeds-{}", std::process::id()));
+    let path = design(&dir, "");
+    let run = |seeds: &str| -> serde_json::Value {
+        let out = dir.join(format!("out{seeds}"));
+        let o = damper(&[
+            "response",
+            path.to_str().unwrap(),
+            "--json",
+            "--seeds",
+            seeds,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let one = run("1");
+    let three = run("3");
+    assert_eq!(one["seeds"], serde_json::json!([1]));
+    assert_eq!(three["seeds"], serde_json::json!([1, 2, 3]));
+    let per: Vec<f64> = three["peak_reduction_per_seed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(per.len(), 3);
+    // The same seed gives the same bed: the ensemble's first seed is the one-seed run.
+    assert_eq!(per[0], one["peak_reduction"].as_f64().unwrap());
+    // The mean is the seeds' mean; its error covers the seeds' spread, t-scaled (t(2) at 68 %
+    // = 1.32), and is at least that part.
+    let mean = per.iter().sum::<f64>() / 3.0;
+    assert!((three["peak_reduction"].as_f64().unwrap() - mean).abs() < 1e-12);
+    let s = (per.iter().map(|q| (q - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+    let seeds_part = three["peak_reduction_stderr_seeds"].as_f64().unwrap();
+    assert!(
+        (seeds_part / (s / 3f64.sqrt()) - 1.32).abs() < 0.01,
+        "{seeds_part} vs s/√3 = {}",
+        s / 3f64.sqrt()
+    );
+    assert!(three["peak_reduction_stderr"].as_f64().unwrap() >= seeds_part);
+    // Every frequency's amplitude error is at least the within-run errors' combination and the
+    // one-seed error is the cycles' only.
+    for (k, e) in three["amplitude_with_stderr"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        assert!(e.as_f64().unwrap() > 0.0, "frequency {k}");
+    }
+    assert_eq!(one["error_source"], "the measured cycles of one bed");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

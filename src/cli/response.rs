@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use super::Failure;
 use crate::config::{load_design, Overrides};
 use crate::report::response;
-use crate::run::coupled::coupled_response;
+use crate::run::coupled::coupled_response_seeds;
 
 /// Options of `damper response`.
 #[derive(Debug, clap::Args)]
@@ -21,15 +21,27 @@ pub struct Args {
     /// Print one JSON object (SI units) instead of the summary (the report is still written).
     #[arg(long)]
     pub json: bool,
+    /// Independent initial beds (seeds run.seed, run.seed + 1, …, in parallel): the errors are
+    /// the larger of the seeds' spread and the errors over the measured cycles.
+    #[arg(long, default_value_t = DEFAULT_SEEDS)]
+    pub seeds: usize,
 }
+
+/// Seeds of `damper response` unless `--seeds` says (two: on two cores as quick as one).
+pub const DEFAULT_SEEDS: usize = 2;
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
     let design = load_design(&args.design, &Overrides::default()).map_err(Failure::bad_input)?;
     crate::run::coupled::bare_mode(&design).map_err(Failure::bad_input)?;
     crate::run::plan(&design).map_err(Failure::unstable)?;
+    if args.seeds == 0 {
+        return Err(Failure::bad_input(anyhow::anyhow!(
+            "--seeds 0: give at least 1 seed"
+        )));
+    }
     let quiet = args.json;
-    let r = coupled_response(&design, |done, total| {
+    let r = coupled_response_seeds(&design, args.seeds, |done, total| {
         if !quiet {
             eprintln!("response: {done}/{total} stages");
         }

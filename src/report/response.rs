@@ -69,6 +69,14 @@ pub fn to_json(r: &CoupledResponse) -> Value {
     j["amplitude_predicted"] = json!(col(&|x| json!(x.amplitude_predicted)));
     j["describing_function"] = json!(r.describing);
     j["prediction_max_rel_error"] = json!(r.prediction_max_rel_error);
+    j["peak_reduction_per_seed"] = json!(r.peak_reduction_per_seed);
+    j["peak_reduction_stderr_seeds"] = json!(r.peak_reduction_stderr_seeds);
+    j["seeds"] = json!(r.seeds);
+    j["error_source"] = json!(if r.seeds.len() > 1 {
+        "the larger of the seeds' spread (t-scaled) and the errors over the measured cycles"
+    } else {
+        "the measured cycles of one bed"
+    });
     j
 }
 
@@ -427,6 +435,22 @@ pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document
         rd.envelope.len()
     ));
     d.section("Run");
+    d.paragraph(format!(
+        "Seeds {:?} (independent initial beds, run in parallel): {}; the ring-down is the first \
+         seed's. Each seed's peak reduction: {}.",
+        r.seeds,
+        if r.seeds.len() > 1 {
+            "every error is the larger of the seeds' spread (t-scaled) and the errors over the \
+             measured cycles"
+        } else {
+            "one bed: the errors are over its measured cycles only (`--seeds` for more)"
+        },
+        r.peak_reduction_per_seed
+            .iter()
+            .map(|q| sig(*q, 4))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
     d.paragraph(format!(
         "dt = {} s, {} steps, {} s wall time. {}",
         sig(r.dt, 3),

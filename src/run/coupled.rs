@@ -121,10 +121,17 @@ pub struct CoupledResponse {
     pub peak_without: f64,
     /// Largest swept amplitude with the damper [m] and its frequency [Hz].
     pub peak_with: (f64, f64),
-    /// `peak_without / peak_with` [-].
+    /// `peak_without / peak_with` [-] (over several seeds: the mean of each seed's).
     pub peak_reduction: f64,
-    /// Its standard error (from the peak amplitude's) [-].
+    /// Its stated error [-]: one seed, from the peak amplitude's error over the measured cycles;
+    /// several, the larger of the seeds' spread (t-scaled) and the within-seed errors.
     pub peak_reduction_stderr: f64,
+    /// Each seed's peak reduction, in seed order [-].
+    pub peak_reduction_per_seed: Vec<f64>,
+    /// The between-seed part of its error (`None` for one seed) [-].
+    pub peak_reduction_stderr_seeds: Option<f64>,
+    /// The seeds (`run.seed`, `run.seed + 1`, …); the ring-down is the first seed's.
+    pub seeds: Vec<u64>,
     /// The free decay.
     pub ringdown: RingDown,
     /// The describing function: prescribed-motion runs at `f_n`, by amplitude.
@@ -260,19 +267,27 @@ fn sweep(
     Ok((states, steps))
 }
 
-/// Runs the sweep and the ring-down of `design`; `progress(done, total)` after each stage.
-pub fn coupled_response(
-    design: &Design,
-    mut progress: impl FnMut(usize, usize),
-) -> Result<CoupledResponse, RunError> {
-    let start = Instant::now();
+/// What one seed's response leaves before the curves and the peak are drawn from it.
+struct Raw {
+    states: Vec<SteadyState>,
+    ringdown: RingDown,
+    describing: Vec<DescribingPoint>,
+    bare: Mode,
+    force: f64,
+    grain_mass: f64,
+    dt: f64,
+    steps: u64,
+}
+
+/// Runs the sweep, the ring-down and the describing function of `design` on its seed;
+/// `progress(done, total)` after each stage.
+fn raw_response(design: &Design, mut progress: impl FnMut(usize, usize)) -> Result<Raw, RunError> {
     let mut setup = Setup::of(design)?;
     let grain_mass = setup.scene.particles.total_mass();
     let stopped = |core| RunError::Stopped { core };
-    let r = &design.response;
     let freqs = sweep_frequencies(design);
     let total = freqs.len() + 2;
-    let (mut states, mut steps) = sweep(design, &mut setup, &freqs, |i| progress(i, total))?;
+    let (states, mut steps) = sweep(design, &mut setup, &freqs, |i| progress(i, total))?;
     let Setup {
         run_plan,
         model,
@@ -280,12 +295,190 @@ pub fn coupled_response(
         force,
         ..
     } = setup;
-    let dt = run_plan.timestep.dt;
     let (ringdown, ring_steps) = ring_down(design, &run_plan, model, bare).map_err(stopped)?;
     steps += ring_steps;
     let (describing, df_steps) = describing_function(design, &run_plan, &bare).map_err(stopped)?;
     steps += df_steps;
     progress(total, total);
+    Ok(Raw {
+        states,
+        ringdown,
+        describing,
+        bare,
+        force,
+        grain_mass,
+        dt: run_plan.timestep.dt,
+        steps,
+    })
+}
+
+/// Runs the sweep, the ring-down and the describing function of `design` (one seed, the
+/// design's); `progress(done, total)` after each stage.
+pub fn coupled_response(
+    design: &Design,
+    progress: impl FnMut(usize, usize),
+) -> Result<CoupledResponse, RunError> {
+    let start = Instant::now();
+    let raw = raw_response(design, progress)?;
+    let peak = raw
+        .states
+        .iter()
+        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+        .expect("at least 3 frequencies");
+    let q = bare_peak(&raw.bare, raw.force) / peak.amplitude;
+    let q_err = q * peak.amplitude_stderr / peak.amplitude;
+    Ok(assemble(
+        design,
+        raw,
+        (q, q_err, vec![q], None),
+        vec![design.run.seed],
+        start.elapsed().as_secs_f64(),
+    ))
+}
+
+/// The response over `seeds ≥ 1` seeds (README "damper response", seed ensembles), in parallel
+/// ([`super::par_seeds`]): per frequency the amplitude, added mass and loss factor are the mean
+/// over the seeds with the ensemble's error (the larger of the seeds' spread, t-scaled, and the
+/// within-seed errors over the measured cycles); the peak reduction is the mean of each seed's;
+/// the describing function is averaged the same way and predicts anew; the ring-down is the
+/// first seed's. `progress` reports the first seed's stages.
+pub fn coupled_response_seeds(
+    design: &Design,
+    seeds: usize,
+    progress: impl Fn(usize, usize) + Sync,
+) -> Result<CoupledResponse, RunError> {
+    if seeds <= 1 {
+        return coupled_response(design, progress);
+    }
+    let start = Instant::now();
+    let (seed_list, raws, _) = super::par_seeds(design, seeds, |k, d| {
+        raw_response(d, |a, b| {
+            if k == 0 {
+                progress(a, b)
+            }
+        })
+    })?;
+    let combine = |f: &dyn Fn(&Raw) -> (f64, f64)| -> (f64, f64, Option<f64>) {
+        let (v, e): (Vec<f64>, Vec<Option<f64>>) = raws
+            .iter()
+            .map(|r| {
+                let (v, e) = f(r);
+                (v, Some(e))
+            })
+            .unzip();
+        let m = super::SeedMean::of(&v, &e);
+        (
+            m.mean.unwrap_or(f64::NAN),
+            m.stderr.unwrap_or(0.0),
+            m.stderr_seeds,
+        )
+    };
+    let per_seed_q: Vec<(f64, f64)> = raws
+        .iter()
+        .map(|r| {
+            let p = r
+                .states
+                .iter()
+                .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                .expect("at least 3 frequencies");
+            let q = bare_peak(&r.bare, r.force) / p.amplitude;
+            (q, q * p.amplitude_stderr / p.amplitude)
+        })
+        .collect();
+    let (q, q_err, q_seeds) = {
+        let (v, e): (Vec<f64>, Vec<Option<f64>>) =
+            per_seed_q.iter().map(|&(q, e)| (q, Some(e))).unzip();
+        let m = super::SeedMean::of(&v, &e);
+        (
+            m.mean.unwrap_or(f64::NAN),
+            m.stderr.unwrap_or(0.0),
+            m.stderr_seeds,
+        )
+    };
+    let first = &raws[0];
+    let states: Vec<SteadyState> = (0..first.states.len())
+        .map(|i| {
+            fn at(r: &Raw, i: usize) -> &SteadyState {
+                &r.states[i]
+            }
+            let (amplitude, amplitude_stderr, _) =
+                combine(&|r| (at(r, i).amplitude, at(r, i).amplitude_stderr));
+            let (added_mass, added_mass_stderr, _) =
+                combine(&|r| (at(r, i).added_mass, at(r, i).added_mass_stderr));
+            let (loss_factor, loss_factor_stderr, _) =
+                combine(&|r| (at(r, i).loss_factor, at(r, i).loss_factor_stderr));
+            let drift = raws
+                .iter()
+                .map(|r| at(r, i).amplitude_drift)
+                .fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
+            SteadyState {
+                amplitude,
+                amplitude_stderr,
+                added_mass,
+                added_mass_stderr,
+                loss_factor,
+                loss_factor_stderr,
+                amplitude_drift: drift,
+                steady: raws.iter().all(|r| at(r, i).steady),
+                ..first.states[i].clone()
+            }
+        })
+        .collect();
+    let describing: Vec<DescribingPoint> = (0..first.describing.len())
+        .map(|j| {
+            let at = |r: &Raw| r.describing[j];
+            let (added_mass, added_mass_stderr, _) =
+                combine(&|r| (at(r).added_mass, at(r).added_mass_stderr));
+            let (damping, damping_stderr, _) = combine(&|r| (at(r).damping, at(r).damping_stderr));
+            DescribingPoint {
+                added_mass,
+                added_mass_stderr,
+                damping,
+                damping_stderr,
+                zeta: damping / (2.0 * first.bare.mass * first.bare.natural_omega()),
+                ..first.describing[j]
+            }
+        })
+        .collect();
+    let steps = raws.iter().map(|r| r.steps).sum();
+    let mut raws = raws;
+    let first = raws.swap_remove(0);
+    let raw = Raw {
+        states,
+        describing,
+        steps,
+        ..first
+    };
+    Ok(assemble(
+        design,
+        raw,
+        (q, q_err, per_seed_q.iter().map(|p| p.0).collect(), q_seeds),
+        seed_list,
+        start.elapsed().as_secs_f64(),
+    ))
+}
+
+/// The response from its steady states, ring-down and describing function: the prediction at
+/// each state, the curves, the peak; `q` is the peak reduction `(value, stated error, per seed,
+/// between-seed part)`.
+fn assemble(
+    design: &Design,
+    raw: Raw,
+    q: (f64, f64, Vec<f64>, Option<f64>),
+    seeds: Vec<u64>,
+    wall_time: f64,
+) -> CoupledResponse {
+    let Raw {
+        mut states,
+        ringdown,
+        describing,
+        bare,
+        force,
+        grain_mass,
+        dt,
+        steps,
+    } = raw;
+    let r = &design.response;
     for s in &mut states {
         s.amplitude_predicted = predict(&bare, force, &describing, s.frequency);
     }
@@ -314,8 +507,7 @@ pub fn coupled_response(
         .iter()
         .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
         .expect("at least 3 frequencies");
-    let peak_reduction = peak_without / peak.amplitude;
-    Ok(CoupledResponse {
+    CoupledResponse {
         direction: bare.direction,
         natural_frequency: f_n,
         modal_mass: bare.mass,
@@ -323,8 +515,11 @@ pub fn coupled_response(
         force,
         grain_mass,
         peak_with: (peak.amplitude, peak.frequency),
-        peak_reduction,
-        peak_reduction_stderr: peak_reduction * peak.amplitude_stderr / peak.amplitude,
+        peak_reduction: q.0,
+        peak_reduction_stderr: q.1,
+        peak_reduction_per_seed: q.2,
+        peak_reduction_stderr_seeds: q.3,
+        seeds,
         peak_without,
         steady_states: states,
         bare_curve,
@@ -334,8 +529,8 @@ pub fn coupled_response(
         prediction_max_rel_error,
         dt,
         steps,
-        wall_time: start.elapsed().as_secs_f64(),
-    })
+        wall_time,
+    }
 }
 
 /// A peak of the mode with the damper under the design's force, over the swept frequencies
