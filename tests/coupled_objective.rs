@@ -166,6 +166,8 @@ fn the_tuners_pick_agrees_with_a_brute_force_scan_of_the_predicted_peak() {
     // The prediction carried to the optimum is the tuning's at the best x.
     let c = outcome.coupled.as_ref().expect("coupled outcome");
     assert_eq!(c.predicted.reduction.mean, t.best_value);
+    // Each evaluation ran six prescribed-motion runs per seed.
+    assert_eq!(t.simulations, t.log.len() * seeds * 6);
     // The untreated mode simulated equals its analytic peak (a linear SDOF) within 1 %.
     assert!(c.untreated.rel_error.abs() < 0.01, "{:?}", c.untreated);
 }

@@ -691,10 +691,18 @@ fn tune_design(
             constraint,
             seed: design.run.seed,
             seeds,
+            // A coupled evaluation runs the describing function's prescribed-motion runs per
+            // seed and keeps none of them.
             simulations: log
                 .iter()
-                .filter(|e| e.feasible && e.reused_from.is_none())
-                .map(|e| e.runs.len())
+                .filter(|e| e.feasible && e.reused_from.is_none() && e.failed.is_none())
+                .map(|e| {
+                    if objective.is_coupled() {
+                        seeds * crate::run::coupled::DESCRIBING_FRACTIONS.len()
+                    } else {
+                        e.runs.len()
+                    }
+                })
                 .sum(),
             best_x,
             best_value: result.best.value,
