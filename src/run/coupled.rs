@@ -565,10 +565,13 @@ fn predicted_peak(bare: &Mode, force: f64, df: &[DescribingPoint], freqs: &[f64]
     freqs
         .iter()
         .map(|&f| (predict(bare, force, df, f), f))
-        .fold(
-            (f64::NAN, f64::NAN),
-            |m, p| if !(p.0 <= m.0) { p } else { m },
-        )
+        .fold((f64::NAN, f64::NAN), |m, p| {
+            if m.0.is_nan() || p.0 > m.0 {
+                p
+            } else {
+                m
+            }
+        })
 }
 
 /// The describing function's prediction of the peak of `design` (one bed: the design's seed),
