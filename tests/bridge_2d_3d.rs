@@ -59,7 +59,14 @@ fn drive_and_dt(region: f64) -> (Drive, f64, u64) {
     let impact = VELOCITY_AMPLITUDE
         .max(3.0 * speed)
         .max((2.0 * G * region).sqrt());
-    let contact = shortest_contact(&law, &law, RADIUS * (1.0 - SPREAD), DENSITY, 2.0 * impact);
+    let contact = shortest_contact(
+        &law,
+        &law,
+        RADIUS * (1.0 - SPREAD),
+        DENSITY,
+        Default::default(),
+        2.0 * impact,
+    );
     let ts = plan(contact, 2.0 * impact, 50.0, None, drive.period()).unwrap();
     (drive, ts.dt, ts.steps_per_cycle.unwrap())
 }
@@ -110,6 +117,7 @@ fn bridge() -> Bridge {
         radius: RADIUS,
         radius_spread: SPREAD,
         density: DENSITY,
+        shape: Default::default(),
         region_height: 2.0 * bed,
         speed: 0.5,
         seed: 3,

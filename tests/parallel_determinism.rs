@@ -130,6 +130,7 @@ fn two_threads_give_bit_identical_runs_of_a_large_2d_scene() {
         radius: 0.01,
         radius_spread: 0.1,
         density: 1000.0,
+        shape: Default::default(),
         region_height: 2.0 * container.bed_height(20_000, 0.01, 0.1),
         speed: 1.0,
         seed: 1,

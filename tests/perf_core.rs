@@ -46,6 +46,7 @@ fn dense_2d(grains: usize) -> (Model, Scene, f64, u64) {
         radius,
         radius_spread: spread,
         density,
+        shape: Default::default(),
         region_height: 2.0 * bed,
         speed,
         seed: 1,
@@ -56,7 +57,14 @@ fn dense_2d(grains: usize) -> (Model, Scene, f64, u64) {
         .velocity_amplitude()
         .max(3.0 * speed)
         .max((2.0 * g * 2.0 * bed).sqrt());
-    let contact = shortest_contact(&law, &law, radius * (1.0 - spread), density, 2.0 * impact);
+    let contact = shortest_contact(
+        &law,
+        &law,
+        radius * (1.0 - spread),
+        density,
+        Default::default(),
+        2.0 * impact,
+    );
     let ts = plan(contact, 2.0 * impact, 50.0, None, drive.period()).unwrap();
     let model = Model {
         grain_law: law,
@@ -107,6 +115,7 @@ fn dense_3d(grains: usize) -> (Model<Volume>, Scene<Volume>, f64) {
         radius,
         radius_spread: spread,
         density,
+        shape: Default::default(),
         region_height: 0.0,
         speed,
         seed: 1,
@@ -117,7 +126,14 @@ fn dense_3d(grains: usize) -> (Model<Volume>, Scene<Volume>, f64) {
         .velocity_amplitude()
         .max(3.0 * speed)
         .max((2.0 * g * bed).sqrt());
-    let contact = shortest_contact(&law, &law, radius * (1.0 - spread), density, 2.0 * impact);
+    let contact = shortest_contact(
+        &law,
+        &law,
+        radius * (1.0 - spread),
+        density,
+        Default::default(),
+        2.0 * impact,
+    );
     let ts = plan(contact, 2.0 * impact, 50.0, None, drive.period()).unwrap();
     let model = Model {
         grain_law: law,

@@ -53,6 +53,7 @@ fn gas(law: ContactLaw, steps_per_contact: f64, seed: u64) -> (Simulation<Volume
         radius: RADIUS,
         radius_spread: 0.1,
         density: DENSITY,
+        shape: Default::default(),
         region_height: SIDE,
         speed: 1.0,
         seed,

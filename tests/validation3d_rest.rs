@@ -50,6 +50,7 @@ fn poured() -> (Scene<Volume>, f64) {
         radius: RADIUS,
         radius_spread: 0.1,
         density: DENSITY,
+        shape: Default::default(),
         region_height: HEIGHT,
         speed: 0.1,
         seed: 5,

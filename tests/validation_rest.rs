@@ -44,6 +44,7 @@ fn poured() -> (Scene, f64) {
         radius: RADIUS,
         radius_spread: 0.1,
         density: DENSITY,
+        shape: Default::default(),
         region_height: HEIGHT,
         speed: 0.1,
         seed: 5,

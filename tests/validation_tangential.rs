@@ -21,7 +21,7 @@ use common::reference::{
 use granular_damper::core::contact::{contact, PairConstants};
 use granular_damper::core::limits::Limits;
 use granular_damper::core::math::{tangent, Vec2};
-use granular_damper::core::particles::{sphere_mass, Particles};
+use granular_damper::core::particles::{sphere_mass, GrainShape, Particles};
 use granular_damper::core::plane::Plane;
 use granular_damper::core::scene::Scene;
 use granular_damper::core::simulation::Simulation;
@@ -31,11 +31,16 @@ const G: f64 = 9.81;
 /// A grain resting on the floor at its static compression, with velocity `vx` and spin `omega`;
 /// steps until `t_end` and checks the slip sign every step. Returns (v_x, Ω, slip) at the end.
 fn slide_on_floor(vx: f64, omega: f64, t_end: f64) -> (f64, f64, f64) {
+    slide_on_floor_as(GrainShape::Sphere, vx, omega, t_end)
+}
+
+/// [`slide_on_floor`] for a grain of `shape`.
+fn slide_on_floor_as(shape: GrainShape, vx: f64, omega: f64, t_end: f64) -> (f64, f64, f64) {
     let law = paper_law();
-    let m = sphere_mass(R, DENSITY);
+    let m = shape.mass(R, DENSITY);
     // Static compression: (2/3) Y* √R ξ^{3/2} = m g.
     let xi_eq = (1.5 * m * G / (law.y_star * R.sqrt())).powf(2.0 / 3.0);
-    let mut p = Particles::default();
+    let mut p = Particles::of_shape(shape);
     p.push_sphere(Vec2::new(50.0, R - xi_eq), Vec2::new(vx, 0.0), R, DENSITY);
     p.omega[0] = omega;
     let mut scene = Scene::new(p);
@@ -84,6 +89,23 @@ fn sliding_sphere_ends_rolling_at_five_sevenths() {
             "v0 = {v0}: v/v0 = {ratio}"
         );
         // Rolling: v + R Ω → 0 (Ω is counter-clockwise, so rolling to +x has Ω < 0).
+        assert!(slip.abs() < 1e-9 * v0.abs(), "v0 = {v0}: slip {slip}");
+    }
+}
+
+#[test]
+fn sliding_disk_ends_rolling_at_two_thirds() {
+    // A disk (I = ½ m R², the 2D model's grain with mass per unit thickness) keeps its angular
+    // momentum about the contact point too: m v₀ R = m v R + ½ m R² (v/R), so v = (2/3) v₀.
+    // Its mass (π R² t ρ) does not enter the ratio; the thickness is 1 cm.
+    for v0 in [1.0, -0.3] {
+        let (v, _, slip) = slide_on_floor_as(GrainShape::Disk { thickness: 0.01 }, v0, 0.0, 0.4);
+        let ratio = v / v0;
+        println!("disk, v0 = {v0}: v/v0 = {ratio:.12} (2/3), slip = {slip:.2e}");
+        assert!(
+            (ratio - 2.0 / 3.0).abs() < 1e-9,
+            "v0 = {v0}: v/v0 = {ratio}"
+        );
         assert!(slip.abs() < 1e-9 * v0.abs(), "v0 = {v0}: slip {slip}");
     }
 }

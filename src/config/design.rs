@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use serde::Deserialize;
 
 use crate::core::material::ContactLaw;
+pub use crate::core::particles::GrainShape;
 use crate::format::shortest as num;
 use crate::physics::domain::Bed;
 use crate::physics::objective::Objective;
@@ -96,8 +97,11 @@ pub struct Damper {
     pub radius: f64,
     /// Relative half-width of the uniform radius distribution: radii in `[R(1−s), R(1+s)]`.
     pub radius_spread: f64,
-    /// Grain density [kg/m³]; grains are spheres, `m = (4/3)π R³ ρ`, `I = (2/5) m R²`.
+    /// Grain density [kg/m³].
     pub density: f64,
+    /// Spheres (`m = (4/3)π R³ ρ`, `I = (2/5) m R²`) or disks of a thickness
+    /// (`m = π R² t ρ`, `I = ½ m R²`).
+    pub shape: GrainShape,
     /// Material name (preset name or "custom"), for reports.
     pub material_name: String,
     /// Contact law grain–grain.
@@ -267,13 +271,19 @@ impl Damper {
         mean_disk_area(self.radius, self.radius_spread)
     }
 
-    /// Mean grain mass `⟨m⟩ = (4/3) π ρ R³ (1 + s²)` [kg] (spheres, radii uniform as above).
+    /// Mean grain mass [kg], radii uniform as above: spheres `⟨m⟩ = (4/3) π ρ R³ (1 + s²)`,
+    /// disks `⟨m⟩ = ρ t ⟨π R²⟩`.
     pub fn mean_grain_mass(&self) -> f64 {
-        4.0 / 3.0
-            * std::f64::consts::PI
-            * self.density
-            * self.radius.powi(3)
-            * (1.0 + self.radius_spread * self.radius_spread)
+        match self.shape {
+            GrainShape::Sphere => {
+                4.0 / 3.0
+                    * std::f64::consts::PI
+                    * self.density
+                    * self.radius.powi(3)
+                    * (1.0 + self.radius_spread * self.radius_spread)
+            }
+            GrainShape::Disk { thickness } => self.density * thickness * self.mean_grain_area(),
+        }
     }
 
     /// Total grain mass [kg] (expected value over the random radii).
@@ -393,6 +403,9 @@ impl Design {
         let _ = writeln!(t, "radius = {} # m", num(d.radius));
         let _ = writeln!(t, "radius_spread = {}", num(d.radius_spread));
         let _ = writeln!(t, "density = {} # kg/m^3", num(d.density));
+        if let GrainShape::Disk { thickness } = d.shape {
+            let _ = writeln!(t, "thickness = {} # m (disks)", num(thickness));
+        }
         let _ = writeln!(
             t,
             "material = {} # Pa, s, 1/s, - (before softening)",

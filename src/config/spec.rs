@@ -149,6 +149,9 @@ pub struct GrainsSpec {
     pub radius_spread: Option<f64>,
     /// Grain density [kg/m³] (default: the material's).
     pub density: Option<Density>,
+    /// Disk thickness [m]: grains are disks of this thickness (`m = π R² t ρ`, `I = ½ m R²`,
+    /// the 2D model's mass per unit thickness) instead of spheres. 2D only.
+    pub thickness: Option<Length>,
     /// A preset name or an inline table.
     pub material: MaterialSpec,
 }
@@ -221,6 +224,11 @@ pub struct RunSpec {
     pub cycles_skip: Option<u64>,
     /// Cycles averaged (30).
     pub cycles_avg: Option<u64>,
+    /// Least time discarded [s]: `cycles_skip` grows to cover it at every frequency (a transient
+    /// lasts a time, not a number of cycles).
+    pub skip_time: Option<Time>,
+    /// Least time averaged [s]: `cycles_avg` grows to cover it at every frequency.
+    pub avg_time: Option<Time>,
     /// Seed of the initial state (1).
     pub seed: Option<u64>,
     /// Time steps per contact (50).

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::config::design::{
-    fill_fraction, mean_disk_area, Damper, Design, Held, Mechanism, ReportSettings,
+    fill_fraction, mean_disk_area, Damper, Design, GrainShape, Held, Mechanism, ReportSettings,
     ResponseSettings, RunSettings, TuneSettings, TuneVariable, RANDOM_CLOSE_PACKING_2D,
 };
 use crate::config::error::{conflict, invalid, DesignError};
@@ -66,7 +66,7 @@ pub(crate) fn validate(
              gravity > 0",
         ));
     }
-    let run = validate_run(&spec, ctx)?;
+    let run = validate_run(&spec, mechanism.frequency, ctx)?;
     let tune = validate_tune(&spec, &mechanism, &damper, ctx)?;
     let dir = spec
         .report
@@ -322,10 +322,16 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
     };
 
     let grains = resolve_count(spec, radius, spread, box_length, box_height, ctx)?;
+    let shape = match &g.thickness {
+        None => GrainShape::Sphere,
+        Some(t) => GrainShape::Disk {
+            thickness: ctx.positive("damper.grains.thickness", t)?,
+        },
+    };
 
     // Reference pairs: two equal grains of the mean radius (R_eff = R/2, m_eff = m/2); a grain
     // on a wall of infinite radius and mass (R_eff = R, m_eff = m).
-    let mass = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * density;
+    let mass = shape.mass(radius, density);
     let grain_law = grain_material
         .contact_law(radius / 2.0, mass / 2.0)
         .map_err(|source| DesignError::Material {
@@ -355,6 +361,7 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
         radius,
         radius_spread: spread,
         density,
+        shape,
         material_name: grain_material.name,
         grain_law: crate::config::softening::soften(&grain_law, softening),
         wall_law: crate::config::softening::soften(&wall_law_unsoftened, softening),
@@ -425,10 +432,36 @@ fn resolve_count(
     }
 }
 
-fn validate_run(spec: &DesignSpec, ctx: &Origins) -> Result<RunSettings, DesignError> {
+/// Cycles at `frequency` [Hz] that cover `time` (a `run.skip_time` or `run.avg_time`), if
+/// given: at least one.
+fn cycles_covering(
+    field: &str,
+    time: Option<&crate::config::units::Time>,
+    frequency: f64,
+    ctx: &Origins,
+) -> Result<u64, DesignError> {
+    match time {
+        None => Ok(0),
+        Some(t) => {
+            let t = ctx.positive(field, t)?;
+            Ok(((t * frequency) - 1e-9).ceil().max(1.0) as u64)
+        }
+    }
+}
+
+fn validate_run(
+    spec: &DesignSpec,
+    frequency: f64,
+    ctx: &Origins,
+) -> Result<RunSettings, DesignError> {
     let r = &spec.run;
-    let cycles_skip = ctx.to_usize("run.cycles_skip", r.cycles_skip.unwrap_or(30))?;
-    let cycles_avg = r.cycles_avg.unwrap_or(30);
+    let skip_by_time = cycles_covering("run.skip_time", r.skip_time.as_ref(), frequency, ctx)?;
+    let avg_by_time = cycles_covering("run.avg_time", r.avg_time.as_ref(), frequency, ctx)?;
+    let cycles_skip = ctx.to_usize(
+        "run.cycles_skip",
+        r.cycles_skip.unwrap_or(30).max(skip_by_time),
+    )?;
+    let cycles_avg = r.cycles_avg.unwrap_or(30).max(avg_by_time);
     if cycles_avg == 0 {
         return Err(invalid(
             ctx.name("run.cycles_avg"),

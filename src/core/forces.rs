@@ -11,6 +11,21 @@ use super::neighbors::Pair;
 use super::plane::Plane;
 use super::space::Space;
 
+/// Compressions (over the smaller radius) beyond which a contact's dissipation is tallied in
+/// [`ForceSums::deep`]: 0.1 (the Hertz law's comfortable range ends) and 0.3 (far outside it).
+pub const DEEP_COMPRESSIONS: [f64; 2] = [0.1, 0.3];
+
+/// Adds power `p` [W] of a contact at compression `ratio` to the deep tallies.
+#[inline(always)]
+fn tally_deep(deep: &mut [f64; 2], ratio: f64, p: f64) {
+    if ratio > DEEP_COMPRESSIONS[0] {
+        deep[0] += p;
+        if ratio > DEEP_COMPRESSIONS[1] {
+            deep[1] += p;
+        }
+    }
+}
+
 /// Sums over one force evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ForceSums {
@@ -29,6 +44,9 @@ pub struct ForceSums {
     pub wall_force: f64,
     /// Elastic energy in all contacts [J].
     pub elastic_energy: f64,
+    /// Power dissipated in contacts compressed beyond [`DEEP_COMPRESSIONS`] of the smaller
+    /// radius [W]: how much of the dissipation sits where the Hertz law is stretched.
+    pub deep: [f64; 2],
     /// Largest compression relative to the smaller radius of the contact [-].
     pub max_overlap_ratio: f64,
     /// Grain whose contact has that overlap.
@@ -55,6 +73,8 @@ impl ForceSums {
         self.wall_power += other.wall_power;
         self.wall_force += other.wall_force;
         self.elastic_energy += other.elastic_energy;
+        self.deep[0] += other.deep[0];
+        self.deep[1] += other.deep[1];
         if other.max_overlap_ratio > self.max_overlap_ratio {
             self.max_overlap_ratio = other.max_overlap_ratio;
             self.max_overlap_grain = other.max_overlap_grain;
@@ -185,6 +205,7 @@ pub(crate) fn pair_contact<S: Space, const SHEAR: bool>(
     sums.elastic_energy += c.elastic_energy;
     sums.grain_contacts += 1;
     let ratio = xi / radius[i].min(radius[j]);
+    tally_deep(&mut sums.deep, ratio, c.power_normal + c.power_shear);
     if ratio > sums.max_overlap_ratio {
         sums.max_overlap_ratio = ratio;
         sums.max_overlap_grain = pair.i;
@@ -240,6 +261,7 @@ pub(crate) fn wall_terms<S: Space, const SHEAR: bool, const LID: bool>(
         sums.shear_wall += c.power_shear;
         sums.elastic_energy += c.elastic_energy;
         sums.wall_contacts += 1;
+        tally_deep(&mut sums.deep, xi / r, c.power_normal + c.power_shear);
         if xi > sums.max_overlap_ratio * r {
             sums.max_overlap_ratio = xi / r;
             sums.max_overlap_grain = i as u32;

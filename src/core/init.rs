@@ -3,7 +3,7 @@
 
 use super::container::BoxShape;
 use super::error::CoreError;
-use super::particles::Particles;
+use super::particles::{GrainShape, Particles};
 use super::space::Space;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
@@ -21,6 +21,8 @@ pub struct InitialState {
     pub radius_spread: f64,
     /// Density [kg/m³].
     pub density: f64,
+    /// Spheres or disks (their mass and inertia from radius and density).
+    pub shape: GrainShape,
     /// Height of the region the grains are scattered over [m] (about twice the bed).
     pub region_height: f64,
     /// RMS speed of the random velocities [m/s].
@@ -58,7 +60,7 @@ pub fn random_bed<C: BoxShape>(
         let j = rng.random_range(k..sites.len());
         sites.swap(k, j);
     }
-    let mut particles = Particles::new();
+    let mut particles = Particles::of_shape(init.shape);
     for (k, &r) in radii.iter().enumerate() {
         // Jitter inside the ball of radius (pitch/2 − r) around the site: no overlaps.
         let slack = (0.5 * pitch - r).max(0.0);

@@ -124,6 +124,8 @@ pub(crate) struct Kick<'a, S: Space> {
     pub radius: &'a [f64],
     pub vel: &'a mut [S::Vector],
     pub omega: &'a mut [S::Spin],
+    /// `k` in `I = k m R²` (the grains' shape).
+    pub inertia_factor: f64,
 }
 
 /// Sums of stage 2 over a range of grains: `Σ m v²` [J], `Σ m v_x` and `Σ m v_y` [kg m/s] and
@@ -179,8 +181,8 @@ impl<S: Space> Kick<'_, S> {
             for i in 0..n {
                 let w = omega[i] + torque[i] * inv_inertia[i] * half;
                 omega[i] = w;
-                // (k ω)·ω = k ω² with k = (2/5) m R² (the 2D order of operations).
-                sum_iw2 += (w * (0.4 * mass[i] * radius[i] * radius[i])).dot(&w);
+                // (I ω)·ω = I ω² with I = k m R² (the 2D order of operations).
+                sum_iw2 += (w * (self.inertia_factor * mass[i] * radius[i] * radius[i])).dot(&w);
             }
         }
         KickSums {
@@ -216,6 +218,7 @@ impl<S: Space> Split for Kick<'_, S> {
                 radius,
                 vel,
                 omega,
+                inertia_factor: self.inertia_factor,
             },
             Kick {
                 force: force_b,
@@ -226,6 +229,7 @@ impl<S: Space> Split for Kick<'_, S> {
                 radius: radius_b,
                 vel: vel_b,
                 omega: omega_b,
+                inertia_factor: self.inertia_factor,
             },
         )
     }

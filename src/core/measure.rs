@@ -35,6 +35,9 @@ pub struct Measurement {
     pub power_contacts_stderr: Option<f64>,
     /// The same split by channel [W].
     pub channels: Channels,
+    /// Share of the contacts' dissipation in contacts compressed beyond 0.1 and 0.3 of the
+    /// smaller radius ([`super::forces::DEEP_COMPRESSIONS`]) [-].
+    pub deep_dissipation_share: [f64; 2],
     /// Power injected by the moving walls [W].
     pub power_walls: f64,
     /// Rate of change of the grains' mechanical energy over the window [W].
@@ -131,6 +134,8 @@ impl Measurement {
                 normal_wall: sum(&|c| c.normal_wall) / total_time,
                 shear_wall: sum(&|c| c.shear_wall) / total_time,
             },
+            deep_dissipation_share: [0, 1]
+                .map(|k| sum(&|c| c.deep[k]) / total_time / power_contacts),
             power_walls,
             energy_change_rate,
             energy_balance_rel_error,

@@ -51,6 +51,8 @@ pub struct CycleRecord {
     pub int_mv2_box: f64,
     /// `∫ v_box² dt` [m² / s].
     pub int_vbox2: f64,
+    /// Energy dissipated in contacts beyond the [`super::forces::DEEP_COMPRESSIONS`] [J].
+    pub deep: [f64; 2],
     /// Largest overlap ratio seen.
     pub max_overlap_ratio: f64,
     /// Steps in the window.
@@ -74,6 +76,8 @@ impl CycleRecord {
         self.shear_grain += half_dt * s.shear_grain;
         self.normal_wall += half_dt * s.normal_wall;
         self.shear_wall += half_dt * s.shear_wall;
+        self.deep[0] += half_dt * s.deep[0];
+        self.deep[1] += half_dt * s.deep[1];
         self.work_walls += half_dt * s.wall_power;
         self.int_mv2 += half_dt * r.sum_mv2();
         self.int_mv2_box += half_dt * r.sum_mv2_box;

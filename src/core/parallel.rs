@@ -212,6 +212,7 @@ pub(crate) fn force_pass_and_kick<
     g: f64,
 ) -> (ForceSums, KickSums) {
     let n = input.pos.len();
+    let inertia_factor = kick.inertia_factor;
     work.resize_with(chunks.len(), ChunkWork::default);
     // 1. The pairs, chunk by chunk in parallel.
     pair_phase::<S, SHEAR>(
@@ -265,6 +266,7 @@ pub(crate) fn force_pass_and_kick<
                 radius: &piece.radius[start..end],
                 vel: &mut piece.vel[start..end],
                 omega: &mut piece.omega[start..end],
+                inertia_factor,
             };
             kicked = kicked.add(block.run::<SHEAR, GRAVITY>(dt, g));
             start = end;
@@ -309,4 +311,6 @@ pub(crate) struct KickMut<'a, S: Space> {
     pub radius: &'a [f64],
     pub vel: &'a mut [S::Vector],
     pub omega: &'a mut [S::Spin],
+    /// `k` in `I = k m R²` (the grains' shape).
+    pub inertia_factor: f64,
 }

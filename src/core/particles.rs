@@ -4,8 +4,42 @@ use super::math::Spin;
 use super::plane::Plane;
 use super::space::Space;
 
-/// The grains: spheres, moving in the plane (2D, the default) or in space (3D). Index `i` is
-/// the same grain in every column.
+/// What the grains are, for their mass and moment of inertia (one shape for all grains).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum GrainShape {
+    /// Solid spheres: `m = (4/3) π R³ ρ`, `I = (2/5) m R²`.
+    #[default]
+    Sphere,
+    /// Disks of `thickness` [m] (2D grains with mass per unit thickness, `m ∝ R²`):
+    /// `m = π R² t ρ`, `I = (1/2) m R²`.
+    Disk {
+        /// Thickness [m].
+        thickness: f64,
+    },
+}
+
+impl GrainShape {
+    /// Mass of a grain of `radius` [m] and `density` [kg/m³] [kg].
+    pub fn mass(&self, radius: f64, density: f64) -> f64 {
+        match *self {
+            GrainShape::Sphere => sphere_mass(radius, density),
+            GrainShape::Disk { thickness } => {
+                std::f64::consts::PI * radius * radius * thickness * density
+            }
+        }
+    }
+
+    /// `k` in `I = k m R²` [-].
+    pub fn inertia_factor(&self) -> f64 {
+        match self {
+            GrainShape::Sphere => 0.4,
+            GrainShape::Disk { .. } => 0.5,
+        }
+    }
+}
+
+/// The grains: spheres (or disks), moving in the plane (2D, the default) or in space (3D).
+/// Index `i` is the same grain in every column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Particles<S: Space = Plane> {
     /// Centre positions in the lab frame [m].
@@ -20,11 +54,13 @@ pub struct Particles<S: Space = Plane> {
     pub mass: Vec<f64>,
     /// `1/m` [1/kg].
     pub inv_mass: Vec<f64>,
-    /// `1/I` with `I = (2/5) m R²` (solid sphere) [1/(kg m²)].
+    /// `1/I` with `I = k m R²` (`k` of [`Particles::shape`]) [1/(kg m²)].
     pub inv_inertia: Vec<f64>,
     /// Stable identity of each grain (its index when it was added): the columns may be
     /// re-sorted in space for memory locality, and errors name grains by this id.
     pub id: Vec<u32>,
+    /// The grains' shape (spheres unless set before the first grain is added).
+    pub shape: GrainShape,
 }
 
 /// `Particles::default()` is the empty 2D set (written without a type, as before the core
@@ -47,6 +83,7 @@ impl<S: Space> Particles<S> {
             inv_mass: Vec::new(),
             inv_inertia: Vec::new(),
             id: Vec::new(),
+            shape: GrainShape::Sphere,
         }
     }
 
@@ -60,16 +97,26 @@ impl<S: Space> Particles<S> {
         self.pos.is_empty()
     }
 
-    /// Adds a solid sphere of `radius` [m] and `density` [kg/m³].
+    /// No grains yet, of `shape`.
+    pub fn of_shape(shape: GrainShape) -> Self {
+        Particles {
+            shape,
+            ..Particles::new()
+        }
+    }
+
+    /// Adds a grain of [`Particles::shape`] (a solid sphere by default) of `radius` [m] and
+    /// `density` [kg/m³].
     pub fn push_sphere(&mut self, pos: S::Vector, vel: S::Vector, radius: f64, density: f64) {
-        let mass = sphere_mass(radius, density);
+        let mass = self.shape.mass(radius, density);
+        let k = self.shape.inertia_factor();
         self.pos.push(pos);
         self.vel.push(vel);
         self.omega.push(S::Spin::zero());
         self.radius.push(radius);
         self.mass.push(mass);
         self.inv_mass.push(1.0 / mass);
-        self.inv_inertia.push(1.0 / (0.4 * mass * radius * radius));
+        self.inv_inertia.push(1.0 / (k * mass * radius * radius));
         self.id.push(self.id.len() as u32);
     }
 

@@ -461,6 +461,7 @@ impl<S: Space> Simulation<S> {
                 radius: &p.radius[..n],
                 vel: &mut p.vel[..n],
                 omega: &mut p.omega[..n],
+                inertia_factor: p.shape.inertia_factor(),
             };
             let chunks = self.neighbors.pair_chunks();
             force_pass_and_kick::<S, SHEAR, LID, GRAVITY>(
@@ -482,6 +483,7 @@ impl<S: Space> Simulation<S> {
                 radius: &p.radius[..n],
                 vel: &mut p.vel[..n],
                 omega: &mut p.omega[..n],
+                inertia_factor: p.shape.inertia_factor(),
             };
             (sums, kick.run::<SHEAR, GRAVITY>(dt, g))
         };
@@ -615,7 +617,11 @@ impl<S: Space> Simulation<S> {
         let mut kb = 0.0;
         for i in 0..p.len() {
             k += 0.5 * p.mass[i] * p.vel[i].norm_squared();
-            r += 0.5 * 0.4 * p.mass[i] * p.radius[i].powi(2) * p.omega[i].dot(&p.omega[i]);
+            r += 0.5
+                * p.shape.inertia_factor()
+                * p.mass[i]
+                * p.radius[i].powi(2)
+                * p.omega[i].dot(&p.omega[i]);
             kb += p.mass[i]
                 * (p.vel[i] - self.box_motion(scene.time).2.vector::<S::Vector>(vb)).norm_squared();
         }

@@ -3,7 +3,7 @@
 use super::error::CoreError;
 use super::limits::MIN_STEPS_PER_CONTACT;
 use super::material::ContactLaw;
-use super::particles::sphere_mass;
+use super::particles::GrainShape;
 use super::restitution::hertz_contact_time;
 
 /// The time step of a run and how it was chosen.
@@ -28,9 +28,10 @@ pub fn shortest_contact(
     wall: &ContactLaw,
     r_min: f64,
     density: f64,
+    shape: GrainShape,
     impact_speed: f64,
 ) -> f64 {
-    let m = sphere_mass(r_min, density);
+    let m = shape.mass(r_min, density);
     let pair = hertz_contact_time(grain.y_star, 0.5 * r_min, 0.5 * m, impact_speed);
     let on_wall = hertz_contact_time(wall.y_star, r_min, m, impact_speed);
     pair.min(on_wall)

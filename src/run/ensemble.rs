@@ -253,6 +253,8 @@ impl Ensemble {
             sum_mv2_drift: worst(&|f| f.sum_mv2_drift),
             com_drift: worst(&|f| f.com_drift),
             max_overlap_ratio: worst(&|f| f.max_overlap_ratio),
+            dissipation_share_beyond_0_1r: worst(&|f| f.dissipation_share_beyond_0_1r),
+            dissipation_share_beyond_0_3r: worst(&|f| f.dissipation_share_beyond_0_3r),
             max_convective_speed: mean(&|f| f.max_convective_speed),
         }
     }

@@ -148,6 +148,7 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
         radius: d.radius,
         radius_spread: d.radius_spread,
         density: d.density,
+        shape: d.shape,
         region_height: region,
         speed: design.run.initial_speed,
         seed: design.run.seed,
@@ -166,7 +167,14 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
         .max(3.0 * design.run.initial_speed)
         .max(fall);
     let r_min = d.radius * (1.0 - d.radius_spread);
-    let contact = shortest_contact(&d.grain_law, &d.wall_law, r_min, d.density, 2.0 * impact);
+    let contact = shortest_contact(
+        &d.grain_law,
+        &d.wall_law,
+        r_min,
+        d.density,
+        d.shape,
+        2.0 * impact,
+    );
     let timestep = plan_dt(
         contact,
         2.0 * impact,
@@ -176,7 +184,7 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
     )
     .map_err(RunError::setting)?;
     // Pre-flight 1: the compression of the planned impacts must stay within run.max_overlap.
-    let m_min = crate::core::particles::sphere_mass(r_min, d.density);
+    let m_min = d.shape.mass(r_min, d.density);
     let xi_pair = hertz_max_compression(d.grain_law.y_star, 0.5 * r_min, 0.5 * m_min, 2.0 * impact);
     let xi_wall = hertz_max_compression(d.wall_law.y_star, r_min, m_min, 2.0 * impact);
     let overlap_estimate = xi_pair.max(xi_wall) / r_min;

@@ -52,6 +52,12 @@ pub struct Figures {
     pub com_drift: Option<f64>,
     /// Largest compression over the smaller radius.
     pub max_overlap_ratio: Option<f64>,
+    /// Share of the dissipation in contacts compressed beyond 0.1 of the smaller radius.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dissipation_share_beyond_0_1r: Option<f64>,
+    /// Share of the dissipation in contacts compressed beyond 0.3 of the smaller radius.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dissipation_share_beyond_0_3r: Option<f64>,
     /// Largest cell speed `V` of the cycle-averaged velocity field [m/s], if sampled.
     pub max_convective_speed: Option<f64>,
 }
@@ -81,6 +87,8 @@ impl Figures {
             sum_mv2_drift: fin(out.steadiness.sum_mv2_drift),
             com_drift: fin(out.steadiness.com_drift),
             max_overlap_ratio: fin(m.max_overlap_ratio),
+            dissipation_share_beyond_0_1r: fin(m.deep_dissipation_share[0]),
+            dissipation_share_beyond_0_3r: fin(m.deep_dissipation_share[1]),
             max_convective_speed: out.field.as_ref().and_then(|f| fin(f.max_speed())),
         }
     }

@@ -259,6 +259,7 @@ pub fn shaken(
         radius,
         radius_spread: spread,
         density: DENSITY,
+        shape: Default::default(),
         region_height: region,
         speed,
         seed,
@@ -271,7 +272,14 @@ pub fn shaken(
     let impact = velocity_amplitude
         .max(3.0 * speed)
         .max((2.0 * G * region).sqrt());
-    let contact = shortest_contact(&law, &law, radius * (1.0 - spread), DENSITY, 2.0 * impact);
+    let contact = shortest_contact(
+        &law,
+        &law,
+        radius * (1.0 - spread),
+        DENSITY,
+        Default::default(),
+        2.0 * impact,
+    );
     let ts = plan(contact, 2.0 * impact, 50.0, None, drive.period()).unwrap();
     let model = Model {
         grain_law: law,

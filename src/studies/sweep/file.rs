@@ -41,6 +41,8 @@ struct OverridesSpec {
     box_height: Option<crate::config::spec::BoxHeight>,
     cycles_skip: Option<u64>,
     cycles_avg: Option<u64>,
+    skip_time: Option<crate::config::units::Time>,
+    avg_time: Option<crate::config::units::Time>,
     seed: Option<u64>,
     steps_per_contact: Option<f64>,
     velocity_field: Option<[u64; 2]>,
@@ -59,6 +61,10 @@ pub struct SweepOverrides {
     pub cycles_skip: Option<u64>,
     /// `run.cycles_avg`.
     pub cycles_avg: Option<u64>,
+    /// `run.skip_time` [s].
+    pub skip_time: Option<f64>,
+    /// `run.avg_time` [s].
+    pub avg_time: Option<f64>,
     /// `run.seed`.
     pub seed: Option<u64>,
     /// `run.steps_per_contact`.
@@ -329,6 +335,21 @@ impl Fields {
                 Some(Some(x))
             }
         };
+        let time = |q: &Option<crate::config::units::Time>, field: &str| match q {
+            None => Ok(None),
+            Some(q) => {
+                let x = q.si(field).map_err(|e| self.unit(e))?;
+                if !(x > 0.0) {
+                    return Err(self.invalid(
+                        field,
+                        format!("{} is not positive; give a time > 0 (e.g. \"5 s\")", q.raw),
+                    ));
+                }
+                Ok(Some(x))
+            }
+        };
+        let skip_time = time(&o.skip_time, "overrides.skip_time")?;
+        let avg_time = time(&o.avg_time, "overrides.avg_time")?;
         if o.grains == Some(0) {
             return Err(self.invalid("overrides.grains", "0 grains: give at least 1".into()));
         }
@@ -338,6 +359,8 @@ impl Fields {
             box_height,
             cycles_skip: o.cycles_skip,
             cycles_avg: o.cycles_avg,
+            skip_time,
+            avg_time,
             seed: o.seed,
             steps_per_contact: o.steps_per_contact,
             velocity_field: o.velocity_field.map(|[c, r]| (c, r)),
@@ -476,6 +499,12 @@ fn point_design_text(base: &toml::Table, o: &SweepOverrides, f: f64, v: f64) -> 
     }
     if let Some(n) = o.cycles_avg {
         r.insert("cycles_avg".into(), int(n));
+    }
+    if let Some(t) = o.skip_time {
+        r.insert("skip_time".into(), Value::Float(t));
+    }
+    if let Some(t) = o.avg_time {
+        r.insert("avg_time".into(), Value::Float(t));
     }
     if let Some(n) = o.seed {
         r.insert("seed".into(), int(n));

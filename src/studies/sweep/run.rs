@@ -369,7 +369,7 @@ fn chain_starts<'s>(
                         && same(s.frequency, last.frequency)
                         && s.design_hash == last.design_hash =>
                 {
-                    let scene = decode_state(&s).map(Scene::new);
+                    let scene = decode_state(&s, last.design.damper.shape).map(Scene::new);
                     if s.particles.is_some() && scene.is_none() {
                         progress.note(&format!(
                             "{}: unreadable state, the chain replays",

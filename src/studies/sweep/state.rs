@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::SweepError;
 use crate::config::FileError;
 use crate::core::math::Vec2;
-use crate::core::particles::Particles;
+use crate::core::particles::{GrainShape, Particles};
 
 /// The exact final state of a chain's last finished point (floats as their bit patterns).
 #[derive(Debug, Serialize, Deserialize)]
@@ -53,7 +53,7 @@ pub(crate) fn encode(p: &Particles) -> [Vec<u64>; 9] {
     ]
 }
 
-fn decode(c: &[Vec<u64>; 9]) -> Option<Particles> {
+fn decode(c: &[Vec<u64>; 9], shape: GrainShape) -> Option<Particles> {
     let n = c[0].len();
     if c.iter().any(|v| v.len() != n) {
         return None;
@@ -74,12 +74,13 @@ fn decode(c: &[Vec<u64>; 9]) -> Option<Particles> {
         inv_mass: f(&c[7]),
         inv_inertia: f(&c[8]),
         id: (0..n as u32).collect(),
+        shape,
     })
 }
 
-/// The decoded state with its stored ids, if they fit.
-pub(crate) fn decode_state(state: &ChainState) -> Option<Particles> {
-    let mut p = decode(state.particles.as_ref()?)?;
+/// The decoded state with its stored ids, if they fit; its grains of `shape` (the design's).
+pub(crate) fn decode_state(state: &ChainState, shape: GrainShape) -> Option<Particles> {
+    let mut p = decode(state.particles.as_ref()?, shape)?;
     if let Some(ids) = &state.ids {
         if ids.len() != p.len() {
             return None;
