@@ -12,10 +12,11 @@ use crate::config::units::{parse_cli_quantity, Kind};
 use crate::config::{load_design, Overrides};
 use crate::format::plus_minus;
 use crate::physics::regime::Calibration;
-use crate::report::paper_figures::{self, ReadmeContext};
+use crate::report::paper_figures::{self, ReadmeContext, TwinSummary};
 use crate::report::provenance::Provenance;
 use crate::studies::paper::{self, Fallback};
-use crate::studies::sweep::{read_results, PointRecord};
+use crate::studies::paper_checks;
+use crate::studies::sweep::{read_results, PointRecord, Status};
 
 /// Options of `damper figures`.
 #[derive(Debug, clap::Args)]
@@ -43,6 +44,37 @@ pub struct Args {
     /// Mean grain radius R for results lines that do not record it, e.g. "1 cm".
     #[arg(long, allow_hyphen_values = true)]
     pub radius: Option<String>,
+    /// Results files of the stiffened twin (same grid keys), compared with the main results.
+    #[arg(long, num_args = 1.., value_name = "FILE")]
+    pub twin: Vec<PathBuf>,
+}
+
+/// Reads results files, in their order; refuses a missing file or no points at all.
+fn read_all(paths: &[PathBuf]) -> Result<Vec<PointRecord>, Failure> {
+    let mut records: Vec<PointRecord> = Vec::new();
+    for path in paths {
+        if !path.exists() {
+            return Err(Failure::bad_input(anyhow!(
+                "{}: no such results file (run the sweep first: damper sweep SWEEP.toml)",
+                path.display()
+            )));
+        }
+        let f = read_results(path).map_err(Failure::bad_input)?;
+        if f.partial_bytes > 0 {
+            eprintln!(
+                "warning: {} ends in a partial line (a killed run's); it was left out",
+                path.display()
+            );
+        }
+        records.extend(f.records);
+    }
+    if records.is_empty() {
+        return Err(Failure::bad_input(anyhow!(
+            "the results files hold no points"
+        )));
+    }
+    records.sort_by(|a, b| a.order(b));
+    Ok(records)
 }
 
 fn sweep_command(name: &str, inputs: &[String]) -> String {
@@ -93,32 +125,30 @@ pub fn run(args: Args) -> Result<(), Failure> {
             .transpose()
             .map_err(Failure::bad_input)?,
     };
-    let mut records: Vec<PointRecord> = Vec::new();
-    for path in &args.results {
-        if !path.exists() {
-            return Err(Failure::bad_input(anyhow!(
-                "{}: no such results file (run the sweep first: damper sweep SWEEP.toml)",
-                path.display()
-            )));
-        }
-        let f = read_results(path).map_err(Failure::bad_input)?;
-        if f.partial_bytes > 0 {
-            eprintln!(
-                "warning: {} ends in a partial line (a killed run's); it was left out",
-                path.display()
-            );
-        }
-        records.extend(f.records);
-    }
-    if records.is_empty() {
-        return Err(Failure::bad_input(anyhow!(
-            "the results files hold no points"
-        )));
-    }
-    records.sort_by(|a, b| a.order(b));
+    let records = read_all(&args.results)?;
     let points = paper::paper_points(&records, fallback).map_err(Failure::bad_input)?;
     let prior = Calibration::embedded();
     let numbers = paper::derive(&records, &points, prior);
+    let checks = paper_checks::checks(&records, &points, &numbers.laws);
+    let twin = if args.twin.is_empty() {
+        None
+    } else {
+        let t = read_all(&args.twin)?;
+        let tp = paper::paper_points(&t, fallback).map_err(Failure::bad_input)?;
+        let tn = paper::derive(&t, &tp, prior);
+        let ran = t.iter().filter(|r| r.status == Status::Ok);
+        Some(TwinSummary {
+            inputs: args.twin.iter().map(|p| p.display().to_string()).collect(),
+            checks: paper_checks::checks(&t, &tp, &tn.laws),
+            paired: paper_checks::paired(&records, &t),
+            max_overlap: ran
+                .clone()
+                .filter_map(|r| r.figures.max_overlap_ratio)
+                .fold(0.0, f64::max),
+            top_speed: ran.map(|r| r.velocity_amplitude).fold(0.0, f64::max),
+            numbers: tn,
+        })
+    };
     let files = paper_figures::write_figures(&out, &records, &points, &numbers, prior)
         .context("writing the figures")?;
     let inputs: Vec<String> = args
@@ -137,6 +167,10 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if let Some(c) = &args.calibration {
         cmd.push_str(&format!(" --calibration {}", c.display()));
     }
+    if !args.twin.is_empty() {
+        let t: Vec<String> = args.twin.iter().map(|p| p.display().to_string()).collect();
+        cmd.push_str(&format!(" --twin {}", t.join(" ")));
+    }
     if let Some(m) = &args.machine {
         cmd.push_str(&format!(" --machine {m:?}"));
     }
@@ -148,6 +182,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         discussion: std::fs::read_to_string(out.join("discussion.md")).ok(),
         provenance: paper_provenance(),
         snapshots: snapshot_stems(&out),
+        checks: Some(checks),
+        twin,
     };
     let sources = paper_figures::field_sources(&records);
     let text = paper_figures::readme(&ctx, &records, &numbers, &sources);

@@ -152,6 +152,22 @@ pub struct VelocityField {
     mass: Vec<f64>,
     momentum: Vec<Vec2>,
     samples: u64,
+    /// After this many samples the sums are copied to `first_*`: the window's first half, so
+    /// that the two halves' difference measures the field's noise.
+    split_after: u64,
+    first_mass: Vec<f64>,
+    first_momentum: Vec<Vec2>,
+}
+
+/// Which part of the sampling window a field is read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldPart {
+    /// The whole window.
+    Whole,
+    /// The samples up to the split.
+    FirstHalf,
+    /// The samples after the split.
+    SecondHalf,
 }
 
 impl VelocityField {
@@ -166,7 +182,38 @@ impl VelocityField {
             mass: vec![0.0; columns * rows],
             momentum: vec![Vec2::zeros(); columns * rows],
             samples: 0,
+            split_after: u64::MAX,
+            first_mass: vec![0.0; columns * rows],
+            first_momentum: vec![Vec2::zeros(); columns * rows],
         }
+    }
+
+    /// The same field, whose first half ends after `samples` samples (the planned window's
+    /// half).
+    pub fn split_after(mut self, samples: u64) -> Self {
+        self.split_after = samples.max(1);
+        self
+    }
+
+    /// Whether the window was split (the first half is recorded).
+    pub fn is_split(&self) -> bool {
+        self.samples > self.split_after
+    }
+
+    /// Mean velocity of a cell in one part of the window [m/s] (see [`Self::velocity`]);
+    /// `None` for a half of a window that was not split.
+    pub fn velocity_of(&self, part: FieldPart, column: usize, row: usize) -> Option<Vec2> {
+        let k = row * self.columns + column;
+        let (m, p) = match part {
+            FieldPart::Whole => return self.velocity(column, row),
+            FieldPart::FirstHalf if self.is_split() => (self.first_mass[k], self.first_momentum[k]),
+            FieldPart::SecondHalf if self.is_split() => {
+                (self.mass[k] - self.first_mass[k], self.momentum[k] - self.first_momentum[k])
+            }
+            _ => return None,
+        };
+        // A half holds about half the typical mass.
+        (m > 0.0 && m >= 0.5 * Self::MIN_OCCUPANCY * self.typical_mass()).then(|| p / m)
     }
 
     /// Fraction of a typical bed cell's time-summed mass below which a cell is left out: its
@@ -233,6 +280,10 @@ impl<S: Space> Observer<S> for VelocityField {
             let k = r * self.columns + c;
             self.mass[k] += p.mass[i];
             self.momentum[k] += (p.vel[i] - vb).in_plane() * p.mass[i];
+        }
+        if self.samples == self.split_after {
+            self.first_mass.copy_from_slice(&self.mass);
+            self.first_momentum.copy_from_slice(&self.momentum);
         }
         Ok(())
     }

@@ -203,7 +203,8 @@ pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
     run.discard()?;
     run.field = plan.field.map(|(c, r, h)| {
         let every = (plan.steps_per_cycle / FIELD_SAMPLES_PER_CYCLE).max(1);
-        VelocityField::new(c, r, plan.model.container.length, h, every)
+        let samples = plan.cycles_avg as u64 * (plan.steps_per_cycle / every);
+        VelocityField::new(c, r, plan.model.container.length, h, every).split_after(samples / 2)
     });
     run.average(plan.cycles_avg)?;
     let (transient, extra_steps) = run.pass_transient()?;

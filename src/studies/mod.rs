@@ -2,5 +2,6 @@
 //! the paper's reproduction.
 pub mod convergence;
 pub mod paper;
+pub mod paper_checks;
 pub mod softening;
 pub mod sweep;

@@ -23,6 +23,7 @@
 //! [`Document`](crate::report::document::Document)); this file saves the figures.
 
 mod charts;
+mod checks;
 mod readme;
 
 use std::path::Path;
@@ -33,6 +34,7 @@ use crate::studies::paper::{PaperNumbers, PaperPoint};
 use crate::studies::sweep::PointRecord;
 
 pub use charts::*;
+pub use checks::TwinSummary;
 pub use readme::{document, readme, ReadmeContext};
 
 /// Frequency of the velocity fields of Fig. 1 [Hz].

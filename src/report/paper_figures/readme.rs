@@ -31,6 +31,10 @@ pub struct ReadmeContext {
     /// Snapshots of the bed at Fig. 1's points, if `regenerate.sh` made them: each picture's
     /// stem relative to the README (`snapshots/20hz-600cms/snapshots`) and its point in words.
     pub snapshots: Vec<(String, String)>,
+    /// The cross-frequency checks of these results.
+    pub checks: Option<crate::studies::paper_checks::Checks>,
+    /// The stiffened twin's results, if given (`--twin`).
+    pub twin: Option<super::checks::TwinSummary>,
 }
 
 /// The text of `reports/paper/README.md`.
@@ -73,6 +77,13 @@ pub fn document(
     ));
     d.subsection("How the numbers are made");
     d.bullets(method(numbers));
+    if let Some(c) = &ctx.checks {
+        super::checks::checks_section(&mut d, "Checks across frequencies: the paper's material", c);
+    }
+    if let Some(t) = &ctx.twin {
+        super::checks::twin_section(&mut d, numbers, t);
+        super::checks::checks_section(&mut d, "Checks across frequencies: the twin", &t.checks);
+    }
     figures(&mut d, records, numbers, sources, &ctx.snapshots);
     d.section("Regenerate");
     let mut commands = ctx.sweep_commands.clone();

@@ -10,7 +10,8 @@ use serde::{Deserialize, Serialize};
 use super::file::{Point, Sweep};
 use super::{same, Protocol, SweepError, TOOL_VERSION};
 use crate::config::FileError;
-use crate::core::observe::VelocityField;
+use crate::core::math::Vec2;
+use crate::core::observe::{FieldPart, VelocityField};
 use crate::run::{self, Figures, SeedErrors};
 
 /// Whether a point ran.
@@ -109,6 +110,10 @@ pub struct FieldRecord {
     pub vx: Vec<Option<f64>>,
     /// y components [m/s].
     pub vy: Vec<Option<f64>>,
+    /// The same over the first and the second half of the window ([x, y] components; their
+    /// difference is the field's noise). Absent in files written before they were recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub halves: Option<[[Vec<Option<f64>>; 2]; 2]>,
 }
 
 impl FieldRecord {
@@ -123,7 +128,19 @@ impl FieldRecord {
                 vy.push(v.and_then(|v| fin(v.y)));
             }
         }
+        let part = |part: FieldPart| {
+            let cells = || (0..f.rows).flat_map(|r| (0..f.columns).map(move |c| (c, r)));
+            let v: Vec<Option<Vec2>> = cells().map(|(c, r)| f.velocity_of(part, c, r)).collect();
+            [
+                v.iter().map(|v| v.and_then(|v| fin(v.x))).collect(),
+                v.iter().map(|v| v.and_then(|v| fin(v.y))).collect(),
+            ]
+        };
+        let halves = f
+            .is_split()
+            .then(|| [part(FieldPart::FirstHalf), part(FieldPart::SecondHalf)]);
         FieldRecord {
+            halves,
             columns: f.columns,
             rows: f.rows,
             length: f.length,
