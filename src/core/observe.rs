@@ -207,9 +207,10 @@ impl VelocityField {
         let (m, p) = match part {
             FieldPart::Whole => return self.velocity(column, row),
             FieldPart::FirstHalf if self.is_split() => (self.first_mass[k], self.first_momentum[k]),
-            FieldPart::SecondHalf if self.is_split() => {
-                (self.mass[k] - self.first_mass[k], self.momentum[k] - self.first_momentum[k])
-            }
+            FieldPart::SecondHalf if self.is_split() => (
+                self.mass[k] - self.first_mass[k],
+                self.momentum[k] - self.first_momentum[k],
+            ),
             _ => return None,
         };
         // A half holds about half the typical mass.

@@ -267,7 +267,12 @@ pub const BULK_DEPTH: f64 = 0.8;
 /// Packing fraction of the resting 2D bed used for its height (as the initial state's).
 const RESTING_PACKING: f64 = crate::core::init::RESTING_PACKING;
 
-fn bulk_of(f: &FieldRecord, vx: &[Option<f64>], vy: &[Option<f64>], h0: f64) -> (f64, f64, f64, f64, usize) {
+fn bulk_of(
+    f: &FieldRecord,
+    vx: &[Option<f64>],
+    vy: &[Option<f64>],
+    h0: f64,
+) -> (f64, f64, f64, f64, usize) {
     let c = f.columns;
     let rows = (0..f.rows)
         .filter(|r| (*r + 1) as f64 * f.height / f.rows as f64 <= BULK_DEPTH * h0)
@@ -309,9 +314,13 @@ fn bulk_of(f: &FieldRecord, vx: &[Option<f64>], vy: &[Option<f64>], h0: f64) -> 
 pub fn bulk(r: &PointRecord) -> Option<Bulk> {
     let f = r.velocity_field.as_ref()?;
     let radius = r.radius?;
-    let h0 = r.grains as f64 * std::f64::consts::PI * radius * radius / (RESTING_PACKING * f.length);
+    let h0 =
+        r.grains as f64 * std::f64::consts::PI * radius * radius / (RESTING_PACKING * f.length);
     let (roll, ul, ur, rms, cells) = bulk_of(f, &f.vx, &f.vy, h0);
-    let halves = f.halves.as_ref().map(|[a, b]| (bulk_of(f, &a[0], &a[1], h0), bulk_of(f, &b[0], &b[1], h0)));
+    let halves = f
+        .halves
+        .as_ref()
+        .map(|[a, b]| (bulk_of(f, &a[0], &a[1], h0), bulk_of(f, &b[0], &b[1], h0)));
     let fin = |x: f64| x.is_finite().then_some(x);
     Some(Bulk {
         roll,
@@ -473,8 +482,12 @@ pub fn deep_shares(records: &[PointRecord], v_max: f64) -> Vec<DeepShare> {
             });
         let f = &r.figures;
         e.n += 1;
-        e.beyond_0_1r = e.beyond_0_1r.max(f.dissipation_share_beyond_0_1r.unwrap_or(0.0));
-        e.beyond_0_3r = e.beyond_0_3r.max(f.dissipation_share_beyond_0_3r.unwrap_or(0.0));
+        e.beyond_0_1r = e
+            .beyond_0_1r
+            .max(f.dissipation_share_beyond_0_1r.unwrap_or(0.0));
+        e.beyond_0_3r = e
+            .beyond_0_3r
+            .max(f.dissipation_share_beyond_0_3r.unwrap_or(0.0));
         e.max_overlap = e.max_overlap.max(f.max_overlap_ratio.unwrap_or(0.0));
     }
     m.into_values().collect()
@@ -519,13 +532,18 @@ pub fn checks(records: &[PointRecord], points: &[PaperPoint], laws: &LawFits) ->
         c_l: pooled(points, laws, Branch::Fluid),
         c_g: pooled(points, laws, Branch::Gas),
         minima: minima(points),
-        collapse: [collapse(points, Protocol::Fast), collapse(points, Protocol::Slow)],
+        collapse: [
+            collapse(points, Protocol::Fast),
+            collapse(points, Protocol::Slow),
+        ],
         bulk: bulk_rows,
         bulk_onsets: bulk_onsets(records),
         failures: failures(records),
         deep: deep_shares(records, PAPER_MINIMUM_SPEED),
         steady: (
-            ran.clone().filter(|r| r.figures.steady == Some(true)).count(),
+            ran.clone()
+                .filter(|r| r.figures.steady == Some(true))
+                .count(),
             ran.count(),
         ),
     }

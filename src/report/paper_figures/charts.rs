@@ -366,7 +366,18 @@ pub fn velocity_fields(records: &[PointRecord]) -> Panel {
         };
         fields.push(f);
     }
+    // Empty panels (failed points) get the others' frame, so their axes read in cm as well.
+    let frame = fields.iter().find_map(|f| f.bounds.zip(f.cell));
+    for f in fields.iter_mut().filter(|f| f.arrows.is_empty()) {
+        if let Some((b, c)) = frame {
+            f.bounds = Some(b);
+            f.cell = Some(c);
+        }
+    }
     let mut p = panel(fields, 3);
+    // Each panel its own arrow scale (stated under it): the slow bulk flows of the dense
+    // panels are invisible on the scale of a fast gas.
+    p.common_scale = false;
     p.title = format!(
         "Cycle-averaged velocity fields at f = {} Hz (box frame)",
         sig_trimmed3(FIELD_FREQUENCY)

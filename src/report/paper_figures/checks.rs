@@ -29,7 +29,12 @@ pub struct TwinSummary {
 
 fn pooled_rows(name: &str, p: &Option<Pooled>) -> Vec<Vec<String>> {
     let Some(p) = p else {
-        return vec![vec![name.into(), "not measured".into(), String::new(), String::new()]];
+        return vec![vec![
+            name.into(),
+            "not measured".into(),
+            String::new(),
+            String::new(),
+        ]];
     };
     let mut rows: Vec<Vec<String>> = p
         .per_frequency
@@ -48,10 +53,15 @@ fn pooled_rows(name: &str, p: &Option<Pooled>) -> Vec<Vec<String>> {
         format!(
             "**{}** (spread between frequencies {})",
             pm(p.value, p.stderr),
-            p.spread.map_or("–".into(), |s| format!("{:.0} %", 100.0 * s))
+            p.spread
+                .map_or("–".into(), |s| format!("{:.0} %", 100.0 * s))
         ),
         String::new(),
-        p.per_frequency.iter().map(|c| c.n).sum::<usize>().to_string(),
+        p.per_frequency
+            .iter()
+            .map(|c| c.n)
+            .sum::<usize>()
+            .to_string(),
     ]);
     rows
 }
@@ -75,7 +85,10 @@ pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
     d.subsection("The laws fitted per frequency and pooled");
     let mut rows = pooled_rows("C_l", &c.c_l);
     rows.extend(pooled_rows("C_g", &c.c_g));
-    d.table(["constant", "value", "log slope of b on Aω", "points"], rows);
+    d.table(
+        ["constant", "value", "log slope of b on Aω", "points"],
+        rows,
+    );
     d.paragraph(
         "Per frequency: the geometric mean of b Aω/g (fluid) or b L/(Aω) (gas) over the points \
          the fit put on that branch, and the log–log slope of b over the same points (the laws \
@@ -93,11 +106,26 @@ pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
                 format!("{} cm/s", sig(100.0 * m.velocity_amplitude, 3)),
                 format!("{:.2}", m.u),
                 sig(m.b, 3),
-                if m.bracketed { "yes" } else { "no: at the end of the steady points" }.into(),
+                if m.bracketed {
+                    "yes"
+                } else {
+                    "no: at the end of the steady points"
+                }
+                .into(),
             ]
         })
         .collect();
-    d.table(["f", "protocol", "Aω of lowest b", "Aω/√(Lg)", "b [1/s]", "bracketed"], rows);
+    d.table(
+        [
+            "f",
+            "protocol",
+            "Aω of lowest b",
+            "Aω/√(Lg)",
+            "b [1/s]",
+            "bracketed",
+        ],
+        rows,
+    );
     d.subsection("The Aω collapse");
     let rows = c
         .collapse
@@ -108,8 +136,7 @@ pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
                 name.to_string(),
                 k.rms.map_or("not measured".into(), |r| format!("{r:.3}")),
                 k.n.to_string(),
-                k.at
-                    .iter()
+                k.at.iter()
                     .map(|(v, n, r)| format!("{} m/s: {r:.2} ({n} f)", sig(*v, 3)))
                     .collect::<Vec<_>>()
                     .join("; "),
@@ -142,7 +169,14 @@ pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
             })
             .collect();
         d.table(
-            ["f", "Aω", "roll speed [cm/s]", "bulk rms speed [cm/s]", "mirror asymmetry", "cells"],
+            [
+                "f",
+                "Aω",
+                "roll speed [cm/s]",
+                "bulk rms speed [cm/s]",
+                "mirror asymmetry",
+                "cells",
+            ],
             rows,
         );
         let onsets = c
@@ -152,7 +186,10 @@ pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
                 format!(
                     "{} Hz: {}",
                     sig(*f, 3),
-                    o.map_or("not bracketed".into(), |v| format!("{} cm/s", sig(100.0 * v, 2)))
+                    o.map_or("not bracketed".into(), |v| format!(
+                        "{} cm/s",
+                        sig(100.0 * v, 2)
+                    ))
                 )
             })
             .collect::<Vec<_>>()
@@ -167,7 +204,9 @@ pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
             100.0 * BULK_ONSET_FRACTION
         ));
     }
-    d.subsection(format!("Compressions up to the minimum of b (Aω ≤ {PAPER_MINIMUM_SPEED} m/s)"));
+    d.subsection(format!(
+        "Compressions up to the minimum of b (Aω ≤ {PAPER_MINIMUM_SPEED} m/s)"
+    ));
     let rows = c
         .deep
         .iter()
@@ -182,7 +221,13 @@ pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
         })
         .collect();
     d.table(
-        ["f", "points run", "largest ξ/R", "largest share of dissipation beyond 0.1 R", "beyond 0.3 R"],
+        [
+            "f",
+            "points run",
+            "largest ξ/R",
+            "largest share of dissipation beyond 0.1 R",
+            "beyond 0.3 R",
+        ],
         rows,
     );
     d.subsection("Failed points");
@@ -216,7 +261,9 @@ pub fn twin_section(d: &mut Document, main: &PaperNumbers, twin: &TwinSummary) {
     ));
     let fit = |n: &PaperNumbers, gas: bool| {
         let f = if gas { n.laws.c_g } else { n.laws.c_l };
-        f.map_or("not measured".into(), |f| format!("{} ({} points)", pm(f.value, f.stderr), f.n))
+        f.map_or("not measured".into(), |f| {
+            format!("{} ({} points)", pm(f.value, f.stderr), f.n)
+        })
     };
     let pooled = |p: &Option<Pooled>| p.as_ref().map_or("–".into(), |p| pm(p.value, p.stderr));
     d.table(
@@ -226,7 +273,11 @@ pub fn twin_section(d: &mut Document, main: &PaperNumbers, twin: &TwinSummary) {
                 "C_l (headline fit; pooled over frequencies)".into(),
                 "0.45".into(),
                 format!("{}; {}", fit(main, false), "see above"),
-                format!("{}; {}", fit(&twin.numbers, false), pooled(&twin.checks.c_l)),
+                format!(
+                    "{}; {}",
+                    fit(&twin.numbers, false),
+                    pooled(&twin.checks.c_l)
+                ),
             ],
             vec![
                 "C_g (headline fit; pooled over frequencies)".into(),
@@ -253,7 +304,15 @@ pub fn twin_section(d: &mut Document, main: &PaperNumbers, twin: &TwinSummary) {
         .collect();
     d.subsection("b at the points both ran");
     d.table(
-        ["protocol", "f", "Aω", "b, paper's material [1/s]", "b, twin [1/s]", "twin / paper's", "both steady"],
+        [
+            "protocol",
+            "f",
+            "Aω",
+            "b, paper's material [1/s]",
+            "b, twin [1/s]",
+            "twin / paper's",
+            "both steady",
+        ],
         rows,
     );
 }

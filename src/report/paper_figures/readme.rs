@@ -293,8 +293,9 @@ fn figures(
     d.figure(fig(
         "fig1_velocity_fields",
         "velocity fields",
-        "Fig. 1: cycle-averaged velocity fields at 20 Hz, box frame, one arrow scale for all \
-         panels. Sources below."
+        "Fig. 1: cycle-averaged velocity fields at 20 Hz, box frame, each panel with its own \
+         arrow scale (stated under it). Sources below; the bulk convection of each field, its \
+         noise and its mirror symmetry are in the checks above."
             .into(),
     ));
     let source_items = sources.iter().map(|(v, src)| {
