@@ -7,7 +7,7 @@ use crate::report::tables;
 use crate::run::bench::{run_scene, standard_scenes};
 
 /// The paper preset shipped with the tool: the benchmark's base scene.
-pub const PAPER_PRESET: &str = include_str!("../../designs/paper.toml");
+pub const PAPER_PRESET: &str = include_str!("../../designs/paper-spheres.toml");
 
 /// Options of `damper bench`.
 #[derive(Debug, clap::Args)]
