@@ -2,18 +2,18 @@
 # Regenerates reports/paper/ from scratch: the three sweeps (resumable: rerun to continue after an
 # interruption), then the figures, the table and the calibration. Run from the repository root:
 #   bash reports/paper/regenerate.sh
-# About 2.4 core-hours (about 48 min on 2 cores here); delete reports/paper/data/paper-*.jsonl first for a
-# truly fresh run (otherwise finished points are kept).
+# About 2 core-hours (the README's "Cost" section has the measured time and particle-steps);
+# delete reports/paper/data/paper-*.jsonl and twin-*.jsonl first for a truly fresh run
+# (otherwise finished points are kept).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release
 damper=target/release/damper
-for s in fast slow fields; do
-  "$damper" sweep "designs/sweeps/paper-$s.toml" --output "reports/paper/data/paper-$s.jsonl"
+for s in paper-fast paper-slow paper-fields twin-fast twin-slow; do
+  "$damper" sweep "designs/sweeps/$s.toml" --output "reports/paper/data/$s.jsonl"
 done
-for s in designs/sensitivity/sweep-*.toml; do
-  "$damper" sweep "$s"
-done
+# The sensitivity sweeps of the sphere scene (designs/paper-spheres.toml) are not rerun here:
+#   for s in designs/sensitivity/sweep-*.toml; do "$damper" sweep "$s"; done
 # Snapshots of the bed at Fig. 1's points (20 Hz; 1900 and 1250 cm/s fail with these soft grains):
 # the field sweep's design and seed at the same f and Aω, so the same runs as its lines when both
 # are made by the same version (b in the .json beside each; about 10–45 s each). A point whose run
@@ -27,6 +27,7 @@ for v in 600 100 15; do
     || echo "no snapshot at 20 Hz, $v cm/s: see reports/paper/snapshots/20hz-${v}cms.log"
 done
 "$damper" figures reports/paper/data/paper-fast.jsonl reports/paper/data/paper-slow.jsonl \
-  reports/paper/data/paper-fields.jsonl --out reports/paper --calibration reports/paper/calibration.toml \
+  reports/paper/data/paper-fields.jsonl --twin reports/paper/data/twin-fast.jsonl \
+  reports/paper/data/twin-slow.jsonl --out reports/paper --calibration reports/paper/calibration.toml \
   --machine "${MACHINE:-2-core x86_64 VM, 24 GiB}"
 "$damper" convergence designs/paper.toml --velocity-amplitude "100 cm/s" --out reports/paper/convergence

@@ -147,6 +147,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 .fold(0.0, f64::max),
             top_speed: ran.map(|r| r.velocity_amplitude).fold(0.0, f64::max),
             numbers: tn,
+            records: t,
         })
     };
     let files = paper_figures::write_figures(&out, &records, &points, &numbers, prior)

@@ -25,6 +25,8 @@ pub struct TwinSummary {
     pub max_overlap: f64,
     /// Its fastest `Aω` that ran [m/s].
     pub top_speed: f64,
+    /// Its lines (for the run time of the whole regeneration).
+    pub records: Vec<crate::studies::sweep::PointRecord>,
 }
 
 fn pooled_rows(name: &str, p: &Option<Pooled>) -> Vec<Vec<String>> {

@@ -395,7 +395,8 @@ fn figures(
 fn cost(d: &mut Document, ctx: &ReadmeContext, records: &[PointRecord]) {
     d.section("Run time and machine");
     let mut by_sweep: BTreeMap<String, (usize, f64, u64, String, usize)> = BTreeMap::new();
-    for r in records {
+    let twin: &[PointRecord] = ctx.twin.as_ref().map_or(&[], |t| &t.records);
+    for r in records.iter().chain(twin) {
         let e = by_sweep
             .entry(format!("{} ({})", r.sweep, r.protocol.as_str()))
             .or_insert((0, 0.0, 0, r.version.clone(), r.grains));
@@ -427,10 +428,16 @@ fn cost(d: &mut Document, ctx: &ReadmeContext, records: &[PointRecord]) {
         ],
         rows,
     );
-    let total: f64 = records.iter().map(|r| r.wall_seconds).sum();
+    let total: f64 = records.iter().chain(twin).map(|r| r.wall_seconds).sum();
+    let steps: f64 = records
+        .iter()
+        .chain(twin)
+        .map(|r| (r.steps.unwrap_or(0) * r.grains as u64) as f64)
+        .sum();
     d.paragraph(format!(
         "Σ wall_seconds is the time of each point summed (core-seconds: points run in parallel); \
-         in all {total:.0} s. Machine: {}.",
+         in all {total:.0} s ({:.1} core-hours) and {steps:.2e} particle-steps. Machine: {}.",
+        total / 3600.0,
         ctx.machine
             .as_deref()
             .unwrap_or("not recorded (give --machine)")
