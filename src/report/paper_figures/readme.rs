@@ -31,6 +31,10 @@ pub struct ReadmeContext {
     /// Snapshots of the bed at Fig. 1's points, if `regenerate.sh` made them: each picture's
     /// stem relative to the README (`snapshots/20hz-600cms/snapshots`) and its point in words.
     pub snapshots: Vec<(String, String)>,
+    /// The cross-frequency checks of these results.
+    pub checks: Option<crate::studies::paper_checks::Checks>,
+    /// The stiffened twin's results, if given (`--twin`).
+    pub twin: Option<super::checks::TwinSummary>,
 }
 
 /// The text of `reports/paper/README.md`.
@@ -73,6 +77,13 @@ pub fn document(
     ));
     d.subsection("How the numbers are made");
     d.bullets(method(numbers));
+    if let Some(c) = &ctx.checks {
+        super::checks::checks_section(&mut d, "Checks across frequencies: the paper's material", c);
+    }
+    if let Some(t) = &ctx.twin {
+        super::checks::twin_section(&mut d, numbers, t);
+        super::checks::checks_section(&mut d, "Checks across frequencies: the twin", &t.checks);
+    }
     figures(&mut d, records, numbers, sources, &ctx.snapshots);
     d.section("Regenerate");
     let mut commands = ctx.sweep_commands.clone();
@@ -282,8 +293,9 @@ fn figures(
     d.figure(fig(
         "fig1_velocity_fields",
         "velocity fields",
-        "Fig. 1: cycle-averaged velocity fields at 20 Hz, box frame, one arrow scale for all \
-         panels. Sources below."
+        "Fig. 1: cycle-averaged velocity fields at 20 Hz, box frame, each panel with its own \
+         arrow scale (stated under it). Sources below; the bulk convection of each field, its \
+         noise and its mirror symmetry are in the checks above."
             .into(),
     ));
     let source_items = sources.iter().map(|(v, src)| {
@@ -383,7 +395,8 @@ fn figures(
 fn cost(d: &mut Document, ctx: &ReadmeContext, records: &[PointRecord]) {
     d.section("Run time and machine");
     let mut by_sweep: BTreeMap<String, (usize, f64, u64, String, usize)> = BTreeMap::new();
-    for r in records {
+    let twin: &[PointRecord] = ctx.twin.as_ref().map_or(&[], |t| &t.records);
+    for r in records.iter().chain(twin) {
         let e = by_sweep
             .entry(format!("{} ({})", r.sweep, r.protocol.as_str()))
             .or_insert((0, 0.0, 0, r.version.clone(), r.grains));
@@ -415,10 +428,16 @@ fn cost(d: &mut Document, ctx: &ReadmeContext, records: &[PointRecord]) {
         ],
         rows,
     );
-    let total: f64 = records.iter().map(|r| r.wall_seconds).sum();
+    let total: f64 = records.iter().chain(twin).map(|r| r.wall_seconds).sum();
+    let steps: f64 = records
+        .iter()
+        .chain(twin)
+        .map(|r| (r.steps.unwrap_or(0) * r.grains as u64) as f64)
+        .sum();
     d.paragraph(format!(
         "Σ wall_seconds is the time of each point summed (core-seconds: points run in parallel); \
-         in all {total:.0} s. Machine: {}.",
+         in all {total:.0} s ({:.1} core-hours) and {steps:.2e} particle-steps. Machine: {}.",
+        total / 3600.0,
         ctx.machine
             .as_deref()
             .unwrap_or("not recorded (give --machine)")
