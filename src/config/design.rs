@@ -15,6 +15,39 @@ use crate::physics::operating::{self, OperatingPoint};
 /// Packing fraction φ of a random close packing of 2D polydisperse disks, used for the bed
 /// height at rest: `fill = N ⟨π R²⟩ / (φ L H)`.
 pub const RANDOM_CLOSE_PACKING_2D: f64 = 0.82;
+/// Packing fraction φ of a random close packing of spheres (3D boxes; Scott & Kilgour 1969),
+/// `fill = N ⟨(4/3) π R³⟩ / (φ L W H)`; the core's bed height at rest uses the same value.
+pub const RANDOM_CLOSE_PACKING_3D: f64 =
+    <crate::core::volume::Volume as crate::core::space::Space>::RESTING_PACKING;
+
+/// The dimension of the simulated box (`damper.dimension`, README "3D boxes").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Dimension {
+    /// The paper's scene: grains move in a plane, one layer deep (masses and powers are those
+    /// of that layer).
+    #[default]
+    Two,
+    /// Spheres in a box `L × W × H`: masses and powers are those of the whole box.
+    Three,
+}
+
+impl Dimension {
+    /// `2` or `3`, as written in a design file.
+    pub fn number(self) -> u8 {
+        match self {
+            Dimension::Two => 2,
+            Dimension::Three => 3,
+        }
+    }
+
+    /// `"2D"` or `"3D"`, for reports.
+    pub fn label(self) -> &'static str {
+        match self {
+            Dimension::Two => "2D",
+            Dimension::Three => "3D",
+        }
+    }
+}
 
 /// A validated design. Every field is in SI units and has passed validation.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,6 +121,9 @@ impl Default for ResponseSettings {
 pub struct Damper {
     /// Inner length `L` of the box along the shaking direction [m].
     pub box_length: f64,
+    /// Inner width `W` of a 3D box (its depth, across the shaking direction and gravity) [m];
+    /// `None` for the 2D scene ([`Damper::dimension`]).
+    pub box_width: Option<f64>,
     /// Inner height [m]; `None` for an open top (side walls without end).
     pub box_height: Option<f64>,
     /// Number of grains (resolved from a count or a fill fraction).
@@ -257,11 +293,24 @@ impl Design {
     /// The bed as the regime map's domain check sees it (open or closed, L/R, depth).
     pub fn bed(&self) -> Bed {
         let d = &self.damper;
-        Bed::new(d.box_length, d.box_height, d.grains, d.radius).shaken(self.mechanism.direction)
+        let bed = Bed::new(d.box_length, d.box_height, d.grains, d.radius);
+        match d.box_width {
+            None => bed,
+            Some(w) => bed.in_depth(w, d.box_height, d.grains, d.radius, d.radius_spread),
+        }
+        .shaken(self.mechanism.direction)
     }
 }
 
 impl Damper {
+    /// 2D or 3D: a box with a width is 3D.
+    pub fn dimension(&self) -> Dimension {
+        match self.box_width {
+            None => Dimension::Two,
+            Some(_) => Dimension::Three,
+        }
+    }
+
     /// Mean grain area `⟨π R²⟩ = π R² (1 + s²/3)` [m²] of radii uniform in `[R(1−s), R(1+s)]`.
     pub fn mean_grain_area(&self) -> f64 {
         mean_disk_area(self.radius, self.radius_spread)
@@ -281,7 +330,8 @@ impl Damper {
         self.grains as f64 * self.mean_grain_mass()
     }
 
-    /// Bed height at rest over box height, `N ⟨π R²⟩ / (φ L H)`; `None` for an open box.
+    /// Bed height at rest over box height, `N ⟨π R²⟩ / (φ L H)` (2D) or
+    /// `N ⟨(4/3) π R³⟩ / (φ L W H)` (3D); `None` for an open box.
     pub fn fill_fraction(&self) -> Option<f64> {
         self.box_height.map(|h| {
             fill_fraction(
@@ -289,10 +339,48 @@ impl Damper {
                 self.radius,
                 self.radius_spread,
                 self.box_length,
+                self.box_width,
                 h,
             )
         })
     }
+
+    /// Bed height at rest [m] of these grains in this box (open or not), at the packing of
+    /// the dimension: the height `fill_fraction` divides by the box height.
+    pub fn bed_height(&self) -> f64 {
+        self.grains as f64 * grain_measure(self.radius, self.radius_spread, self.box_width)
+            / packed_floor(self.box_length, self.box_width)
+    }
+}
+
+/// `⟨(4/3) π R³⟩ = (4/3) π R³ (1 + s²)` [m³] for radii uniform in `[R(1−s), R(1+s)]`.
+pub fn mean_sphere_volume(radius: f64, spread: f64) -> f64 {
+    4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * (1.0 + spread * spread)
+}
+
+/// What one grain fills of a bed at rest before packing: its mean area `⟨π R²⟩` [m²] in 2D
+/// (`width` `None`), its mean volume `⟨(4/3) π R³⟩` [m³] in a 3D box of that width.
+pub fn grain_measure(radius: f64, spread: f64, width: Option<f64>) -> f64 {
+    match width {
+        None => mean_disk_area(radius, spread),
+        Some(_) => mean_sphere_volume(radius, spread),
+    }
+}
+
+/// The floor of a box times the random close packing of its dimension: `φ₂ L` [m] in 2D
+/// (`width` `None`), `φ₃ L W` [m²] in 3D; a bed at rest of height `h` holds
+/// `packed_floor · h / grain_measure` grains.
+pub fn packed_floor(length: f64, width: Option<f64>) -> f64 {
+    match width {
+        None => RANDOM_CLOSE_PACKING_2D * length,
+        Some(w) => RANDOM_CLOSE_PACKING_3D * length * w,
+    }
+}
+
+/// Grains a closed box `L (× W) × H` [m] holds at fill fraction 1 (bed at rest as high as the
+/// box): `φ L H / ⟨π R²⟩` (2D) or `φ L W H / ⟨(4/3) π R³⟩` (3D).
+pub fn capacity(radius: f64, spread: f64, length: f64, width: Option<f64>, height: f64) -> f64 {
+    packed_floor(length, width) * height / grain_measure(radius, spread, width)
 }
 
 /// `⟨π R²⟩ = π R² (1 + s²/3)` [m²] for radii uniform in `[R(1−s), R(1+s)]`.
@@ -300,9 +388,17 @@ pub fn mean_disk_area(radius: f64, spread: f64) -> f64 {
     std::f64::consts::PI * radius * radius * (1.0 + spread * spread / 3.0)
 }
 
-/// Fill fraction `N ⟨π R²⟩ / (φ L H)` [-] of `n` grains in a closed box `L × H` [m].
-pub fn fill_fraction(n: usize, radius: f64, spread: f64, length: f64, height: f64) -> f64 {
-    n as f64 * mean_disk_area(radius, spread) / (RANDOM_CLOSE_PACKING_2D * length * height)
+/// Fill fraction [-] of `n` grains in a closed box `L × H` (2D, `width` `None`) or
+/// `L × W × H` (3D) [m]: `N ⟨π R²⟩ / (φ₂ L H)` or `N ⟨(4/3) π R³⟩ / (φ₃ L W H)`.
+pub fn fill_fraction(
+    n: usize,
+    radius: f64,
+    spread: f64,
+    length: f64,
+    width: Option<f64>,
+    height: f64,
+) -> f64 {
+    n as f64 * grain_measure(radius, spread, width) / (packed_floor(length, width) * height)
 }
 
 fn quoted(s: &str) -> String {
@@ -361,6 +457,11 @@ impl Design {
             let _ = writeln!(t, "modal_mass = {} # kg", num(mm));
         }
         let _ = writeln!(t, "\n[damper]");
+        // 2D designs write no dimension (their resolved file, and hash, are as before 3D).
+        if let Some(w) = d.box_width {
+            let _ = writeln!(t, "dimension = 3");
+            let _ = writeln!(t, "box_width = {} # m", num(w));
+        }
         let _ = writeln!(t, "box_length = {} # m", num(d.box_length));
         match d.box_height {
             Some(h) => {

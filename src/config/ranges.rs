@@ -187,7 +187,7 @@ pub fn of(field: &str) -> Option<&'static Range> {
         "acceleration" => &ACCELERATION,
         "gravity" => &GRAVITY,
         "modal_mass" => &MODAL_MASS,
-        "box_length" | "box_height" | "box_length_bounds" => &BOX_SIZE,
+        "box_length" | "box_width" | "box_height" | "box_length_bounds" => &BOX_SIZE,
         "radius" => &RADIUS,
         "density" => &DENSITY,
         "y_star" | "youngs_modulus" => &MODULUS,

@@ -122,8 +122,13 @@ impl<'de> Deserialize<'de> for BoxHeight {
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DamperSpec {
+    /// `2` (the default: the paper's plane, grains one layer deep) or `3` (spheres in a box
+    /// `L × W × H`, which needs `box_width`).
+    pub dimension: Option<i64>,
     /// Inner box length `L` along the shaking direction [m].
     pub box_length: Length,
+    /// Inner box width `W` [m]: the depth across the shaking direction and gravity (3D only).
+    pub box_width: Option<Length>,
     /// Inner box height [m] or "open".
     pub box_height: BoxHeight,
     /// Material of the walls, floor and lid for the grain–wall contact (default: the grains').

@@ -5,8 +5,9 @@
 use std::path::Path;
 
 use crate::config::design::{
-    fill_fraction, mean_disk_area, Damper, Design, Held, Mechanism, ReportSettings,
+    capacity, fill_fraction, Damper, Design, Dimension, Held, Mechanism, ReportSettings,
     ResponseSettings, RunSettings, TuneSettings, TuneVariable, RANDOM_CLOSE_PACKING_2D,
+    RANDOM_CLOSE_PACKING_3D,
 };
 use crate::config::error::{conflict, invalid, DesignError};
 use crate::config::materials;
@@ -288,6 +289,7 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
             ),
         ));
     }
+    let box_width = validate_width(spec, radius, spread, ctx)?;
     let box_height = match &d.box_height {
         BoxHeight::Open => None,
         BoxHeight::Closed(h) => {
@@ -321,7 +323,7 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
         }
     };
 
-    let grains = resolve_count(spec, radius, spread, box_length, box_height, ctx)?;
+    let grains = resolve_count(spec, radius, spread, box_length, box_width, box_height, ctx)?;
 
     // Reference pairs: two equal grains of the mean radius (R_eff = R/2, m_eff = m/2); a grain
     // on a wall of infinite radius and mass (R_eff = R, m_eff = m).
@@ -350,6 +352,7 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
     )?;
     Ok(Damper {
         box_length,
+        box_width,
         box_height,
         grains,
         radius,
@@ -364,17 +367,75 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
     })
 }
 
+/// `damper.dimension` and `damper.box_width`: `None` for the 2D scene (no width allowed), the
+/// width for a 3D box (required, at least one largest grain diameter).
+fn validate_width(
+    spec: &DesignSpec,
+    radius: f64,
+    spread: f64,
+    ctx: &Origins,
+) -> Result<Option<f64>, DesignError> {
+    let d = &spec.damper;
+    let dimension = match d.dimension {
+        None | Some(2) => Dimension::Two,
+        Some(3) => Dimension::Three,
+        Some(n) => {
+            return Err(invalid(
+                ctx.name("damper.dimension"),
+                n,
+                "give 2 (the default: the paper's plane, grains one layer deep) or 3 (spheres \
+                 in a box box_length × box_width × box_height)",
+            ))
+        }
+    };
+    match (dimension, &d.box_width) {
+        (Dimension::Two, None) => Ok(None),
+        (Dimension::Two, Some(w)) => Err(invalid(
+            ctx.name("damper.box_width"),
+            &w.raw,
+            "a box width is the depth of a 3D box: give dimension = 3 in [damper] to simulate \
+             spheres in 3D, or remove box_width for the 2D scene (one grain layer deep)",
+        )),
+        (Dimension::Three, None) => Err(conflict(
+            "[damper]",
+            "dimension = 3 needs box_width (the box depth across the shaking direction, e.g. \
+             box_width = \"3 cm\"); or give dimension = 2 for the 2D scene",
+        )),
+        (Dimension::Three, Some(w)) => {
+            let w_si = ctx.positive("damper.box_width", w)?;
+            let largest = 2.0 * radius * (1.0 + spread);
+            if w_si < largest {
+                return Err(invalid(
+                    ctx.name("damper.box_width"),
+                    &w.raw,
+                    format!(
+                        "narrower than the largest grain diameter ({largest} m, from {} = {}); \
+                         give a wider box or smaller grains",
+                        ctx.name("damper.grains.radius"),
+                        d.grains.radius.raw
+                    ),
+                ));
+            }
+            Ok(Some(w_si))
+        }
+    }
+}
+
 fn resolve_count(
     spec: &DesignSpec,
     radius: f64,
     spread: f64,
     box_length: f64,
+    box_width: Option<f64>,
     box_height: Option<f64>,
     ctx: &Origins,
 ) -> Result<usize, DesignError> {
     let g = &spec.damper.grains;
-    let capacity = box_height
-        .map(|h| RANDOM_CLOSE_PACKING_2D * box_length * h / mean_disk_area(radius, spread));
+    let capacity = box_height.map(|h| capacity(radius, spread, box_length, box_width, h));
+    let (packing, sizes) = match box_width {
+        None => (RANDOM_CLOSE_PACKING_2D, "m".to_string()),
+        Some(w) => (RANDOM_CLOSE_PACKING_3D, format!("m × {w} m")),
+    };
     match (g.count, g.fill_fraction) {
         (Some(_), Some(_)) | (None, None) => Err(conflict(
             "[damper.grains]",
@@ -387,14 +448,14 @@ fn resolve_count(
             }
             let n = ctx.to_usize(&field, n)?;
             if let (Some(h), Some(cap)) = (box_height, capacity) {
-                let fill = fill_fraction(n, radius, spread, box_length, h);
+                let fill = fill_fraction(n, radius, spread, box_length, box_width, h);
                 if fill > 1.0 {
                     return Err(invalid(
                         field,
                         n,
                         format!(
                             "{n} grains of radius {radius} m (spread {spread}) fill {fill:.3} of the \
-                             {box_length} m × {h} m box (bed at rest, packing {RANDOM_CLOSE_PACKING_2D}); \
+                             {box_length} {sizes} × {h} m box (bed at rest, packing {packing}); \
                              at most {} fit",
                             cap.floor()
                         ),
@@ -414,7 +475,7 @@ fn resolve_count(
             };
             let fill = ctx.finite_in(field, fill, |f| f > 0.0 && f <= 1.0, "the fill fraction (bed height at rest over box height) must be in (0, 1]")?;
             let mut n = (fill * cap).round() as usize;
-            while n > 0 && fill_fraction(n, radius, spread, box_length, h) > 1.0 {
+            while n > 0 && fill_fraction(n, radius, spread, box_length, box_width, h) > 1.0 {
                 n -= 1;
             }
             if n == 0 {
@@ -583,7 +644,14 @@ fn validate_hold(
             "an open box has no fill fraction: hold = \"count\" (the default for an open box)",
         )),
         (Held::Count, Some(h), Some((lo, _))) => {
-            let f = fill_fraction(damper.grains, damper.radius, damper.radius_spread, lo, h);
+            let f = fill_fraction(
+                damper.grains,
+                damper.radius,
+                damper.radius_spread,
+                lo,
+                damper.box_width,
+                h,
+            );
             if f > 1.0 {
                 return Err(invalid(
                     "tune.box_length_bounds",

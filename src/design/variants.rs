@@ -2,17 +2,25 @@
 //! fraction), the mode shifted for the robustness runs, and the added-mass budget applied to the
 //! tuner's bounds. See the module docs of [`super::job`] for the rules.
 
-use crate::config::design::{fill_fraction, mean_disk_area, Design, Held, RANDOM_CLOSE_PACKING_2D};
+use crate::config::design::{capacity, fill_fraction, grain_measure, packed_floor, Design, Held};
 use crate::design::error::JobError;
 use crate::design::outcome::MassConstraint;
 use crate::design::tune::Variable;
 
-/// Grain count of a closed `length × height` box at `fill` (the design files' rule):
-/// `round(fill · φ L H/⟨πR²⟩)`, lowered until it packs, at least 1.
-pub fn grains_for_fill(fill: f64, radius: f64, spread: f64, length: f64, height: f64) -> usize {
-    let cap = RANDOM_CLOSE_PACKING_2D * length * height / mean_disk_area(radius, spread);
+/// Grain count of a closed `length × height` box (2D, `width` `None`) or
+/// `length × width × height` box (3D) at `fill` (the design files' rule):
+/// `round(fill · capacity)`, lowered until it packs, at least 1.
+pub fn grains_for_fill(
+    fill: f64,
+    radius: f64,
+    spread: f64,
+    length: f64,
+    width: Option<f64>,
+    height: f64,
+) -> usize {
+    let cap = capacity(radius, spread, length, width, height);
     let mut n = (fill * cap).round().max(1.0) as usize;
-    while n > 1 && fill_fraction(n, radius, spread, length, height) > 1.0 {
+    while n > 1 && fill_fraction(n, radius, spread, length, width, height) > 1.0 {
         n -= 1;
     }
     n
@@ -39,7 +47,14 @@ pub fn design_at(base: &Design, x: &[f64]) -> Design {
         Held::Count => None,
     });
     if let (Some(h), Some(f)) = (g.box_height, follow) {
-        d.damper.grains = grains_for_fill(f, g.radius, g.radius_spread, d.damper.box_length, h);
+        d.damper.grains = grains_for_fill(
+            f,
+            g.radius,
+            g.radius_spread,
+            d.damper.box_length,
+            g.box_width,
+            h,
+        );
     }
     d
 }
@@ -118,14 +133,20 @@ pub fn apply_mass_budget(
     // Largest feasible value of the variable (the grain count grows with it).
     let held_count = t.hold == Held::Count && !t.variable.tunes_fill();
     let limit = match (v.name.as_str(), d.box_height) {
-        ("fill_fraction", Some(h)) => {
-            fill_fraction(max_grains, d.radius, d.radius_spread, d.box_length, h)
-        }
+        ("fill_fraction", Some(h)) => fill_fraction(
+            max_grains,
+            d.radius,
+            d.radius_spread,
+            d.box_length,
+            d.box_width,
+            h,
+        ),
         ("box_length", Some(h)) if !held_count => {
             let fill = d.fill_fraction().unwrap_or(1.0);
-            // N = round(fill φ L H / a) ≤ max_grains ⇔ L ≤ (max_grains + 0.5) a/(fill φ H).
-            (max_grains as f64 + 0.49) * mean_disk_area(d.radius, d.radius_spread)
-                / (fill * RANDOM_CLOSE_PACKING_2D * h)
+            // N = round(fill φ L H / a) ≤ max_grains ⇔ L ≤ (max_grains + 0.5) a/(fill φ H)
+            // (3D: φ W H and the grain volume a).
+            (max_grains as f64 + 0.49) * grain_measure(d.radius, d.radius_spread, d.box_width)
+                / (fill * packed_floor(1.0, d.box_width) * h)
         }
         _ => {
             // Open box or held count, box_length: the count does not change with L.

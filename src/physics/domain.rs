@@ -26,6 +26,8 @@ pub struct Bed {
     pub block_diameters: Option<f64>,
     /// Shaken along gravity (a vertical mode) rather than along the box length.
     pub vertical: bool,
+    /// A 3D box (spheres in `L × W × H`): every calibration of the map is 2D.
+    pub three_d: bool,
 }
 
 impl Bed {
@@ -41,6 +43,34 @@ impl Bed {
             free_length: packed.map(|l| box_length - l),
             block_diameters: packed.map(|l| l / (2.0 * radius)),
             vertical: false,
+            three_d: false,
+        }
+    }
+
+    /// The same box given a width `width` [m] (3D, spheres of mean radius `R` with relative
+    /// half-spread `s`; `box_height` as in [`Bed::new`]): the bed depth and the packed block
+    /// from the grain volume `N (4/3) π R³ (1 + s²)` at the random close packing of spheres.
+    pub fn in_depth(
+        self,
+        width: f64,
+        box_height: Option<f64>,
+        grains: usize,
+        radius: f64,
+        spread: f64,
+    ) -> Self {
+        let volume = grains as f64 * 4.0 / 3.0
+            * std::f64::consts::PI
+            * radius.powi(3)
+            * (1.0 + spread * spread)
+            / RANDOM_CLOSE_PACKING_3D;
+        let length = self.length_over_radius * radius;
+        let packed = box_height.map(|h| volume / (h * width));
+        Self {
+            bed_layers: volume / (length * width) / (2.0 * radius),
+            free_length: packed.map(|l| length - l),
+            block_diameters: packed.map(|l| l / (2.0 * radius)),
+            three_d: true,
+            ..self
         }
     }
 
@@ -55,6 +85,8 @@ impl Bed {
 
 /// Random close packing of disks, the fill of a bed at rest [-].
 const RANDOM_CLOSE_PACKING_2D: f64 = 0.82;
+/// Random close packing of spheres [-].
+const RANDOM_CLOSE_PACKING_3D: f64 = 0.64;
 
 /// Where a calibration holds (the `[domain]` table of a calibration file).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -91,6 +123,13 @@ impl Domain {
     /// block between the walls, a regime the map has no law for.
     pub fn outside(&self, point: &OperatingPoint, bed: &Bed) -> Vec<String> {
         let mut why = vec![];
+        if bed.three_d {
+            why.push(
+                "a 3D box: the map and every calibration are of the 2D scene (one grain layer \
+                 deep); the point is placed by Γ and Aω only, and the simulation decides"
+                    .to_string(),
+            );
+        }
         if bed.vertical {
             why.push(
                 "vertical shaking: the paper's map and every calibration are for a box shaken \

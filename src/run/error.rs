@@ -57,6 +57,12 @@ pub enum RunError {
         /// Highest grain top when the pour ended [m].
         reached: f64,
     },
+    /// Refused: this part of the program runs the 2D scene only, and the design is 3D.
+    #[error(
+        "damper.dimension = 3: {0} runs 2D designs only (the 2D scene, one grain layer deep); \
+         give dimension = 2 and no box_width"
+    )]
+    TwoDimensionalOnly(&'static str),
     /// The measured cycles dissipated no energy: there is nothing to measure.
     #[error(
         "no energy was dissipated in the measured cycles: nothing to measure (is the box shaken?)"
@@ -75,6 +81,7 @@ impl RunError {
                 | RunError::StepBudget(_)
                 | RunError::Memory(_)
                 | RunError::BedTooHigh { .. }
+                | RunError::TwoDimensionalOnly(_)
         )
     }
 

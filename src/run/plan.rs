@@ -130,6 +130,9 @@ impl RunPlan {
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x <= y)` also refuses NaN
 pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
     let d = &design.damper;
+    if d.box_width.is_some() {
+        return Err(RunError::TwoDimensionalOnly("the run layer"));
+    }
     let m = &design.mechanism;
     let drive = Drive::sinusoidal(m.frequency, m.amplitude)
         .with_ramp(design.run.ramp_cycles / m.frequency)
