@@ -7,6 +7,7 @@
 //! commit message; a restructuring must not.
 
 use granular_damper::config::{parse_design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::run as runner;
 
 /// A closed 12 × 10 cm box with a lid, 60 paper-material grains (friction and rotation on),
@@ -58,7 +59,7 @@ impl Fnv {
 #[test]
 fn fixed_design_and_seed_give_the_recorded_trajectory() {
     let design = parse_design(DESIGN, "bit-identity", &Overrides::default()).unwrap();
-    let plan = runner::plan(&design).unwrap();
+    let plan = runner::plan_in::<Plane>(&design).unwrap();
     let mut h = Fnv::new();
     let start = runner::initial_scene(&plan).unwrap();
     for (p, v) in start.particles.pos.iter().zip(&start.particles.vel) {
@@ -88,7 +89,7 @@ fn fixed_design_and_seed_give_the_recorded_trajectory() {
         }
         h.word(c.steps);
     }
-    let p = &out.final_scene.particles;
+    let p = &out.final_scene.as_plane().unwrap().particles;
     for i in 0..p.len() {
         h.word(u64::from(p.id[i]));
         for x in p.pos[i].iter().chain(p.vel[i].iter()) {

@@ -3,6 +3,7 @@
 //! g = 0) and closed; a bed that does not fit even poured is refused with the height it reached.
 
 use granular_damper::config::{parse_design, Design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::run::{self as runner, RunError};
 
 /// Paper grains of 5 mm in a closed 20 × 8 cm box at 20 Hz, Aω = 1 m/s.
@@ -59,7 +60,7 @@ fn assert_inside(d: &Design, scene: &granular_damper::core::scene::Scene) {
 fn fills_up_to_095_start_and_run() {
     for fill in [0.9, 0.95] {
         let d = full(fill, "");
-        let plan = runner::plan(&d).unwrap_or_else(|e| panic!("fill {fill}: {e}"));
+        let plan = runner::plan_in::<Plane>(&d).unwrap_or_else(|e| panic!("fill {fill}: {e}"));
         let scene = runner::initial_scene(&plan).unwrap_or_else(|e| panic!("fill {fill}: {e}"));
         assert_inside(&d, &scene);
         let out = runner::run(&plan, None, &mut ()).unwrap_or_else(|e| panic!("fill {fill}: {e}"));
@@ -70,7 +71,7 @@ fn fills_up_to_095_start_and_run() {
 #[test]
 fn a_full_box_at_zero_gravity_is_compacted_and_starts() {
     let d = full(0.9, "gravity = 0.0");
-    let plan = runner::plan(&d).unwrap();
+    let plan = runner::plan_in::<Plane>(&d).unwrap();
     let scene = runner::initial_scene(&plan).unwrap();
     assert_inside(&d, &scene);
 }
@@ -79,14 +80,14 @@ fn a_full_box_at_zero_gravity_is_compacted_and_starts() {
 fn a_loose_fill_keeps_the_lattice_start() {
     // 0.4 fits the lattice: the start is the scattered bed, with its random velocities.
     let d = full(0.4, "");
-    let scene = runner::initial_scene(&runner::plan(&d).unwrap()).unwrap();
+    let scene = runner::initial_scene(&runner::plan_in::<Plane>(&d).unwrap()).unwrap();
     assert!(scene.particles.vel.iter().any(|v| v.x != 0.0));
 }
 
 #[test]
 fn an_overfull_box_is_refused_with_the_height_reached() {
     let d = full(1.0, "");
-    let plan = runner::plan(&d).expect("refused only when poured");
+    let plan = runner::plan_in::<Plane>(&d).expect("refused only when poured");
     match runner::initial_scene(&plan) {
         Err(e @ RunError::BedTooHigh { .. }) => {
             assert!(e.is_refusal());

@@ -166,3 +166,126 @@ fn bad_3d_input_is_refused_naming_field_value_and_what_is_allowed() {
         "(0, 1]",
     );
 }
+
+/// A tiny 3D design file in a fresh temporary folder (its report folder inside it).
+fn tiny_3d_file(tag: &str) -> (std::path::PathBuf, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("damper-design3d-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("tiny3d.toml");
+    let report = dir.join("report");
+    std::fs::write(
+        &file,
+        format!(
+            "{}\n[run]\ncycles_skip = 2\ncycles_avg = 2\ninitial_speed = \"0.3 m/s\"\n\n[report]\ndir = {:?}\n",
+            text(THREE_D, "fill_fraction = 0.3").replace("1 m/s", "0.5 m/s"),
+            report.to_string_lossy()
+        ),
+    )
+    .unwrap();
+    (file, report)
+}
+
+fn damper(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_damper"))
+        .args(args)
+        .output()
+        .expect("damper runs")
+}
+
+/// The fill fraction of the tiny design by the 3D formula, and its grain count.
+fn tiny_fill() -> (f64, usize) {
+    let volume = 4.0 / 3.0 * PI * 0.003f64.powi(3) * 1.01;
+    let capacity = 0.64 * 0.1 * 0.03 * 0.04 / volume;
+    let n = (0.3 * capacity).round() as usize;
+    (n as f64 * volume / (0.64 * 0.1 * 0.03 * 0.04), n)
+}
+
+#[test]
+fn simulate_json_runs_a_3d_design_and_says_so() {
+    let (file, _) = tiny_3d_file("simulate");
+    let out = damper(&["simulate", file.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let (fill, n) = tiny_fill();
+    assert_eq!(v["dimension"], 3);
+    assert_eq!(v["box_width"], 0.03);
+    assert_eq!(v["grains"], n);
+    assert!((v["fill_fraction"].as_f64().unwrap() - fill).abs() < 1e-12);
+    for key in [
+        "b",
+        "b_stderr",
+        "power_contacts",
+        "power_walls",
+        "energy_balance_rel_error",
+        "max_overlap_ratio",
+        "c_eq",
+        "zeta",
+        "grain_mass",
+        "dt",
+    ] {
+        let x = v[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{key} missing: {v}"));
+        assert!(x.is_finite(), "{key} = {x}");
+    }
+    assert!(v["b"].as_f64().unwrap() > 0.0);
+    // The energy ledger closes in 3D as in 2D.
+    assert!(v["energy_balance_rel_error"].as_f64().unwrap() < 0.01);
+    // The mass is that of the whole box: N spheres.
+    let mass = n as f64 * 4.0 / 3.0 * PI * 0.003f64.powi(3) * 1.01 * 1000.0;
+    assert!((v["grain_mass"].as_f64().unwrap() / mass - 1.0).abs() < 1e-12);
+    // The table names the dimension.
+    let table = damper(&["simulate", file.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&table.stdout).contains("3D: 0.1 × 0.03 × 0.04 m box"));
+    let _ = std::fs::remove_dir_all(file.parent().unwrap());
+}
+
+#[test]
+fn design_runs_a_3d_design_and_reports_the_whole_box() {
+    let (file, report) = tiny_3d_file("design");
+    let out = damper(&["design", file.to_str().unwrap(), "--seeds", "2"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("result.json")).unwrap())
+            .unwrap();
+    let (fill, n) = tiny_fill();
+    let op = &v["operating"];
+    assert_eq!(op["grains"], n);
+    assert!((op["fill_fraction"].as_f64().unwrap() - fill).abs() < 1e-12);
+    let runs = op["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in runs {
+        assert_eq!(r["dimension"], 3);
+        for key in ["b", "zeta", "c_eq", "power", "grain_mass"] {
+            let x = r[key].as_f64().unwrap_or_else(|| panic!("{key} missing"));
+            assert!(x.is_finite() && x > 0.0, "{key} = {x}");
+        }
+    }
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(md.contains("3D model: the whole box"), "ζ's note");
+    assert!(md.contains("a 3D box: the map and every calibration are of the 2D scene"));
+    assert!(md.contains("dimension = 3") && md.contains("box_width = 0.03"));
+    let _ = std::fs::remove_dir_all(file.parent().unwrap());
+}
+
+#[test]
+fn the_coupled_response_refuses_a_3d_design() {
+    let (file, _) = tiny_3d_file("response");
+    let out = damper(&["response", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("damper.dimension = 3") && err.contains("2D designs only"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(file.parent().unwrap());
+}

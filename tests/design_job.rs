@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use granular_damper::config::{parse_design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::design::job::{self as sizing, Hooks, JobSettings};
 use granular_damper::design::outcome::{self, RunRecord};
 use granular_damper::design::variants::{apply_mass_budget, design_at};
@@ -98,7 +99,7 @@ max_simulations = 10"#,
     for k in 0..=10 {
         let fill = 0.2 + step * k as f64;
         let d = design_at(&design, &[fill]);
-        let plan = runner::plan(&d).unwrap();
+        let plan = runner::plan_in::<Plane>(&d).unwrap();
         let out = runner::run(&plan, None, &mut ()).unwrap();
         let rec = RunRecord::new("scan", &d, &out);
         scan.push((fill, rec.b(), rec.b_stderr().unwrap_or(0.0)));

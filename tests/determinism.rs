@@ -2,6 +2,7 @@
 
 mod common;
 
+use granular_damper::core::plane::Plane;
 use granular_damper::run as runner;
 
 fn run(seed: u64) -> runner::RunOutput {
@@ -9,7 +10,7 @@ fn run(seed: u64) -> runner::RunOutput {
     d.run.cycles_skip = 1;
     d.run.cycles_avg = 2;
     d.run.seed = seed;
-    let plan = runner::plan(&d).unwrap();
+    let plan = runner::plan_in::<Plane>(&d).unwrap();
     runner::run(&plan, None, &mut ()).unwrap()
 }
 
@@ -25,7 +26,7 @@ fn same_seed_gives_bit_identical_results() {
     // The initial state alone too.
     let mut d = common::paper_design(20.0, 1.5, 400);
     d.run.seed = 7;
-    let plan = runner::plan(&d).unwrap();
+    let plan = runner::plan_in::<Plane>(&d).unwrap();
     assert_eq!(
         runner::initial_scene(&plan).unwrap(),
         runner::initial_scene(&plan).unwrap()
@@ -35,13 +36,16 @@ fn same_seed_gives_bit_identical_results() {
 #[test]
 fn different_seed_gives_a_different_state() {
     let (a, b) = (run(7), run(8));
-    assert_ne!(a.final_scene.particles.pos, b.final_scene.particles.pos);
+    assert_ne!(
+        a.final_scene.as_plane().unwrap().particles.pos,
+        b.final_scene.as_plane().unwrap().particles.pos
+    );
     assert_ne!(a.measurement.b, b.measurement.b);
     let mut d = common::paper_design(20.0, 1.5, 400);
     d.run.seed = 7;
-    let s7 = runner::initial_scene(&runner::plan(&d).unwrap()).unwrap();
+    let s7 = runner::initial_scene(&runner::plan_in::<Plane>(&d).unwrap()).unwrap();
     d.run.seed = 8;
-    let s8 = runner::initial_scene(&runner::plan(&d).unwrap()).unwrap();
+    let s8 = runner::initial_scene(&runner::plan_in::<Plane>(&d).unwrap()).unwrap();
     // Every grain starts somewhere else (not just a permutation of one grain).
     let same = s7
         .particles

@@ -3,6 +3,7 @@
 
 use granular_damper::config::fidelity::Fidelity;
 use granular_damper::config::{parse_design, Design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::run as runner;
 use granular_damper::run::StopReason;
 
@@ -35,7 +36,7 @@ initial_speed = 0.3
 }
 
 fn run(d: &Design) -> runner::RunOutput {
-    runner::run(&runner::plan(d).unwrap(), None, &mut ()).unwrap()
+    runner::run(&runner::plan_in::<Plane>(d).unwrap(), None, &mut ()).unwrap()
 }
 
 #[test]
@@ -99,10 +100,10 @@ fn tight_tolerance_runs_to_the_cycle_budget_and_says_so() {
     assert_eq!(out.cycles.len(), 2 + 11);
     assert_eq!(
         out.steps,
-        13 * runner::plan(&tiny("")).unwrap().steps_per_cycle
+        13 * runner::plan_in::<Plane>(&tiny("")).unwrap().steps_per_cycle
     );
     // A step budget that leaves room for 3 more cycles only.
-    let spc = runner::plan(&tiny("")).unwrap().steps_per_cycle;
+    let spc = runner::plan_in::<Plane>(&tiny("")).unwrap().steps_per_cycle;
     let out = run(&tiny(&format!("tolerance = 1e-4\nmax_steps = {}", spc * 9)));
     assert_eq!(out.stopped_because, StopReason::MaxSteps);
     assert_eq!(out.measurement.cycles, 7);

@@ -5,6 +5,7 @@
 use std::f64::consts::PI;
 
 use granular_damper::config::{parse_design, Design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::physics::block::{self, inelastic_block};
 use granular_damper::physics::operating::OperatingPoint;
 use granular_damper::physics::regime::{classify_with, place, Calibration, Regime};
@@ -65,7 +66,7 @@ fn the_g0_placement_agrees_with_a_simulation_of_a_dense_closed_box() {
     assert!(c.predicted_b().is_none(), "no law for b here");
     let e = c.block.expect("the block estimate");
     let predicted = e.power_per_mass * d.damper.total_grain_mass();
-    let out = runner::run(&runner::plan(&d).unwrap(), None, &mut ()).unwrap();
+    let out = runner::run(&runner::plan_in::<Plane>(&d).unwrap(), None, &mut ()).unwrap();
     let simulated = out.measurement.power_contacts;
     eprintln!("power: block {predicted:.2} W, simulated {simulated:.2} W");
     // Within the model's stated uncertainty; the model is an upper estimate.

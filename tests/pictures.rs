@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use granular_damper::config::{load_design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::report::document::{Animation, Document, Figure, Item};
 use granular_damper::report::{html, markdown, snapshots};
 use granular_damper::run::frames::{run_with_frames, FrameRequest};
@@ -80,7 +81,7 @@ fn snapshots_and_animation_of_a_run() {
         },
     )
     .unwrap();
-    let plan = run::plan(&d).unwrap();
+    let plan = run::plan_in::<Plane>(&d).unwrap();
     let request = FrameRequest::standard(1);
     let (out, frames) = run_with_frames(&plan, None, &mut (), &request, &mut ()).unwrap();
     // Four phases of the last cycle, in time order, at the steps they ask for.
@@ -103,7 +104,7 @@ fn snapshots_and_animation_of_a_run() {
     // The frame at the run's last step is the final state.
     let last = frames.snapshots.last().unwrap();
     assert_eq!(last.step, out.steps);
-    let p = &out.final_scene.particles;
+    let p = &out.final_scene.as_plane().unwrap().particles;
     for i in 0..p.len() {
         assert_eq!(last.pos[p.id[i] as usize], [p.pos[i].x, p.pos[i].y, 0.0]);
     }

@@ -6,6 +6,7 @@
 
 use granular_damper::config::softening::with_softening;
 use granular_damper::config::{parse_design, Design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::core::restitution::{dissipation_time_for_restitution, restitution};
 use granular_damper::report::tables;
 use granular_damper::run as runner;
@@ -42,11 +43,11 @@ fn rel(a: f64, b: f64) -> f64 {
 #[test]
 fn softening_by_k_multiplies_contact_time_and_dt_by_k_to_the_two_fifths() {
     let stiff = tiny("\"steel\"", 7850.0, "", 4);
-    let p1 = runner::plan(&stiff).unwrap();
+    let p1 = runner::plan_in::<Plane>(&stiff).unwrap();
     for k in [10.0, 100.0, 1000.0] {
         let soft = tiny("\"steel\"", 7850.0, &format!("softening = {k}"), 4);
         assert_eq!(soft, with_softening(&stiff, k), "file key and helper agree");
-        let pk = runner::plan(&soft).unwrap();
+        let pk = runner::plan_in::<Plane>(&soft).unwrap();
         let expect = f64::powf(k, 0.4);
         let tc = pk.timestep.contact_time / p1.timestep.contact_time;
         assert!(
@@ -136,7 +137,7 @@ fn softening_is_validated_reported_and_round_trips() {
         );
     }
     let out = runner::run(
-        &runner::plan(&tiny("\"paper\"", 1000.0, "softening = 2", 2)).unwrap(),
+        &runner::plan_in::<Plane>(&tiny("\"paper\"", 1000.0, "softening = 2", 2)).unwrap(),
         None,
         &mut (),
     )

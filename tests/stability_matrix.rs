@@ -12,6 +12,7 @@
 use std::time::Instant;
 
 use granular_damper::config::{parse_design, Design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::core::CoreError;
 use granular_damper::run::{self as runner, RunError};
 
@@ -279,7 +280,7 @@ fn run_case(c: &Case) -> Row {
         }
     };
     let t0 = Instant::now();
-    let (outcome, detail) = match runner::plan(&d) {
+    let (outcome, detail) = match runner::plan_in::<Plane>(&d) {
         Err(e) if e.is_refusal() => {
             let msg = e.to_string();
             if !["raise", "soften", "lower", "use fewer"]
@@ -317,6 +318,8 @@ fn run_case(c: &Case) -> Row {
                     && m.b_stderr.is_none_or(f64::is_finite)
                     && out
                         .final_scene
+                        .as_plane()
+                        .unwrap()
                         .particles
                         .pos
                         .iter()

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use granular_damper::config::{load_design, Design, Overrides};
+use granular_damper::core::plane::Plane;
 use granular_damper::run::trajectory::{TrajectoryFiles, TrajectoryFormat, TrajectoryWriter};
 use granular_damper::run::{self, RunOutput};
 
@@ -31,7 +32,7 @@ fn design() -> Design {
 /// Runs the design with a trajectory writer every `every` steps into a fresh folder.
 fn run_writing(format: TrajectoryFormat, every: u64, name: &str) -> (RunOutput, TrajectoryFiles) {
     let d = design();
-    let plan = run::plan(&d).unwrap();
+    let plan = run::plan_in::<Plane>(&d).unwrap();
     let dir = std::env::temp_dir().join(format!("damper-trajectory-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut w = TrajectoryWriter::new(
@@ -43,13 +44,15 @@ fn run_writing(format: TrajectoryFormat, every: u64, name: &str) -> (RunOutput, 
     )
     .unwrap();
     let out = run::run_observed(&plan, None, &mut (), &mut w).unwrap();
-    let files = w.finish(&out.final_scene, &plan.model.drive).unwrap();
+    let files = w
+        .finish(out.final_scene.as_plane().unwrap(), &plan.model.drive)
+        .unwrap();
     (out, files)
 }
 
 /// The final state's positions, velocities and radii by grain id.
 fn final_by_id(out: &RunOutput) -> (Vec<[f64; 3]>, Vec<[f64; 3]>, Vec<f64>) {
-    let p = &out.final_scene.particles;
+    let p = &out.final_scene.as_plane().unwrap().particles;
     let n = p.len();
     let (mut pos, mut vel, mut r) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![0.0; n]);
     for i in 0..n {
@@ -129,11 +132,11 @@ fn vtk_files_load_in_vtkio_with_the_final_state() {
     // The box: its own file, an outline whose floor spans [x_box, x_box + L] at the final time.
     let outline = read_vtp(&files.dir.join(listed.last().unwrap()));
     let bp = f64s(outline.points.clone());
-    let x_box = run::plan(&design())
+    let x_box = run::plan_in::<Plane>(&design())
         .unwrap()
         .model
         .drive
-        .position(out.final_scene.time);
+        .position(out.final_scene.as_plane().unwrap().time);
     assert_eq!(bp.len(), 12);
     assert!(
         (bp[3] - x_box).abs() < 1e-15 && (bp[6] - (x_box + 0.1)).abs() < 1e-12,

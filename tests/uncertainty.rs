@@ -6,6 +6,7 @@ use granular_damper::config::{parse_design, Overrides};
 use granular_damper::core::drive::Drive;
 use granular_damper::core::measure::Measurement;
 use granular_damper::core::observe::CycleRecord;
+use granular_damper::core::plane::Plane;
 use granular_damper::design::tune::{maximize, Stage, TuneProblem};
 use granular_damper::run as runner;
 use granular_damper::run::{judge, TransientCut, TransientTest};
@@ -240,7 +241,7 @@ fn ramped_start_has_no_velocity_jump() {
     // A design with the default ramp: the drive starts at rest.
     let design = parse_design(&scene(), "scene", &Overrides::default()).unwrap();
     assert_eq!(design.run.ramp_cycles, 2.0);
-    let plan = runner::plan(&design).unwrap();
+    let plan = runner::plan_in::<Plane>(&design).unwrap();
     assert_eq!(plan.model.drive.velocity(0.0), 0.0);
     // Continuing a run at 1.2 × the amplitude: the box starts at the previous run's velocity.
     let cont = plan.continuing(1.2 * design.mechanism.amplitude);

@@ -4,13 +4,14 @@
 
 mod common;
 
+use granular_damper::core::plane::Plane;
 use granular_damper::run as runner;
 
 fn check(frequency: f64, velocity_amplitude: f64, grains: usize) {
     let mut d = common::paper_design(frequency, velocity_amplitude, grains);
     d.run.cycles_skip = 3;
     d.run.cycles_avg = 4;
-    let plan = runner::plan(&d).unwrap();
+    let plan = runner::plan_in::<Plane>(&d).unwrap();
     let out = runner::run(&plan, None, &mut ()).unwrap();
     let m = &out.measurement;
     let ch = m.channels;

@@ -10,7 +10,7 @@ use crate::config::design::Design;
 use crate::report::snapshots;
 use crate::run::frames::{run_with_frames, FrameRequest, Frames};
 use crate::run::trajectory::{TrajectoryFiles, TrajectoryFormat, TrajectoryWriter};
-use crate::run::{self, Progress, RunOutput};
+use crate::run::{self, Plan, Progress, RunOutput, RunPlan, RunSpace};
 
 /// Pictures and trajectory files of the run (one seed).
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -128,6 +128,29 @@ impl PictureArgs {
         progress: &mut dyn Progress,
     ) -> Result<(RunOutput, Written), Failure> {
         let plan = run::plan(design).map_err(Failure::unstable)?;
+        let (out, frames, trajectory) = match &plan {
+            Plan::Plane(p) => self.run_in(p, format, progress)?,
+            Plan::Volume(p) => self.run_in(p, format, progress)?,
+        };
+        let pictures = self
+            .write_pictures(design, &frames)
+            .map_err(|e| Failure::from(anyhow::Error::new(e)))?;
+        Ok((
+            out,
+            Written {
+                pictures,
+                trajectory,
+            },
+        ))
+    }
+
+    /// The run in the plan's space, with the samplers and the trajectory writer asked for.
+    fn run_in<S: RunSpace>(
+        &self,
+        plan: &RunPlan<S>,
+        format: TrajectoryFormat,
+        progress: &mut dyn Progress,
+    ) -> Result<(RunOutput, Frames, Option<TrajectoryFiles>), Failure> {
         let request = FrameRequest {
             phases: if self.snapshots.is_some() {
                 self.phases.clone()
@@ -143,7 +166,7 @@ impl PictureArgs {
         };
         let mut writer = match &self.trajectory {
             Some(dir) => Some(
-                TrajectoryWriter::new(
+                TrajectoryWriter::<S>::new(
                     dir,
                     format,
                     self.every,
@@ -155,27 +178,22 @@ impl PictureArgs {
             None => None,
         };
         let (out, frames) = match writer.as_mut() {
-            Some(w) => run_with_frames(&plan, None, progress, &request, w),
-            None => run_with_frames(&plan, None, progress, &request, &mut ()),
+            Some(w) => run_with_frames(plan, None, progress, &request, w),
+            None => run_with_frames(plan, None, progress, &request, &mut ()),
         }
         .map_err(Failure::unstable)?;
         let trajectory = match writer {
-            Some(w) => Some(
-                w.finish(&out.final_scene, &plan.model.drive)
-                    .map_err(|e| Failure::from(anyhow::Error::new(e)))?,
-            ),
+            Some(w) => {
+                let last =
+                    run::in_space(plan, out.final_scene.clone()).map_err(Failure::unstable)?;
+                Some(
+                    w.finish(&last, &plan.model.drive)
+                        .map_err(|e| Failure::from(anyhow::Error::new(e)))?,
+                )
+            }
             None => None,
         };
-        let pictures = self
-            .write_pictures(design, &frames)
-            .map_err(|e| Failure::from(anyhow::Error::new(e)))?;
-        Ok((
-            out,
-            Written {
-                pictures,
-                trajectory,
-            },
-        ))
+        Ok((out, frames, trajectory))
     }
 
     fn write_pictures(

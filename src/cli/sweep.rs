@@ -130,7 +130,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             let plan = crate::run::plan(&p.design);
             let (dt, steps) = match &plan {
                 Ok(pl) => (
-                    format!("{:.2e}", pl.timestep.dt),
+                    format!("{:.2e}", pl.timestep().dt),
                     pl.total_steps().to_string(),
                 ),
                 Err(e) => ("refused".to_string(), e.to_string()),

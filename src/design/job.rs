@@ -232,7 +232,7 @@ pub fn preflight(design: &Design, settings: &JobSettings) -> Result<(), JobError
     // A plan and the random start (cheap) for each point known in advance.
     let plan = |label: &str, d: &Design| {
         run::plan(d)
-            .and_then(|p| run::initial_scene(&p))
+            .and_then(|p| p.initial_scene())
             .map(|_| ())
             .map_err(|source| JobError::Run {
                 label: label.to_string(),

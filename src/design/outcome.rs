@@ -108,6 +108,10 @@ pub struct ErrorPoint {
     pub run_seconds: f64,
 }
 
+fn is_two(d: &u8) -> bool {
+    *d == 2
+}
+
 /// One simulation and everything measured in it.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunRecord {
@@ -125,8 +129,12 @@ pub struct RunRecord {
     pub grains: usize,
     /// Fill fraction (closed box).
     pub fill_fraction: Option<f64>,
-    /// Expected grain mass [kg].
+    /// Expected grain mass [kg] (2D: of the one grain layer; 3D: of the whole box).
     pub grain_mass: f64,
+    /// `3` for a 3D box, whose powers and masses are those of the whole box (absent in 2D
+    /// records, whose powers and masses are those of one grain layer).
+    #[serde(skip_serializing_if = "is_two")]
+    pub dimension: u8,
     /// What the run measured, with the keys of every run record (`b`, `b_stderr`, …).
     #[serde(flatten)]
     pub figures: Figures,
@@ -195,6 +203,7 @@ impl RunRecord {
             grains: design.damper.grains,
             fill_fraction: design.damper.fill_fraction(),
             grain_mass: design.damper.total_grain_mass(),
+            dimension: design.damper.dimension().number(),
             figures: Figures::of(out),
             power: m.power_contacts,
             power_stderr: m.power_contacts_stderr,
@@ -529,6 +538,11 @@ pub struct DesignOutcome {
 }
 
 impl DesignOutcome {
+    /// The dimension of the design's runs (README "3D boxes"): 2 or 3.
+    pub fn dimension(&self) -> u8 {
+        self.operating.runs.first().map_or(2, |r| r.dimension)
+    }
+
     /// The recommended design point: the optimum if tuned, else the operating point.
     pub fn recommended(&self) -> &PointResult {
         self.optimum.as_ref().unwrap_or(&self.operating)

@@ -5,7 +5,7 @@
 
 use crate::config::design::Design;
 use crate::config::{parse_design, Overrides};
-use crate::run::frames::{run_with_frames, FrameRequest, Frames};
+use crate::run::frames::{FrameRequest, Frames};
 use crate::run::{self, Progress};
 
 use super::error::JobError;
@@ -79,7 +79,7 @@ fn one(
     };
     let plan = run::plan(&run::with_seed(design, seed)).map_err(err)?;
     let mut p = progress(label);
-    let (out, frames) = run_with_frames(&plan, None, p.as_mut(), request, &mut ()).map_err(err)?;
+    let (out, frames) = plan.run_with_frames(p.as_mut(), request).map_err(err)?;
     let b_confirmatory = result
         .runs
         .iter()

@@ -4,6 +4,7 @@ use comfy_table::{presets::UTF8_FULL, Table};
 use serde_json::json;
 
 use crate::config::design::Design;
+use crate::format::shortest;
 use crate::run::bench::{BenchResult, BenchScene};
 use crate::run::{Figures, RunOutput};
 
@@ -117,7 +118,17 @@ fn run_rows(design: &Design, out: &RunOutput) -> Vec<Row> {
             d.softening, d.grain_law_unsoftened.y_star, d.grain_law.y_star
         )
     };
+    let dimension = match d.box_width {
+        None => "2D: one grain layer deep (powers and masses of that layer)".to_string(),
+        Some(w) => format!(
+            "3D: {} × {} × {} m box (powers and masses of the whole box)",
+            shortest(d.box_length),
+            shortest(w),
+            d.box_height.map_or("open".to_string(), shortest)
+        ),
+    };
     vec![
+        row("dimension", dimension, ""),
         row("grains", out.grains.to_string(), ""),
         row("cycles averaged", out.measurement.cycles.to_string(), ""),
         row("averaging stopped", stopped, ""),
@@ -167,6 +178,10 @@ pub fn simulation_json(design: &Design, out: &RunOutput) -> serde_json::Value {
         "steps_per_contact": out.timestep.steps_per_contact,
         "steps": out.steps,
         "grains": out.grains,
+        "dimension": design.damper.dimension().number(),
+        "fill_fraction": design.damper.fill_fraction(),
+        "box_width": design.damper.box_width,
+        "grain_mass": design.damper.total_grain_mass(),
         "seed": design.run.seed,
         "wall_seconds": out.wall_seconds,
         "particle_steps_per_second": out.particle_steps_per_second,

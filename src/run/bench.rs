@@ -8,6 +8,7 @@ use crate::core::container::Cuboid;
 use crate::core::init::{random_bed, InitialState};
 use crate::core::limits::Limits;
 use crate::core::observe::Observer;
+use crate::core::plane::Plane;
 use crate::core::scene::{Model, Scene};
 use crate::core::simulation::{Simulation, PARALLEL_MIN_GRAINS};
 use crate::core::space::Space;
@@ -15,7 +16,7 @@ use crate::core::volume::Volume;
 use crate::run::RunError;
 
 use crate::config::design::Design;
-use crate::run::{initial_scene, plan};
+use crate::run::{initial_scene, plan_in};
 
 /// The box of a benchmark scene.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -171,7 +172,8 @@ pub fn run_scene(
     warmup_cycles: Option<usize>,
     threads: usize,
 ) -> Result<BenchResult, RunError> {
-    let p = plan(&scene.design)?;
+    // The scenes are 2D designs; the 3D ones are built from them below.
+    let p = plan_in::<Plane>(&scene.design)?;
     let warmup = p.steps_per_cycle * warmup_cycles.unwrap_or(scene.warmup_cycles) as u64;
     let timing = Timing {
         steps,

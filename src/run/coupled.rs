@@ -23,7 +23,7 @@ use crate::core::simulation::Simulation;
 use crate::core::CoreError;
 
 use super::error::RunError;
-use super::plan::{initial_scene, plan};
+use super::plan::{initial_scene, plan_in};
 
 /// Relative drift of the amplitude between the halves of the measured cycles above which a
 /// steady state is flagged (the run layer's 3 % rule for `Σ m v²`).
@@ -192,7 +192,8 @@ pub fn coupled_response(
 ) -> Result<CoupledResponse, RunError> {
     let start = Instant::now();
     let (bare, force) = bare_mode(design)?;
-    let run_plan = plan(design)?;
+    // The coupled mode runs the 2D scene; a 3D design is refused here.
+    let run_plan = plan_in::<crate::core::plane::Plane>(design)?;
     let dt = run_plan.timestep.dt;
     let model = Model {
         drive: Drive::Fixed,

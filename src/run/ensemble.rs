@@ -13,7 +13,7 @@ use crate::physics::objective::{Objective, Response};
 use crate::stats::{self, EnsembleMean};
 
 use super::error::RunError;
-use super::point::{run, Progress, RunOutput};
+use super::point::{Progress, RunOutput};
 use super::record::Figures;
 
 /// An output of an ensemble: mean, stated error and its two parts.
@@ -181,7 +181,7 @@ where
             let d = with_seed(design, seed);
             let plan = super::plan(&d)?;
             let mut p = progress(k);
-            run(&plan, None, p.as_mut())
+            plan.run(None, p.as_mut())
         })
         .collect();
     let runs = results.into_iter().collect::<Result<Vec<_>, _>>()?;

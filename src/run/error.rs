@@ -57,12 +57,18 @@ pub enum RunError {
         /// Highest grain top when the pour ended [m].
         reached: f64,
     },
-    /// Refused: this part of the program runs the 2D scene only, and the design is 3D.
+    /// Refused: this command runs designs of one dimension only (the coupled mode of `damper
+    /// response` is 2D), and the design is of the other.
     #[error(
-        "damper.dimension = 3: {0} runs 2D designs only (the 2D scene, one grain layer deep); \
-         give dimension = 2 and no box_width"
+        "damper.dimension = {design}: this command runs {runs}D designs only; give a \
+         {runs}D design (README \"3D boxes\")"
     )]
-    TwoDimensionalOnly(&'static str),
+    Dimension {
+        /// The design's dimension.
+        design: u8,
+        /// The dimension this command runs.
+        runs: u8,
+    },
     /// The measured cycles dissipated no energy: there is nothing to measure.
     #[error(
         "no energy was dissipated in the measured cycles: nothing to measure (is the box shaken?)"
@@ -81,7 +87,7 @@ impl RunError {
                 | RunError::StepBudget(_)
                 | RunError::Memory(_)
                 | RunError::BedTooHigh { .. }
-                | RunError::TwoDimensionalOnly(_)
+                | RunError::Dimension { .. }
         )
     }
 

@@ -21,7 +21,7 @@ use crate::core::volume::Volume;
 use crate::core::CoreError;
 
 /// What a frame needs of a space beyond the core's traits: vectors and spins as 3-vectors, the
-/// box's depth. Implemented for both spaces; the run layer drives 2D scenes today.
+/// box's depth. Implemented for both spaces.
 pub trait FrameSpace: Space {
     /// A position or velocity as `(x, y, z)` (2D: `z = 0`).
     fn xyz(v: &Self::Vector) -> [f64; 3];
@@ -320,22 +320,23 @@ pub struct Frames {
 
 /// [`super::run_observed`] with the frame samplers of `request` (and the caller's `observer`,
 /// e.g. a trajectory writer, after them): the run and its frames.
-pub fn run_with_frames<P, O>(
-    plan: &super::RunPlan,
-    start: Option<Scene>,
+pub fn run_with_frames<S, P, O>(
+    plan: &super::RunPlan<S>,
+    start: Option<Scene<S>>,
     progress: &mut P,
     request: &FrameRequest,
     observer: &mut O,
 ) -> Result<(super::RunOutput, Frames), super::RunError>
 where
+    S: super::RunSpace,
     P: super::Progress + ?Sized,
-    O: Observer + ?Sized,
+    O: Observer<S> + ?Sized,
 {
     let container = plan.model.container;
     let spc = plan.steps_per_cycle;
-    let mut snapshots = FrameSampler::<Plane>::new(spc, &request.phases, 1, container);
+    let mut snapshots = FrameSampler::<S>::new(spc, &request.phases, 1, container);
     let mut animation = (request.animation_frames > 0).then(|| {
-        FrameSampler::<Plane>::evenly(
+        FrameSampler::<S>::evenly(
             spc,
             request.animation_frames,
             request.animation_cycles,

@@ -4,6 +4,7 @@
 //! benchmark of the engine.
 pub mod bench;
 pub mod coupled;
+mod dimension;
 mod ensemble;
 mod error;
 pub mod frames;
@@ -14,10 +15,11 @@ mod record;
 mod steady;
 pub mod trajectory;
 
+pub use dimension::{in_space, plan, AnyScene, Plan, RunSpace};
 pub use ensemble::{response, run_ensemble, seeds_of, with_seed, Ensemble, SeedErrors, SeedMean};
 pub use error::{MemoryRefusal, OverlapRefusal, RunError, StepBudgetRefusal};
 pub use plan::{
-    initial_scene, plan, ResourceEstimate, RunPlan, BYTES_PER_GRAIN, FIELD_SAMPLES_PER_CYCLE,
+    initial_scene, plan_in, ResourceEstimate, RunPlan, BYTES_PER_GRAIN, FIELD_SAMPLES_PER_CYCLE,
     MAX_GRAINS, NOMINAL_PARTICLE_STEPS_PER_SECOND,
 };
 pub use point::{

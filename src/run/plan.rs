@@ -4,15 +4,18 @@
 //! grains in the box), in that order: nothing is allocated before the memory is checked.
 
 use crate::config::design::Design;
-use crate::core::container::Container;
+use crate::core::container::BoxShape;
 use crate::core::drive::Drive;
 use crate::core::error::CoreError;
-use crate::core::init::{bed_height, random_bed, InitialState};
+use crate::core::init::{random_bed, InitialState};
 use crate::core::limits::Limits;
+use crate::core::plane::Plane;
 use crate::core::restitution::hertz_max_compression;
 use crate::core::scene::{Model, Scene};
+use crate::core::space::Space;
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 
+use super::dimension::RunSpace;
 use super::error::{MemoryRefusal, OverlapRefusal, RunError, StepBudgetRefusal};
 use crate::core::observe::CycleRecord;
 
@@ -65,11 +68,12 @@ impl ResourceEstimate {
     }
 }
 
-/// Everything needed to run one design point, derived from the design.
+/// Everything needed to run one design point in the space `S` (2D by default), derived from
+/// the design; [`super::Plan`] holds the plan of a design in its own dimension.
 #[derive(Debug, Clone)]
-pub struct RunPlan {
+pub struct RunPlan<S: Space = Plane> {
     /// The physics.
-    pub model: Model,
+    pub model: Model<S>,
     /// The random initial state.
     pub initial: InitialState,
     /// The time step and how it was chosen.
@@ -97,7 +101,7 @@ pub struct RunPlan {
     pub overlap_estimate: f64,
 }
 
-impl RunPlan {
+impl<S: Space> RunPlan<S> {
     /// Total steps of the run.
     pub fn total_steps(&self) -> u64 {
         self.steps_per_cycle * (self.cycles_skip + self.cycles_avg) as u64
@@ -107,7 +111,7 @@ impl RunPlan {
     /// (slow cooling): the ramp starts from that amplitude, so the box velocity at `t = 0`
     /// equals the previous run's last one (both runs end and start at whole cycles). Without a
     /// ramp (`run.ramp_cycles = 0`) the drive jumps to its own amplitude.
-    pub fn continuing(&self, previous_amplitude: f64) -> RunPlan {
+    pub fn continuing(&self, previous_amplitude: f64) -> RunPlan<S> {
         let mut p = self.clone();
         if let Drive::Sinusoidal {
             amplitude, ramp, ..
@@ -124,24 +128,22 @@ impl RunPlan {
     }
 }
 
-/// Derives the run plan: the model, the initial state, and `dt` from the Hertz time of the
-/// lightest pair at twice the largest expected impact speed (the drive's `Aω`, three times the
-/// initial rms speed, or the fall from the top of the initial region, whichever is largest).
+/// Derives the run plan in the space `S`: the model, the initial state, and `dt` from the Hertz
+/// time of the lightest pair at twice the largest expected impact speed (the drive's `Aω`, three
+/// times the initial rms speed, or the fall from the top of the initial region, whichever is
+/// largest). A design of another dimension than `S`'s is refused ([`super::plan`] picks `S`).
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x <= y)` also refuses NaN
-pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
+pub fn plan_in<S: RunSpace>(design: &Design) -> Result<RunPlan<S>, RunError> {
     let d = &design.damper;
-    if d.box_width.is_some() {
-        return Err(RunError::TwoDimensionalOnly("the run layer"));
-    }
+    let container = S::container(d).ok_or(RunError::Dimension {
+        design: d.dimension().number(),
+        runs: S::DESIGN_DIMENSION.number(),
+    })?;
     let m = &design.mechanism;
     let drive = Drive::sinusoidal(m.frequency, m.amplitude)
         .with_ramp(design.run.ramp_cycles / m.frequency)
         .along(m.direction);
-    let container = Container {
-        length: d.box_length,
-        height: d.box_height,
-    };
-    let bed = bed_height(d.grains, d.radius, d.radius_spread, d.box_length);
+    let bed = container.bed_height(d.grains, d.radius, d.radius_spread);
     let region = match d.box_height {
         Some(h) => (2.0 * bed).min(h),
         None => 2.0 * bed,
@@ -216,7 +218,7 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
     // poured into it at the start (a closed box fuller than the loose lattice, `super::pour`).
     match random_bed(&container, &initial) {
         Ok(_) => {}
-        Err(CoreError::BedDoesNotFit { .. }) if container.height.is_some() => {}
+        Err(CoreError::BedDoesNotFit { .. }) if container.height().is_some() => {}
         Err(e) => return Err(RunError::setting(e)),
     }
     let model = Model {
@@ -252,7 +254,7 @@ pub fn plan(design: &Design) -> Result<RunPlan, RunError> {
 
 /// The initial state of a plan: the grains scattered over the loose lattice, or poured into a
 /// closed box the lattice has too little room in ([`super::pour`]).
-pub fn initial_scene(plan: &RunPlan) -> Result<Scene, RunError> {
+pub fn initial_scene<S: RunSpace>(plan: &RunPlan<S>) -> Result<Scene<S>, RunError> {
     match random_bed(&plan.model.container, &plan.initial) {
         Ok(p) => Ok(Scene::new(p)),
         Err(CoreError::BedDoesNotFit { .. }) => super::pour::poured_scene(plan),

@@ -6,14 +6,17 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::container::BoxShape;
 use crate::core::measure::Measurement;
 use crate::core::observe::{CycleRecord, CycleRecorder, Observer, VelocityField};
 use crate::core::record::StepRecord;
 use crate::core::scene::Scene;
 use crate::core::simulation::Simulation;
+use crate::core::space::Space;
 use crate::core::timestep::TimeStep;
 use crate::core::CoreError;
 
+use super::dimension::{AnyScene, RunSpace};
 use super::error::RunError;
 use super::plan::{initial_scene, RunPlan, FIELD_SAMPLES_PER_CYCLE};
 use super::record::{Figures, RunShape};
@@ -38,6 +41,9 @@ pub struct RunOutput {
     pub steps: u64,
     /// Grains simulated.
     pub grains: usize,
+    /// The dimension of the run (its powers and masses are those of the whole box in 3D, of
+    /// the one grain layer in 2D).
+    pub dimension: crate::config::design::Dimension,
     /// Wall-clock time of the stepping [s].
     pub wall_seconds: f64,
     /// `grains × steps / wall_seconds`.
@@ -47,7 +53,7 @@ pub struct RunOutput {
     /// The velocity field, if sampled.
     pub field: Option<VelocityField>,
     /// The final state (the start of the next point in slow cooling).
-    pub final_scene: Scene,
+    pub final_scene: AnyScene,
     /// The tolerance on the relative error of `b` the run averaged towards, if any.
     pub tolerance: Option<f64>,
     /// With a tolerance: whether `b_stderr / b` fell below it.
@@ -132,8 +138,8 @@ struct Ticker<'a, P: Progress + ?Sized> {
     total: u64,
 }
 
-impl<P: Progress + ?Sized> Observer for Ticker<'_, P> {
-    fn observe(&mut self, _: &Scene, _: &StepRecord) -> Result<(), CoreError> {
+impl<S: Space, P: Progress + ?Sized> Observer<S> for Ticker<'_, P> {
+    fn observe(&mut self, _: &Scene<S>, _: &StepRecord) -> Result<(), CoreError> {
         self.done += 1;
         if self.done.is_multiple_of(self.every) || self.done == self.total {
             self.progress.advance(self.done, self.total);
@@ -147,9 +153,9 @@ impl<P: Progress + ?Sized> Observer for Ticker<'_, P> {
 /// it (within `run.max_cycles` measured cycles and `run.max_steps`), then judges steadiness.
 /// A run that continues another's final state should use [`RunPlan::continuing`], so that the
 /// drive starts at the previous amplitude.
-pub fn run<P: Progress + ?Sized>(
-    plan: &RunPlan,
-    start: Option<Scene>,
+pub fn run<S: RunSpace, P: Progress + ?Sized>(
+    plan: &RunPlan<S>,
+    start: Option<Scene<S>>,
     progress: &mut P,
 ) -> Result<RunOutput, RunError> {
     run_observed(plan, start, progress, &mut ())
@@ -158,9 +164,9 @@ pub fn run<P: Progress + ?Sized>(
 /// [`run`] with an observer of the caller's: it sees every step (discarded cycles included),
 /// after the run's own recorders, and may stop the run with an error. A trajectory writer or a
 /// snapshot taker plugs in here without a change to the runner.
-pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
-    plan: &RunPlan,
-    start: Option<Scene>,
+pub fn run_observed<S: RunSpace, P: Progress + ?Sized, O: Observer<S> + ?Sized>(
+    plan: &RunPlan<S>,
+    start: Option<Scene<S>>,
     progress: &mut P,
     observer: &mut O,
 ) -> Result<RunOutput, RunError> {
@@ -203,7 +209,7 @@ pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
     run.discard()?;
     run.field = plan.field.map(|(c, r, h)| {
         let every = (plan.steps_per_cycle / FIELD_SAMPLES_PER_CYCLE).max(1);
-        VelocityField::new(c, r, plan.model.container.length, h, every)
+        VelocityField::new(c, r, plan.model.container.length(), h, every)
     });
     run.average(plan.cycles_avg)?;
     let (transient, extra_steps) = run.pass_transient()?;
@@ -231,11 +237,12 @@ pub fn run_observed<P: Progress + ?Sized, O: Observer + ?Sized>(
         timestep: plan.timestep,
         steps,
         grains,
+        dimension: S::DESIGN_DIMENSION,
         wall_seconds,
         particle_steps_per_second: grains as f64 * steps as f64 / wall_seconds.max(1e-9),
         neighbor_builds: sim.neighbor_builds(),
         field,
-        final_scene: scene,
+        final_scene: S::any(scene),
         tolerance: plan.tolerance,
         tolerance_met,
         stopped_because,
@@ -248,10 +255,10 @@ fn measure(skip: usize, cycles: &[CycleRecord]) -> Option<Measurement> {
 }
 
 /// A run in progress: the simulation, its state and everything that watches it.
-struct Stepper<'a, 'p, P: Progress + ?Sized, O: Observer + ?Sized> {
-    plan: &'a RunPlan,
-    sim: Simulation,
-    scene: Scene,
+struct Stepper<'a, 'p, S: Space, P: Progress + ?Sized, O: Observer<S> + ?Sized> {
+    plan: &'a RunPlan<S>,
+    sim: Simulation<S>,
+    scene: Scene<S>,
     recorder: CycleRecorder,
     ticker: Ticker<'p, P>,
     field: Option<VelocityField>,
@@ -261,7 +268,7 @@ struct Stepper<'a, 'p, P: Progress + ?Sized, O: Observer + ?Sized> {
     skip: usize,
 }
 
-impl<P: Progress + ?Sized, O: Observer + ?Sized> Stepper<'_, '_, P, O> {
+impl<S: Space, P: Progress + ?Sized, O: Observer<S> + ?Sized> Stepper<'_, '_, S, P, O> {
     /// The discarded cycles (no velocity field yet).
     fn discard(&mut self) -> Result<(), RunError> {
         let steps = self.plan.steps_per_cycle * self.plan.cycles_skip as u64;

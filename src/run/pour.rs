@@ -7,15 +7,17 @@
 //! that elastic grains settle too). A rough top up to a radius above the lid is pressed down
 //! by the lid, lowered in steps like a piston. The grains start the run at rest.
 
-use crate::core::container::Container;
+use crate::core::container::BoxShape;
 use crate::core::drive::Drive;
 use crate::core::init::random_bed;
 use crate::core::limits::Limits;
 use crate::core::material::ContactLaw;
-use crate::core::math::{Vec2, Vector};
+use crate::core::math::{Spin, Vector};
 use crate::core::scene::{Model, Scene};
 use crate::core::simulation::Simulation;
+use crate::core::space::Space;
 
+use super::dimension::RunSpace;
 use super::error::RunError;
 use super::plan::RunPlan;
 
@@ -39,23 +41,20 @@ const DAMPING_FALL_TIMES: f64 = 3.0;
 
 /// The plan's bed poured into its closed box (see the module docs). Errors: the bed does not fit
 /// under the lid even poured (with the height it reached), or the pour goes unstable.
-pub fn poured_scene(plan: &RunPlan) -> Result<Scene, RunError> {
+pub fn poured_scene<S: RunSpace>(plan: &RunPlan<S>) -> Result<Scene<S>, RunError> {
     let box_ = plan.model.container;
-    let Some(lid) = box_.height else {
+    let Some(lid) = box_.height() else {
         // An open box always has room: the lattice grows upwards.
         return random_bed(&box_, &plan.initial)
             .map(Scene::new)
             .map_err(RunError::setting);
     };
-    let open = Container {
-        length: box_.length,
-        height: None,
-    };
+    let open = S::with_height(&box_, None);
     let mut particles = random_bed(&open, &plan.initial).map_err(RunError::setting)?;
     particles
         .vel
         .iter_mut()
-        .for_each(|v| *v = <Vec2 as Vector>::zeros());
+        .for_each(|v| *v = S::Vector::zeros());
     let top = top_of(&particles.pos, &particles.radius);
     // The fall from the top of the scattered region must stay within the impact speed the time
     // step was planned for: at g = 0 the compaction gravity is lowered to keep it so.
@@ -100,7 +99,7 @@ pub fn poured_scene(plan: &RunPlan) -> Result<Scene, RunError> {
     let grains = scene.particles.len();
     let too_high = |reached: f64| RunError::BedTooHigh {
         grains,
-        length: box_.length,
+        length: box_.length(),
         height: lid,
         reached,
     };
@@ -117,10 +116,7 @@ pub fn poured_scene(plan: &RunPlan) -> Result<Scene, RunError> {
         for k in 1..=PISTON_STAGES {
             let height = start + (lid - start) * k as f64 / PISTON_STAGES as f64;
             let closed = Model {
-                container: Container {
-                    height: Some(height),
-                    ..open
-                },
+                container: S::with_height(&open, Some(height)),
                 ..model
             };
             press.settle(closed, limits, &mut scene)?;
@@ -134,8 +130,11 @@ pub fn poured_scene(plan: &RunPlan) -> Result<Scene, RunError> {
     particles
         .vel
         .iter_mut()
-        .for_each(|v| *v = <Vec2 as Vector>::zeros());
-    particles.omega.iter_mut().for_each(|w| *w = 0.0);
+        .for_each(|v| *v = S::Vector::zeros());
+    particles
+        .omega
+        .iter_mut()
+        .for_each(|w| *w = S::Spin::zero());
     Ok(Scene::new(particles))
 }
 
@@ -155,7 +154,12 @@ struct Settling {
 impl Settling {
     /// Steps `scene` in `model` until it is at rest or the steps are spent; the highest grain
     /// top [m] at the end.
-    fn settle(&self, model: Model, limits: Limits, scene: &mut Scene) -> Result<f64, RunError> {
+    fn settle<S: Space>(
+        &self,
+        model: Model<S>,
+        limits: Limits,
+        scene: &mut Scene<S>,
+    ) -> Result<f64, RunError> {
         let mut sim = Simulation::new(model, self.dt, scene, limits).map_err(RunError::setting)?;
         let mut steps = 0;
         loop {
@@ -163,8 +167,8 @@ impl Settling {
                 .map_err(RunError::setting)?;
             steps += TEST_EVERY;
             let p = &mut scene.particles;
-            p.vel.iter_mut().for_each(|v| *v *= self.keep);
-            p.omega.iter_mut().for_each(|w| *w *= self.keep);
+            p.vel.iter_mut().for_each(|v| *v = *v * self.keep);
+            p.omega.iter_mut().for_each(|w| *w = *w * self.keep);
             let record = sim.last_record();
             let at_rest = steps >= self.min_steps && record.kinetic + record.rotational < self.rest;
             if at_rest || steps >= self.max_steps {
@@ -175,9 +179,9 @@ impl Settling {
 }
 
 /// Highest grain top `max(y + r)` [m].
-fn top_of(pos: &[Vec2], radius: &[f64]) -> f64 {
+fn top_of<V: Vector>(pos: &[V], radius: &[f64]) -> f64 {
     pos.iter()
         .zip(radius)
-        .map(|(x, r)| x.y + r)
+        .map(|(x, r)| x.height() + r)
         .fold(0.0, f64::max)
 }

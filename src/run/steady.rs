@@ -5,10 +5,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::core::math::Vector;
 use crate::core::measure::Measurement;
 use crate::core::observe::{CycleRecord, Observer};
 use crate::core::record::StepRecord;
 use crate::core::scene::Scene;
+use crate::core::space::Space;
 use crate::core::CoreError;
 use crate::stats;
 
@@ -45,14 +47,14 @@ impl CentreOfMass {
     }
 }
 
-impl Observer for CentreOfMass {
-    fn observe(&mut self, scene: &Scene, _: &StepRecord) -> Result<(), CoreError> {
+impl<S: Space> Observer<S> for CentreOfMass {
+    fn observe(&mut self, scene: &Scene<S>, _: &StepRecord) -> Result<(), CoreError> {
         self.step += 1;
         if self.step.is_multiple_of(self.every) {
             let p = &scene.particles;
             let (mut my, mut m) = (0.0, 0.0);
             for i in 0..p.len() {
-                my += p.mass[i] * p.pos[i].y;
+                my += p.mass[i] * p.pos[i].height();
                 m += p.mass[i];
             }
             if m > 0.0 {

@@ -464,7 +464,7 @@ pub fn measure(
         };
         let plan = run::plan(&d).map_err(err)?;
         let mut p = on_run(&format!("{spc} steps/contact, {} cycles", skip + avg));
-        run::run(&plan, None, &mut *p).map_err(err)
+        plan.run(None, &mut *p).map_err(err)
     };
 
     // (a) One long run at the design's setting.

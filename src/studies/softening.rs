@@ -86,10 +86,10 @@ pub fn compare(
             match run::plan(d) {
                 Err(e) => p.error = Some(e.to_string()),
                 Ok(plan) => {
-                    p.dt = Some(plan.timestep.dt);
+                    p.dt = Some(plan.timestep().dt);
                     p.steps = Some(plan.total_steps());
                     let mut bar = on_run(&format!("softening {k}"));
-                    match run::run(&plan, None, &mut *bar) {
+                    match plan.run(None, &mut *bar) {
                         Err(e) => p.error = Some(e.to_string()),
                         Ok(o) => {
                             let m = &o.measurement;

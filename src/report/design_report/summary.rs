@@ -7,8 +7,19 @@ use crate::design::outcome::{DesignOutcome, Estimate, RunRecord, TuningOutcome};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
 use crate::physics::objective::Objective;
 
-/// Beside every headline ζ: the model is two-dimensional (README "The model").
+/// Beside every headline ζ of a 2D design: the model is two-dimensional (README "The model").
 pub(super) const TWO_D_CAVEAT: &str = "2D model: one grain layer deep";
+/// Beside every headline ζ of a 3D design (README "3D boxes").
+pub(super) const THREE_D_NOTE: &str = "3D model: the whole box L × W × H";
+
+/// What the headline numbers of `o` are of: one grain layer (2D) or the whole box (3D).
+pub(super) fn caveat(o: &DesignOutcome) -> &'static str {
+    if o.dimension() == 3 {
+        THREE_D_NOTE
+    } else {
+        TWO_D_CAVEAT
+    }
+}
 
 pub(super) fn fmt_est(e: &Estimate) -> String {
     fmt(e.mean, e.err)
@@ -97,9 +108,10 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
             "ζ = c_eq/(2Mω)".into(),
             fmt_est(z),
             format!(
-                "same runs, M = {} kg; {}; {TWO_D_CAVEAT}",
+                "same runs, M = {} kg; {}; {}",
                 o.modal_mass.map_or("–".into(), |m| sig(m, 4)),
-                fmt_origin(z)
+                fmt_origin(z),
+                caveat(o)
             ),
         ]);
     }
@@ -143,7 +155,7 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
                 secs(p.wall_seconds),
                 fmt_origin(&p.objective),
                 if o.objective == Objective::Zeta {
-                    format!("; {TWO_D_CAVEAT}")
+                    format!("; {}", caveat(o))
                 } else {
                     String::new()
                 }

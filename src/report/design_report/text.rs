@@ -2,7 +2,7 @@
 
 use super::summary::{
     fmt_bounds, fmt_est, fmt_interval, fmt_xs, refinements, run_header, run_rows, summary_rows,
-    unit, TWO_D_CAVEAT,
+    unit, THREE_D_NOTE, TWO_D_CAVEAT,
 };
 use super::{BedPictures, ReportChart};
 use crate::config::design::Design;
@@ -112,7 +112,7 @@ pub fn document(
         d.section("Charts left out");
         d.bullets(skipped.iter().cloned());
     }
-    objectives(&mut d);
+    objectives(&mut d, o.dimension());
     inputs(&mut d, o);
     d
 }
@@ -237,7 +237,11 @@ fn point(d: &mut Document, p: &PointResult) {
         rows,
     );
     if zeta {
-        d.paragraph(format!("ζ: {TWO_D_CAVEAT}."));
+        let note = match p.runs.first().map_or(2, |r| r.dimension) {
+            3 => THREE_D_NOTE,
+            _ => TWO_D_CAVEAT,
+        };
+        d.paragraph(format!("ζ: {note}."));
     }
 }
 
@@ -409,7 +413,7 @@ fn robustness(d: &mut Document, o: &DesignOutcome) {
     d.table(run_header(zeta), run_rows(&runs, zeta));
 }
 
-fn objectives(d: &mut Document) {
+fn objectives(d: &mut Document, dimension: u8) {
     d.section("Objectives");
     d.bullets([
         "`power`: mean power dissipated in the grain contacts over the measured cycles [W].",
@@ -418,10 +422,14 @@ fn objectives(d: &mut Document) {
          coefficient on the mode dissipates the same power.",
         "`zeta`: the added damping ratio c_eq/(2 M ω) of a mode of modal mass M.",
     ]);
-    d.paragraph(
+    d.paragraph(if dimension == 3 {
+        "The simulation is 3D (spheres in the box L × W × H): grain mass, power and c_eq are \
+         those of the whole box. The regime map is a calibration of the 2D scene: it places the \
+         point by Γ and Aω only, and the simulation decides."
+    } else {
         "The simulation is 2D (grains move in a plane, one layer deep): grain mass, power and \
-         c_eq are those of that one layer.",
-    );
+         c_eq are those of that one layer."
+    });
 }
 
 fn inputs(d: &mut Document, o: &DesignOutcome) {

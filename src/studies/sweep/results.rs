@@ -206,7 +206,7 @@ fn fin(x: f64) -> Option<f64> {
 pub(crate) fn record(
     sweep: &Sweep,
     p: &Point,
-    result: Result<(run::RunPlan, run::Ensemble), (Option<run::RunPlan>, String)>,
+    result: Result<(run::Plan, run::Ensemble), (Option<run::Plan>, String)>,
     started_from: Option<f64>,
     wall_seconds: f64,
 ) -> PointRecord {
@@ -261,7 +261,7 @@ pub(crate) fn record(
             r.status = Status::Failed;
             r.error = Some(error);
             if let Some(plan) = plan {
-                r.dt = fin(plan.timestep.dt);
+                r.dt = fin(plan.timestep().dt);
                 r.steps = Some(plan.total_steps());
             }
         }

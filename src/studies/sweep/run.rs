@@ -16,6 +16,7 @@ use super::state::{decode_state, encode, read_state, state_path, write_state, Ch
 use super::{same, Protocol, SweepError};
 use crate::config::FileError;
 use crate::core::scene::Scene;
+use crate::run::AnyScene;
 use crate::run::{self, Progress};
 
 /// How to run a sweep.
@@ -99,10 +100,10 @@ impl Progress for Work<'_> {
 fn run_point(
     sweep: &Sweep,
     p: &Point,
-    start: Option<Scene>,
+    start: Option<AnyScene>,
     started_from: Option<f64>,
     progress: &dyn SweepProgress,
-) -> (PointRecord, Option<Scene>) {
+) -> (PointRecord, Option<AnyScene>) {
     let t0 = Instant::now();
     let expected = work_of(p);
     let mut work = Work {
@@ -127,7 +128,7 @@ fn run_point(
                 _ => plan.clone(),
             };
             let t_run = Instant::now();
-            match run::run(&plan_run, start, &mut work) {
+            match plan_run.run(start, &mut work) {
                 Ok(out) => Ok((
                     plan,
                     run::Ensemble {
@@ -329,7 +330,11 @@ fn run_fast(
 
 /// Where a slow-cooling chain starts: the chain, the index of its first point to run, the state
 /// it starts from and the `Aω` that state belongs to, and its state file.
-type ChainStart<'s> = (Vec<&'s Point>, (usize, Option<Scene>, Option<f64>), PathBuf);
+type ChainStart<'s> = (
+    Vec<&'s Point>,
+    (usize, Option<AnyScene>, Option<f64>),
+    PathBuf,
+);
 
 /// Where each chain starts: after its finished prefix if the state file matches it, else from
 /// its beginning (finished points are replayed without a new line). Finished chains are left out.
@@ -360,7 +365,7 @@ fn chain_starts<'s>(
             continue;
         }
         let path = state_path(output, chain[0].frequency);
-        let mut start = (0usize, None::<Scene>, None::<f64>);
+        let mut start = (0usize, None::<AnyScene>, None::<f64>);
         if prefix > 0 {
             let last = chain[prefix - 1];
             match read_state(&path) {
@@ -369,7 +374,7 @@ fn chain_starts<'s>(
                         && same(s.frequency, last.frequency)
                         && s.design_hash == last.design_hash =>
                 {
-                    let scene = decode_state(&s).map(Scene::new);
+                    let scene = decode_state(&s).map(|p| AnyScene::Plane(Scene::new(p)));
                     if s.particles.is_some() && scene.is_none() {
                         progress.note(&format!(
                             "{}: unreadable state, the chain replays",
@@ -439,13 +444,19 @@ fn run_slow(
                     scene = Some(next);
                     from = Some(p.velocity_amplitude);
                 }
+                // State files hold 2D beds: a 3D chain keeps none, and resumes by replaying.
+                let plane = match &scene {
+                    Some(AnyScene::Volume(_)) => continue,
+                    Some(AnyScene::Plane(s)) => Some(s),
+                    None => None,
+                };
                 let state = ChainState {
                     frequency: p.frequency,
                     last_done: p.velocity_amplitude,
                     design_hash: p.design_hash.clone(),
                     state_of: from,
-                    particles: scene.as_ref().map(|s| encode(&s.particles)),
-                    ids: scene.as_ref().map(|s| s.particles.id.clone()),
+                    particles: plane.map(|s| encode(&s.particles)),
+                    ids: plane.map(|s| s.particles.id.clone()),
                 };
                 if let Err(e) = write_state(&path, &state) {
                     tally.keep_error(e);
