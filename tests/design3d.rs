@@ -239,9 +239,38 @@ fn simulate_json_runs_a_3d_design_and_says_so() {
     // The mass is that of the whole box: N spheres.
     let mass = n as f64 * 4.0 / 3.0 * PI * 0.003f64.powi(3) * 1.01 * 1000.0;
     assert!((v["grain_mass"].as_f64().unwrap() / mass - 1.0).abs() < 1e-12);
-    // The table names the dimension.
-    let table = damper(&["simulate", file.to_str().unwrap()]);
+    // The table names the dimension; the trajectory holds the spheres inside the box's depth.
+    let traj = file.parent().unwrap().join("traj");
+    let table = damper(&[
+        "simulate",
+        file.to_str().unwrap(),
+        "--trajectory",
+        traj.to_str().unwrap(),
+        "--format",
+        "xyz",
+    ]);
+    assert!(
+        table.status.success(),
+        "{}",
+        String::from_utf8_lossy(&table.stderr)
+    );
     assert!(String::from_utf8_lossy(&table.stdout).contains("3D: 0.1 × 0.03 × 0.04 m box"));
+    let xyz = std::fs::read_to_string(traj.join("trajectory.xyz")).unwrap();
+    let mut lines = xyz.lines();
+    assert_eq!(lines.next().unwrap().trim(), n.to_string());
+    assert!(lines.next().unwrap().contains("dimension=3"));
+    let z: Vec<f64> = lines
+        .take(n)
+        .map(|l| l.split_whitespace().nth(3).unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        z.iter().all(|z| (0.0..=0.03).contains(z)),
+        "z within [0, W]"
+    );
+    assert!(
+        z.iter().any(|z| (z - 0.015).abs() > 0.005),
+        "the grains fill the depth"
+    );
     let _ = std::fs::remove_dir_all(file.parent().unwrap());
 }
 
