@@ -23,7 +23,7 @@ use crate::core::simulation::Simulation;
 use crate::core::CoreError;
 
 use super::error::RunError;
-use super::plan::{initial_scene, plan};
+use super::plan::{initial_scene, plan_in};
 
 /// Relative drift of the amplitude between the halves of the measured cycles above which a
 /// steady state is flagged (the run layer's 3 % rule for `Σ m v²`).
@@ -205,7 +205,7 @@ struct Setup {
 impl Setup {
     fn of(design: &Design) -> Result<Setup, RunError> {
         let (bare, force) = bare_mode(design)?;
-        let run_plan = plan(design)?;
+        let run_plan = plan_in::<crate::core::plane::Plane>(design)?;
         let model = Model {
             drive: Drive::Fixed,
             ..run_plan.model
@@ -656,7 +656,7 @@ pub struct UntreatedCheck {
 /// Runs the [`UntreatedCheck`] of `design` (no grains: fast).
 pub fn untreated_peak(design: &Design) -> Result<UntreatedCheck, RunError> {
     let (bare, force) = bare_mode(design)?;
-    let run_plan = plan(design)?;
+    let run_plan = plan_in::<crate::core::plane::Plane>(design)?;
     let dt = run_plan.timestep.dt;
     let z = bare.damping_ratio();
     let f = bare.natural_omega() * (1.0 - 2.0 * z * z).max(0.0).sqrt() / TAU;

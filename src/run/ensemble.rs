@@ -13,7 +13,7 @@ use crate::physics::objective::{Objective, Response};
 use crate::stats::{self, EnsembleMean};
 
 use super::error::RunError;
-use super::point::{run, Progress, RunOutput};
+use super::point::{Progress, RunOutput};
 use super::record::Figures;
 
 /// An output of an ensemble: mean, stated error and its two parts.
@@ -198,7 +198,7 @@ where
     let (seeds, runs, wall_seconds) = par_seeds(design, n, |k, d| {
         let plan = super::plan(d)?;
         let mut p = progress(k);
-        run(&plan, None, p.as_mut())
+        plan.run(None, p.as_mut())
     })?;
     Ok(Ensemble {
         seeds,
