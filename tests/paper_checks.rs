@@ -87,7 +87,7 @@ fn skip_and_average_times_set_the_cycles_at_each_frequency() {
 
 #[test]
 fn deep_contact_shares_are_ordered_and_vanish_for_stiff_grains() {
-    use granular_damper::run::{plan, run};
+    use granular_damper::run::plan;
     // The paper's soft disks at 60 cm/s: the bed's weight presses the floor contacts past 0.1 R.
     let soft = parse_design(
         &small("thickness = \"1 cm\"", ""),
@@ -95,7 +95,7 @@ fn deep_contact_shares_are_ordered_and_vanish_for_stiff_grains() {
         &Overrides::default(),
     )
     .unwrap();
-    let out = run(&plan(&soft).unwrap(), None, &mut ()).unwrap();
+    let out = plan(&soft).unwrap().run(None, &mut ()).unwrap();
     let f = granular_damper::run::Figures::of(&out);
     let (a, b) = (
         f.dissipation_share_beyond_0_1r.unwrap(),
@@ -116,7 +116,7 @@ fn deep_contact_shares_are_ordered_and_vanish_for_stiff_grains() {
         &Overrides::default(),
     )
     .unwrap();
-    let out = run(&plan(&stiff).unwrap(), None, &mut ()).unwrap();
+    let out = plan(&stiff).unwrap().run(None, &mut ()).unwrap();
     let f = granular_damper::run::Figures::of(&out);
     assert!(f.max_overlap_ratio.unwrap() < 0.1);
     assert_eq!(f.dissipation_share_beyond_0_1r, Some(0.0));

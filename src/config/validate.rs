@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use crate::config::design::{
-    capacity, fill_fraction, Damper, Design, Dimension, GrainShape, Held, Mechanism, ReportSettings,
-    ResponseSettings, RunSettings, TuneSettings, TuneVariable, RANDOM_CLOSE_PACKING_2D,
-    RANDOM_CLOSE_PACKING_3D,
+    capacity, fill_fraction, Damper, Design, Dimension, GrainShape, Held, Mechanism,
+    ReportSettings, ResponseSettings, RunSettings, TuneSettings, TuneVariable,
+    RANDOM_CLOSE_PACKING_2D, RANDOM_CLOSE_PACKING_3D,
 };
 use crate::config::error::{conflict, invalid, DesignError};
 use crate::config::materials;
@@ -324,20 +324,19 @@ fn validate_damper(spec: &DesignSpec, ctx: &Origins) -> Result<Damper, DesignErr
     };
 
     let grains = resolve_count(spec, radius, spread, box_length, box_width, box_height, ctx)?;
-    let shape = match &g.thickness {
-        None => GrainShape::Sphere,
-        Some(t) if d.box_width.is_some() || d.dimension == Some(3) => {
-            return Err(invalid(
+    let shape =
+        match &g.thickness {
+            None => GrainShape::Sphere,
+            Some(t) if d.box_width.is_some() || d.dimension == Some(3) => return Err(invalid(
                 ctx.name("damper.grains.thickness"),
                 &t.raw,
                 "disks of a thickness are 2D grains: remove thickness for spheres in a 3D box, \
                  or give dimension = 2",
-            ))
-        }
-        Some(t) => GrainShape::Disk {
-            thickness: ctx.positive("damper.grains.thickness", t)?,
-        },
-    };
+            )),
+            Some(t) => GrainShape::Disk {
+                thickness: ctx.positive("damper.grains.thickness", t)?,
+            },
+        };
 
     // Reference pairs: two equal grains of the mean radius (R_eff = R/2, m_eff = m/2); a grain
     // on a wall of infinite radius and mass (R_eff = R, m_eff = m).

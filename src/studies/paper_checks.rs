@@ -327,7 +327,11 @@ pub fn bulk(r: &PointRecord) -> Option<Bulk> {
         roll_noise: halves.and_then(|(a, b)| fin(0.5 * (a.0 - b.0).abs())),
         rms,
         rms_noise: halves.and_then(|(a, b)| fin(0.5 * (a.3 - b.3).abs())),
-        symmetry: fin((ul - ur) / (ul + ur)).filter(|_| roll.abs() > 0.0),
+        // Only where the rolls stand out of their noise (3 σ): a ratio of noise is not symmetry.
+        symmetry: fin((ul - ur) / (ul + ur)).filter(|_| {
+            roll.abs() > 0.0
+                && halves.is_none_or(|(a, b)| roll.abs() > 3.0 * 0.5 * (a.0 - b.0).abs())
+        }),
         cells,
     })
 }
@@ -419,25 +423,46 @@ pub struct Paired {
     pub both_steady: bool,
 }
 
-/// The grid points (same protocol, `f`, `Aω` within 1e-6) that ran in both record sets.
+/// The points of `b` (the twin) against `a` at the same protocol and frequency: `b_a` is `a`'s
+/// `b` at the same `Aω`, or interpolated linearly in `ln b` over `ln Aω` between the two points
+/// of `a` around it (`a`'s grid may differ). Points of `b` outside `a`'s range are left out.
 pub fn paired(a: &[PointRecord], b: &[PointRecord]) -> Vec<Paired> {
-    let ok = |r: &PointRecord| r.status == Status::Ok && r.figures.b.is_some_and(|b| b > 0.0);
+    let ok = |r: &&PointRecord| r.status == Status::Ok && r.figures.b.is_some_and(|b| b > 0.0);
     let mut v = Vec::new();
-    for ra in a.iter().filter(|r| ok(r)) {
-        let same = |rb: &&PointRecord| {
-            rb.protocol == ra.protocol
-                && (rb.frequency - ra.frequency).abs() < 1e-6 * ra.frequency
-                && (rb.velocity_amplitude - ra.velocity_amplitude).abs()
-                    < 1e-6 * ra.velocity_amplitude
-        };
-        if let Some(rb) = b.iter().filter(|r| ok(r)).find(same) {
+    for rb in b.iter().filter(ok) {
+        let mut side: Vec<&PointRecord> = a
+            .iter()
+            .filter(ok)
+            .filter(|ra| {
+                ra.protocol == rb.protocol
+                    && (ra.frequency - rb.frequency).abs() < 1e-6 * rb.frequency
+            })
+            .collect();
+        side.sort_by(|x, y| x.velocity_amplitude.total_cmp(&y.velocity_amplitude));
+        let lv = rb.velocity_amplitude.ln();
+        let found = side.windows(2).find_map(|w| {
+            let (la, lb) = (w[0].velocity_amplitude.ln(), w[1].velocity_amplitude.ln());
+            if !(la - 1e-9 <= lv && lv <= lb + 1e-9 && lb > la) {
+                return None;
+            }
+            let t = ((lv - la) / (lb - la)).clamp(0.0, 1.0);
+            let (ba, bb) = (w[0].figures.b?, w[1].figures.b?);
+            let steady = w.iter().all(|r| r.figures.steady == Some(true));
+            Some(((1.0 - t) * ba.ln() + t * bb.ln(), steady))
+        });
+        let found = found.or_else(|| {
+            side.iter()
+                .find(|ra| (ra.velocity_amplitude.ln() - lv).abs() < 1e-9)
+                .and_then(|ra| Some((ra.figures.b?.ln(), ra.figures.steady == Some(true))))
+        });
+        if let Some((ln_b, steady)) = found {
             v.push(Paired {
-                protocol: ra.protocol,
-                frequency: ra.frequency,
-                velocity_amplitude: ra.velocity_amplitude,
-                b_a: ra.figures.b.unwrap_or(f64::NAN),
+                protocol: rb.protocol,
+                frequency: rb.frequency,
+                velocity_amplitude: rb.velocity_amplitude,
+                b_a: ln_b.exp(),
                 b_b: rb.figures.b.unwrap_or(f64::NAN),
-                both_steady: ra.figures.steady == Some(true) && rb.figures.steady == Some(true),
+                both_steady: steady && rb.figures.steady == Some(true),
             });
         }
     }

@@ -304,13 +304,19 @@ pub fn twin_section(d: &mut Document, main: &PaperNumbers, twin: &TwinSummary) {
             ]
         })
         .collect();
-    d.subsection("b at the points both ran");
+    d.subsection("b of the twin against the paper's material");
+    d.paragraph(
+        "At each twin point that ran, the paper's material at the same protocol and frequency: \
+         its b at the same Aω or interpolated in ln b over ln Aω between its two points around \
+         it (the grids differ); twin points outside the soft runs' range are left out. \
+         \"Both steady\": the twin point and the soft points used.",
+    );
     d.table(
         [
             "protocol",
             "f",
             "Aω",
-            "b, paper's material [1/s]",
+            "b, paper's material [1/s] (interpolated)",
             "b, twin [1/s]",
             "twin / paper's",
             "both steady",

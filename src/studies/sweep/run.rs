@@ -374,7 +374,8 @@ fn chain_starts<'s>(
                         && same(s.frequency, last.frequency)
                         && s.design_hash == last.design_hash =>
                 {
-                    let scene = decode_state(&s, last.design.damper.shape).map(|p| AnyScene::Plane(Scene::new(p)));
+                    let scene = decode_state(&s, last.design.damper.shape)
+                        .map(|p| AnyScene::Plane(Scene::new(p)));
                     if s.particles.is_some() && scene.is_none() {
                         progress.note(&format!(
                             "{}: unreadable state, the chain replays",
