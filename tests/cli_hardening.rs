@@ -57,7 +57,7 @@ fn negative_values_reach_the_range_check_naming_the_field() {
             "mechanism.frequency (from --frequency)",
         ),
     ] {
-        let o = damper(&["simulate", "designs/paper.toml", flag, value]);
+        let o = damper(&["simulate", "designs/paper-spheres.toml", flag, value]);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{flag} {value}: {err}");
         assert!(err.contains(field), "{flag} {value}: {err}");
@@ -67,7 +67,7 @@ fn negative_values_reach_the_range_check_naming_the_field() {
         );
     }
     // A count in e-notation is a count.
-    let o = damper(&["simulate", "designs/paper.toml", "--grains", "1.5"]);
+    let o = damper(&["simulate", "designs/paper-spheres.toml", "--grains", "1.5"]);
     assert!(stderr(&o).contains("whole number"), "{}", stderr(&o));
 }
 
@@ -82,9 +82,24 @@ fn extreme_values_are_refused_without_inf_or_nan() {
         "2 mm",
     ];
     for args in [
-        vec!["simulate", "designs/paper.toml", "--frequency", "1e308"],
-        vec!["simulate", "designs/paper.toml", "--frequency", "1e-300"],
-        vec!["regime", "designs/paper.toml", "--frequency", "1e308"],
+        vec![
+            "simulate",
+            "designs/paper-spheres.toml",
+            "--frequency",
+            "1e308",
+        ],
+        vec![
+            "simulate",
+            "designs/paper-spheres.toml",
+            "--frequency",
+            "1e-300",
+        ],
+        vec![
+            "regime",
+            "designs/paper-spheres.toml",
+            "--frequency",
+            "1e308",
+        ],
         [vec!["regime", "--frequency", "1e308"], quick.to_vec()].concat(),
         [vec!["regime", "--frequency", "1e-300"], quick.to_vec()].concat(),
     ] {
@@ -102,7 +117,7 @@ fn extreme_values_are_refused_without_inf_or_nan() {
 fn huge_grain_counts_are_refused_at_once() {
     for n in ["1e7", "1e9", "1e12"] {
         let t0 = Instant::now();
-        let o = damper(&["simulate", "designs/paper.toml", "--grains", n]);
+        let o = damper(&["simulate", "designs/paper-spheres.toml", "--grains", n]);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(3), "--grains {n}: {err}");
         assert!(
@@ -117,12 +132,12 @@ fn huge_grain_counts_are_refused_at_once() {
             t0.elapsed()
         );
     }
-    let o = damper(&["simulate", "designs/paper.toml", "--grains", "1e12"]);
+    let o = damper(&["simulate", "designs/paper-spheres.toml", "--grains", "1e12"]);
     assert!(stderr(&o).contains("4294967295 grains the core can number"));
     // The budget is the user's: a smaller one refuses a smaller run.
     let o = damper(&[
         "simulate",
-        "designs/paper.toml",
+        "designs/paper-spheres.toml",
         "--grains",
         "3e6",
         "--max-memory",
@@ -136,7 +151,7 @@ fn huge_grain_counts_are_refused_at_once() {
     );
     let o = damper(&[
         "simulate",
-        "designs/paper.toml",
+        "designs/paper-spheres.toml",
         "--max-memory",
         "5 furlong",
     ]);
@@ -171,7 +186,12 @@ fn every_message_is_said_once_and_long_inputs_are_cut() {
     assert!(o.stderr.len() < 3000, "{} bytes on stderr", o.stderr.len());
     assert!(stderr(&o).contains("line 1"), "{}", stderr(&o));
     let long = "7".repeat(100_000); // one argument holds at most 128 KiB
-    let o = damper(&["simulate", "designs/paper.toml", "--frequency", &long]);
+    let o = damper(&[
+        "simulate",
+        "designs/paper-spheres.toml",
+        "--frequency",
+        &long,
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(o.stderr.len() < 1000, "{} bytes on stderr", o.stderr.len());
     std::fs::remove_dir_all(&dir).unwrap();

@@ -17,8 +17,11 @@ fn root() -> PathBuf {
 }
 
 fn paper() -> Design {
-    load_design(&root().join("designs/paper.toml"), &Overrides::default())
-        .expect("paper.toml loads")
+    load_design(
+        &root().join("designs/paper-spheres.toml"),
+        &Overrides::default(),
+    )
+    .expect("paper.toml loads")
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -50,7 +53,7 @@ material = "paper"
 #[test]
 fn paper_scene_resolves_to_the_papers_si_values() {
     let d = paper();
-    assert_eq!(d.name, "paper");
+    assert_eq!(d.name, "paper-spheres");
     assert_eq!(d.gravity, 9.81);
     assert_eq!(d.mechanism.frequency, 20.0);
     let a = 6.0 / (2.0 * PI * 20.0);
@@ -85,12 +88,12 @@ fn paper_scene_resolves_to_the_papers_si_values() {
     assert_eq!(d.run.initial_speed, 1.0);
     assert_eq!(d.run.velocity_field, None);
     assert_eq!(d.tune, None);
-    assert_eq!(d.report.dir, Path::new("reports").join("paper"));
+    assert_eq!(d.report.dir, Path::new("reports").join("paper-spheres"));
 }
 
 #[test]
 fn paper_preset_equals_the_paper_file_material() {
-    let text = std::fs::read_to_string(root().join("designs/paper.toml")).unwrap();
+    let text = std::fs::read_to_string(root().join("designs/paper-spheres.toml")).unwrap();
     let text = text.replace(
         r#"material = { name = "paper", y_star = 7.5e6, gamma_n = 70.0, gamma_s = 30.0, mu = 0.5 }"#,
         r#"material = "paper""#,

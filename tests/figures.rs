@@ -389,7 +389,7 @@ cycles_skip = 20
 cycles_avg = 20
 velocity_field = [6, 8]
 "#,
-            root().join("designs/paper.toml").display()
+            root().join("designs/paper-spheres.toml").display()
         ),
     )
     .unwrap();

@@ -12,7 +12,7 @@ use proptest::test_runner::RngSeed;
 
 /// The shipped designs the mutations start from.
 const CORPUS: &[&str] = &[
-    include_str!("../designs/paper.toml"),
+    include_str!("../designs/paper-spheres.toml"),
     include_str!("../designs/examples/machine-tool.toml"),
     include_str!("../designs/examples/panel.toml"),
     include_str!("../designs/examples/slow-structure.toml"),

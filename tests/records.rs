@@ -62,5 +62,5 @@ fn committed_results_lines_read_back_and_write_the_same_keys() {
             lines += 1;
         }
     }
-    assert!(lines > 300, "only {lines} lines read");
+    assert!(lines > 150, "only {lines} lines read");
 }

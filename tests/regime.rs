@@ -277,7 +277,7 @@ fn damper(args: &[&str]) -> std::process::Output {
 
 fn paper_toml() -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("designs/paper.toml")
+        .join("designs/paper-spheres.toml")
         .to_string_lossy()
         .into_owned()
 }

@@ -39,7 +39,7 @@ fn the_five_pocket_points_of_issue_12_are_declared_outside_with_the_reason() {
 
 #[test]
 fn the_paper_scene_is_inside_and_keeps_its_prediction() {
-    // designs/paper.toml: open 1 m box, 1000 grains of R = 1 cm: L/R = 100, 19 layers.
+    // designs/paper-spheres.toml: open 1 m box, 1000 grains of R = 1 cm: L/R = 100, 19 layers.
     let bed = Bed::new(1.0, None, 1000, 0.01);
     assert!((bed.length_over_radius - 100.0).abs() < 1e-9);
     assert!((bed.bed_layers - 19.16).abs() < 0.05, "{}", bed.bed_layers);

@@ -38,7 +38,7 @@ box_height = "40 cm"
 cycles_skip = 2
 cycles_avg = 2
 "#,
-        root().join("designs/paper.toml").display()
+        root().join("designs/paper-spheres.toml").display()
     );
     let path = dir.join(format!("tiny-{protocol}.toml"));
     std::fs::write(&path, text).unwrap();
@@ -359,7 +359,7 @@ fn quick_preset_b_falls_in_the_fluid_and_rises_in_the_gas_regime() {
 #[test]
 fn bad_sweep_files_are_refused_with_the_field_named() {
     let dir = scratch("bad");
-    let base = root().join("designs/paper.toml");
+    let base = root().join("designs/paper-spheres.toml");
     let cases: &[(&str, &str, &[&str])] = &[
         ("unknown-key", "protocol = \"fast\"\nfrequencies = [20]\nvelocity_amplitudes = [1]\ncolour = 1", &["colour"]),
         ("protocol", "protocol = \"medium\"\nfrequencies = [20]\nvelocity_amplitudes = [1]", &["medium", "fast", "slow"]),

@@ -14,10 +14,10 @@ pub fn paper_law() -> ContactLaw {
     }
 }
 
-/// The paper preset shipped in `designs/paper.toml`.
-pub const PAPER_TOML: &str = include_str!("../../designs/paper.toml");
+/// The paper preset shipped in `designs/paper-spheres.toml`.
+pub const PAPER_TOML: &str = include_str!("../../designs/paper-spheres.toml");
 
-/// The paper scene (our preset, `designs/paper.toml`) at `f` [Hz] and `Aω` [m/s], with a given
+/// The paper scene (our preset, `designs/paper-spheres.toml`) at `f` [Hz] and `Aω` [m/s], with a given
 /// number of grains and a short run (2 cycles discarded, 2 averaged).
 pub fn paper_design(frequency: f64, velocity_amplitude: f64, grains: usize) -> Design {
     let overrides = Overrides {
