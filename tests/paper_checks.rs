@@ -223,3 +223,102 @@ fn pooled_constants_carry_the_scatter_between_frequencies() {
     assert!(pooled(&pts, &laws, Branch::Gas).is_none());
     let _: Option<Checks> = None;
 }
+
+/// A results line with `b` at `(f, Aω)` (fast cooling, Γ from `g` = 9.81), and `seeds` per-seed
+/// `b` where given.
+fn line(sweep: &str, f: f64, v: f64, b: Option<f64>, steady: bool, seeds: &[f64]) -> PointRecord {
+    let w = std::f64::consts::TAU * f;
+    let mut j = serde_json::json!({
+        "sweep": sweep, "protocol": "fast", "frequency": f, "velocity_amplitude": v,
+        "seed": 1, "amplitude": v / w, "gamma": v * w / 9.81,
+        "status": if b.is_some() { "ok" } else { "failed" },
+        "error": if b.is_some() { None } else { Some("overlap above 1.9 R. Stiffer grains") },
+        "b": b, "b_stderr": null, "b_box_frame": null, "power_contacts": null,
+        "power_contacts_stderr": null, "power_walls": null, "energy_balance_rel_error": null,
+        "steady": b.map(|_| steady), "max_overlap_ratio": 0.2, "max_convective_speed": null,
+        "grains": 100, "dt": null, "steps": null, "cycles_skip": 1, "cycles_avg": 1,
+        "started_from": null, "wall_seconds": 0.0, "design_hash": "x", "version": "x",
+        "radius": 0.037, "box_length": 1.0
+    });
+    if !seeds.is_empty() {
+        j["seeds"] = seeds.len().into();
+        j["b_per_seed"] = serde_json::to_value(seeds).unwrap();
+    }
+    serde_json::from_value(j).unwrap()
+}
+
+#[test]
+fn a_candidate_on_the_papers_laws_has_no_misfit_and_failures_are_counted() {
+    use granular_damper::studies::paper_scenes::{candidates, PAPER_B_MIN, PAPER_C_G, PAPER_C_L};
+    // On the grid 1, 2 (fluid), 6.6 (the minimum), 15, 30 m/s (gas) at 20 Hz: b on the paper's
+    // laws, with the minimum point at the paper's 0.67 1/s: C_l, C_g, the lowest b and its Aω
+    // all as the paper's, misfit 0 (of 4). A second candidate with b twice the first's
+    // everywhere and its gas points failed: C_l 0.9 (ln 2), the lowest b 1.34 at 6.6 (ln 2, 0):
+    // misfit sqrt((2 ln²2)/3), of 3 terms; 2 failures, 0 up to the minimum.
+    let g = 9.81;
+    let law = |v: f64| {
+        if v < 6.0 {
+            PAPER_C_L * g / v
+        } else if v < 7.0 {
+            PAPER_B_MIN
+        } else {
+            PAPER_C_G * v / 1.0
+        }
+    };
+    let grid = [1.0, 2.0, 6.6, 15.0, 30.0];
+    let mut recs = Vec::new();
+    for v in grid {
+        recs.push(line("exact", 20.0, v, Some(law(v)), true, &[]));
+        let b2 = (v < 7.0).then(|| 2.0 * law(v));
+        recs.push(line("double", 20.0, v, b2, true, &[]));
+    }
+    let c = candidates(&recs, &[], "chosen", g);
+    assert_eq!(c.len(), 2);
+    assert_eq!(c[0].name, "exact");
+    let (m, n) = c[0].misfit.unwrap();
+    assert!(m < 1e-12 && n == 4, "{m} {n}");
+    assert!((c[0].c_l.unwrap().value - PAPER_C_L).abs() < 1e-12);
+    assert!(c[0].lowest.unwrap().bracketed);
+    assert_eq!(c[1].name, "double");
+    assert_eq!(c[1].failed, (2, 0));
+    assert!(c[1].c_g.is_none());
+    let (m, n) = c[1].misfit.unwrap();
+    let want = (2.0 * 2f64.ln().powi(2) / 3.0).sqrt();
+    assert!((m - want).abs() < 1e-12 && n == 3, "{m} {n}");
+    assert!(
+        !c[1].lowest.unwrap().bracketed,
+        "the last point that ran is the grid's end"
+    );
+    // The main results' points on the same grid enter as the chosen scene.
+    let main = vec![line("paper-fast", 20.0, 2.0, Some(law(2.0)), true, &[])];
+    let c = candidates(&recs, &main, "chosen", g);
+    assert!(c.iter().any(|c| c.name == "chosen" && c.ran == 1));
+}
+
+#[test]
+fn the_glassy_scatter_is_the_seed_spread_on_each_side_of_the_glass_line() {
+    use granular_damper::studies::paper_glass::{seed_spreads, sides};
+    // Fast points with four seeds: at 5 Hz, Aω = 0.2 m/s is Γ = 0.64 (below), 0.5 m/s Γ = 1.6.
+    // Below, b = 1, e, 1, e: sd of ln b = sd(0, 1, 0, 1) = sqrt(1/3); above, all 2: spread 0.
+    // Slow chains, one line per seed (the same key twice): b 3 and 3 below: spread 0.
+    let e = 1f64.exp();
+    let mut recs = vec![
+        line("glass-fast", 5.0, 0.2, Some(1.8), true, &[1.0, e, 1.0, e]),
+        line("glass-fast", 5.0, 0.5, Some(2.0), true, &[2.0; 4]),
+    ];
+    for s in 0..2 {
+        let mut r = line("glass-slow", 5.0, 0.2, Some(3.0), s == 0, &[]);
+        r.protocol = Protocol::Slow;
+        recs.push(r);
+    }
+    let sp = seed_spreads(&recs);
+    assert_eq!(sp.len(), 3);
+    let s = sides(&sp, 1.0);
+    // Order: fast below, fast above, slow below, slow above.
+    assert!((s[0].rms_spread.unwrap() - (1.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    assert!(s[1].rms_spread.unwrap().abs() < 1e-12);
+    assert_eq!((s[2].n, s[2].unsteady), (1, 1));
+    assert!(s[2].rms_spread.unwrap().abs() < 1e-12);
+    assert_eq!(s[3].n, 0);
+    assert!(s[3].rms_spread.is_none());
+}

@@ -12,11 +12,13 @@ use crate::config::units::{parse_cli_quantity, Kind};
 use crate::config::{load_design, Overrides};
 use crate::format::plus_minus;
 use crate::physics::regime::Calibration;
-use crate::report::paper_figures::{self, ReadmeContext, TwinSummary};
+use crate::report::paper_figures::{
+    self, CandidatesSummary, GlassSummary, ReadmeContext, TwinSummary,
+};
 use crate::report::provenance::Provenance;
 use crate::studies::paper::{self, Fallback};
-use crate::studies::paper_checks;
 use crate::studies::sweep::{read_results, PointRecord, Status};
+use crate::studies::{paper_checks, paper_glass, paper_scenes};
 
 /// Options of `damper figures`.
 #[derive(Debug, clap::Args)]
@@ -47,6 +49,63 @@ pub struct Args {
     /// Results files of the stiffened twin (same grid keys), compared with the main results.
     #[arg(long, num_args = 1.., value_name = "FILE")]
     pub twin: Vec<PathBuf>,
+    /// Results files of candidate scenes (one sweep each, on a reduced grid), scored against the
+    /// paper beside the main results' points on the same grid.
+    #[arg(long, num_args = 1.., value_name = "FILE")]
+    pub candidates: Vec<PathBuf>,
+    /// Results files of the glass study (fast points with several seeds, slow chains one file
+    /// per seed): the seed-to-seed spread of b below and above the glass line.
+    #[arg(long, num_args = 1.., value_name = "FILE")]
+    pub glass: Vec<PathBuf>,
+}
+
+fn display(paths: &[PathBuf]) -> Vec<String> {
+    paths.iter().map(|p| p.display().to_string()).collect()
+}
+
+/// The candidate scenes scored, the main results' points on their grid as the chosen scene.
+fn candidates_summary(
+    paths: &[PathBuf],
+    main: &[PointRecord],
+) -> Result<Option<CandidatesSummary>, Failure> {
+    if paths.is_empty() {
+        return Ok(None);
+    }
+    let records = read_all(paths)?;
+    let g = paper_points_gravity(main);
+    Ok(Some(CandidatesSummary {
+        inputs: display(paths),
+        candidates: paper_scenes::candidates(&records, main, "designs/paper.toml (chosen)", g),
+        records,
+    }))
+}
+
+/// Gravity of the main results [m/s²] (`A ω²/Γ` of their first point with a `Γ`).
+fn paper_points_gravity(main: &[PointRecord]) -> f64 {
+    main.iter()
+        .find_map(|r| {
+            let w = 2.0 * std::f64::consts::PI * r.frequency;
+            r.gamma
+                .filter(|g| *g > 0.0)
+                .map(|g| r.amplitude * w * w / g)
+        })
+        .unwrap_or(9.81)
+}
+
+/// The glass study's seed spreads.
+fn glass_summary(paths: &[PathBuf], glass_gamma: f64) -> Result<Option<GlassSummary>, Failure> {
+    if paths.is_empty() {
+        return Ok(None);
+    }
+    let records = read_all(paths)?;
+    let spreads = paper_glass::seed_spreads(&records);
+    Ok(Some(GlassSummary {
+        inputs: display(paths),
+        glass_gamma,
+        sides: paper_glass::sides(&spreads, glass_gamma),
+        spreads,
+        records,
+    }))
 }
 
 /// Reads results files, in their order; refuses a missing file or no points at all.
@@ -157,9 +216,27 @@ pub fn run(args: Args) -> Result<(), Failure> {
         .iter()
         .map(|p| p.display().to_string())
         .collect();
+    let candidates = candidates_summary(&args.candidates, &records)?;
+    let glass = glass_summary(&args.glass, prior.glass_gamma.value)?;
+    // Every sweep read, for the README's commands (main results first, then the others').
+    let mut all_inputs = inputs.clone();
+    for paths in [&args.twin, &args.candidates, &args.glass] {
+        all_inputs.extend(display(paths));
+    }
+    let others = twin.iter().flat_map(|t| &t.records);
+    let others = others
+        .chain(candidates.iter().flat_map(|c| &c.records))
+        .chain(glass.iter().flat_map(|g| &g.records));
     let mut names: Vec<String> = records.iter().map(|r| r.sweep.clone()).collect();
     names.sort();
     names.dedup();
+    let mut more: Vec<String> = others
+        .map(|r| r.sweep.clone())
+        .filter(|n| !names.contains(n))
+        .collect();
+    more.sort();
+    more.dedup();
+    names.extend(more);
     let mut cmd = format!(
         "damper figures {} --out {}",
         inputs.join(" "),
@@ -168,9 +245,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if let Some(c) = &args.calibration {
         cmd.push_str(&format!(" --calibration {}", c.display()));
     }
-    if !args.twin.is_empty() {
-        let t: Vec<String> = args.twin.iter().map(|p| p.display().to_string()).collect();
-        cmd.push_str(&format!(" --twin {}", t.join(" ")));
+    for (flag, paths) in [
+        ("--twin", &args.twin),
+        ("--candidates", &args.candidates),
+        ("--glass", &args.glass),
+    ] {
+        if !paths.is_empty() {
+            cmd.push_str(&format!(" {flag} {}", display(paths).join(" ")));
+        }
     }
     if let Some(m) = &args.machine {
         cmd.push_str(&format!(" --machine {m:?}"));
@@ -178,13 +260,18 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let ctx = ReadmeContext {
         inputs: inputs.clone(),
         figures_command: cmd,
-        sweep_commands: names.iter().map(|n| sweep_command(n, &inputs)).collect(),
+        sweep_commands: names
+            .iter()
+            .map(|n| sweep_command(n, &all_inputs))
+            .collect(),
         machine: args.machine.clone(),
         discussion: std::fs::read_to_string(out.join("discussion.md")).ok(),
         provenance: paper_provenance(),
         snapshots: snapshot_stems(&out),
         checks: Some(checks),
         twin,
+        candidates,
+        glass,
     };
     let sources = paper_figures::field_sources(&records);
     let text = paper_figures::readme(&ctx, &records, &numbers, &sources);

@@ -3,5 +3,7 @@
 pub mod convergence;
 pub mod paper;
 pub mod paper_checks;
+pub mod paper_glass;
+pub mod paper_scenes;
 pub mod softening;
 pub mod sweep;

@@ -25,6 +25,7 @@
 mod charts;
 mod checks;
 mod readme;
+mod scenes;
 
 use std::path::Path;
 
@@ -36,6 +37,7 @@ use crate::studies::sweep::PointRecord;
 pub use charts::*;
 pub use checks::TwinSummary;
 pub use readme::{document, readme, ReadmeContext};
+pub use scenes::{CandidatesSummary, GlassSummary};
 
 /// Frequency of the velocity fields of Fig. 1 [Hz].
 pub const FIELD_FREQUENCY: f64 = 20.0;

@@ -35,6 +35,20 @@ pub struct ReadmeContext {
     pub checks: Option<crate::studies::paper_checks::Checks>,
     /// The stiffened twin's results, if given (`--twin`).
     pub twin: Option<super::checks::TwinSummary>,
+    /// The candidate scenes, if given (`--candidates`).
+    pub candidates: Option<super::scenes::CandidatesSummary>,
+    /// The glass study, if given (`--glass`).
+    pub glass: Option<super::scenes::GlassSummary>,
+}
+
+impl ReadmeContext {
+    /// The lines of every study beside the main results (twin, candidates, glass).
+    fn other_records(&self) -> impl Iterator<Item = &PointRecord> + Clone {
+        let t: &[PointRecord] = self.twin.as_ref().map_or(&[], |t| &t.records);
+        let c: &[PointRecord] = self.candidates.as_ref().map_or(&[], |c| &c.records);
+        let g: &[PointRecord] = self.glass.as_ref().map_or(&[], |g| &g.records);
+        t.iter().chain(c).chain(g)
+    }
 }
 
 /// The text of `reports/paper/README.md`.
@@ -83,6 +97,12 @@ pub fn document(
     if let Some(t) = &ctx.twin {
         super::checks::twin_section(&mut d, numbers, t);
         super::checks::checks_section(&mut d, "Checks across frequencies: the twin", &t.checks);
+    }
+    if let Some(c) = &ctx.candidates {
+        super::scenes::candidates_section(&mut d, c);
+    }
+    if let Some(g) = &ctx.glass {
+        super::scenes::glass_section(&mut d, g);
     }
     figures(&mut d, records, numbers, sources, &ctx.snapshots);
     d.section("Regenerate");
@@ -395,8 +415,8 @@ fn figures(
 fn cost(d: &mut Document, ctx: &ReadmeContext, records: &[PointRecord]) {
     d.section("Run time and machine");
     let mut by_sweep: BTreeMap<String, (usize, f64, u64, String, usize)> = BTreeMap::new();
-    let twin: &[PointRecord] = ctx.twin.as_ref().map_or(&[], |t| &t.records);
-    for r in records.iter().chain(twin) {
+    let others = ctx.other_records();
+    for r in records.iter().chain(others.clone()) {
         let e = by_sweep
             .entry(format!("{} ({})", r.sweep, r.protocol.as_str()))
             .or_insert((0, 0.0, 0, r.version.clone(), r.grains));
@@ -428,10 +448,14 @@ fn cost(d: &mut Document, ctx: &ReadmeContext, records: &[PointRecord]) {
         ],
         rows,
     );
-    let total: f64 = records.iter().chain(twin).map(|r| r.wall_seconds).sum();
+    let total: f64 = records
+        .iter()
+        .chain(others.clone())
+        .map(|r| r.wall_seconds)
+        .sum();
     let steps: f64 = records
         .iter()
-        .chain(twin)
+        .chain(others)
         .map(|r| (r.steps.unwrap_or(0) * r.grains as u64) as f64)
         .sum();
     d.paragraph(format!(
