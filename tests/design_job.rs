@@ -33,6 +33,8 @@ material = "paper"
 [run]
 cycles_skip = 6
 cycles_avg = 8
+# The job is under test, not the contact law: the paper's soft grains compress by ~0.3 R here.
+max_overlap = 1.0
 {tune}
 "#
     )

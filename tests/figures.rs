@@ -350,13 +350,30 @@ fn figures_command_writes_every_figure_the_readme_and_a_calibration_that_parses(
     let recs = records(&synthetic());
     let pts = paper::paper_points(&recs, Fallback::default()).unwrap();
     let n = paper::derive(&recs, &pts, Calibration::embedded());
+    // The constants pooled over frequencies, their error from the scatter between them, as the
+    // command writes them (the headline fit where a branch has fewer than 2 frequencies).
+    let checks = granular_damper::studies::paper_checks::checks(&recs, &pts, &n.laws);
+    let pc = [
+        checks.c_l.as_ref().and_then(|p| p.constant()),
+        checks.c_g.as_ref().and_then(|p| p.constant()),
+    ];
     let again = Calibration::parse(&paper::calibration_toml(
         &n,
+        pc,
         Calibration::embedded(),
         &["x".into()],
     ))
     .unwrap();
     assert!((again.c_g.value - c.c_g.value).abs() < 1e-6);
+    assert!((again.c_l.value - c.c_l.value).abs() < 1e-6);
+    if let Some(p) = pc[0] {
+        assert!((again.c_l.rel_uncertainty - p.rel).abs() < 1e-6);
+        assert!(
+            again.c_l.source.contains("pooled over"),
+            "{}",
+            again.c_l.source
+        );
+    }
     // A missing results file is bad input.
     let (code, _, stderr) = damper(&[
         "figures",

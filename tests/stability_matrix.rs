@@ -138,9 +138,11 @@ const CASES: &[Case] = &[
         expect: Outcome::Runs,
     },
     Case {
+        // Paper grains at Γ = 100 compress by about 0.6 R: beyond the default stop
+        // (run.max_overlap = 0.3, the Hertz law's range), so refused before the start.
         name: "Γ = 100",
         edits: &[("velocity_amplitude", "acceleration = 100.0")],
-        expect: Outcome::Runs,
+        expect: Outcome::Refused,
     },
     Case {
         name: "Aω = 30 m/s, paper grains",

@@ -106,6 +106,8 @@ material = "paper"
 [run]
 cycles_skip = 4
 cycles_avg = 6
+# The job is under test, not the contact law: the paper's soft grains compress by ~0.3 R here.
+max_overlap = 1.0
 [tune]
 variable = "both"
 fill_fraction_bounds = [0.2, 0.6]

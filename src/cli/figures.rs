@@ -278,7 +278,12 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let readme = out.join("README.md");
     std::fs::write(&readme, text).with_context(|| format!("writing {}", readme.display()))?;
     if let Some(path) = &args.calibration {
-        let text = paper::calibration_toml(&numbers, prior, &inputs);
+        let c = ctx.checks.as_ref();
+        let pooled = [
+            c.and_then(|c| c.c_l.as_ref()?.constant()),
+            c.and_then(|c| c.c_g.as_ref()?.constant()),
+        ];
+        let text = paper::calibration_toml(&numbers, pooled, prior, &inputs);
         // Refuse to write what the tool could not read back.
         Calibration::parse(&text)
             .map_err(|e| anyhow!("the calibration written would not parse: {e}"))?;

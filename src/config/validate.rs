@@ -583,13 +583,18 @@ fn validate_run(
             format!("the ramp must lie within the discarded cycles: 0 ≤ ramp_cycles ≤ cycles_skip = {cycles_skip}"),
         ));
     }
-    let max_overlap = r.max_overlap.unwrap_or(1.0);
+    let max_overlap = r
+        .max_overlap
+        .unwrap_or(crate::core::limits::HERTZ_OVERLAP_LIMIT);
     let geometric = crate::core::limits::MAX_OVERLAP_GEOMETRIC;
     if !(max_overlap.is_finite() && max_overlap > 0.0 && max_overlap <= geometric) {
         return Err(invalid(
             ctx.name("run.max_overlap"),
             max_overlap,
-            format!("the stop limit on compression is a fraction of the radius in (0, {geometric}] (default 1.0)"),
+            format!(
+                "the stop limit on compression is a fraction of the radius in (0, {geometric}] (default {})",
+                crate::core::limits::HERTZ_OVERLAP_LIMIT
+            ),
         ));
     }
     let tolerance = match r.tolerance.or(fidelity.map(|f| f.tolerance())) {

@@ -9,12 +9,19 @@ pub const MIN_STEPS_PER_CONTACT: f64 = 20.0;
 /// two centres meet): no limit may be set above it.
 pub const MAX_OVERLAP_GEOMETRIC: f64 = 1.9;
 
+/// Default stop on compression, as a fraction of the smaller radius: the range where the Hertz
+/// law still describes the contact (README "The model"; the paper study's "within the model's
+/// range"). Outputs warn from 0.1; a scene that means to go further (the paper's soft grains)
+/// states its own `run.max_overlap`, up to [`MAX_OVERLAP_GEOMETRIC`].
+pub const HERTZ_OVERLAP_LIMIT: f64 = 0.3;
+
 /// Limits beyond which a run stops with an error.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
-    /// Largest compression as a fraction of the smaller radius (default 1.0: a centre reaches
-    /// its partner's surface or the wall plane). The Hertz law is meant for small overlaps;
-    /// beyond [`MAX_OVERLAP_GEOMETRIC`] even the contact geometry is meaningless.
+    /// Largest compression as a fraction of the smaller radius. The core's own default is 1.0
+    /// (a centre reaches its partner's surface or the wall plane), a guard for code that builds
+    /// scenes directly; designs default to [`HERTZ_OVERLAP_LIMIT`] (`run.max_overlap`). Beyond
+    /// [`MAX_OVERLAP_GEOMETRIC`] even the contact geometry is meaningless.
     pub max_overlap_ratio: f64,
     /// Steps between energy-ledger checks (default 1000).
     pub ledger_window: u64,

@@ -775,7 +775,29 @@ fn toml_str(s: &str) -> String {
 /// `k_cr` where measured; constants not measured (and the glass line and triple point, which the
 /// sweeps do not fit) keep the prior's value, uncertainty and source, said so in their source.
 /// A constant fitted from one point (no error) keeps the prior's relative uncertainty.
-pub fn calibration_toml(numbers: &PaperNumbers, prior: &Calibration, files: &[String]) -> String {
+/// A constant pooled over frequencies, as the calibration takes it: the geometric mean of the
+/// per-frequency constants, its relative error from their scatter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PooledConstant {
+    /// Value.
+    pub value: f64,
+    /// Relative standard error from the between-frequency scatter.
+    pub rel: f64,
+    /// Frequencies pooled.
+    pub frequencies: usize,
+    /// Points behind them.
+    pub points: usize,
+}
+
+/// The calibration file of these results: `C_l` and `C_g` pooled over frequencies where
+/// `pooled` gives them (`[C_l, C_g]`; a systematic spread between frequencies is the honest
+/// error of a constant the map applies at any frequency), else the headline fit.
+pub fn calibration_toml(
+    numbers: &PaperNumbers,
+    pooled: [Option<PooledConstant>; 2],
+    prior: &Calibration,
+    files: &[String],
+) -> String {
     let source = format!("our sweeps: {}", files.join(", "));
     let mut s = String::new();
     s.push_str("# Constants of the regime map and of the scaling laws of b, fitted by\n");
@@ -822,26 +844,33 @@ pub fn calibration_toml(numbers: &PaperNumbers, prior: &Calibration, files: &[St
         }
     };
     let l = &numbers.laws;
-    section(
-        "c_l",
-        l.c_l.map(|f| {
+    let pooled_or = |p: Option<PooledConstant>, fit: Option<Fitted>, law: &str, kind: &str| match p
+    {
+        Some(p) => Some((
+            p.value,
+            Some(p.rel),
+            format!(
+                "b = {law} pooled over {} frequencies ({} {kind} points): the geometric mean \
+                     of the per-frequency constants, its error from their scatter",
+                p.frequencies, p.points
+            ),
+        )),
+        None => fit.map(|f| {
             (
                 f.value,
                 f.rel(),
-                format!("fit of b = C_l g/(Aω) to {} fluid points", f.n),
+                format!("fit of b = {law} to {} {kind} points", f.n),
             )
         }),
+    };
+    section(
+        "c_l",
+        pooled_or(pooled[0], l.c_l, "C_l g/(Aω)", "fluid"),
         &prior.c_l,
     );
     section(
         "c_g",
-        l.c_g.map(|f| {
-            (
-                f.value,
-                f.rel(),
-                format!("fit of b = C_g Aω/L to {} gas points", f.n),
-            )
-        }),
+        pooled_or(pooled[1], l.c_g, "C_g Aω/L", "gas"),
         &prior.c_g,
     );
     section(

@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 
-use super::paper::{Branch, FitPoints, LawFits, PaperPoint};
+use super::paper::{Branch, FitPoints, LawFits, PaperPoint, PooledConstant};
 use super::sweep::{FieldRecord, PointRecord, Protocol, Status};
 
 /// A constant fitted at one frequency.
@@ -37,6 +37,18 @@ pub struct Pooled {
     pub stderr: Option<f64>,
     /// Relative spread (standard deviation of `ln`) between the frequencies.
     pub spread: Option<f64>,
+}
+
+impl Pooled {
+    /// As the calibration file takes it; `None` from one frequency (no scatter to measure).
+    pub fn constant(&self) -> Option<PooledConstant> {
+        Some(PooledConstant {
+            value: self.value,
+            rel: self.stderr? / self.value,
+            frequencies: self.per_frequency.len(),
+            points: self.per_frequency.iter().map(|c| c.n).sum(),
+        })
+    }
 }
 
 /// Groups points by frequency (bit pattern of the rounded value), each sorted by `Aω`.
