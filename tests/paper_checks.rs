@@ -319,6 +319,9 @@ fn the_glassy_scatter_is_the_seed_spread_on_each_side_of_the_glass_line() {
     assert!(s[1].rms_spread.unwrap().abs() < 1e-12);
     assert_eq!((s[2].n, s[2].unsteady), (1, 1));
     assert!(s[2].rms_spread.unwrap().abs() < 1e-12);
+    // One slow line was not steady: no steady point below on the slow side.
+    assert!(s[2].rms_spread_steady.is_none());
+    assert_eq!(s[0].rms_spread_steady, s[0].rms_spread);
     assert_eq!(s[3].n, 0);
     assert!(s[3].rms_spread.is_none());
 }

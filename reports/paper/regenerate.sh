@@ -12,6 +12,13 @@ damper=target/release/damper
 for s in paper-fast paper-slow paper-fields twin-fast twin-slow; do
   "$damper" sweep "designs/sweeps/$s.toml" --output "reports/paper/data/$s.jsonl"
 done
+# The candidate scenes (a reduced grid each) and the glass study (seeds 1-4 at 5 Hz); their
+# sweep files name their outputs in reports/paper/data/.
+candidates=(candidate-disks-240-r2 candidate-disks-400-r37-lid3m candidate-disks-70-r37 candidate-spheres-1000-r1)
+glass=(glass-fast glass-slow-seed1 glass-slow-seed2 glass-slow-seed3 glass-slow-seed4)
+for s in "${candidates[@]}" "${glass[@]}"; do
+  "$damper" sweep "designs/sweeps/$s.toml"
+done
 # The sensitivity sweeps of the sphere scene (designs/paper-spheres.toml) are not rerun here:
 #   for s in designs/sensitivity/sweep-*.toml; do "$damper" sweep "$s"; done
 # Snapshots of the bed at Fig. 1's points (20 Hz; 1900 and 1250 cm/s fail with these soft grains):
@@ -28,6 +35,9 @@ for v in 600 100 15; do
 done
 "$damper" figures reports/paper/data/paper-fast.jsonl reports/paper/data/paper-slow.jsonl \
   reports/paper/data/paper-fields.jsonl --twin reports/paper/data/twin-fast.jsonl \
-  reports/paper/data/twin-slow.jsonl --out reports/paper --calibration reports/paper/calibration.toml \
+  reports/paper/data/twin-slow.jsonl \
+  --candidates $(printf 'reports/paper/data/%s.jsonl ' "${candidates[@]}") \
+  --glass $(printf 'reports/paper/data/%s.jsonl ' "${glass[@]}") \
+  --out reports/paper --calibration reports/paper/calibration.toml \
   --machine "${MACHINE:-2-core x86_64 VM, 24 GiB}"
 "$damper" convergence designs/paper.toml --velocity-amplitude "100 cm/s" --out reports/paper/convergence

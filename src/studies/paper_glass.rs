@@ -76,6 +76,10 @@ fn std_ln(b: &[f64]) -> Option<f64> {
     })
 }
 
+fn rms(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt())
+}
+
 /// The seed-to-seed spread of one protocol on one side of the glass line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Side {
@@ -85,6 +89,8 @@ pub struct Side {
     pub below: bool,
     /// rms over the points of their spread of `ln b` (`None` without a point of 2 seeds).
     pub rms_spread: Option<f64>,
+    /// The same over the points steady in every seed only (`None` without one).
+    pub rms_spread_steady: Option<f64>,
     /// Largest spread of a point.
     pub max_spread: Option<f64>,
     /// Points with at least 2 seeds.
@@ -105,11 +111,16 @@ pub fn sides(spreads: &[SeedSpread], glass_gamma: f64) -> Vec<Side> {
                 })
                 .collect();
             let v: Vec<f64> = pts.iter().filter_map(|s| s.spread).collect();
+            let steady: Vec<f64> = pts
+                .iter()
+                .filter(|s| s.steady)
+                .filter_map(|s| s.spread)
+                .collect();
             out.push(Side {
                 protocol,
                 below,
-                rms_spread: (!v.is_empty())
-                    .then(|| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()),
+                rms_spread: rms(&v),
+                rms_spread_steady: rms(&steady),
                 max_spread: v.iter().copied().reduce(f64::max),
                 n: v.len(),
                 unsteady: pts.iter().filter(|s| !s.steady).count(),

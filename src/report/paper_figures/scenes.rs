@@ -132,7 +132,9 @@ pub fn glass_section(d: &mut Document, g: &GlassSummary) {
          point from its seed's random bed; slow cooling, one chain per seed, each point from the \
          chain's previous state. The spread is the standard deviation of ln b between the seeds \
          at a point (0.1 is 10 %); the rms over the points of each side of the glass line \
-         Γ = {} is the measured glassy scatter. Inputs: {}.",
+         Γ = {} is the measured glassy scatter, on the points steady in every seed (a point whose \
+         window drifts in one seed carries that drift into its spread; every point is shown \
+         beside it). Inputs: {}.",
         sig(g.glass_gamma, 2),
         g.inputs.join(", ")
     ));
@@ -153,7 +155,8 @@ pub fn glass_section(d: &mut Document, g: &GlassSummary) {
     d.table(
         [
             "protocol and side",
-            "rms spread of ln b",
+            "rms spread of ln b, steady points",
+            "the same, every point",
             "largest",
             "points",
             "of which not steady in a seed",
