@@ -39,15 +39,16 @@ fn the_five_pocket_points_of_issue_12_are_declared_outside_with_the_reason() {
 
 #[test]
 fn the_paper_scene_is_inside_and_keeps_its_prediction() {
-    // designs/paper-spheres.toml: open 1 m box, 1000 grains of R = 1 cm: L/R = 100, 19 layers.
-    let bed = Bed::new(1.0, None, 1000, 0.01);
-    assert!((bed.length_over_radius - 100.0).abs() < 1e-9);
-    assert!((bed.bed_layers - 19.16).abs() < 0.05, "{}", bed.bed_layers);
+    // designs/paper.toml (the scene of the shipped calibration): open 1 m box, 400 disks of
+    // R = 3.7 cm: L/R = 27, 400 π R² / (0.82 L) / 2R = 28.4 layers.
+    let bed = Bed::new(1.0, None, 400, 0.037);
+    assert!((bed.length_over_radius - 27.03).abs() < 0.01);
+    assert!((bed.bed_layers - 28.35).abs() < 0.05, "{}", bed.bed_layers);
     let p = OperatingPoint::new(
         20.0,
         1.0 / (2.0 * std::f64::consts::PI * 20.0),
         1.0,
-        0.01,
+        0.037,
         9.81,
     )
     .unwrap();
@@ -67,9 +68,9 @@ fn zero_gravity_and_a_shallow_open_bed_are_outside() {
     let bed = Bed::new(0.75, None, 1000, 0.01);
     let c = place(&p0, Some(&bed), cal);
     assert!(c.prediction.as_ref().unwrap_err().reason.contains("g = 0"));
-    // 50 grains in a 1 m open box: about one layer deep.
-    let p = OperatingPoint::new(20.0, 0.008, 1.0, 0.01, 9.81).unwrap();
-    let c = place(&p, Some(&Bed::new(1.0, None, 50, 0.01)), cal);
+    // 50 disks of 3.7 cm in a 1 m open box: 3.5 layers deep (L/R = 27 is inside).
+    let p = OperatingPoint::new(20.0, 0.008, 1.0, 0.037, 9.81).unwrap();
+    let c = place(&p, Some(&Bed::new(1.0, None, 50, 0.037)), cal);
     assert!(c
         .prediction
         .as_ref()

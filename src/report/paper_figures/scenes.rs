@@ -144,6 +144,10 @@ pub fn glass_section(d: &mut Document, g: &GlassSummary) {
         .map(|s| {
             vec![
                 side_label(s, g.glass_gamma),
+                s.rms_spread_steady
+                    .map_or("not measured (no steady point)".into(), |v| {
+                        format!("{v:.3}")
+                    }),
                 s.rms_spread
                     .map_or("not measured".into(), |v| format!("{v:.3}")),
                 s.max_spread.map_or("–".into(), |v| format!("{v:.3}")),
