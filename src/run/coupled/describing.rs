@@ -1,0 +1,146 @@
+//! The describing function `m_a(A)`, `c_d(A)` at `f_n` and the amplitude it predicts.
+
+use std::f64::consts::TAU;
+
+use crate::config::design::Design;
+use crate::core::drive::Drive;
+use crate::core::mode::Mode;
+use crate::core::scene::Model;
+use crate::core::simulation::Simulation;
+use crate::core::CoreError;
+
+use super::setup::{bare_mode, bare_peak};
+use super::sweep::mean_stderr;
+use super::DescribingPoint;
+use crate::run::plan::initial_scene;
+
+/// Fractions of the describing function's top amplitude ([`describing_top`]) of its runs.
+pub const DESCRIBING_FRACTIONS: [f64; 6] = [0.05, 0.15, 0.3, 0.5, 0.75, 1.0];
+
+/// The describing function's largest amplitude [m]: the mechanism's amplitude `A`, or the bare
+/// mode's resonance peak under the force when that is larger (a force given in `[response]` may
+/// drive the mode beyond `A`; with the default force the two are equal to `O(ζ_s²)`).
+pub fn describing_top(design: &Design, bare: &Mode) -> f64 {
+    let force = bare_mode(design).map_or(0.0, |(_, f)| f);
+    design.mechanism.amplitude.max(bare_peak(bare, force))
+}
+
+/// The describing function of the damper at `f_n`: for each amplitude the box is moved as
+/// `A sin(ω_n t)` (the drive of `damper simulate`, ramped in over the first cycles), and per
+/// measured cycle the first harmonic of the grains' force on the box, `D̂ = K_d X̂`, gives
+/// `m_a(A)` and `c_d(A)` (module docs).
+pub fn describing_function(
+    design: &Design,
+    run_plan: &crate::run::RunPlan,
+    bare: &Mode,
+) -> Result<(Vec<DescribingPoint>, u64), CoreError> {
+    let f = design.mechanism.frequency;
+    let w = TAU * f;
+    let dt = run_plan.timestep.dt;
+    let per = ((1.0 / f) / dt).round().max(1.0) as u64;
+    let r = &design.response;
+    let (settle, measure) = (r.settle_cycles as u64, r.measure_cycles);
+    let mut out = vec![];
+    let mut steps = 0;
+    for frac in DESCRIBING_FRACTIONS {
+        let a = frac * describing_top(design, bare);
+        let model = Model {
+            drive: Drive::sinusoidal(f, a)
+                .with_ramp(2.0 / f)
+                .along(bare.direction),
+            ..run_plan.model
+        };
+        let mut scene = initial_scene(run_plan).map_err(|e| CoreError::InvalidMode {
+            reason: e.to_string(),
+        })?;
+        let mut sim = Simulation::new(model, dt, &scene, run_plan.limits)?;
+        sim.run(&mut scene, per * settle, &mut ())?;
+        let (mut masses, mut dampings) = (vec![], vec![]);
+        for _ in 0..measure {
+            // D = −wall_force; X = a sin θ; D̂ = p + i q with D = p sin θ + q cos θ.
+            let (mut p, mut q) = (0.0, 0.0);
+            for _ in 0..per {
+                let rec = *sim.step(&mut scene)?;
+                let theta = w * scene.time;
+                p -= rec.sums.wall_force * theta.sin() * dt;
+                q -= rec.sums.wall_force * theta.cos() * dt;
+            }
+            let period = per as f64 * dt;
+            let (p, q) = (2.0 * p / period, 2.0 * q / period);
+            // K_d = D̂ / X̂ with X̂ = a (real).
+            masses.push(p / a / (w * w));
+            dampings.push(-(q / a) / w);
+        }
+        steps += per * (settle + measure as u64);
+        let (added_mass, added_mass_stderr) = mean_stderr(&masses);
+        let (damping, damping_stderr) = mean_stderr(&dampings);
+        out.push(DescribingPoint {
+            amplitude: a,
+            added_mass,
+            added_mass_stderr,
+            damping,
+            damping_stderr,
+            zeta: damping / (2.0 * bare.mass * bare.natural_omega()),
+        });
+    }
+    Ok((out, steps))
+}
+
+/// `(m_a, c_d)` at amplitude `x`, interpolated linearly between the describing points and held
+/// at the end values outside them.
+fn describing_at(df: &[DescribingPoint], x: f64) -> (f64, f64) {
+    let first = df[0];
+    let last = df[df.len() - 1];
+    if x <= first.amplitude {
+        return (first.added_mass, first.damping);
+    }
+    if x >= last.amplitude {
+        return (last.added_mass, last.damping);
+    }
+    let k = df
+        .iter()
+        .position(|d| d.amplitude >= x)
+        .unwrap_or(df.len() - 1);
+    let (lo, hi) = (df[k - 1], df[k]);
+    let s = (x - lo.amplitude) / (hi.amplitude - lo.amplitude);
+    (
+        lo.added_mass + s * (hi.added_mass - lo.added_mass),
+        lo.damping + s * (hi.damping - lo.damping),
+    )
+}
+
+/// The amplitude the describing function predicts at `f` [Hz]: the largest `X` with
+/// `X |k − (M + m_a(X)) ω² + i (c + c_d(X)) ω| = F` (the upper branch where several solve it).
+pub fn predict(bare: &Mode, force: f64, df: &[DescribingPoint], f: f64) -> f64 {
+    if df.is_empty() {
+        return f64::NAN;
+    }
+    let w = TAU * f;
+    let residual = |x: f64| {
+        let (ma, cd) = describing_at(df, x);
+        let re = bare.stiffness - (bare.mass + ma) * w * w;
+        let im = (bare.damping + cd) * w;
+        x * re.hypot(im) - force
+    };
+    let top = 10.0 * force / bare.stiffness.max(1e-300) / bare.damping_ratio().max(1e-3);
+    let n = 2000;
+    let grid = |k: usize| top * (1e-6f64).powf(1.0 - k as f64 / n as f64);
+    let mut root = f64::NAN;
+    for k in (0..n).rev() {
+        let (a, b) = (grid(k), grid(k + 1));
+        if residual(a) <= 0.0 && residual(b) > 0.0 {
+            let (mut lo, mut hi) = (a, b);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if residual(mid) <= 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            root = 0.5 * (lo + hi);
+            break;
+        }
+    }
+    root
+}
