@@ -209,8 +209,17 @@ pub fn write(
 /// The report as a document.
 pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document {
     let mut d = Document::new(format!("{}: the damper on its mode", design.name));
-    let p = r.at_peak();
-    let rd = &r.ringdown;
+    intro(&mut d, r, design, command);
+    result(&mut d, r);
+    frequency_response(&mut d, r);
+    describing(&mut d, r);
+    ring_down(&mut d, r);
+    run_notes(&mut d, r, design);
+    d
+}
+
+/// What the mode and the damper are, and how the report was made.
+fn intro(d: &mut Document, r: &CoupledResponse, design: &Design, command: &str) {
     d.paragraph(format!(
         "A {} mode at f_n = {} Hz with modal mass M = {} kg and modal damping ζ_s = {}, driven \
          by F = {} N; {} grains of {} kg in the box. Made by `{command}`.",
@@ -228,6 +237,11 @@ pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document
              number here comes from the coupled simulation.",
         );
     }
+}
+
+/// The result table: the peak reduction, the peaks, η and m_a at the peak, and what the errors mean.
+fn result(d: &mut Document, r: &CoupledResponse) {
+    let p = r.at_peak();
     d.section("Result");
     d.table(
         ["quantity", "value", "error", "unit"],
@@ -302,6 +316,10 @@ pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document
             unsteady.join(", ")
         ));
     }
+}
+
+/// The stepped sine: its chart and its table.
+fn frequency_response(d: &mut Document, r: &CoupledResponse) {
     d.section("Frequency response");
     d.figure(Figure {
         stem: "frf".into(),
@@ -341,6 +359,10 @@ pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document
             })
             .collect(),
     );
+}
+
+/// The describing function, its points and its prediction against the coupled sweep.
+fn describing(d: &mut Document, r: &CoupledResponse) {
     d.section("Describing function");
     d.paragraph(format!(
         "Prescribed-motion runs at f_n ({} amplitudes, the box moved as A sin ωt) give the damper's apparent mass m_a(A) and damping c_d(A) from the first harmonic of the grains' force on the box; the response they predict solves X |k − (M + m_a(X)) ω² + i (c + c_d(X)) ω| = F (dashed in the chart above; the upper branch where several X solve it). {}",
@@ -390,6 +412,11 @@ pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document
             })
             .collect(),
     );
+}
+
+/// The ring-down: its chart and the two fits of the envelope.
+fn ring_down(d: &mut Document, r: &CoupledResponse) {
+    let rd = &r.ringdown;
     d.section("Ring-down");
     d.figure(Figure {
         stem: "ringdown".into(),
@@ -434,6 +461,10 @@ pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document
         rd.better_fit,
         rd.envelope.len()
     ));
+}
+
+/// The seeds, the step and the provenance.
+fn run_notes(d: &mut Document, r: &CoupledResponse, design: &Design) {
     d.section("Run");
     d.paragraph(format!(
         "Seeds {:?} (independent initial beds, run in parallel): {}; the ring-down is the first \
@@ -458,7 +489,6 @@ pub fn document(r: &CoupledResponse, design: &Design, command: &str) -> Document
         sig(r.wall_time, 3),
         Provenance::of(&design.name, design).line()
     ));
-    d
 }
 
 fn row(name: &str, v: f64, e: f64, unit: &str) -> Vec<String> {

@@ -3,7 +3,7 @@
 
 use comfy_table::{presets::UTF8_FULL, Table};
 
-use crate::design::outcome::{DesignOutcome, Estimate, RunRecord, TuningOutcome};
+use crate::design::outcome::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
 use crate::physics::objective::Objective;
 
@@ -117,114 +117,13 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
     }
     rows.push([
         "grains, grain mass".into(),
-        format!(
-            "{}, {} kg{}",
-            op.grains,
-            sig(op.grain_mass, 3),
-            op.added_mass_ratio
-                .map(|r| format!(" ({} of M)", pct(r)))
-                .unwrap_or_default()
-        ),
+        grains(op),
         op.fill_fraction
             .map(|f| format!("fill fraction {f:.3}"))
             .unwrap_or_else(|| "open box".into()),
     ]);
     if let (Some(t), Some(p)) = (&o.tuning, &o.optimum) {
-        rows.push([
-            format!("tuned {}", t.variables.join(" + ")),
-            format!(
-                "best {}; within the noise of the best: {}",
-                fmt_xs(t, &t.best_x),
-                fmt_interval(t)
-            ),
-            format!(
-                "{} evaluations of {} seeds ({} simulated), {}; {}",
-                t.log.len(),
-                t.seeds,
-                t.simulations,
-                secs(t.wall_seconds),
-                refinements(t)
-            ),
-        ]);
-        rows.push([
-            format!("{} at the optimum", o.objective.symbol()),
-            format!("{}{}", fmt_est(&p.objective), unit(o)),
-            format!(
-                "{} fresh seeds, {}; {}{}",
-                p.runs.len(),
-                secs(p.wall_seconds),
-                fmt_origin(&p.objective),
-                if o.objective == Objective::Zeta {
-                    format!("; {}", caveat(o))
-                } else {
-                    String::new()
-                }
-            ),
-        ]);
-        if let Some(c) = &o.coupled {
-            let mm = |e: &Estimate| fmt(1e3 * e.mean, e.err.map(|x| 1e3 * x));
-            rows.push([
-                "peak at the optimum under the force".into(),
-                format!(
-                    "predicted {} mm, confirmed {} mm (without damper {} mm): {}",
-                    mm(&c.predicted.amplitude),
-                    mm(&c.confirmed.amplitude),
-                    sig(1e3 * c.confirmed.amplitude_without, 4),
-                    if c.agree { "agree" } else { "DISAGREE" }
-                ),
-                format!(
-                    "describing function ({} seeds), coupled sweeps ({} fresh seeds); {}",
-                    c.predicted.seeds.len(),
-                    c.confirmed.seeds.len(),
-                    c.difference_in_errors
-                        .map_or("not judged".into(), |z| format!("{z:+.2} combined errors"))
-                ),
-            ]);
-            rows.push([
-                "peak reduction at the optimum".into(),
-                format!(
-                    "predicted {}, confirmed {}",
-                    fmt_est(&c.predicted.reduction),
-                    fmt_est(&c.confirmed.reduction)
-                ),
-                "bare analytic peak over the peak with the damper".into(),
-            ]);
-        }
-        if let Some(c) = &o.rerun {
-            rows.push([
-                "rerun check at the optimum".into(),
-                format!(
-                    "fresh seeds {} against the tuning's {}: {} combined errors apart",
-                    fmt_est(&c.fresh),
-                    fmt_est(&c.tuning),
-                    c.difference_in_errors
-                        .map_or("–".into(), |z| format!("{z:+.2}"))
-                ),
-                format!(
-                    "the fresh seeds' spread s/√N is {} of the stated error",
-                    c.spread_over_stated.map_or("–".into(), |r| sig(r, 2))
-                ),
-            ]);
-        }
-        rows.push([
-            format!("{} at the operating point", o.objective.symbol()),
-            format!("{}{}", fmt_est(&op.objective), unit(o)),
-            "for comparison".into(),
-        ]);
-        rows.push([
-            "grains at the optimum".into(),
-            format!(
-                "{}, {} kg{}",
-                p.grains,
-                sig(p.grain_mass, 3),
-                p.added_mass_ratio
-                    .map(|r| format!(" ({} of M)", pct(r)))
-                    .unwrap_or_default()
-            ),
-            p.fill_fraction
-                .map(|f| format!("fill fraction {f:.3}, L = {} m", sig(p.box_length, 4)))
-                .unwrap_or_else(|| format!("L = {} m", sig(p.box_length, 4))),
-        ]);
+        rows.extend(tuned_rows(o, t, p));
     } else {
         rows.push([
             format!("{} (reported objective)", o.objective.symbol()),
@@ -232,46 +131,7 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
             "not tuned (no [tune])".into(),
         ]);
     }
-    if !o.robustness.is_empty() {
-        let worst = o.robustness.iter().max_by(|a, b| {
-            a.objective_change
-                .abs()
-                .total_cmp(&b.objective_change.abs())
-        });
-        let kept = o.robustness.iter().all(|c| c.same_regime);
-        let t: f64 = o
-            .robustness
-            .iter()
-            .flat_map(|c| c.runs.iter())
-            .map(|r| r.wall_seconds)
-            .sum();
-        if let Some(w) = worst {
-            rows.push([
-                "robustness (±10 % A, ±10 % f)".into(),
-                format!(
-                    "{}; largest change of {} {} at {} {:+.0} %",
-                    if kept {
-                        "stays in its regime".to_string()
-                    } else {
-                        "LEAVES its regime".to_string()
-                    },
-                    o.objective.symbol(),
-                    fmt(
-                        100.0 * w.objective_change,
-                        w.objective_change_err.map(|e| 100.0 * e)
-                    ) + " %",
-                    w.parameter,
-                    100.0 * w.rel_change
-                ),
-                format!(
-                    "{} ensembles of {} seeds, {} of runs",
-                    o.robustness.len(),
-                    o.robustness.first().map_or(0, |c| c.runs.len()),
-                    secs(t)
-                ),
-            ]);
-        }
-    }
+    rows.extend(robustness_row(o));
     rows.push([
         "warnings".into(),
         o.warnings.len().to_string(),
@@ -283,6 +143,156 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         secs(o.wall_seconds),
     ]);
     rows
+}
+
+/// The rows of a tuned design: the tuning, the objective at the optimum, its coupled peak and
+/// rerun check when there are, the operating point for comparison, the grains at the optimum.
+fn tuned_rows(o: &DesignOutcome, t: &TuningOutcome, p: &PointResult) -> Vec<[String; 3]> {
+    let op = &o.operating;
+    let mut rows = Vec::with_capacity(8);
+    rows.push([
+        format!("tuned {}", t.variables.join(" + ")),
+        format!(
+            "best {}; within the noise of the best: {}",
+            fmt_xs(t, &t.best_x),
+            fmt_interval(t)
+        ),
+        format!(
+            "{} evaluations of {} seeds ({} simulated), {}; {}",
+            t.log.len(),
+            t.seeds,
+            t.simulations,
+            secs(t.wall_seconds),
+            refinements(t)
+        ),
+    ]);
+    rows.push([
+        format!("{} at the optimum", o.objective.symbol()),
+        format!("{}{}", fmt_est(&p.objective), unit(o)),
+        format!(
+            "{} fresh seeds, {}; {}{}",
+            p.runs.len(),
+            secs(p.wall_seconds),
+            fmt_origin(&p.objective),
+            if o.objective == Objective::Zeta {
+                format!("; {}", caveat(o))
+            } else {
+                String::new()
+            }
+        ),
+    ]);
+    if let Some(c) = &o.coupled {
+        let mm = |e: &Estimate| fmt(1e3 * e.mean, e.err.map(|x| 1e3 * x));
+        rows.push([
+            "peak at the optimum under the force".into(),
+            format!(
+                "predicted {} mm, confirmed {} mm (without damper {} mm): {}",
+                mm(&c.predicted.amplitude),
+                mm(&c.confirmed.amplitude),
+                sig(1e3 * c.confirmed.amplitude_without, 4),
+                if c.agree { "agree" } else { "DISAGREE" }
+            ),
+            format!(
+                "describing function ({} seeds), coupled sweeps ({} fresh seeds); {}",
+                c.predicted.seeds.len(),
+                c.confirmed.seeds.len(),
+                c.difference_in_errors
+                    .map_or("not judged".into(), |z| format!("{z:+.2} combined errors"))
+            ),
+        ]);
+        rows.push([
+            "peak reduction at the optimum".into(),
+            format!(
+                "predicted {}, confirmed {}",
+                fmt_est(&c.predicted.reduction),
+                fmt_est(&c.confirmed.reduction)
+            ),
+            "bare analytic peak over the peak with the damper".into(),
+        ]);
+    }
+    if let Some(c) = &o.rerun {
+        rows.push([
+            "rerun check at the optimum".into(),
+            format!(
+                "fresh seeds {} against the tuning's {}: {} combined errors apart",
+                fmt_est(&c.fresh),
+                fmt_est(&c.tuning),
+                c.difference_in_errors
+                    .map_or("–".into(), |z| format!("{z:+.2}"))
+            ),
+            format!(
+                "the fresh seeds' spread s/√N is {} of the stated error",
+                c.spread_over_stated.map_or("–".into(), |r| sig(r, 2))
+            ),
+        ]);
+    }
+    rows.push([
+        format!("{} at the operating point", o.objective.symbol()),
+        format!("{}{}", fmt_est(&op.objective), unit(o)),
+        "for comparison".into(),
+    ]);
+    rows.push([
+        "grains at the optimum".into(),
+        grains(p),
+        p.fill_fraction
+            .map(|f| format!("fill fraction {f:.3}, L = {} m", sig(p.box_length, 4)))
+            .unwrap_or_else(|| format!("L = {} m", sig(p.box_length, 4))),
+    ]);
+    rows
+}
+
+/// The robustness row: the largest change of the objective over the `±10 %` cases, if any.
+fn robustness_row(o: &DesignOutcome) -> Option<[String; 3]> {
+    let worst = o.robustness.iter().max_by(|a, b| {
+        a.objective_change
+            .abs()
+            .total_cmp(&b.objective_change.abs())
+    });
+    let kept = o.robustness.iter().all(|c| c.same_regime);
+    let t: f64 = o
+        .robustness
+        .iter()
+        .flat_map(|c| c.runs.iter())
+        .map(|r| r.wall_seconds)
+        .sum();
+    worst.map(|w| {
+        [
+            "robustness (±10 % A, ±10 % f)".into(),
+            format!(
+                "{}; largest change of {} {} at {} {:+.0} %",
+                if kept {
+                    "stays in its regime".to_string()
+                } else {
+                    "LEAVES its regime".to_string()
+                },
+                o.objective.symbol(),
+                fmt(
+                    100.0 * w.objective_change,
+                    w.objective_change_err.map(|e| 100.0 * e)
+                ) + " %",
+                w.parameter,
+                100.0 * w.rel_change
+            ),
+            format!(
+                "{} ensembles of {} seeds, {} of runs",
+                o.robustness.len(),
+                o.robustness.first().map_or(0, |c| c.runs.len()),
+                secs(t)
+            ),
+        ]
+    })
+}
+
+/// The grains of a point: count, grain mass and their share of the modal mass.
+fn grains(p: &PointResult) -> String {
+    format!(
+        "{}, {} kg{}",
+        p.grains,
+        sig(p.grain_mass, 3),
+        p.added_mass_ratio
+            .map(|r| format!(" ({} of M)", pct(r)))
+            .unwrap_or_default()
+    )
 }
 
 /// The summary as a terminal table.
