@@ -7,7 +7,7 @@
 //! the energies on the way. Every column of a range has the range's length.
 
 use super::math::{Spin, Vector};
-use super::parallel::Split;
+use super::parallel::split_columns;
 use super::space::Space;
 
 /// The columns stage 1 reads and writes, for a contiguous range of grains.
@@ -69,50 +69,10 @@ impl<S: Space> Drift<'_, S> {
     }
 }
 
-impl<S: Space> Split for Drift<'_, S> {
-    fn len(&self) -> usize {
-        self.vel.len()
-    }
-
-    fn split_at(self, mid: usize) -> (Self, Self) {
-        let (force, force_b) = self.force.split_at(mid);
-        let (inv_mass, inv_mass_b) = self.inv_mass.split_at(mid);
-        let (mass, mass_b) = self.mass.split_at(mid);
-        let (inv_inertia, inv_inertia_b) = self.inv_inertia.split_at(mid);
-        let (vel, vel_b) = self.vel.split_at_mut(mid);
-        let (pos, pos_b) = self.pos.split_at_mut(mid);
-        let (vel_pred, vel_pred_b) = self.vel_pred.split_at_mut(mid);
-        let (torque, torque_b) = self.torque.split_at(mid);
-        let (omega, omega_b) = self.omega.split_at_mut(mid);
-        let (omega_pred, omega_pred_b) = self.omega_pred.split_at_mut(mid);
-        (
-            Drift {
-                force,
-                torque,
-                inv_mass,
-                mass,
-                inv_inertia,
-                vel,
-                pos,
-                vel_pred,
-                omega,
-                omega_pred,
-            },
-            Drift {
-                force: force_b,
-                torque: torque_b,
-                inv_mass: inv_mass_b,
-                mass: mass_b,
-                inv_inertia: inv_inertia_b,
-                vel: vel_b,
-                pos: pos_b,
-                vel_pred: vel_pred_b,
-                omega: omega_b,
-                omega_pred: omega_pred_b,
-            },
-        )
-    }
-}
+split_columns!(Drift {
+    ref: [force, torque, inv_mass, mass, inv_inertia],
+    mut: [vel, pos, vel_pred, omega, omega_pred]
+});
 
 /// The columns stage 2 reads and writes, for a contiguous range of grains.
 pub(crate) struct Kick<'a, S: Space> {
@@ -194,43 +154,8 @@ impl<S: Space> Kick<'_, S> {
     }
 }
 
-impl<S: Space> Split for Kick<'_, S> {
-    fn len(&self) -> usize {
-        self.vel.len()
-    }
-
-    fn split_at(self, mid: usize) -> (Self, Self) {
-        let (force, force_b) = self.force.split_at(mid);
-        let (inv_mass, inv_mass_b) = self.inv_mass.split_at(mid);
-        let (mass, mass_b) = self.mass.split_at(mid);
-        let (inv_inertia, inv_inertia_b) = self.inv_inertia.split_at(mid);
-        let (radius, radius_b) = self.radius.split_at(mid);
-        let (vel, vel_b) = self.vel.split_at_mut(mid);
-        let (torque, torque_b) = self.torque.split_at(mid);
-        let (omega, omega_b) = self.omega.split_at_mut(mid);
-        (
-            Kick {
-                force,
-                torque,
-                inv_mass,
-                mass,
-                inv_inertia,
-                radius,
-                vel,
-                omega,
-                inertia_factor: self.inertia_factor,
-            },
-            Kick {
-                force: force_b,
-                torque: torque_b,
-                inv_mass: inv_mass_b,
-                mass: mass_b,
-                inv_inertia: inv_inertia_b,
-                radius: radius_b,
-                vel: vel_b,
-                omega: omega_b,
-                inertia_factor: self.inertia_factor,
-            },
-        )
-    }
-}
+split_columns!(Kick {
+    ref: [force, torque, inv_mass, mass, inv_inertia, radius],
+    mut: [vel, omega],
+    copy: [inertia_factor]
+});

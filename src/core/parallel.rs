@@ -30,6 +30,30 @@ pub(crate) trait Split: Sized + Send {
     fn split_at(self, mid: usize) -> (Self, Self);
 }
 
+/// Implements [`Split`] for a set of column slices of one range of grains: each `ref` column is
+/// cut with `split_at`, each `mut` column with `split_at_mut`, each `copy` field goes to both
+/// halves; the length is that of the first `mut` column.
+macro_rules! split_columns {
+    ($ty:ident { ref: [$($r:ident),*], mut: [$m0:ident $(, $m:ident)*] $(, copy: [$($c:ident),*])? }) => {
+        impl<S: Space> $crate::core::parallel::Split for $ty<'_, S> {
+            fn len(&self) -> usize {
+                self.$m0.len()
+            }
+
+            fn split_at(self, mid: usize) -> (Self, Self) {
+                $(let $r = self.$r.split_at(mid);)*
+                let $m0 = self.$m0.split_at_mut(mid);
+                $(let $m = self.$m.split_at_mut(mid);)*
+                (
+                    $ty { $($r: $r.0,)* $m0: $m0.0, $($m: $m.0,)* $($($c: self.$c,)*)? },
+                    $ty { $($r: $r.1,)* $m0: $m0.1, $($m: $m.1,)* $($($c: self.$c,)*)? },
+                )
+            }
+        }
+    };
+}
+pub(crate) use split_columns;
+
 /// Runs `f(piece, offset)` on `pieces` contiguous pieces of `p` (bounds `len · k / pieces`) in
 /// parallel on the current rayon pool, and combines the results left to right in a fixed
 /// binary tree: the result depends on `pieces`, never on the scheduling.
@@ -138,57 +162,6 @@ fn pair_phase<S: Space, const SHEAR: bool>(
     w.sums = sums;
 }
 
-/// The columns the fused wall pass and stage-2 kick write, for a range of grains.
-struct Piece<'a, S: Space> {
-    force: &'a mut [S::Vector],
-    torque: &'a mut [S::Spin],
-    inv_mass: &'a [f64],
-    mass: &'a [f64],
-    inv_inertia: &'a [f64],
-    radius: &'a [f64],
-    vel: &'a mut [S::Vector],
-    omega: &'a mut [S::Spin],
-}
-
-impl<S: Space> Split for Piece<'_, S> {
-    fn len(&self) -> usize {
-        self.force.len()
-    }
-
-    fn split_at(self, mid: usize) -> (Self, Self) {
-        let (force, force_b) = self.force.split_at_mut(mid);
-        let (torque, torque_b) = self.torque.split_at_mut(mid);
-        let (inv_mass, inv_mass_b) = self.inv_mass.split_at(mid);
-        let (mass, mass_b) = self.mass.split_at(mid);
-        let (inv_inertia, inv_inertia_b) = self.inv_inertia.split_at(mid);
-        let (radius, radius_b) = self.radius.split_at(mid);
-        let (vel, vel_b) = self.vel.split_at_mut(mid);
-        let (omega, omega_b) = self.omega.split_at_mut(mid);
-        (
-            Piece {
-                force,
-                torque,
-                inv_mass,
-                mass,
-                inv_inertia,
-                radius,
-                vel,
-                omega,
-            },
-            Piece {
-                force: force_b,
-                torque: torque_b,
-                inv_mass: inv_mass_b,
-                mass: mass_b,
-                inv_inertia: inv_inertia_b,
-                radius: radius_b,
-                vel: vel_b,
-                omega: omega_b,
-            },
-        )
-    }
-}
-
 /// Grains per block of the fused wall pass and kick (their forces are still in cache when the
 /// kick reads them).
 const BLOCK: usize = 512;
@@ -212,7 +185,6 @@ pub(crate) fn force_pass_and_kick<
     g: f64,
 ) -> (ForceSums, KickSums) {
     let n = input.pos.len();
-    let inertia_factor = kick.inertia_factor;
     work.resize_with(chunks.len(), ChunkWork::default);
     // 1. The pairs, chunk by chunk in parallel.
     pair_phase::<S, SHEAR>(
@@ -233,7 +205,7 @@ pub(crate) fn force_pass_and_kick<
         }
     }
     // 2. Every grain, block by block: its walls, then the block's kick.
-    let reduce = |piece: Piece<'_, S>, offset: usize| {
+    let reduce = |mut piece: KickMut<'_, S>, offset: usize| {
         let mut sums = ForceSums::default();
         let mut wall_fx = 0.0;
         let mut kicked = KickSums::default();
@@ -257,17 +229,7 @@ pub(crate) fn force_pass_and_kick<
                     &mut wall_fx,
                 );
             }
-            let block = Kick::<S> {
-                force: &piece.force[start..end],
-                torque: &piece.torque[start..end],
-                inv_mass: &piece.inv_mass[start..end],
-                mass: &piece.mass[start..end],
-                inv_inertia: &piece.inv_inertia[start..end],
-                radius: &piece.radius[start..end],
-                vel: &mut piece.vel[start..end],
-                omega: &mut piece.omega[start..end],
-                inertia_factor,
-            };
+            let block = piece.kick(start..end);
             kicked = kicked.add(block.run::<SHEAR, GRAVITY>(dt, g));
             start = end;
         }
@@ -278,17 +240,7 @@ pub(crate) fn force_pass_and_kick<
         a.merge(&b);
         (a, fa + fb, ka.add(kb))
     };
-    let piece = Piece {
-        force: kick.force,
-        torque: kick.torque,
-        inv_mass: kick.inv_mass,
-        mass: kick.mass,
-        inv_inertia: kick.inv_inertia,
-        radius: kick.radius,
-        vel: kick.vel,
-        omega: kick.omega,
-    };
-    let (wall, wall_fx, kicked) = split_run(piece, 0, chunks.len().max(1), &reduce, &combine);
+    let (wall, wall_fx, kicked) = split_run(kick, 0, chunks.len().max(1), &reduce, &combine);
     // 3. The sums: the chunks' pair sums in order, then the walls'.
     let work: &[ChunkWork<S>] = work;
     let mut sums = ForceSums::default();
@@ -313,4 +265,27 @@ pub(crate) struct KickMut<'a, S: Space> {
     pub omega: &'a mut [S::Spin],
     /// `k` in `I = k m R²` (the grains' shape).
     pub inertia_factor: f64,
+}
+
+split_columns!(KickMut {
+    ref: [inv_mass, mass, inv_inertia, radius],
+    mut: [force, torque, vel, omega],
+    copy: [inertia_factor]
+});
+
+impl<S: Space> KickMut<'_, S> {
+    /// Stage 2 of the grains `range` (their forces and torques read, no longer written).
+    pub(crate) fn kick(&mut self, range: std::ops::Range<usize>) -> Kick<'_, S> {
+        Kick {
+            force: &self.force[range.clone()],
+            torque: &self.torque[range.clone()],
+            inv_mass: &self.inv_mass[range.clone()],
+            mass: &self.mass[range.clone()],
+            inv_inertia: &self.inv_inertia[range.clone()],
+            radius: &self.radius[range.clone()],
+            vel: &mut self.vel[range.clone()],
+            omega: &mut self.omega[range],
+            inertia_factor: self.inertia_factor,
+        }
+    }
 }

@@ -12,7 +12,7 @@ use super::container::BoxShape;
 use super::drive::Direction;
 use super::error::{CoreError, Instability};
 use super::forces::{force_pass, ForceInput, ForceSums, WallState};
-use super::integrator::{Drift, Kick, KickSums};
+use super::integrator::{Drift, KickSums};
 use super::limits::Limits;
 use super::material::ContactLaw;
 use super::math::{Spin, Vector};
@@ -451,18 +451,18 @@ impl<S: Space> Simulation<S> {
             pairs: self.neighbors.pairs(),
             walls,
         };
+        let mut kick = KickMut::<S> {
+            force: &mut self.force[..n],
+            torque: &mut self.torque[..n],
+            inv_mass: &p.inv_mass[..n],
+            mass: &p.mass[..n],
+            inv_inertia: &p.inv_inertia[..n],
+            radius: &p.radius[..n],
+            vel: &mut p.vel[..n],
+            omega: &mut p.omega[..n],
+            inertia_factor: p.shape.inertia_factor(),
+        };
         let (sums, kicked) = if PARALLEL {
-            let kick = KickMut::<S> {
-                force: &mut self.force[..n],
-                torque: &mut self.torque[..n],
-                inv_mass: &p.inv_mass[..n],
-                mass: &p.mass[..n],
-                inv_inertia: &p.inv_inertia[..n],
-                radius: &p.radius[..n],
-                vel: &mut p.vel[..n],
-                omega: &mut p.omega[..n],
-                inertia_factor: p.shape.inertia_factor(),
-            };
             let chunks = self.neighbors.pair_chunks();
             force_pass_and_kick::<S, SHEAR, LID, GRAVITY>(
                 &input,
@@ -473,19 +473,8 @@ impl<S: Space> Simulation<S> {
                 g,
             )
         } else {
-            let sums = force_pass::<S, SHEAR, LID>(&input, &mut self.force, &mut self.torque);
-            let kick = Kick::<S> {
-                force: &self.force[..n],
-                torque: &self.torque[..n],
-                inv_mass: &p.inv_mass[..n],
-                mass: &p.mass[..n],
-                inv_inertia: &p.inv_inertia[..n],
-                radius: &p.radius[..n],
-                vel: &mut p.vel[..n],
-                omega: &mut p.omega[..n],
-                inertia_factor: p.shape.inertia_factor(),
-            };
-            (sums, kick.run::<SHEAR, GRAVITY>(dt, g))
+            let sums = force_pass::<S, SHEAR, LID>(&input, kick.force, kick.torque);
+            (sums, kick.kick(0..n).run::<SHEAR, GRAVITY>(dt, g))
         };
         let KickSums {
             sum_mv2,
