@@ -171,15 +171,7 @@ impl RunRecord {
     /// The record of a finished run of `design`.
     pub fn new(label: &str, design: &Design, out: &RunOutput) -> Self {
         let m = &out.measurement;
-        let response = Response {
-            b: m.b,
-            b_stderr: m.b_stderr,
-            power: m.power_contacts,
-            power_stderr: m.power_contacts_stderr,
-            mean_vbox2: m.mean_vbox2,
-            omega: design.mechanism.omega(),
-            modal_mass: design.mechanism.modal_mass,
-        };
+        let response = crate::run::response(design, out);
         let (c_eq, c_eq_stderr) = Objective::CEq.evaluate(&response);
         let (zeta, zeta_stderr) = match design.mechanism.modal_mass {
             Some(_) => {

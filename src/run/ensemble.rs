@@ -44,12 +44,7 @@ impl SeedMean {
 
     /// Which part sets the stated error: `"seeds"` or `"run"`.
     pub fn dominated_by(&self) -> Option<&'static str> {
-        match (self.stderr_seeds, self.stderr_within) {
-            (Some(s), Some(w)) => Some(if s >= w { "seeds" } else { "run" }),
-            (Some(_), None) => Some("seeds"),
-            (None, Some(_)) => Some("run"),
-            (None, None) => None,
-        }
+        crate::stats::dominated_by(self.stderr_seeds, self.stderr_within)
     }
 }
 
