@@ -113,17 +113,7 @@ impl Origins {
         field: &str,
         q: &Quantity<K>,
     ) -> Result<f64, DesignError> {
-        let name = self.name(field);
-        let x = q.si(&name)?;
-        if x > 0.0 {
-            in_range(field, name, &q.raw, x)
-        } else {
-            Err(invalid(
-                name,
-                &q.raw,
-                format!("must be positive; {}", K::KIND.allowed()),
-            ))
-        }
+        self.quantity_if(field, q, |x| x > 0.0, "must be positive")
     }
 
     /// SI value of a quantity that must be zero or positive, and finite.
@@ -132,15 +122,27 @@ impl Origins {
         field: &str,
         q: &Quantity<K>,
     ) -> Result<f64, DesignError> {
+        self.quantity_if(field, q, |x| x >= 0.0, "must not be negative")
+    }
+
+    /// SI value of a quantity that passes `ok` and its field's range; else `rule` and the
+    /// quantity's allowed units name what is wrong.
+    fn quantity_if<K: QuantityKind>(
+        &self,
+        field: &str,
+        q: &Quantity<K>,
+        ok: impl Fn(f64) -> bool,
+        rule: &str,
+    ) -> Result<f64, DesignError> {
         let name = self.name(field);
         let x = q.si(&name)?;
-        if x >= 0.0 {
+        if ok(x) {
             in_range(field, name, &q.raw, x)
         } else {
             Err(invalid(
                 name,
                 &q.raw,
-                format!("must not be negative; {}", K::KIND.allowed()),
+                format!("{rule}; {}", K::KIND.allowed()),
             ))
         }
     }
