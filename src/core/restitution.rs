@@ -212,15 +212,10 @@ const DP_A: [[f64; 6]; 7] = [
     ],
 ];
 /// Fifth-order weights (equal to the last row of `DP_A`, the FSAL property).
-const DP_B: [f64; 7] = [
-    35.0 / 384.0,
-    0.0,
-    500.0 / 1113.0,
-    125.0 / 192.0,
-    -2187.0 / 6784.0,
-    11.0 / 84.0,
-    0.0,
-];
+const DP_B: [f64; 7] = {
+    let a = DP_A[6];
+    [a[0], a[1], a[2], a[3], a[4], a[5], 0.0]
+};
 /// Fourth-order embedded weights.
 const DP_BHAT: [f64; 7] = [
     5179.0 / 57600.0,
