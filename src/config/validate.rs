@@ -648,6 +648,27 @@ fn validate_run(
     })
 }
 
+/// The bounds of a tuned quantity, `(key, quantity, their form)`: required when the tuned
+/// `variable` moves the quantity, refused when it does not.
+fn tuned_bounds<T>(
+    tuned: bool,
+    given: Option<T>,
+    (key, quantity, form): (&str, &str, &str),
+    variable: &str,
+) -> Result<Option<T>, DesignError> {
+    match (tuned, given) {
+        (true, None) => Err(conflict(
+            "[tune]",
+            format!("tuning the {quantity} needs {key} = [lo, hi]{form}"),
+        )),
+        (false, Some(_)) => Err(conflict(
+            "[tune]",
+            format!("{key} given, but variable = \"{variable}\" does not tune the {quantity}"),
+        )),
+        (_, given) => Ok(given),
+    }
+}
+
 /// `[tune] hold`: what stays fixed while only the box length is tuned. Defaults to what
 /// `[damper.grains]` gives (a count is held as a count); a held count must fit the shortest box.
 fn validate_hold(
@@ -758,52 +779,34 @@ fn validate_tune(
             "tuning the fill fraction needs a closed box (damper.box_height a length); an open box allows box_length",
         ));
     }
-    let fill_fraction_bounds =
-        match (t.variable.tunes_fill(), t.fill_fraction_bounds) {
-            (true, None) => return Err(conflict(
-                "[tune]",
-                "tuning the fill fraction needs fill_fraction_bounds = [lo, hi], 0 < lo < hi ≤ 1",
-            )),
-            (false, Some(_)) => {
-                return Err(conflict(
-                    "[tune]",
-                    format!(
-                "fill_fraction_bounds given, but variable = \"{}\" does not tune the fill fraction",
-                t.variable.as_str()
-            ),
-                ))
+    let variable = t.variable.as_str();
+    let fill_fraction_bounds = match tuned_bounds(
+        t.variable.tunes_fill(),
+        t.fill_fraction_bounds,
+        ("fill_fraction_bounds", "fill fraction", ", 0 < lo < hi ≤ 1"),
+        variable,
+    )? {
+        None => None,
+        Some([lo, hi]) => {
+            let ok = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
+            if !(ok(lo) && ok(hi) && lo < hi) {
+                return Err(invalid(
+                    "tune.fill_fraction_bounds",
+                    format!("[{lo}, {hi}]"),
+                    "give [lo, hi] with 0 < lo < hi ≤ 1 (fill fractions)",
+                ));
             }
-            (false, None) => None,
-            (true, Some([lo, hi])) => {
-                let ok = |x: f64| x.is_finite() && x > 0.0 && x <= 1.0;
-                if !(ok(lo) && ok(hi) && lo < hi) {
-                    return Err(invalid(
-                        "tune.fill_fraction_bounds",
-                        format!("[{lo}, {hi}]"),
-                        "give [lo, hi] with 0 < lo < hi ≤ 1 (fill fractions)",
-                    ));
-                }
-                Some((lo, hi))
-            }
-        };
-    let box_length_bounds = match (t.variable.tunes_length(), &t.box_length_bounds) {
-        (true, None) => {
-            return Err(conflict(
-                "[tune]",
-                "tuning the box length needs box_length_bounds = [lo, hi] (lengths)",
-            ))
+            Some((lo, hi))
         }
-        (false, Some(_)) => {
-            return Err(conflict(
-                "[tune]",
-                format!(
-                    "box_length_bounds given, but variable = \"{}\" does not tune the box length",
-                    t.variable.as_str()
-                ),
-            ))
-        }
-        (false, None) => None,
-        (true, Some([lo_q, hi_q])) => {
+    };
+    let box_length_bounds = match tuned_bounds(
+        t.variable.tunes_length(),
+        t.box_length_bounds.as_ref(),
+        ("box_length_bounds", "box length", " (lengths)"),
+        variable,
+    )? {
+        None => None,
+        Some([lo_q, hi_q]) => {
             let lo = ctx.positive("tune.box_length_bounds", lo_q)?;
             let hi = ctx.positive("tune.box_length_bounds", hi_q)?;
             let shown = format!("[{}, {}]", lo_q.raw, hi_q.raw);
