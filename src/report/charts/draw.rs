@@ -266,6 +266,33 @@ pub(super) fn draw_runs<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Curves in `color`, optionally on a white halo (drawn first, wider): a heatmap's overlays and
+/// their legend glyphs.
+pub(super) fn draw_curve<DB: DrawingBackend>(
+    scr: &DrawingArea<DB, Shift>,
+    runs: &[Vec<(i32, i32)>],
+    color: RGBColor,
+    (dashed, halo): (bool, bool),
+    th: &Theme,
+) -> Result<(), ChartError> {
+    if halo {
+        draw_runs(
+            scr,
+            runs,
+            WHITE.stroke_width(th.px(5.0).max(3) as u32),
+            false,
+            th,
+        )?;
+    }
+    draw_runs(
+        scr,
+        runs,
+        color.stroke_width(th.px(2.2).max(1) as u32),
+        dashed,
+        th,
+    )
+}
+
 pub(super) fn marker_polygon(m: Marker, r: f64) -> Vec<(f64, f64)> {
     match m {
         Marker::Circle => (0..24)

@@ -573,20 +573,7 @@ fn draw_overlays<DB: DrawingBackend>(
             }
         }
         let runs = clip_polyline(&px, rect);
-        draw_runs(
-            scr,
-            &runs,
-            WHITE.stroke_width(th.px(5.0).max(3) as u32),
-            false,
-            th,
-        )?;
-        draw_runs(
-            scr,
-            &runs,
-            col.stroke_width(th.px(2.2).max(1) as u32),
-            o.dashed,
-            th,
-        )?;
+        draw_curve(scr, &runs, col, (o.dashed, true), th)?;
     }
     Ok(())
 }

@@ -107,22 +107,7 @@ pub(super) fn draw_glyph<DB: DrawingBackend>(
             halo,
         } => {
             let run = vec![vec![ip((x, y)), ip((x + gw, y))]];
-            if *halo {
-                draw_runs(
-                    scr,
-                    &run,
-                    WHITE.stroke_width(th.px(5.0).max(3) as u32),
-                    false,
-                    th,
-                )?;
-            }
-            draw_runs(
-                scr,
-                &run,
-                color.stroke_width(th.px(2.2).max(1) as u32),
-                *dashed,
-                th,
-            )
+            draw_curve(scr, &run, *color, (*dashed, *halo), th)
         }
         Glyph::Missing => {
             let h = 7.0 * th.s;
