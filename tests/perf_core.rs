@@ -30,16 +30,52 @@ fn paper_law() -> ContactLaw {
     }
 }
 
+/// The shaken dense bed of both benchmarks: `init` in `container` with the paper law on grains
+/// and walls, 20 Hz at Aω = 1 m/s under g, 50 steps per contact for impacts from the largest of
+/// Aω, 3 × the start speed and a fall of `fall` [m]: `(model, scene, dt, steps per cycle)`.
+fn dense<C: BoxShape>(
+    container: C,
+    init: &InitialState,
+    fall: f64,
+) -> (Model<C::Space>, Scene<C::Space>, f64, u64)
+where
+    C::Space: Space<Container = C>,
+{
+    let (law, g, f) = (paper_law(), 9.81, 20.0);
+    let drive = Drive::sinusoidal(f, 1.0 / (std::f64::consts::TAU * f));
+    let impact = drive
+        .velocity_amplitude()
+        .max(3.0 * init.speed)
+        .max((2.0 * g * fall).sqrt());
+    let contact = shortest_contact(
+        &law,
+        &law,
+        init.radius * (1.0 - init.radius_spread),
+        init.density,
+        Default::default(),
+        2.0 * impact,
+    );
+    let ts = plan(contact, 2.0 * impact, 50.0, None, drive.period()).unwrap();
+    let scene = Scene::new(random_bed(&container, init).unwrap());
+    let model = Model {
+        grain_law: law,
+        wall_law: law,
+        container,
+        drive,
+        gravity: g,
+    };
+    (model, scene, ts.dt, ts.steps_per_cycle.unwrap())
+}
+
 /// dense-100 of `damper bench`: `grains` grains of radius 1 cm (±10 %), 1 g/cm³, in an open box
 /// of `grains / 1000` m, 20 Hz at Aω = 1 m/s, 50 steps per contact; the dt rule of the run layer.
 fn dense_2d(grains: usize) -> (Model, Scene, f64, u64) {
-    let law = paper_law();
     let length = grains as f64 / 1000.0;
     let container = Container {
         length,
         height: None,
     };
-    let (radius, spread, density, g, speed) = (0.01, 0.1, 1000.0, 9.81, 1.0);
+    let (radius, spread, density, speed) = (0.01, 0.1, 1000.0, 1.0);
     let bed = bed_height(grains, radius, spread, length);
     let init = InitialState {
         grains,
@@ -51,30 +87,7 @@ fn dense_2d(grains: usize) -> (Model, Scene, f64, u64) {
         speed,
         seed: 1,
     };
-    let f = 20.0;
-    let drive = Drive::sinusoidal(f, 1.0 / (std::f64::consts::TAU * f));
-    let impact = drive
-        .velocity_amplitude()
-        .max(3.0 * speed)
-        .max((2.0 * g * 2.0 * bed).sqrt());
-    let contact = shortest_contact(
-        &law,
-        &law,
-        radius * (1.0 - spread),
-        density,
-        Default::default(),
-        2.0 * impact,
-    );
-    let ts = plan(contact, 2.0 * impact, 50.0, None, drive.period()).unwrap();
-    let model = Model {
-        grain_law: law,
-        wall_law: law,
-        container,
-        drive,
-        gravity: g,
-    };
-    let scene = Scene::new(random_bed(&container, &init).unwrap());
-    (model, scene, ts.dt, ts.steps_per_cycle.unwrap())
+    dense(container, &init, 2.0 * bed)
 }
 
 /// Instruction counts of the 2D dense step: 1000 grains, 20 000 steps from the random start
@@ -97,9 +110,7 @@ fn dense_2d_callgrind() {
 /// `2 W × W` with the bed about 20 cm deep, on the close-packed start lattice (as low as it
 /// goes) at 0.1 m/s, 20 Hz at Aω = 1 m/s, 50 steps per contact (the run layer's dt rule).
 fn dense_3d(grains: usize) -> (Model<Volume>, Scene<Volume>, f64) {
-    let law = paper_law();
-    let (radius, spread, density, g, speed): (f64, f64, f64, f64, f64) =
-        (0.01, 0.1, 1000.0, 9.81, 0.1);
+    let (radius, spread, density, speed): (f64, f64, f64, f64) = (0.01, 0.1, 1000.0, 0.1);
     let area =
         grains as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3) * 1.01 / (0.64 * 0.2);
     let width = (area / 2.0).sqrt();
@@ -120,30 +131,8 @@ fn dense_3d(grains: usize) -> (Model<Volume>, Scene<Volume>, f64) {
         speed,
         seed: 1,
     };
-    let f = 20.0;
-    let drive = Drive::sinusoidal(f, 1.0 / (std::f64::consts::TAU * f));
-    let impact = drive
-        .velocity_amplitude()
-        .max(3.0 * speed)
-        .max((2.0 * g * bed).sqrt());
-    let contact = shortest_contact(
-        &law,
-        &law,
-        radius * (1.0 - spread),
-        density,
-        Default::default(),
-        2.0 * impact,
-    );
-    let ts = plan(contact, 2.0 * impact, 50.0, None, drive.period()).unwrap();
-    let model = Model {
-        grain_law: law,
-        wall_law: law,
-        container,
-        drive,
-        gravity: g,
-    };
-    let scene = Scene::new(random_bed(&container, &init).unwrap());
-    (model, scene, ts.dt)
+    let (model, scene, dt, _) = dense(container, &init, bed);
+    (model, scene, dt)
 }
 
 /// Warms `scene` up for `warmup` steps (on 2 threads), then times `steps` steps from the same
