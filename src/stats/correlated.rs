@@ -14,6 +14,8 @@
 //! * [`blocking`] — the Flyvbjerg–Petersen renormalisation-group blocking
 //!   (H. Flyvbjerg & H. G. Petersen, J. Chem. Phys. 91, 461 (1989)).
 //!
+//! [`blocking`]: super::blocking()
+//!
 //! Blocking needs block lengths several times `τ_int` *and* many blocks at that length before
 //! its plateau is visible; with 30 points there are only four levels (30, 15, 7, 3 blocks) and
 //! the plateau is buried in noise (relative error of the error ≈ `1/sqrt(2 (n_b − 1))`). The

@@ -31,6 +31,8 @@ pub struct DriftTest {
 /// at `n = 30`, 8 % at `n = 60`, 6 % at `n = 200` (≈ 4 % for uncorrelated noise) — the
 /// correlated errors of 15-point halves are themselves noisy, so use a threshold of 2.5–3
 /// for short runs. Needs `n ≥ 8` and `mean ≠ 0`.
+///
+/// [`std_error_correlated`]: super::std_error_correlated
 pub fn drift_test(x: &[f64]) -> Result<DriftTest> {
     check(x, 8)?;
     let h = x.len() / 2;

@@ -14,9 +14,9 @@
 //!   For an AR(1) series `x_k = φ x_{k−1} + ε_k`, `τ_int = (1 + φ) / (2 (1 − φ))`.
 //! * Standard errors are one standard deviation (≈ 68 % coverage for Gaussian estimates).
 //!
-//! One file an estimator family: [`correlated`] (autocorrelation time, the default error of a
-//! mean), [`blocking`], [`ratio`], [`drift`] (drift test, start-up transient), [`fit`] (least
-//! squares), [`seeds`] (spread across seeds, ensembles) and [`student`] (Student's t).
+//! One file an estimator family: `correlated` (autocorrelation time, the default error of a
+//! mean), `blocking`, `ratio`, `drift` (drift test, start-up transient), `fit` (least
+//! squares), `seeds` (spread across seeds, ensembles) and `student` (Student's t).
 
 mod blocking;
 mod correlated;
@@ -97,7 +97,7 @@ pub(super) fn finite(v: f64, what: &'static str) -> Result<f64> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// 1. Basic moments
+// Basic moments
 // ---------------------------------------------------------------------------------------------
 
 /// Arithmetic mean `x̄ = Σ x_i / n`. Needs `n ≥ 1` finite values.
@@ -122,7 +122,7 @@ pub fn std_error_iid(x: &[f64]) -> Result<f64> {
     Ok((variance(x)? / x.len() as f64).sqrt())
 }
 // ---------------------------------------------------------------------------------------------
-// 7. Relative error
+// Relative error
 // ---------------------------------------------------------------------------------------------
 
 /// Relative deviation `(a − reference) / |reference|`. Errors if `reference` is zero or

@@ -12,10 +12,10 @@
 //! factor of mode and damper `η = (c + c_d) ω / k` (`2 ζ` for viscous damping).
 //! Each is computed per measured cycle; the error is the standard error over the cycles.
 //!
-//! One file a stage: [`setup`] (the bare mode, the frequencies, the coupled model), [`sweep`]
-//! (the stepped sine and its steady states), [`response`] (one seed or an ensemble, assembled),
-//! [`ringdown`] (the free decay and its fits), [`describing`] (the describing function and its
-//! prediction) and [`peak`] (the peaks `damper design`'s coupled objective asks for).
+//! One file a stage: `setup` (the bare mode, the frequencies, the coupled model), `sweep`
+//! (the stepped sine and its steady states), `response` (one seed or an ensemble, assembled),
+//! `ringdown` (the free decay and its fits), `describing` (the describing function and its
+//! prediction) and `peak` (the peaks `damper design`'s coupled objective asks for).
 
 mod describing;
 mod peak;
