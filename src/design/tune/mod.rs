@@ -32,9 +32,12 @@
 //! `f64::NEG_INFINITY` with error 0: it is logged, never the best, counts as worse than anything
 //! beyond the noise, and the tuning goes on.
 //!
-//! One file a job: this one the problem and [`maximize`]; [`tracker`] the evaluations (log,
-//! cache, budget); [`scan`] the bounded 1-D search; [`nelder_mead`] the argmin wiring of the
-//! 2-D search; [`outcome`] the result, its interval within the noise and its errors.
+//! [`NelderMead`]: argmin::solver::neldermead::NelderMead
+//!
+//! One file a job: this one the problem and [`maximize`]; `tracker` the evaluations (log,
+//! cache, budget) and the result they make; `scan` the bounded 1-D search; `nelder_mead` the
+//! argmin wiring of the 2-D search; `outcome` the result's types, its interval within the noise
+//! and the errors.
 
 mod nelder_mead;
 mod outcome;

@@ -3,7 +3,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::tracker::{Halt, Outcome, Tracker};
 use super::{Evaluation, Variable, NOISE_SIGMAS};
 use crate::format::sig;
 
@@ -58,7 +57,7 @@ pub struct AtBound {
     pub side: BoundSide,
 }
 
-/// Outcome of [`maximize`].
+/// Outcome of [`maximize`](super::maximize).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TuneResult {
     /// The evaluation with the highest value.
@@ -104,134 +103,6 @@ pub enum TuneError<E> {
     /// argmin reported an error of its own.
     #[error("optimizer failed: {0}")]
     Solver(String),
-}
-
-impl<'p, F, E> Tracker<'p, F, E>
-where
-    F: FnMut(&[f64]) -> Result<(f64, f64), E>,
-{
-    pub(super) fn finish(self, outcome: Outcome) -> Result<TuneResult, TuneError<E>> {
-        let (stopped, mut notes) = match (outcome, self.halt.into_inner()) {
-            (_, Some(Halt::Objective(e))) => return Err(TuneError::Objective(e)),
-            (_, Some(Halt::NonFinite { x, value, stderr })) => {
-                return Err(TuneError::NonFinite { x, value, stderr })
-            }
-            (_, Some(Halt::Budget(reason))) => (reason, Vec::new()),
-            (Outcome::SolverFailed(msg), None) => return Err(TuneError::Solver(msg)),
-            (Outcome::Done(reason, notes), None) => (reason, notes),
-            (Outcome::Halted, None) => {
-                return Err(TuneError::Solver(
-                    "optimizer stopped without a reason (internal error)".into(),
-                ))
-            }
-        };
-        let evaluations = self.evaluations.into_inner();
-        let problem = self.problem;
-        // The best of the evaluations that did not fail.
-        let best = evaluations
-            .iter()
-            .filter(|e| !e.failed)
-            .fold(None::<&Evaluation>, |acc, e| match acc {
-                Some(b) if b.value >= e.value => Some(b),
-                _ => Some(e),
-            })
-            .cloned()
-            .ok_or_else(|| {
-                TuneError::Solver(format!(
-                    "no evaluation succeeded ({} made, all failed)",
-                    evaluations.len()
-                ))
-            })?;
-        let failed = evaluations.iter().filter(|e| e.failed).count();
-        if failed > 0 {
-            notes.push(format!(
-                "{failed} of {} evaluations failed (logged and penalised; the tuning went on)",
-                evaluations.len()
-            ));
-        }
-
-        match stopped {
-            StopReason::BudgetEvaluations => notes.push(format!(
-                "stopped by the evaluation budget ({} evaluations) before converging; \
-                 the best point so far is reported",
-                problem.budget.max_evaluations
-            )),
-            StopReason::BudgetTime => notes.push(format!(
-                "stopped by the wall-time budget ({} s) after {} evaluations before converging; \
-                 the best point so far is reported",
-                problem.budget.max_wall_seconds.unwrap_or(0.0),
-                evaluations.len()
-            )),
-            StopReason::Converged => {}
-        }
-
-        let mut at_bound = Vec::new();
-        for (var, &x) in problem.variables.iter().zip(&best.x) {
-            let tol = problem.x_tolerance * var.range();
-            let side = if x - var.lower <= tol {
-                Some(BoundSide::Lower)
-            } else if var.upper - x <= tol {
-                Some(BoundSide::Upper)
-            } else {
-                None
-            };
-            if let Some(side) = side {
-                let which = match side {
-                    BoundSide::Lower => "lower",
-                    BoundSide::Upper => "upper",
-                };
-                notes.push(format!(
-                    "optimum at the {which} bound of {}: widen the bounds",
-                    var.name
-                ));
-                at_bound.push(AtBound {
-                    variable: var.name.clone(),
-                    side,
-                });
-            }
-        }
-
-        if let Some(runner_up) = evaluations
-            .iter()
-            .filter(|e| e.index != best.index && !e.failed)
-            .fold(None::<&Evaluation>, |acc, e| match acc {
-                Some(b) if b.value >= e.value => Some(b),
-                _ => Some(e),
-            })
-        {
-            let gap = best.value - runner_up.value;
-            let err = NOISE_SIGMAS * (best.stderr.powi(2) + runner_up.stderr.powi(2)).sqrt();
-            if err > 0.0 && gap <= err {
-                notes.push(format!(
-                    "the top two evaluations (x = {}: {} ± {}; x = {}: {} ± {}) agree within \
-                     the noise ({NOISE_SIGMAS} combined errors): the optimum is flat to within the noise",
-                    xs(&best.x),
-                    sig(best.value, 4),
-                    sig(best.stderr, 2),
-                    xs(&runner_up.x),
-                    sig(runner_up.value, 4),
-                    sig(runner_up.stderr, 2)
-                ));
-            }
-        }
-
-        let interval = problem
-            .variables
-            .iter()
-            .enumerate()
-            .map(|(d, var)| noise_interval(&evaluations, &best, d, var))
-            .collect();
-        Ok(TuneResult {
-            noise: best.stderr,
-            best,
-            evaluations,
-            stopped,
-            at_bound,
-            cache_hits: self.cache_hits.get(),
-            notes,
-            interval,
-        })
-    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -288,5 +159,3 @@ pub(super) fn noise_interval(
         crossing(hi_in, above, var.upper),
     )
 }
-
-// ---------------------------------------------------------------------------------------------
