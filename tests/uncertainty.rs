@@ -211,6 +211,89 @@ fn steadiness_criteria_and_their_limits() {
     }
 }
 
+/// `n` cycles whose `Σ m v²` is `2 (1 + trend·i/n + cv·AR(1))`, the AR(1) noise of unit
+/// variance and correlation `rho` from one cycle to the next (a bed's bursts last a few cycles).
+fn noisy(n: usize, cv: f64, rho: f64, trend: f64, rng: &mut Normal) -> Vec<CycleRecord> {
+    let mut e = rng.next();
+    (0..n)
+        .map(|i| {
+            e = rho * e + (1.0 - rho * rho).sqrt() * rng.next();
+            let mv2 = 2.0 * (1.0 + trend * i as f64 / n as f64 + cv * e);
+            cycle(1.0, 1.0, mv2)
+        })
+        .collect()
+}
+
+/// The drift test judges a drift against its noise (README "Protocol"): windows of a steady
+/// but noisy bed (30 cycles, 20 % cycle-to-cycle scatter correlated over ≈ 3 cycles, as the
+/// 40-grain examples measure) are flagged by chance about as often as two errors say (5 % for
+/// Gaussian errors; 39 of 400 here, the halves' errors coming from 15 correlated values each;
+/// limit 12 %), where the tolerance alone flags 320 of them; a real trend is
+/// still caught when the noise is below it, and a quiet drift just above 3 % too.
+#[test]
+fn a_drift_counts_only_beyond_its_noise() {
+    let h = vec![0.05; 30];
+    let mut rng = Normal(7);
+    let (mut flagged, mut beyond_tolerance) = (0, 0);
+    let trials = 400;
+    for _ in 0..trials {
+        let c = noisy(30, 0.2, 0.5, 0.0, &mut rng);
+        let v = verdict(&c, &h, TransientTest::Passed);
+        let m = Measurement::from_cycles(&c).unwrap();
+        assert!(m.sum_mv2_drift_stderr.unwrap() > 0.0);
+        beyond_tolerance += usize::from(m.sum_mv2_drift.abs() > 0.03);
+        flagged += usize::from(v.reasons.iter().any(|r| r.contains("Σ m v²")));
+    }
+    eprintln!("steady noisy windows: {beyond_tolerance} of {trials} beyond 3 %, {flagged} flagged");
+    assert!(
+        beyond_tolerance > trials / 2,
+        "the tolerance alone flags {beyond_tolerance} of {trials}"
+    );
+    assert!(
+        flagged < trials * 12 / 100,
+        "{flagged} of {trials} steady windows flagged"
+    );
+    // A 20 % rise over the window with 2 % noise: a drift of ≈ 10 %, flagged (the rise inside
+    // each half reads as correlated scatter and raises its error to ≈ 3 %, still well below it).
+    let v = verdict(
+        &noisy(30, 0.02, 0.5, 0.2, &mut rng),
+        &h,
+        TransientTest::Passed,
+    );
+    assert!(
+        v.reasons.iter().any(|r| r.contains("Σ m v²")),
+        "{:?}",
+        v.reasons
+    );
+    assert!(
+        v.sum_mv2_drift > 0.08 && v.sum_mv2_drift_stderr.unwrap() < 0.045,
+        "{v:?}"
+    );
+    // A 4 % step between quiet halves (0.1 % noise): beyond the tolerance and the noise.
+    let c: Vec<CycleRecord> = (0..30)
+        .map(|i| {
+            let e = 0.001 * rng.next();
+            cycle(1.0, 1.0, 2.0 * (1.0 + e + if i < 15 { 0.0 } else { 0.04 }))
+        })
+        .collect();
+    assert!(!verdict(&c, &h, TransientTest::Passed).steady);
+    // The centre of mass the same way: a 10 % drift in 1 % noise is flagged, the same scatter
+    // without a drift is not.
+    let com = |trend: f64, rng: &mut Normal| -> Vec<f64> {
+        (0..30)
+            .map(|i| 0.05 * (1.0 + trend * (i >= 15) as u8 as f64 + 0.01 * rng.next()))
+            .collect()
+    };
+    let flat = vec![cycle(1.0, 1.0, 2.0); 30];
+    let v = verdict(&flat, &com(0.1, &mut rng), TransientTest::Passed);
+    assert!(
+        v.reasons.iter().any(|r| r.contains("centre of mass")),
+        "{:?}",
+        v.reasons
+    );
+    assert!(verdict(&flat, &com(0.0, &mut rng), TransientTest::Passed).steady);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The ramped start
 

@@ -48,6 +48,9 @@ pub struct Measurement {
     pub sum_mv2: f64,
     /// Relative change of `Σ m v²` from the first to the second half of the window.
     pub sum_mv2_drift: f64,
+    /// Its standard error from the cycle-to-cycle scatter within each half (`None` with a
+    /// half of one cycle): what the drift of a steady but noisy bed is, by chance.
+    pub sum_mv2_drift_stderr: Option<f64>,
     /// Mean `v_box²` over the window [m²/s²] (for `c_eq = P/⟨v_box²⟩`).
     pub mean_vbox2: f64,
     /// Largest compression seen, as a fraction of the smaller radius.
@@ -65,6 +68,25 @@ pub const STEADY_POWER_TOLERANCE: f64 = 0.02;
 /// Relative drift of `Σ m v²` between the window's halves above which a state is unsteady
 /// (README "Protocol": 3 %).
 pub const STEADY_DRIFT_TOLERANCE: f64 = 0.03;
+/// A drift between the window's halves counts only beyond this many of its standard errors
+/// (README "Protocol"): a smaller one is what the cycle-to-cycle noise of a steady bed gives by
+/// chance (two standard errors: 5 % of steady windows with Gaussian noise).
+pub const DRIFT_SIGNIFICANCE: f64 = 2.0;
+
+/// Whether a drift between the window's halves says the state changes: larger than the
+/// tolerance and than [`DRIFT_SIGNIFICANCE`] of its standard errors (without an error, the
+/// tolerance alone decides).
+pub fn drift_exceeds(drift: f64, stderr: Option<f64>, tolerance: f64) -> bool {
+    drift.abs() > tolerance && stderr.is_none_or(|e| drift.abs() > DRIFT_SIGNIFICANCE * e)
+}
+
+/// The standard error of `(mean(second) − mean(first)) / scale` from the scatter inside each
+/// half ([`error_of_mean`]: correlated from 4 values on), so that a trend across the halves
+/// does not count as noise. `None` if a half has fewer than 2 values.
+pub fn halves_drift_stderr(first: &[f64], second: &[f64], scale: f64) -> Option<f64> {
+    let (a, b) = (error_of_mean(first)?, error_of_mean(second)?);
+    (scale != 0.0).then(|| a.hypot(b) / scale.abs())
+}
 
 impl Measurement {
     /// Averages `cycles` (the measured ones only; discarded cycles must be left out).
@@ -105,6 +127,7 @@ impl Measurement {
         } else {
             0.0
         };
+        let sum_mv2_drift_stderr = halves_drift_stderr(first, second, sum_mv2);
         let mut reasons = Vec::new();
         let injected_vs_dissipated = (power_walls - power_contacts).abs() / power_contacts;
         if injected_vs_dissipated > STEADY_POWER_TOLERANCE {
@@ -114,10 +137,11 @@ impl Measurement {
                 100.0 * STEADY_POWER_TOLERANCE
             ));
         }
-        if sum_mv2_drift.abs() > STEADY_DRIFT_TOLERANCE {
+        if drift_exceeds(sum_mv2_drift, sum_mv2_drift_stderr, STEADY_DRIFT_TOLERANCE) {
             reasons.push(format!(
-                "Σ m v² drifts by {:+.1} % between the halves of the window (limit {:.0} %)",
+                "Σ m v² drifts by {:+.1} %{} between the halves of the window (limit {:.0} %, and {DRIFT_SIGNIFICANCE} errors)",
                 100.0 * sum_mv2_drift,
+                noise_words(sum_mv2_drift_stderr),
                 100.0 * STEADY_DRIFT_TOLERANCE
             ));
         }
@@ -141,6 +165,7 @@ impl Measurement {
             energy_balance_rel_error,
             sum_mv2,
             sum_mv2_drift,
+            sum_mv2_drift_stderr,
             mean_vbox2: sum(&|c| c.int_vbox2) / total_time,
             max_overlap_ratio: cycles
                 .iter()
@@ -150,6 +175,11 @@ impl Measurement {
             unsteady_reasons: reasons,
         })
     }
+}
+
+/// ` ± 1.2 %` (a drift's standard error in words), or nothing without one.
+pub fn noise_words(stderr: Option<f64>) -> String {
+    stderr.map_or(String::new(), |e| format!(" ± {:.1} %", 100.0 * e))
 }
 
 /// Standard error of the mean of per-cycle values: corrected for autocorrelation from 4 values

@@ -267,6 +267,8 @@ impl Ensemble {
             power_mismatch: worst(&|f| f.power_mismatch),
             sum_mv2_drift: worst(&|f| f.sum_mv2_drift),
             com_drift: worst(&|f| f.com_drift),
+            sum_mv2_drift_stderr: worst(&|f| f.sum_mv2_drift_stderr),
+            com_drift_stderr: worst(&|f| f.com_drift_stderr),
             max_overlap_ratio: worst(&|f| f.max_overlap_ratio),
             dissipation_share_beyond_0_1r: worst(&|f| f.dissipation_share_beyond_0_1r),
             dissipation_share_beyond_0_3r: worst(&|f| f.dissipation_share_beyond_0_3r),

@@ -50,6 +50,13 @@ pub struct Figures {
     /// Relative change of the centre of mass's height between the halves (steady: ≤ 5 %).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub com_drift: Option<f64>,
+    /// The standard error of `sum_mv2_drift` from the scatter within the halves (a drift
+    /// counts only beyond 2 of them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sum_mv2_drift_stderr: Option<f64>,
+    /// The same for `com_drift`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub com_drift_stderr: Option<f64>,
     /// Largest compression over the smaller radius.
     pub max_overlap_ratio: Option<f64>,
     /// Share of the dissipation in contacts compressed beyond 0.1 of the smaller radius.
@@ -86,6 +93,8 @@ impl Figures {
             power_mismatch: fin(out.steadiness.power_mismatch),
             sum_mv2_drift: fin(out.steadiness.sum_mv2_drift),
             com_drift: fin(out.steadiness.com_drift),
+            sum_mv2_drift_stderr: out.steadiness.sum_mv2_drift_stderr.and_then(fin),
+            com_drift_stderr: out.steadiness.com_drift_stderr.and_then(fin),
             max_overlap_ratio: fin(m.max_overlap_ratio),
             dissipation_share_beyond_0_1r: fin(m.deep_dissipation_share[0]),
             dissipation_share_beyond_0_3r: fin(m.deep_dissipation_share[1]),

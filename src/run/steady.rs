@@ -6,7 +6,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::core::math::Vector;
-use crate::core::measure::Measurement;
+use crate::core::measure::{
+    drift_exceeds, halves_drift_stderr, noise_words, Measurement, DRIFT_SIGNIFICANCE,
+};
 use crate::core::observe::{CycleRecord, Observer};
 use crate::core::record::StepRecord;
 use crate::core::scene::Scene;
@@ -167,6 +169,11 @@ pub struct Steadiness {
     pub sum_mv2_drift: f64,
     /// Relative change of the centre of mass's height between the window's halves.
     pub com_drift: f64,
+    /// The standard errors of `sum_mv2_drift` and `com_drift` from the scatter within each
+    /// half (a drift counts only beyond [`DRIFT_SIGNIFICANCE`] of them).
+    pub sum_mv2_drift_stderr: Option<f64>,
+    /// See `sum_mv2_drift_stderr`.
+    pub com_drift_stderr: Option<f64>,
     /// Whether the window is steady by every test.
     pub steady: bool,
     /// Why not, in words.
@@ -183,12 +190,13 @@ pub fn judge(
     cut: TransientCut,
 ) -> Steadiness {
     let h = &heights[skip.min(heights.len())..];
-    let com_drift = halves_drift(h);
+    let (com_drift, com_drift_stderr) = halves_drift(h);
     let mut reasons = m.unsteady_reasons.clone();
-    if com_drift.abs() > STEADY_COM_TOLERANCE {
+    if drift_exceeds(com_drift, com_drift_stderr, STEADY_COM_TOLERANCE) {
         reasons.push(format!(
-            "the centre of mass moves by {:+.1} % of its height between the halves of the window (limit {:.0} %)",
+            "the centre of mass moves by {:+.1} %{} of its height between the halves of the window (limit {:.0} %, and {DRIFT_SIGNIFICANCE} errors)",
             100.0 * com_drift,
+            noise_words(com_drift_stderr),
             100.0 * STEADY_COM_TOLERANCE
         ));
     }
@@ -214,21 +222,28 @@ pub fn judge(
         power_mismatch: (m.power_walls - m.power_contacts).abs() / m.power_contacts,
         sum_mv2_drift: m.sum_mv2_drift,
         com_drift,
+        sum_mv2_drift_stderr: m.sum_mv2_drift_stderr,
+        com_drift_stderr,
         steady: reasons.is_empty(),
         reasons,
     }
 }
 
-/// `(mean of the second half − mean of the first) / mean` (0 for fewer than 2 values).
-fn halves_drift(x: &[f64]) -> f64 {
+/// `(mean of the second half − mean of the first) / mean` (0 for fewer than 2 values), and its
+/// standard error from the scatter within the halves.
+fn halves_drift(x: &[f64]) -> (f64, Option<f64>) {
     let n = x.len();
     if n < 2 {
-        return 0.0;
+        return (0.0, None);
     }
     let mean = |s: &[f64]| s.iter().sum::<f64>() / s.len() as f64;
     let all = mean(x);
     if all == 0.0 {
-        return 0.0;
+        return (0.0, None);
     }
-    (mean(&x[n / 2..]) - mean(&x[..n / 2])) / all.abs()
+    let (first, second) = (&x[..n / 2], &x[n / 2..]);
+    (
+        (mean(second) - mean(first)) / all.abs(),
+        halves_drift_stderr(first, second, all),
+    )
 }
