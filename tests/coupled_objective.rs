@@ -267,3 +267,60 @@ fn a_confirmation_beyond_two_combined_errors_is_called_a_disagreement() {
     let j = coupled::judge(&predicted, &far, 2.5e-3);
     assert!(j.verdict.contains("largest amplitude"), "{}", j.verdict);
 }
+
+/// The coupled objective with two tuned variables (`variable = "both"`: fill fraction and box
+/// length, the Nelder–Mead path) end to end on the 10-grain scene: the pick lies inside both
+/// bounds, its predicted peak reduction is no worse than the starting design's beyond 2
+/// combined errors (the tuner starts there), the log holds the starting design, and the coupled
+/// confirmation ran at the pick with the grain count the fill fraction gives there.
+#[test]
+fn the_coupled_objective_tunes_fill_fraction_and_box_length_together() {
+    let body = text("force = \"0.8 N\"", MODAL_MASS)
+        .replace("count = 10", "fill_fraction = 0.4")
+        .replace("variable = \"box_length\"", "variable = \"both\"")
+        .replace(
+            "box_length_bounds = [\"8 cm\", \"16 cm\"]",
+            "box_length_bounds = [\"8 cm\", \"16 cm\"]\nfill_fraction_bounds = [0.25, 0.55]",
+        )
+        .replace("max_simulations = 5", "max_simulations = 7");
+    let design = parse(&body);
+    let seeds = 1;
+    let outcome = job(&design, seeds);
+    let t = outcome.tuning.as_ref().expect("tuned");
+    assert_eq!(t.objective.as_str(), "peak_reduction");
+    assert_eq!(t.variables, ["fill_fraction", "box_length"]);
+    assert!(
+        t.log.len() >= 3,
+        "a 2-D simplex needs 3 points: {}",
+        t.log.len()
+    );
+    for (x, (lo, hi)) in t.best_x.iter().zip(&t.bounds_used) {
+        assert!(
+            (lo - 1e-12..=hi + 1e-12).contains(x),
+            "{x} outside [{lo}, {hi}]"
+        );
+    }
+    // The starting design (fill 0.4, 10 cm) predicted on the same beds.
+    let start = coupled::predicted(&design_at(&design, &[0.4, 0.10]), seeds).unwrap();
+    let (s, se) = (start.reduction.mean, start.reduction.err.unwrap_or(0.0));
+    assert!(
+        t.best_value >= s - AGREEMENT_ERRORS * se.hypot(t.best_stderr),
+        "pick {} ± {} at {:?} below the start {s} ± {se}",
+        t.best_value,
+        t.best_stderr,
+        t.best_x
+    );
+    assert!(
+        t.best_value > 1.0,
+        "the damper lowers the peak: {}",
+        t.best_value
+    );
+    assert_eq!(t.simulations, t.log.len() * seeds * 6);
+    let c = outcome.coupled.as_ref().expect("coupled outcome");
+    assert_eq!(c.predicted.reduction.mean, t.best_value);
+    assert!(
+        c.confirmed.reduction.mean > 1.0,
+        "{:?}",
+        c.confirmed.reduction
+    );
+}
