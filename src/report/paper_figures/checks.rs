@@ -75,7 +75,8 @@ fn protocol(p: Protocol) -> &'static str {
     }
 }
 
-/// The checks of one scene, under `title`.
+/// The checks of one scene, under `title`. Longer than 150 lines on purpose: one short block of
+/// rows per table in the README's order, which read best in sequence.
 pub fn checks_section(d: &mut Document, title: &str, c: &Checks) {
     d.section(title);
     d.paragraph(format!(
