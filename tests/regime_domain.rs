@@ -101,7 +101,12 @@ fn a_quick_point_without_a_bed_says_what_it_assumes() {
 #[test]
 fn a_calibration_with_a_bad_domain_is_refused_naming_it() {
     let text = granular_damper::physics::regime::CALIBRATION_TOML
-        .replace("bed_layers = [9.5, 38.0]", "bed_layers = [38.0, 9.5]");
+        .replace("bed_layers = [14.0, 57.0]", "bed_layers = [57.0, 14.0]");
+    assert_ne!(
+        text,
+        granular_damper::physics::regime::CALIBRATION_TOML,
+        "the edit applied"
+    );
     let err = Calibration::parse(&text).unwrap_err().to_string();
     assert!(err.contains("domain"), "{err}");
 }
