@@ -5,6 +5,8 @@
 use granular_damper::config::{parse_design, Design, Overrides};
 use granular_damper::design::job::{self as sizing, Hooks, JobSettings};
 use granular_damper::design::variants::design_at;
+use granular_damper::report::design_report::{self, BedPictures};
+use granular_damper::report::markdown;
 use granular_damper::run as runner;
 
 /// 150 grains (or a fill) in a closed 75 × 10 cm box at g = 0, 10 Hz, A = 5 cm: the case.
@@ -162,4 +164,18 @@ max_simulations = 8
         .as_ref()
         .expect("optimum design written");
     assert!(opt.contains("box_length"), "{opt}");
+    // The report says how the count moved, from the log: here it followed the fill fraction.
+    let lo = t.log.iter().map(|e| e.grains).min().unwrap();
+    let hi = t.log.iter().map(|e| e.grains).max().unwrap();
+    assert!(lo < hi, "the fill fraction moved the count: {lo}..{hi}");
+    let doc = design_report::document(&outcome, &design, &[], &[], &BedPictures::default());
+    let md = markdown::render(&doc);
+    assert!(
+        md.contains(&format!("from {lo} to {hi} grains")),
+        "{}",
+        md.lines()
+            .filter(|l| l.contains("grain count"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
 }

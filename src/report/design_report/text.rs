@@ -267,6 +267,26 @@ fn parts_row(name: &str, e: &Estimate) -> Vec<String> {
     ]
 }
 
+/// How the grain count moved over the evaluations, read from the log (a tuned fill fraction
+/// sets the count; a tuned box length keeps it or follows it by `[tune] hold`).
+fn count_rule(t: &TuningOutcome) -> String {
+    let lo = t.log.iter().map(|e| e.grains).min();
+    let hi = t.log.iter().map(|e| e.grains).max();
+    match (lo, hi) {
+        (Some(lo), Some(hi)) if lo == hi => format!(
+            "The grain count stayed {lo} at every evaluation (a count given and held while the \
+             box length moved, `[tune] hold = \"count\"`)."
+        ),
+        (Some(lo), Some(hi)) => format!(
+            "The grain count followed the tuned variables, from {lo} to {hi} grains: a fill \
+             fraction sets N = round(fill · capacity), the capacity 0.82 L H/⟨πR²⟩ in 2D and \
+             0.64 L W H/⟨(4/3)πR³⟩ in 3D (a tuned fill fraction, or a box length tuned with \
+             `[tune] hold = \"fill_fraction\"`)."
+        ),
+        _ => "No evaluation ran, so no grain count was set.".into(),
+    }
+}
+
 /// How the tuner ran and every evaluation it made.
 fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
     d.paragraph(format!(
@@ -304,11 +324,7 @@ fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
         t.objective,
         fmt_interval(t)
     ));
-    d.paragraph(
-        "How the grain count follows: a fill fraction sets N = round(fill · 0.82 L H/⟨πR²⟩); \
-         tuning the box length of a closed box keeps the fill fraction, so N grows with L \
-         (an open box keeps N).",
-    );
+    d.paragraph(count_rule(t));
     if let Some(c) = &t.constraint {
         d.paragraph(format!("Added-mass budget ({}): {}.", c.handling, c.note));
     }
