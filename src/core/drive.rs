@@ -146,34 +146,37 @@ impl Drive {
         }
     }
 
-    /// Box position `x_box(t)` [m].
+    /// For a shaking box at time `t` [s]: amplitude `A` [m], `ω` [1/s] and the ramp factor
+    /// with its derivative [1/s] (see `ramp_factor`); `None` for a fixed box.
     #[inline]
-    pub fn position(&self, t: f64) -> f64 {
+    fn shaking(&self, t: f64) -> Option<(f64, f64, (f64, f64))> {
         match *self {
-            Drive::Fixed => 0.0,
+            Drive::Fixed => None,
             Drive::Sinusoidal {
                 amplitude,
                 omega,
                 ramp,
                 ramp_from,
                 ..
-            } => amplitude * ramp_factor(t, ramp, ramp_from).0 * (omega * t).sin(),
+            } => Some((amplitude, omega, ramp_factor(t, ramp, ramp_from))),
+        }
+    }
+
+    /// Box position `x_box(t)` [m].
+    #[inline]
+    pub fn position(&self, t: f64) -> f64 {
+        match self.shaking(t) {
+            None => 0.0,
+            Some((amplitude, omega, (s, _))) => amplitude * s * (omega * t).sin(),
         }
     }
 
     /// Box velocity `A ω cos(ωt)` [m/s].
     #[inline]
     pub fn velocity(&self, t: f64) -> f64 {
-        match *self {
-            Drive::Fixed => 0.0,
-            Drive::Sinusoidal {
-                amplitude,
-                omega,
-                ramp,
-                ramp_from,
-                ..
-            } => {
-                let (s, ds) = ramp_factor(t, ramp, ramp_from);
+        match self.shaking(t) {
+            None => 0.0,
+            Some((amplitude, omega, (s, ds))) => {
                 amplitude * (s * omega * (omega * t).cos() + ds * (omega * t).sin())
             }
         }

@@ -18,9 +18,9 @@ pub fn tangent(n: Vec2) -> Vec2 {
     Vec2::new(n.y, -n.x)
 }
 
-/// What the core needs of a position, velocity or force vector. Each method forwards to
-/// nalgebra, so generic code does exactly the floating-point operations the 2D code did.
-pub trait Vector:
+/// What [`Vector`] and [`Spin`] share: plain values that add and scale by a number, shared
+/// between the threads of the parallel step.
+pub trait Linear:
     Copy
     + Debug
     + PartialEq
@@ -28,12 +28,19 @@ pub trait Vector:
     + Sync
     + 'static
     + Add<Output = Self>
-    + Sub<Output = Self>
     + Mul<f64, Output = Self>
-    + Div<f64, Output = Self>
-    + Neg<Output = Self>
     + AddAssign
-    + SubAssign
+{
+}
+
+impl Linear for f64 {}
+impl Linear for Vec2 {}
+impl Linear for Vec3 {}
+
+/// What the core needs of a position, velocity or force vector. Each method forwards to
+/// nalgebra, so generic code does exactly the floating-point operations the 2D code did.
+pub trait Vector:
+    Linear + Sub<Output = Self> + Div<f64, Output = Self> + Neg<Output = Self> + SubAssign
 {
     /// The zero vector.
     fn zeros() -> Self;
@@ -129,17 +136,7 @@ impl Vector for Vec3 {
 
 /// What the core needs of an angular velocity or a torque: a scalar about `z` in 2D
 /// (counter-clockwise positive), a vector in 3D.
-pub trait Spin:
-    Copy
-    + Debug
-    + PartialEq
-    + Send
-    + Sync
-    + 'static
-    + Add<Output = Self>
-    + Mul<f64, Output = Self>
-    + AddAssign
-{
+pub trait Spin: Linear {
     /// No spin.
     fn zero() -> Self;
     /// Scalar product (`Ω₁Ω₂` in 2D): `(ω k)·ω` is the rotational energy term `k ω²`.

@@ -22,6 +22,7 @@ mod blocking;
 mod correlated;
 mod drift;
 mod fit;
+pub mod plain;
 mod ratio;
 mod seeds;
 mod student;

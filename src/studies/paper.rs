@@ -44,6 +44,7 @@ use std::collections::BTreeMap;
 use crate::physics::operating;
 use crate::physics::regime::Calibration;
 use crate::stats::fit_proportional_log;
+use crate::stats::plain::{self, mean};
 use crate::studies::sweep::{PointRecord, Protocol, Status};
 
 /// Largest overlap (fraction of the smaller radius) of a point that is fitted and drawn normally.
@@ -340,10 +341,6 @@ impl LawFits {
     }
 }
 
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
 /// Sum of squared residuals of `ln β = ln C + s ln u` (slope `s` fixed, `ln C` fitted).
 fn sse(pts: &[(f64, f64)], slope: f64) -> f64 {
     if pts.is_empty() {
@@ -622,8 +619,8 @@ pub struct Rms {
 }
 
 fn rms(v: &[f64]) -> Option<Rms> {
-    (!v.is_empty()).then(|| Rms {
-        rms: (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt(),
+    Some(Rms {
+        rms: plain::rms(v)?,
         n: v.len(),
     })
 }

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 
 use super::paper::{Branch, FitPoints, LawFits, PaperPoint, PooledConstant};
 use super::sweep::{FieldRecord, PointRecord, Protocol, Status};
+use crate::stats::plain::{mean, rms, std_dev};
 
 /// A constant fitted at one frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,18 +66,6 @@ fn by_frequency<'p>(
         v.sort_by(|a, b| a.velocity_amplitude.total_cmp(&b.velocity_amplitude));
     }
     m
-}
-
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
-/// Sample standard deviation (`None` from fewer than 2 values).
-fn std_dev(v: &[f64]) -> Option<f64> {
-    (v.len() >= 2).then(|| {
-        let m = mean(v);
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
-    })
 }
 
 /// Least-squares slope of `y` on `x` (`None` from fewer than 3 points).
@@ -227,15 +216,15 @@ pub fn collapse(points: &[PaperPoint], protocol: Protocol) -> Collapse {
         if vals.len() >= 2 {
             let m = mean(&vals);
             let d: Vec<f64> = vals.iter().map(|x| x - m).collect();
-            let r = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
-            at.push((v, vals.len(), r));
-            dev.extend(d);
+            if let Some(r) = rms(&d) {
+                at.push((v, vals.len(), r));
+                dev.extend(d);
+            }
         }
     }
     Collapse {
         at,
-        rms: (!dev.is_empty())
-            .then(|| (dev.iter().map(|x| x * x).sum::<f64>() / dev.len() as f64).sqrt()),
+        rms: rms(&dev),
         n: dev.len(),
     }
 }

@@ -9,6 +9,7 @@
 use std::collections::BTreeMap;
 
 use super::sweep::{PointRecord, Protocol, Status};
+use crate::stats::plain::{rms, std_ln};
 
 /// One grid point run from several seeds.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,18 +67,6 @@ pub fn seed_spreads(records: &[PointRecord]) -> Vec<SeedSpread> {
             s
         })
         .collect()
-}
-
-fn std_ln(b: &[f64]) -> Option<f64> {
-    (b.len() >= 2).then(|| {
-        let l: Vec<f64> = b.iter().map(|x| x.ln()).collect();
-        let m = l.iter().sum::<f64>() / l.len() as f64;
-        (l.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (l.len() - 1) as f64).sqrt()
-    })
-}
-
-fn rms(v: &[f64]) -> Option<f64> {
-    (!v.is_empty()).then(|| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt())
 }
 
 /// The seed-to-seed spread of one protocol on one side of the glass line.

@@ -10,6 +10,7 @@ use std::collections::BTreeMap;
 
 use super::paper_checks::PAPER_MINIMUM_SPEED;
 use super::sweep::{PointRecord, Protocol, Status};
+use crate::stats::plain::{geo_mean, rms};
 
 /// The paper's fluid constant in `b = C_l g/(Aω)`.
 pub const PAPER_C_L: f64 = 0.45;
@@ -75,10 +76,6 @@ pub struct Candidate {
     /// rms of the natural logs of ours over the paper's for `C_l`, `C_g`, the lowest `b` and its
     /// `Aω` (those measured), and how many of the four entered.
     pub misfit: Option<(f64, usize)>,
-}
-
-fn geo_mean(v: &[f64]) -> f64 {
-    (v.iter().map(|x| x.ln()).sum::<f64>() / v.len() as f64).exp()
 }
 
 fn estimate(pts: &[&PointRecord], value: impl Fn(&PointRecord, f64) -> f64) -> Option<Estimate> {
@@ -149,12 +146,7 @@ pub fn score(name: &str, points: &[&PointRecord], g: f64) -> Candidate {
         logs.push((l.b / PAPER_B_MIN).ln());
         logs.push((l.velocity_amplitude / PAPER_MINIMUM_SPEED).ln());
     }
-    let misfit = (!logs.is_empty()).then(|| {
-        (
-            (logs.iter().map(|x| x * x).sum::<f64>() / logs.len() as f64).sqrt(),
-            logs.len(),
-        )
-    });
+    let misfit = rms(&logs).map(|r| (r, logs.len()));
     let first = points.first();
     Candidate {
         name: name.to_string(),

@@ -236,7 +236,13 @@ fn draw_bed<DB: DrawingBackend>(
         VPos::Bottom,
     )?;
     if !c.note.is_empty() {
-        note_text(&scr, &c.note, (bx + pad, by + h as i32 - note_h / 2), &th)?;
+        black_text(
+            &scr,
+            &c.note,
+            (bx + pad, by + h as i32 - note_h / 2),
+            &th,
+            Role::Note,
+        )?;
     }
     Ok(stats)
 }

@@ -97,42 +97,27 @@ pub(super) fn put_text<DB: DrawingBackend>(
     scr.draw(&Text::new(s.to_string(), at, st)).map_err(de)
 }
 
-/// A legend or scale note (note size, black), left-aligned and centred vertically at `at`.
-pub(super) fn note_text<DB: DrawingBackend>(
-    scr: &DrawingArea<DB, Shift>,
-    s: &str,
-    at: (i32, i32),
-    th: &Theme,
-) -> Result<(), ChartError> {
-    put_text(
-        scr,
-        s,
-        at,
-        th.note(),
-        false,
-        BLACK,
-        HPos::Left,
-        VPos::Center,
-    )
+/// The two kinds of black text outside the plot: a legend or scale note (note size,
+/// left-aligned) and a chart title (title size, bold, centred).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Role {
+    Note,
+    Title,
 }
 
-/// A chart title (title size, bold, black), centred at `at`.
-pub(super) fn title_text<DB: DrawingBackend>(
+/// A note or title (see [`Role`]), black and centred vertically at `at`.
+pub(super) fn black_text<DB: DrawingBackend>(
     scr: &DrawingArea<DB, Shift>,
     s: &str,
     at: (i32, i32),
     th: &Theme,
+    role: Role,
 ) -> Result<(), ChartError> {
-    put_text(
-        scr,
-        s,
-        at,
-        th.title(),
-        true,
-        BLACK,
-        HPos::Center,
-        VPos::Center,
-    )
+    let (size, bold, h) = match role {
+        Role::Note => (th.note(), false, HPos::Left),
+        Role::Title => (th.title(), true, HPos::Center),
+    };
+    put_text(scr, s, at, size, bold, BLACK, h, VPos::Center)
 }
 
 /// Pixel frame of a plot: pixel rectangle and the plans that map data into it.
@@ -373,12 +358,8 @@ pub(super) fn title_band<DB: DrawingBackend>(
     let band = th.px(44.0).min(h as i32 / 4);
     let (x0, y0) = area.get_base_pixel();
     let scr = area.use_screen_coord();
-    title_text(
-        &scr,
-        title,
-        (x0 + w as i32 / 2, y0 + band / 2 + th.px(3.0)),
-        th,
-    )?;
+    let at = (x0 + w as i32 / 2, y0 + band / 2 + th.px(3.0));
+    black_text(&scr, title, at, th, Role::Title)?;
     Ok(area.clone().shrink((0, band), (w, h as i32 - band)))
 }
 

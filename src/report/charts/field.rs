@@ -234,12 +234,8 @@ pub(super) fn draw_field<DB: DrawingBackend>(
         true,
     )?;
     let scr = area.use_screen_coord();
-    title_text(
-        &scr,
-        &c.title,
-        (ax0 + w as i32 / 2, ay0 + off_y + band / 2 + th.px(3.0)),
-        &th,
-    )?;
+    let at = (ax0 + w as i32 / 2, ay0 + off_y + band / 2 + th.px(3.0));
+    black_text(&scr, &c.title, at, &th, Role::Title)?;
 
     // The box
     let (bl, bt) = ip(f.to_px((bounds.0, bounds.3)));
@@ -423,7 +419,7 @@ impl ScaleNote {
             if alen > 0.0 {
                 draw_arrow(scr, (x0, y), (x0 + alen, y), col, th)?;
             }
-            note_text(scr, &txt, ip((x0 + alen + 10.0 * th.s, y)), th)?;
+            black_text(scr, &txt, ip((x0 + alen + 10.0 * th.s, y)), th, Role::Note)?;
         }
         Ok(())
     }

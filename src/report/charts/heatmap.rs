@@ -216,12 +216,18 @@ pub(super) fn draw_heatmap<DB: DrawingBackend>(
         false,
     )?;
     let scr = area.use_screen_coord();
+    let pl = Plot {
+        scr: &scr,
+        f: &f,
+        c,
+        th: &th,
+    };
     if !empty {
-        draw_cells(&scr, &f, c, &shades, &th, &mut st)?;
+        pl.cells(&shades, &mut st)?;
     }
-    draw_overlays(&scr, &f, c, &th, &mut st)?;
-    draw_labels(&scr, &f, c, &th, &mut st)?;
-    draw_points(&scr, &f, c, &th, &mut st)?;
+    pl.overlays(&mut st)?;
+    pl.labels(&mut st)?;
+    pl.points(&mut st)?;
     if empty || shades.vals.iter().all(|v| v.is_none()) {
         no_data(&scr, &f, &th)?;
     }
@@ -406,7 +412,7 @@ impl LegendStrip {
                 for &i in row {
                     let e = &entries[i];
                     draw_glyph(scr, &e.glyph, x, cy, gw, th)?;
-                    note_text(scr, &e.label, ip((x + gw + 8.0 * th.s, cy)), th)?;
+                    black_text(scr, &e.label, ip((x + gw + 8.0 * th.s, cy)), th, Role::Note)?;
                     x += widths[i];
                 }
             }
@@ -518,64 +524,158 @@ impl ColourBar {
     }
 }
 
-/// The cells in grey, missing ones hatched.
-fn draw_cells<DB: DrawingBackend>(
-    scr: &DrawingArea<DB, Shift>,
-    f: &Frame,
-    c: &Heatmap,
-    shades: &Shades,
-    th: &Theme,
-    st: &mut DrawStats,
-) -> Result<(), ChartError> {
-    let nx = c.x_edges.len() - 1;
-    let ny = c.y_edges.len() - 1;
-    let xpx: Vec<i32> = c.x_edges.iter().map(|v| f.px(*v).round() as i32).collect();
-    let ypx: Vec<i32> = c.y_edges.iter().map(|v| f.py(*v).round() as i32).collect();
-    for j in 0..ny {
-        for i in 0..nx {
-            let (x0, x1) = (xpx[i], xpx[i + 1]);
-            let (y0, y1) = (ypx[j + 1], ypx[j]);
-            match shades.vals[j * nx + i] {
-                Some(t) => {
-                    scr.draw(&Rectangle::new(
-                        [(x0, y0), (x1, y1)],
-                        shades.grey(t).filled(),
-                    ))
-                    .map_err(de)?;
-                    st.drawn += 1;
-                }
-                None => {
-                    scr.draw(&Rectangle::new([(x0, y0), (x1, y1)], MISSING_FILL.filled()))
-                        .map_err(de)?;
-                    hatch(scr, (x0 as f64, y0 as f64, x1 as f64, y1 as f64), th)?;
-                }
-            }
-        }
-    }
-    Ok(())
+/// What every layer of the plot draws on: the screen, the plot's frame, the chart and the theme.
+struct Plot<'a, DB: DrawingBackend> {
+    scr: &'a DrawingArea<DB, Shift>,
+    f: &'a Frame,
+    c: &'a Heatmap,
+    th: &'a Theme,
 }
 
-/// The overlay curves, each on a white halo.
-fn draw_overlays<DB: DrawingBackend>(
-    scr: &DrawingArea<DB, Shift>,
-    f: &Frame,
-    c: &Heatmap,
-    th: &Theme,
-    st: &mut DrawStats,
-) -> Result<(), ChartError> {
-    let rect = f.rect();
-    for (i, o) in c.overlays.iter().enumerate() {
-        let col = o.color.unwrap_or(palette(i + 1)).c();
-        let mut px = vec![];
-        for &(x, y) in &o.points {
-            if usable(c.x_scale, x, st) && usable(c.y_scale, y, st) {
-                px.push(f.to_px((x, y)));
+impl<DB: DrawingBackend> Clone for Plot<'_, DB> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<DB: DrawingBackend> Copy for Plot<'_, DB> {}
+
+impl<DB: DrawingBackend> Plot<'_, DB> {
+    /// The cells in grey, missing ones hatched.
+    fn cells(&self, shades: &Shades, st: &mut DrawStats) -> Result<(), ChartError> {
+        let Plot { scr, f, c, th } = *self;
+        let nx = c.x_edges.len() - 1;
+        let ny = c.y_edges.len() - 1;
+        let xpx: Vec<i32> = c.x_edges.iter().map(|v| f.px(*v).round() as i32).collect();
+        let ypx: Vec<i32> = c.y_edges.iter().map(|v| f.py(*v).round() as i32).collect();
+        for j in 0..ny {
+            for i in 0..nx {
+                let (x0, x1) = (xpx[i], xpx[i + 1]);
+                let (y0, y1) = (ypx[j + 1], ypx[j]);
+                match shades.vals[j * nx + i] {
+                    Some(t) => {
+                        scr.draw(&Rectangle::new(
+                            [(x0, y0), (x1, y1)],
+                            shades.grey(t).filled(),
+                        ))
+                        .map_err(de)?;
+                        st.drawn += 1;
+                    }
+                    None => {
+                        scr.draw(&Rectangle::new([(x0, y0), (x1, y1)], MISSING_FILL.filled()))
+                            .map_err(de)?;
+                        hatch(scr, (x0 as f64, y0 as f64, x1 as f64, y1 as f64), th)?;
+                    }
+                }
             }
         }
-        let runs = clip_polyline(&px, rect);
-        draw_curve(scr, &runs, col, (o.dashed, true), th)?;
+        Ok(())
     }
-    Ok(())
+
+    /// The overlay curves, each on a white halo.
+    fn overlays(&self, st: &mut DrawStats) -> Result<(), ChartError> {
+        let Plot { scr, f, c, th } = *self;
+        let rect = f.rect();
+        for (i, o) in c.overlays.iter().enumerate() {
+            let col = o.color.unwrap_or(palette(i + 1)).c();
+            let mut px = vec![];
+            for &(x, y) in &o.points {
+                if usable(c.x_scale, x, st) && usable(c.y_scale, y, st) {
+                    px.push(f.to_px((x, y)));
+                }
+            }
+            let runs = clip_polyline(&px, rect);
+            draw_curve(scr, &runs, col, (o.dashed, true), th)?;
+        }
+        Ok(())
+    }
+
+    /// The labels, bold, black on a white halo (the text drawn white around its place first).
+    fn labels(&self, st: &mut DrawStats) -> Result<(), ChartError> {
+        let Plot { scr, f, c, th } = *self;
+        for l in &c.labels {
+            let Some(q) = placed(f, c, (l.x, l.y), st) else {
+                continue;
+            };
+            let d = th.px(1.5).max(1);
+            let (x, y) = ip(q);
+            for (dx, dy) in [
+                (-d, 0),
+                (d, 0),
+                (0, -d),
+                (0, d),
+                (-d, -d),
+                (d, d),
+                (-d, d),
+                (d, -d),
+            ] {
+                put_text(
+                    scr,
+                    &l.text,
+                    (x + dx, y + dy),
+                    th.desc(),
+                    true,
+                    WHITE,
+                    HPos::Center,
+                    VPos::Center,
+                )?;
+            }
+            put_text(
+                scr,
+                &l.text,
+                (x, y),
+                th.desc(),
+                true,
+                BLACK,
+                HPos::Center,
+                VPos::Center,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The marked points, each ringed in white.
+    fn points(&self, st: &mut DrawStats) -> Result<(), ChartError> {
+        let Plot { scr, f, c, th } = *self;
+        for (i, p) in c.points.iter().enumerate() {
+            let Some(q) = placed(f, c, (p.x, p.y), st) else {
+                continue;
+            };
+            draw_marker(
+                scr,
+                q,
+                p.marker,
+                true,
+                point_colour(c, i),
+                8.0 * th.s,
+                WHITE,
+                th,
+            )?;
+            draw_marker(
+                scr,
+                q,
+                p.marker,
+                false,
+                WHITE,
+                9.5 * th.s,
+                WHITE,
+                &Theme { s: th.s * 0.6 },
+            )
+            .and_then(|_| {
+                draw_marker(
+                    scr,
+                    q,
+                    p.marker,
+                    true,
+                    point_colour(c, i),
+                    7.5 * th.s,
+                    BLACK,
+                    th,
+                )
+            })?;
+        }
+        Ok(())
+    }
 }
 
 /// Where a data point lands in pixels, if its values are usable on the scales and it lies
@@ -590,101 +690,4 @@ fn placed(f: &Frame, c: &Heatmap, (x, y): (f64, f64), st: &mut DrawStats) -> Opt
         return None;
     }
     Some(q)
-}
-
-/// The labels, bold, black on a white halo (the text drawn white around its place first).
-fn draw_labels<DB: DrawingBackend>(
-    scr: &DrawingArea<DB, Shift>,
-    f: &Frame,
-    c: &Heatmap,
-    th: &Theme,
-    st: &mut DrawStats,
-) -> Result<(), ChartError> {
-    for l in &c.labels {
-        let Some(q) = placed(f, c, (l.x, l.y), st) else {
-            continue;
-        };
-        let d = th.px(1.5).max(1);
-        let (x, y) = ip(q);
-        for (dx, dy) in [
-            (-d, 0),
-            (d, 0),
-            (0, -d),
-            (0, d),
-            (-d, -d),
-            (d, d),
-            (-d, d),
-            (d, -d),
-        ] {
-            put_text(
-                scr,
-                &l.text,
-                (x + dx, y + dy),
-                th.desc(),
-                true,
-                WHITE,
-                HPos::Center,
-                VPos::Center,
-            )?;
-        }
-        put_text(
-            scr,
-            &l.text,
-            (x, y),
-            th.desc(),
-            true,
-            BLACK,
-            HPos::Center,
-            VPos::Center,
-        )?;
-    }
-    Ok(())
-}
-
-/// The marked points, each ringed in white.
-fn draw_points<DB: DrawingBackend>(
-    scr: &DrawingArea<DB, Shift>,
-    f: &Frame,
-    c: &Heatmap,
-    th: &Theme,
-    st: &mut DrawStats,
-) -> Result<(), ChartError> {
-    for (i, p) in c.points.iter().enumerate() {
-        let Some(q) = placed(f, c, (p.x, p.y), st) else {
-            continue;
-        };
-        draw_marker(
-            scr,
-            q,
-            p.marker,
-            true,
-            point_colour(c, i),
-            8.0 * th.s,
-            WHITE,
-            th,
-        )?;
-        draw_marker(
-            scr,
-            q,
-            p.marker,
-            false,
-            WHITE,
-            9.5 * th.s,
-            WHITE,
-            &Theme { s: th.s * 0.6 },
-        )
-        .and_then(|_| {
-            draw_marker(
-                scr,
-                q,
-                p.marker,
-                true,
-                point_colour(c, i),
-                7.5 * th.s,
-                BLACK,
-                th,
-            )
-        })?;
-    }
-    Ok(())
 }

@@ -176,7 +176,13 @@ pub(super) fn draw_legend_box<DB: DrawingBackend>(
     for (i, e) in entries.iter().enumerate() {
         let cy = y + pad + g.row * (i as f64 + 0.5);
         draw_glyph(scr, &e.glyph, x + pad, cy, g.gw, th)?;
-        note_text(scr, &e.label, ip((x + pad + g.gw + 8.0 * th.s, cy)), th)?;
+        black_text(
+            scr,
+            &e.label,
+            ip((x + pad + g.gw + 8.0 * th.s, cy)),
+            th,
+            Role::Note,
+        )?;
     }
     Ok(())
 }

@@ -180,27 +180,37 @@ pub fn b_vs_velocity(points: &[PaperPoint], numbers: &PaperNumbers) -> XyChart {
         let hi = sel.iter().map(|p| p.velocity_amplitude).fold(0.0, f64::max);
         sel.first().map(|p| (lo, hi, *p))
     };
-    if let (Some(cl), Some((lo, hi, p))) = (laws.c_l, branch_range(Branch::Fluid)) {
-        let g = p.gravity;
-        push_law(
-            &mut c,
+    // Each law on the Aω range of its branch's points: `C_l g/(Aω)` (fluid), `C_g Aω/L` (gas).
+    type Law = fn(f64, f64, &PaperPoint) -> f64;
+    let fluid: Law = |k, v, p| k * p.gravity / v;
+    let gas: Law = |k, v, p| k * v / p.box_length;
+    let fits = [
+        (
+            laws.c_l,
+            Branch::Fluid,
             ("C_l g/(Aω)", "C_l"),
-            (cl.value, cl.stderr),
             published::C_L,
-            (lo, hi),
-            |k, v| k * g / v,
-        );
-    }
-    if let (Some(cg), Some((lo, hi, p))) = (laws.c_g, branch_range(Branch::Gas)) {
-        let l = p.box_length;
-        push_law(
-            &mut c,
+            fluid,
+        ),
+        (
+            laws.c_g,
+            Branch::Gas,
             ("C_g Aω/L", "C_g"),
-            (cg.value, cg.stderr),
             published::C_G,
-            (lo, hi),
-            |k, v| k * v / l,
-        );
+            gas,
+        ),
+    ];
+    for (fit, branch, names, paper, law) in fits {
+        if let (Some(k), Some((lo, hi, p))) = (fit, branch_range(branch)) {
+            push_law(
+                &mut c,
+                names,
+                (k.value, k.stderr),
+                paper,
+                (lo, hi),
+                |k, v| law(k, v, p),
+            );
+        }
     }
     c
 }
@@ -480,14 +490,7 @@ pub fn phase_diagram(
         numbers.counts.flagged, numbers.counts.failed
     );
     let (Some(geo), false) = (geometry(points), good.is_empty()) else {
-        return Heatmap::new(
-            title,
-            "ω √(L/g)",
-            "A / L",
-            vec![0.1, 1.0],
-            vec![0.1, 1.0],
-            vec![None],
-        );
+        return empty_plane(title);
     };
     let mut cols: BTreeMap<u64, (f64, Vec<(f64, f64)>)> = BTreeMap::new();
     for p in &good {
@@ -571,19 +574,24 @@ pub fn our_calibration(numbers: &PaperNumbers, prior: &Calibration) -> Calibrati
     c
 }
 
+/// The (ω, A) plane of Figs. 4 with no data (no geometry or no usable point).
+fn empty_plane(title: impl Into<String>) -> Heatmap {
+    Heatmap::new(
+        title,
+        "ω √(L/g)",
+        "A / L",
+        vec![0.1, 1.0],
+        vec![0.1, 1.0],
+        vec![None],
+    )
+}
+
 /// Fig. 4b: the regime of each cell of a fine grid over the same plane, from our calibration
 /// (`1` glassy solid, `2` non-glassy solid, `3` convective fluid, `4` gas).
 pub fn regime_map(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibration) -> Heatmap {
     let title = "Regimes (our calibration): 1 glassy solid · 2 solid · 3 convective fluid · 4 gas";
     let Some(geo) = geometry(points) else {
-        return Heatmap::new(
-            title,
-            "ω √(L/g)",
-            "A / L",
-            vec![0.1, 1.0],
-            vec![0.1, 1.0],
-            vec![None],
-        );
+        return empty_plane(title);
     };
     let (l, g, r) = geo;
     let cal = our_calibration(numbers, prior);

@@ -9,7 +9,9 @@ use crate::format::{plus_minus as pm, sig};
 use crate::report::document::{Document, Figure, Item};
 use crate::report::markdown;
 use crate::report::provenance::Provenance;
-use crate::studies::paper::{published, Fitted, PaperNumbers, Rms, ONSET_FRACTION, OVERLAP_LIMIT};
+use crate::studies::paper::{
+    published, CoolingScatter, Fitted, PaperNumbers, Rms, ONSET_FRACTION, OVERLAP_LIMIT,
+};
 use crate::studies::sweep::{PointRecord, Status};
 
 /// What the README says about how the results were made.
@@ -141,6 +143,20 @@ fn rms_text(r: Option<Rms>) -> String {
     }
 }
 
+/// The row of the roughness of `ln b` along `Aω` on one side of `Γ = 1` (`side` 0 below, 1
+/// above), fast cooling against slow.
+fn roughness_row(sc: &CoolingScatter, gamma: &str, paper: &str, side: usize) -> Vec<String> {
+    vec![
+        format!("roughness of ln b along Aω, fast / slow, {gamma}"),
+        paper.into(),
+        format!(
+            "{} / {}",
+            rms_text(sc.roughness[side]),
+            rms_text(sc.roughness[side + 2])
+        ),
+    ]
+}
+
 /// The table of our numbers against the paper's.
 fn number_rows(numbers: &PaperNumbers) -> Vec<Vec<String>> {
     let l = &numbers.laws;
@@ -228,24 +244,8 @@ fn number_rows(numbers: &PaperNumbers) -> Vec<Vec<String>> {
             "small: both follow one smooth curve".into(),
             rms_text(sc.fast_vs_slow_above),
         ),
-        row(
-            "roughness of ln b along Aω, fast / slow, Γ < 1",
-            "fast rough, slow smooth".into(),
-            format!(
-                "{} / {}",
-                rms_text(sc.roughness[0]),
-                rms_text(sc.roughness[2])
-            ),
-        ),
-        row(
-            "roughness of ln b along Aω, fast / slow, Γ ≥ 1",
-            "both smooth".into(),
-            format!(
-                "{} / {}",
-                rms_text(sc.roughness[1]),
-                rms_text(sc.roughness[3])
-            ),
-        ),
+        roughness_row(sc, "Γ < 1", "fast rough, slow smooth", 0),
+        roughness_row(sc, "Γ ≥ 1", "both smooth", 1),
     ]
 }
 
