@@ -170,19 +170,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
         PathBuf::from("reports/paper"),
         args.force,
     )?;
+    let length = |flag: &str, text: &Option<String>| {
+        text.as_deref()
+            .map(|t| parse_cli_quantity(flag, t, Kind::Length))
+            .transpose()
+            .map_err(Failure::bad_input)
+    };
     let fallback = Fallback {
-        box_length: args
-            .box_length
-            .as_deref()
-            .map(|t| parse_cli_quantity("--box-length", t, Kind::Length))
-            .transpose()
-            .map_err(Failure::bad_input)?,
-        radius: args
-            .radius
-            .as_deref()
-            .map(|t| parse_cli_quantity("--radius", t, Kind::Length))
-            .transpose()
-            .map_err(Failure::bad_input)?,
+        box_length: length("--box-length", &args.box_length)?,
+        radius: length("--radius", &args.radius)?,
     };
     let records = read_all(&args.results)?;
     let points = paper::paper_points(&records, fallback).map_err(Failure::bad_input)?;

@@ -191,18 +191,10 @@ pub fn write_chart(c: &Convergence, dir: &Path) -> Result<ChartFiles, charts::Ch
         .marker(Marker::Circle)
         .with_line(),
     );
-    let disc: Vec<(f64, f64)> = c
-        .discretisation
-        .points
-        .iter()
-        .filter(|p| !p.reference)
-        .map(|p| (p.wall_seconds, p.rel_diff))
-        .collect();
-    let spcs: Vec<String> = c
-        .discretisation
-        .points
-        .iter()
-        .filter(|p| !p.reference)
+    // The discretisation's runs other than the reference.
+    let compared = || c.discretisation.points.iter().filter(|p| !p.reference);
+    let disc: Vec<(f64, f64)> = compared().map(|p| (p.wall_seconds, p.rel_diff)).collect();
+    let spcs: Vec<String> = compared()
         .map(|p| format!("{}", p.steps_per_contact))
         .collect();
     let reference = c
@@ -223,13 +215,7 @@ pub fn write_chart(c: &Convergence, dir: &Path) -> Result<ChartFiles, charts::Ch
         .marker(Marker::Square)
         .with_line(),
     );
-    let noise: Vec<(f64, f64)> = c
-        .discretisation
-        .points
-        .iter()
-        .filter(|p| !p.reference)
-        .map(|p| (p.wall_seconds, p.rel_noise))
-        .collect();
+    let noise: Vec<(f64, f64)> = compared().map(|p| (p.wall_seconds, p.rel_noise)).collect();
     chart.series.push(
         Series::new("statistical noise of each difference", noise)
             .marker(Marker::Square)

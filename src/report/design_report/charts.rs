@@ -148,6 +148,13 @@ pub fn phase_diagram(o: &DesignOutcome, design: &Design) -> Option<Heatmap> {
     Some(h)
 }
 
+/// One confirmed point `(x, y)` with its error bar (none without an error).
+fn one_point(label: String, at: (f64, f64), err: Option<f64>, marker: Marker) -> Series {
+    Series::new(label, vec![at])
+        .with_errors(vec![err.unwrap_or(0.0)])
+        .marker(marker)
+}
+
 pub(super) fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> XyChart {
     let name = &t.variables[var];
     let is_len = name == "box_length";
@@ -188,33 +195,27 @@ pub(super) fn tuning_chart(o: &DesignOutcome, t: &TuningOutcome, var: usize) -> 
         // The coupled objective: the tuning's values are predictions; the optimum's confirmed
         // peak reduction (coupled sweeps) beside them. The points' ζ is another objective.
         let q = &cp.confirmed.reduction;
-        c.series.push(
-            Series::new(
-                format!("optimum confirmed, coupled sweeps ({} seeds)", q.n),
-                vec![(conv(xv(p)), q.mean)],
-            )
-            .with_errors(vec![q.err.unwrap_or(0.0)])
-            .marker(Marker::Diamond),
-        );
+        c.series.push(one_point(
+            format!("optimum confirmed, coupled sweeps ({} seeds)", q.n),
+            (conv(xv(p)), q.mean),
+            q.err,
+            Marker::Diamond,
+        ));
     } else if !t.objective.is_coupled() {
-        c.series.push(
-            Series::new(
-                format!("operating point ({} seeds)", op.runs.len()),
-                vec![(conv(xv(op)), op.objective.mean)],
-            )
-            .with_errors(vec![op.objective.err.unwrap_or(0.0)])
-            .marker(Marker::Square),
-        );
+        c.series.push(one_point(
+            format!("operating point ({} seeds)", op.runs.len()),
+            (conv(xv(op)), op.objective.mean),
+            op.objective.err,
+            Marker::Square,
+        ));
     }
     if let Some(p) = o.optimum.as_ref().filter(|_| !t.objective.is_coupled()) {
-        c.series.push(
-            Series::new(
-                format!("optimum confirmed ({} seeds)", p.runs.len()),
-                vec![(conv(xv(p)), p.objective.mean)],
-            )
-            .with_errors(vec![p.objective.err.unwrap_or(0.0)])
-            .marker(Marker::Diamond),
-        );
+        c.series.push(one_point(
+            format!("optimum confirmed ({} seeds)", p.runs.len()),
+            (conv(xv(p)), p.objective.mean),
+            p.objective.err,
+            Marker::Diamond,
+        ));
     }
     // The interval within the noise of the best: solid, unlabelled (the caption says so; it
     // often ends at a bound, whose label would collide).

@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 use super::{same, Protocol, SweepError};
 use crate::config::design::Design;
-use crate::config::units::{Frequency, Length, QuantityError, Velocity};
+use crate::config::units::{Frequency, Length, Quantity, QuantityError, QuantityKind, Velocity};
 use crate::config::{parse_design, DesignError, FileError, Overrides};
 
 #[derive(Debug, Deserialize)]
@@ -206,6 +206,26 @@ impl Fields {
         }
     }
 
+    /// Each quantity of `list` in SI, the `i`-th named `name[i]` in errors; each must be > 0
+    /// (`rule` says so in the error).
+    fn positive_list<K: QuantityKind>(
+        &self,
+        name: &str,
+        list: &[Quantity<K>],
+        rule: &str,
+    ) -> Result<Vec<f64>, SweepError> {
+        let mut v = Vec::with_capacity(list.len());
+        for (i, q) in list.iter().enumerate() {
+            let field = format!("{name}[{i}]");
+            let x = q.si(&field).map_err(|e| self.unit(e))?;
+            if !(x > 0.0) {
+                return Err(self.invalid(&field, format!("{} is not positive; {rule}", q.raw)));
+            }
+            v.push(x);
+        }
+        Ok(v)
+    }
+
     /// The frequencies: positive, distinct, sorted ascending.
     fn frequencies(&self, spec: &SweepSpec) -> Result<Vec<f64>, SweepError> {
         if spec.frequencies.is_empty() {
@@ -214,18 +234,11 @@ impl Fields {
                 "give at least one frequency, e.g. [5, 10, \"20 Hz\"]".into(),
             ));
         }
-        let mut frequencies = Vec::new();
-        for (i, q) in spec.frequencies.iter().enumerate() {
-            let field = format!("frequencies[{i}]");
-            let f = q.si(&field).map_err(|e| self.unit(e))?;
-            if !(f > 0.0) {
-                return Err(self.invalid(
-                    &field,
-                    format!("{} is not positive; a frequency must be > 0 Hz", q.raw),
-                ));
-            }
-            frequencies.push(f);
-        }
+        let mut frequencies = self.positive_list(
+            "frequencies",
+            &spec.frequencies,
+            "a frequency must be > 0 Hz",
+        )?;
         sort_distinct(&mut frequencies, false).map_err(|x| {
             self.invalid(
                 "frequencies",
@@ -252,19 +265,7 @@ impl Fields {
                         "give at least one velocity amplitude".into(),
                     ));
                 }
-                let mut v = Vec::new();
-                for (i, q) in list.iter().enumerate() {
-                    let field = format!("velocity_amplitudes[{i}]");
-                    let x = q.si(&field).map_err(|e| self.unit(e))?;
-                    if !(x > 0.0) {
-                        return Err(self.invalid(
-                            &field,
-                            format!("{} is not positive; Aω must be > 0", q.raw),
-                        ));
-                    }
-                    v.push(x);
-                }
-                v
+                self.positive_list("velocity_amplitudes", list, "Aω must be > 0")?
             }
             (None, Some(r)) => {
                 let from = r
