@@ -421,15 +421,19 @@ fn interp_column(col: &[(f64, f64)], a: f64) -> Option<f64> {
     None
 }
 
+/// The boundaries drawn on both maps over `x_lo ≤ ω √(L/g) ≤ x_hi`: the glass line and the
+/// triple point of the prior, the onset of convection (ours, else the prior's), the paper's
+/// and our fluid–gas split.
 fn boundary_overlays(
-    x_lo: f64,
-    x_hi: f64,
+    (x_lo, x_hi): (f64, f64),
     geo: (f64, f64, f64),
-    onset: f64,
-    fluid_gas_ours: Option<f64>,
-    glass: f64,
-    triple: f64,
+    numbers: &PaperNumbers,
+    prior: &Calibration,
 ) -> Vec<Curve> {
+    let onset = onset_for_maps(numbers, prior, geo);
+    let fluid_gas_ours = numbers.laws.minimum().map(|m| m.0);
+    let glass = prior.glass_gamma.value;
+    let triple = prior.triple_amplitude.value;
     let (l, g, _) = geo;
     let xs = geomspace(x_lo, x_hi, 40);
     let line = |k: f64, pow: i32| xs.iter().map(|x| (*x, k / x.powi(pow))).collect::<Vec<_>>();
@@ -546,15 +550,8 @@ pub fn phase_diagram(
     h.color_label = "b [1/s]".into();
     h.width = 1000;
     h.height = 800;
-    h.overlays = boundary_overlays(
-        x_edges[0],
-        x_edges[x_edges.len() - 1],
-        geo,
-        onset_for_maps(numbers, prior, geo),
-        numbers.laws.minimum().map(|m| m.0),
-        prior.glass_gamma.value,
-        prior.triple_amplitude.value,
-    );
+    let x_range = (x_edges[0], x_edges[x_edges.len() - 1]);
+    h.overlays = boundary_overlays(x_range, geo, numbers, prior);
     h.labels = crate::report::regime::region_labels(&cells);
     h
 }
@@ -636,15 +633,7 @@ pub fn regime_map(points: &[PaperPoint], numbers: &PaperNumbers, prior: &Calibra
     h.value_range = Some((0.5, 4.5));
     h.width = 1000;
     h.height = 800;
-    h.overlays = boundary_overlays(
-        x_lo,
-        x_hi,
-        geo,
-        onset_for_maps(numbers, prior, geo),
-        numbers.laws.minimum().map(|m| m.0),
-        prior.glass_gamma.value,
-        prior.triple_amplitude.value,
-    );
+    h.overlays = boundary_overlays((x_lo, x_hi), geo, numbers, prior);
     h.labels = crate::report::regime::region_labels(&cells);
     h
 }
