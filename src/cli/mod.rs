@@ -20,6 +20,7 @@ mod design;
 mod figures;
 mod output;
 mod pictures;
+mod pockets;
 mod point;
 mod progress;
 mod regime;
@@ -55,6 +56,8 @@ enum Command {
     Convergence(convergence::Args),
     /// The paper's figures, fitted constants and report from sweep results files (no simulation).
     Figures(figures::Args),
+    /// The pocket study's fit, held-out test and report from its sweeps' results (no simulation).
+    Pockets(pockets::Args),
     /// The whole sizing job: phase diagram, confirmatory runs, tuning, optimum, robustness, and
     /// a report with charts in reports/<name>/.
     Design(design::Args),
@@ -113,6 +116,7 @@ pub fn main() -> ExitCode {
         Command::Sweep(args) => sweep::run(args),
         Command::Convergence(args) => convergence::run(args),
         Command::Figures(args) => figures::run(args),
+        Command::Pockets(args) => pockets::run(args),
         Command::Design(args) => design::run(args),
         Command::Response(args) => response::run(args),
     };

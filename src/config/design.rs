@@ -297,7 +297,16 @@ impl Design {
     /// The bed as the regime map's domain check sees it (open or closed, L/R, depth).
     pub fn bed(&self) -> Bed {
         let d = &self.damper;
-        let bed = Bed::new(d.box_length, d.box_height, d.grains, d.radius);
+        let w = &d.wall_law_unsoftened;
+        let bed = Bed::new(d.box_length, d.box_height, d.grains, d.radius).with_wall_contact(
+            crate::physics::domain::WallContact {
+                y_star: w.y_star,
+                a: w.a,
+                mu: w.mu,
+                radius: d.radius,
+                mass: d.shape.mass(d.radius, d.density),
+            },
+        );
         match d.box_width {
             None => bed,
             Some(w) => bed.in_depth(w, d.box_height, d.grains, d.radius, d.radius_spread),

@@ -28,6 +28,34 @@ pub struct Bed {
     pub vertical: bool,
     /// A 3D box (spheres in `L × W × H`): every calibration of the map is 2D.
     pub three_d: bool,
+    /// Closed boxes: the fill fraction `N π R² / (φ H L)` [-]; `None` for an open box.
+    pub fill_fraction: Option<f64>,
+    /// Closed boxes: box height over box length `H/L` [-]; `None` for an open box.
+    pub height_over_length: Option<f64>,
+    /// The grain–wall contact, when known (a design gives it; a quick point does not).
+    pub wall_contact: Option<WallContact>,
+}
+
+/// What the pocket surrogate needs of the grain–wall contact: the unsoftened law and the grain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WallContact {
+    /// Reduced modulus `Y*` [Pa].
+    pub y_star: f64,
+    /// Dissipation time `a` [s].
+    pub a: f64,
+    /// Friction coefficient `μ` [-].
+    pub mu: f64,
+    /// Mean grain radius [m] (`R_eff` of a grain on a wall).
+    pub radius: f64,
+    /// Mass of a grain of the mean radius [kg] (`m_eff` on a wall).
+    pub mass: f64,
+}
+
+impl WallContact {
+    /// The restitution of a head-on grain–wall impact at speed `v` [m/s].
+    pub fn restitution_at(&self, v: f64) -> f64 {
+        crate::core::restitution::restitution(self.a, self.y_star, self.radius, self.mass, v)
+    }
 }
 
 impl Bed {
@@ -44,6 +72,17 @@ impl Bed {
             block_diameters: packed.map(|l| l / (2.0 * radius)),
             vertical: false,
             three_d: false,
+            fill_fraction: packed.map(|l| l / box_length),
+            height_over_length: box_height.map(|h| h / box_length),
+            wall_contact: None,
+        }
+    }
+
+    /// The same bed with its grain–wall contact known.
+    pub fn with_wall_contact(self, contact: WallContact) -> Self {
+        Self {
+            wall_contact: Some(contact),
+            ..self
         }
     }
 

@@ -4,4 +4,5 @@ pub mod block;
 pub mod domain;
 pub mod objective;
 pub mod operating;
+pub mod pocket;
 pub mod regime;

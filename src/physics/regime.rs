@@ -46,6 +46,7 @@ use crate::format::sig;
 use crate::physics::block;
 use crate::physics::domain::{Bed, Domain};
 use crate::physics::operating::OperatingPoint;
+use crate::physics::pocket::{PocketGroups, PocketLaw};
 
 /// The calibration file as shipped, compiled in: the constants `regime` uses by default.
 pub const CALIBRATION_TOML: &str = include_str!("../../designs/calibration.toml");
@@ -83,6 +84,9 @@ pub struct Calibration {
     /// Where the constants hold; a calibration without one is trusted everywhere (and says so).
     #[serde(default)]
     pub domain: Option<Domain>,
+    /// The pocket surrogate for closed 2D pockets ([`crate::physics::pocket`]), if calibrated.
+    #[serde(default)]
+    pub pocket: Option<PocketLaw>,
 }
 
 /// Why a calibration file was refused.
@@ -127,6 +131,12 @@ impl Calibration {
         if let Some(d) = &cal.domain {
             d.check().map_err(|reason| CalibrationError::Invalid {
                 name: "domain",
+                reason,
+            })?;
+        }
+        if let Some(p) = &cal.pocket {
+            p.check().map_err(|reason| CalibrationError::Invalid {
+                name: "pocket",
                 reason,
             })?;
         }
@@ -420,6 +430,9 @@ pub enum Law {
     Fluid,
     /// `b = C_g A ω/L`.
     Gas,
+    /// The pocket surrogate of a closed 2D pocket ([`crate::physics::pocket`]): an
+    /// interpolating fit over the sampled groups, not a law.
+    PocketSurrogate,
 }
 
 impl Law {
@@ -428,6 +441,7 @@ impl Law {
         match self {
             Law::Fluid => "fluid",
             Law::Gas => "gas",
+            Law::PocketSurrogate => "pocket_surrogate",
         }
     }
 
@@ -436,6 +450,9 @@ impl Law {
         match self {
             Law::Fluid => "b = C_l g/(Aω)",
             Law::Gas => "b = C_g Aω/L",
+            Law::PocketSurrogate => {
+                "pocket surrogate ln β(u, Γ, fill, H/L, L/R, e), β = b sqrt(L/g)"
+            }
         }
     }
 }
@@ -447,8 +464,12 @@ pub struct Prediction {
     pub law: Law,
     /// `b` [1/s].
     pub b: f64,
-    /// Its standard error [1/s], from the uncertainty of the law's constant.
+    /// Its standard error [1/s], from the uncertainty of the law's constant (the pocket
+    /// surrogate: half the width of its 68 % interval).
     pub stderr: f64,
+    /// The 68 % interval of `b` [1/s] when it is not symmetric (the pocket surrogate's is
+    /// log-normal); `None` for the scaling laws (`b ± stderr`).
+    pub interval: Option<(f64, f64)>,
     /// Caveats (near a boundary, constant fitted under gravity, ...).
     pub notes: Vec<String>,
 }
@@ -558,11 +579,20 @@ impl Classification {
             s.push_str(&near.join(" and "));
         }
         match &self.prediction {
-            Ok(p) => s.push_str(&format!(
-                ": expect b ≈ {} ± {} 1/s",
-                sig(p.b, 2),
-                sig(p.stderr, 2)
-            )),
+            Ok(p) => match p.interval {
+                Some((lo, hi)) => s.push_str(&format!(
+                    ": outside the map's calibrated domain, but a closed 2D pocket inside the \
+                     pocket surrogate's: expect b ≈ {} 1/s (68 %: {}–{} 1/s, pocket surrogate)",
+                    sig(p.b, 2),
+                    sig(lo, 2),
+                    sig(hi, 2)
+                )),
+                None => s.push_str(&format!(
+                    ": expect b ≈ {} ± {} 1/s",
+                    sig(p.b, 2),
+                    sig(p.stderr, 2)
+                )),
+            },
             Err(_) if self.block.is_some() => {
                 let e = self.block.as_ref().expect("checked");
                 s.push_str(&format!(
@@ -609,9 +639,16 @@ pub fn place(point: &OperatingPoint, bed: Option<&Bed>, cal: &Calibration) -> Cl
         Some(bed) => {
             let why = domain.outside(point, bed);
             if !why.is_empty() {
-                c.prediction = Err(NoPrediction {
-                    reason: format!("{OUTSIDE_DOMAIN} ({}): {}", domain.source, why.join("; ")),
-                });
+                c.prediction = match place_pocket(point, bed, cal) {
+                    Ok(p) => Ok(p),
+                    Err(pocket) => Err(NoPrediction {
+                        reason: format!(
+                            "{OUTSIDE_DOMAIN} ({}): {}{pocket}",
+                            domain.source,
+                            why.join("; ")
+                        ),
+                    }),
+                };
             }
         }
         None => {
@@ -624,6 +661,62 @@ pub fn place(point: &OperatingPoint, bed: Option<&Bed>, cal: &Calibration) -> Cl
         }
     }
     c
+}
+
+/// The pocket surrogate's prediction for a closed 2D pocket inside its domain, or why there is
+/// none (a phrase to append to the map's reason, empty when the calibration has no surrogate).
+fn place_pocket(
+    point: &OperatingPoint,
+    bed: &Bed,
+    cal: &Calibration,
+) -> Result<Prediction, String> {
+    let Some(law) = &cal.pocket else {
+        return Err(String::new());
+    };
+    let Some(groups) = PocketGroups::of(point, bed) else {
+        return Err(
+            if bed.open_top || bed.three_d || bed.vertical || point.gravity <= 0.0 {
+                String::new()
+            } else {
+                "; the pocket surrogate needs the grains' material (give a design file)".into()
+            },
+        );
+    };
+    let why = law.outside(&groups);
+    if !why.is_empty() {
+        return Err(format!(
+            "; and outside the pocket surrogate's domain ({}): {}",
+            law.source,
+            why.join("; ")
+        ));
+    }
+    let p = law.predict(&groups);
+    let b = p.b(point.box_length, point.gravity);
+    let (lo, hi) = p.interval(point.box_length, point.gravity);
+    Ok(Prediction {
+        law: Law::PocketSurrogate,
+        b,
+        stderr: 0.5 * (hi - lo),
+        interval: Some((lo, hi)),
+        notes: vec![
+            format!(
+                "pocket surrogate (an interpolating fit, not a law), 68 % interval {}–{} 1/s                  (ln β ± {}); calibration: {}",
+                sig(lo, 2),
+                sig(hi, 2),
+                sig(p.sigma, 2),
+                law.source
+            ),
+            format!(
+                "closed 2D pocket: u = {}, Γ = {}, fill {}, H/L = {}, L/R = {}, e = {}",
+                sig(groups.u, 3),
+                sig(groups.gamma, 3),
+                sig(groups.fill, 2),
+                sig(groups.height_over_length, 2),
+                sig(groups.length_over_radius, 3),
+                sig(groups.restitution, 2)
+            ),
+        ],
+    })
 }
 
 /// A point at `g = 0` with its bed: collect and collide where the inelastic-block model applies
@@ -852,6 +945,7 @@ fn predict(
         law,
         b,
         stderr: b * u,
+        interval: None,
         notes,
     })
 }

@@ -9,6 +9,7 @@ pub mod fonts;
 pub mod html;
 pub mod markdown;
 pub mod paper_figures;
+pub mod pockets;
 pub mod provenance;
 pub mod regime;
 pub mod response;

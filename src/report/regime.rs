@@ -91,7 +91,10 @@ pub fn table(c: &Classification) -> Table {
             }
             row(
                 "predicted b",
-                format!("{} ± {}", sig(b.b, 3), sig(b.stderr, 2)),
+                match b.interval {
+                    Some((lo, hi)) => format!("{} ({}–{})", sig(b.b, 3), sig(lo, 2), sig(hi, 2)),
+                    None => format!("{} ± {}", sig(b.b, 3), sig(b.stderr, 2)),
+                },
                 "1/s",
                 note,
             );
@@ -184,6 +187,7 @@ pub fn to_json(c: &Classification, cal: &Calibration) -> Value {
         "predicted_b": pred.map(|b| b.b),
         "predicted_b_stderr": pred.map(|b| b.stderr),
         "predicted_b_law": pred.map(|b| b.law.as_str()),
+        "predicted_b_interval_68": pred.and_then(|b| b.interval).map(|(lo, hi)| [lo, hi]),
         "predicted_b_notes": pred.map(|b| b.notes.clone()),
         "no_prediction_reason": c.prediction.as_ref().err().map(|e| e.reason.clone()),
         "block_gap_over_amplitude": c.block.map(|e| e.gap_over_amplitude),

@@ -5,5 +5,6 @@ pub mod paper;
 pub mod paper_checks;
 pub mod paper_glass;
 pub mod paper_scenes;
+pub mod pockets;
 pub mod softening;
 pub mod sweep;

@@ -1,0 +1,275 @@
+//! The pocket surrogate: `b` of a closed 2D pocket shaken horizontally under gravity, from a
+//! low-order fit over the groups of our pocket study (reports/pockets, README "damper regime").
+//!
+//! A closed, half-full pocket is not the paper's open deep bed: its `b` is not monotonic in `Aω`
+//! (issue 12), so neither the fluid law nor the gas law holds. The surrogate interpolates the
+//! simulated `ln β` over the sampled groups; it is not a law, and it says so. It holds inside the
+//! ranges of the groups it was fitted on (its domain), nowhere else.
+//!
+//! # Groups (box units)
+//! `u = Aω / sqrt(g L)`, `Γ = A ω²/g`, the fill fraction `N π R² / (φ L H)` (φ = 0.82), `H/L`,
+//! `L/R`, the grain–wall restitution `e` at the impact speed `Aω` (the material's, unsoftened)
+//! and the friction coefficient `μ`. The damping parameter is reported as `β = b sqrt(L/g)`: `b`
+//! is a rate [1/s], and `sqrt(L/g)` is the box's own time, so `β` compares boxes of any size.
+//!
+//! # The form
+//! `ln β = c · x` with `x = (1, ln u, (ln u)², ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e))`:
+//! quadratic in `ln u` (the minimum of `b`), log-linear in the rest. `μ` is not a feature: with
+//! the two materials sampled it moves with `e` and cannot be told apart; its range bounds the
+//! domain. The 68 % interval of a prediction is `ln β ± σ` with
+//! `σ² = s² + xᵀ C x` (`s` the residual scatter across conditions, `C` the coefficients'
+//! covariance).
+
+use serde::Deserialize;
+
+use super::domain::Bed;
+use super::operating::OperatingPoint;
+use crate::format::sig;
+
+/// Names of the features, in the order of [`PocketGroups::features`].
+pub const FEATURES: [&str; 8] = [
+    "1",
+    "ln u",
+    "(ln u)^2",
+    "ln Γ",
+    "ln fill",
+    "ln(H/L)",
+    "ln(L/R)",
+    "ln(1 − e)",
+];
+
+/// Number of features.
+pub const N_FEATURES: usize = FEATURES.len();
+
+/// The groups of a closed pocket at an operating point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PocketGroups {
+    /// `u = Aω / sqrt(g L)` [-].
+    pub u: f64,
+    /// `Γ = A ω² / g` [-].
+    pub gamma: f64,
+    /// Fill fraction `N π R² / (φ L H)` [-].
+    pub fill: f64,
+    /// `H/L` [-].
+    pub height_over_length: f64,
+    /// `L/R` [-].
+    pub length_over_radius: f64,
+    /// Grain–wall restitution at the impact speed `Aω` [-].
+    pub restitution: f64,
+    /// Friction coefficient [-].
+    pub friction: f64,
+}
+
+impl PocketGroups {
+    /// The groups of a closed 2D bed shaken horizontally under gravity with a known contact;
+    /// `None` otherwise (an open, 3D or vertical bed, g = 0, or no contact law given).
+    pub fn of(point: &OperatingPoint, bed: &Bed) -> Option<Self> {
+        let gamma = point.gamma()?;
+        let contact = bed.wall_contact?;
+        if bed.open_top || bed.three_d || bed.vertical || point.gravity <= 0.0 {
+            return None;
+        }
+        let v = point.velocity_amplitude();
+        Some(Self {
+            u: v / point.sqrt_lg(),
+            gamma,
+            fill: bed.fill_fraction?,
+            height_over_length: bed.height_over_length?,
+            length_over_radius: bed.length_over_radius,
+            restitution: contact.restitution_at(v),
+            friction: contact.mu,
+        })
+    }
+
+    /// The feature vector `x` of the surrogate.
+    pub fn features(&self) -> [f64; N_FEATURES] {
+        let lu = self.u.ln();
+        [
+            1.0,
+            lu,
+            lu * lu,
+            self.gamma.ln(),
+            self.fill.ln(),
+            self.height_over_length.ln(),
+            self.length_over_radius.ln(),
+            (1.0 - self.restitution).max(1e-6).ln(),
+        ]
+    }
+
+    /// The groups by their names in a `[pocket.domain]` table, with their symbols.
+    fn named(&self) -> [(&'static str, &'static str, f64); 7] {
+        [
+            ("u", "u = Aω/sqrt(gL)", self.u),
+            ("gamma", "Γ", self.gamma),
+            ("fill", "fill fraction", self.fill),
+            ("height_over_length", "H/L", self.height_over_length),
+            ("length_over_radius", "L/R", self.length_over_radius),
+            ("restitution", "restitution e at Aω", self.restitution),
+            ("friction", "μ", self.friction),
+        ]
+    }
+}
+
+/// Where the surrogate holds: the sampled range of each group (inclusive).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PocketDomain {
+    /// Range of `u`.
+    pub u: [f64; 2],
+    /// Range of `Γ`.
+    pub gamma: [f64; 2],
+    /// Range of the fill fraction.
+    pub fill: [f64; 2],
+    /// Range of `H/L`.
+    pub height_over_length: [f64; 2],
+    /// Range of `L/R`.
+    pub length_over_radius: [f64; 2],
+    /// Range of the restitution at `Aω`.
+    pub restitution: [f64; 2],
+    /// Range of `μ`.
+    pub friction: [f64; 2],
+}
+
+impl PocketDomain {
+    fn ranges(&self) -> [[f64; 2]; 7] {
+        [
+            self.u,
+            self.gamma,
+            self.fill,
+            self.height_over_length,
+            self.length_over_radius,
+            self.restitution,
+            self.friction,
+        ]
+    }
+}
+
+/// The fitted surrogate (the `[pocket]` table of a calibration file).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PocketLaw {
+    /// Where the fit comes from.
+    pub source: String,
+    /// The coefficients `c`, in the order of [`FEATURES`].
+    pub coefficients: Vec<f64>,
+    /// Their covariance matrix (rows in the order of [`FEATURES`]).
+    pub covariance: Vec<Vec<f64>>,
+    /// Residual scatter of `ln β` across conditions, `s`.
+    pub residual_sigma: f64,
+    /// Held-out coverage of the 68 % interval measured when the fit was made (a record).
+    pub held_out_coverage: f64,
+    /// The sampled ranges of the groups.
+    pub domain: PocketDomain,
+}
+
+/// A surrogate prediction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PocketPrediction {
+    /// Predicted `ln β`.
+    pub ln_beta: f64,
+    /// Its one-sigma error (68 % interval `ln β ± σ`).
+    pub sigma: f64,
+}
+
+impl PocketPrediction {
+    /// `b` [1/s] for a box of length `box_length` [m] under `gravity` [m/s²]: `β sqrt(g/L)`.
+    pub fn b(&self, box_length: f64, gravity: f64) -> f64 {
+        self.ln_beta.exp() * (gravity / box_length).sqrt()
+    }
+
+    /// The 68 % interval of `b` [1/s].
+    pub fn interval(&self, box_length: f64, gravity: f64) -> (f64, f64) {
+        let b = self.b(box_length, gravity);
+        (b * (-self.sigma).exp(), b * self.sigma.exp())
+    }
+}
+
+impl PocketLaw {
+    /// Checks shapes and values: `N_FEATURES` finite coefficients, a square finite covariance
+    /// of that size, a positive finite residual, ordered positive ranges.
+    pub fn check(&self) -> Result<(), String> {
+        if self.coefficients.len() != N_FEATURES || self.coefficients.iter().any(|c| !c.is_finite())
+        {
+            return Err(format!(
+                "pocket.coefficients must be {N_FEATURES} finite numbers ({})",
+                FEATURES.join(", ")
+            ));
+        }
+        if self.covariance.len() != N_FEATURES
+            || self
+                .covariance
+                .iter()
+                .any(|r| r.len() != N_FEATURES || r.iter().any(|c| !c.is_finite()))
+        {
+            return Err(format!(
+                "pocket.covariance must be a {N_FEATURES} × {N_FEATURES} table of finite numbers"
+            ));
+        }
+        if !(self.residual_sigma.is_finite() && self.residual_sigma > 0.0) {
+            return Err(format!(
+                "pocket.residual_sigma = {} must be positive and finite",
+                self.residual_sigma
+            ));
+        }
+        let empty = PocketGroups {
+            u: 1.0,
+            gamma: 1.0,
+            fill: 1.0,
+            height_over_length: 1.0,
+            length_over_radius: 1.0,
+            restitution: 0.5,
+            friction: 0.5,
+        };
+        for ((name, _, _), [lo, hi]) in empty.named().iter().zip(self.domain.ranges()) {
+            if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi) {
+                return Err(format!(
+                    "pocket.domain.{name} = [{lo}, {hi}] must be two finite numbers ≥ 0, low ≤ high"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Why the groups lie outside the sampled domain; empty when inside.
+    pub fn outside(&self, g: &PocketGroups) -> Vec<String> {
+        g.named()
+            .iter()
+            .zip(self.domain.ranges())
+            .filter(|((_, _, v), [lo, hi])| !(lo..=hi).contains(&v))
+            .map(|((_, label, v), [lo, hi])| {
+                format!(
+                    "{label} = {} outside [{}, {}]",
+                    sig(*v, 3),
+                    sig(lo, 3),
+                    sig(hi, 3)
+                )
+            })
+            .collect()
+    }
+
+    /// The prediction at `g` (whether inside the domain or not: check [`PocketLaw::outside`]).
+    pub fn predict(&self, g: &PocketGroups) -> PocketPrediction {
+        predict_with(&self.coefficients, &self.covariance, self.residual_sigma, g)
+    }
+}
+
+/// `ln β = c · x` and `σ² = s² + xᵀ C x` at the groups `g`.
+pub fn predict_with(
+    coefficients: &[f64],
+    covariance: &[Vec<f64>],
+    residual_sigma: f64,
+    g: &PocketGroups,
+) -> PocketPrediction {
+    let x = g.features();
+    let ln_beta = x.iter().zip(coefficients).map(|(a, b)| a * b).sum();
+    let mut var = residual_sigma * residual_sigma;
+    for (i, xi) in x.iter().enumerate() {
+        for (j, xj) in x.iter().enumerate() {
+            var += xi * covariance[i][j] * xj;
+        }
+    }
+    PocketPrediction {
+        ln_beta,
+        sigma: var.max(0.0).sqrt(),
+    }
+}

@@ -1,0 +1,488 @@
+//! The pocket study (issue 12): the pocket surrogate of [`crate::physics::pocket`] fitted to
+//! the simulated `b` of closed 2D pockets, with its held-out test. Pure functions of points →
+//! fit; the points come from sweep records and their designs (the report reads those).
+//!
+//! # Which points count
+//! Only points that ran with a steady window and an overlap at most
+//! [`crate::studies::paper::OVERLAP_LIMIT`] of the radius ([`crate::studies::paper::quality`]
+//! is `Good`); the others are counted and dropped.
+//!
+//! # The fit
+//! Ordinary least squares of `ln β` on the features `x` (unweighted: the points' own errors,
+//! about 1–5 %, are far below the scatter across conditions), `s² = RSS/(n − p)`, coefficient
+//! covariance `C = s² (XᵀX)⁻¹`.
+//!
+//! # The held-out test
+//! Leave one condition out: each condition (a sweep: one box, fill and material) is predicted
+//! by the fit of all the others. A held-out point is covered when
+//! `|ln β_sim − ln β_pred| ≤ σ` with `σ² = s² + xᵀ C x + (b_stderr/b)²` (the fit's scatter,
+//! its parameter uncertainty and the point's own error): the 68 % interval. The coverage is the
+//! fraction covered; the issue wants 55–80 %.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::studies::paper::{quality, Quality};
+use crate::studies::sweep::PointRecord;
+
+use crate::physics::pocket::{
+    predict_with, PocketDomain, PocketGroups, PocketPrediction, FEATURES, N_FEATURES,
+};
+
+/// One simulated point of the study with its groups.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PocketPoint {
+    /// The condition (the sweep's name): the unit left out by the held-out test.
+    pub condition: String,
+    /// Frequency [Hz].
+    pub frequency: f64,
+    /// `Aω` [m/s].
+    pub velocity_amplitude: f64,
+    /// The groups.
+    pub groups: PocketGroups,
+    /// Simulated `ln β = ln(b sqrt(L/g))`.
+    pub ln_beta: f64,
+    /// Its own error, `b_stderr / b` (0 when unknown).
+    pub ln_error: f64,
+}
+
+/// A fit of the surrogate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PocketFit {
+    /// Coefficients in the order of [`FEATURES`].
+    pub coefficients: Vec<f64>,
+    /// Their covariance `s² (XᵀX)⁻¹`.
+    pub covariance: Vec<Vec<f64>>,
+    /// Residual scatter `s` of `ln β`.
+    pub residual_sigma: f64,
+    /// Points fitted.
+    pub n: usize,
+}
+
+impl PocketFit {
+    /// The prediction at `g`, without a point's own error.
+    pub fn predict(&self, g: &PocketGroups) -> PocketPrediction {
+        predict_with(&self.coefficients, &self.covariance, self.residual_sigma, g)
+    }
+}
+
+/// Why no fit was made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FitError {
+    /// Fewer points than features + 2.
+    #[error("{n} points for {p} coefficients: at least {} are needed", p + 2)]
+    TooFew {
+        /// Points.
+        n: usize,
+        /// Coefficients.
+        p: usize,
+    },
+    /// `XᵀX` is singular: the groups do not vary independently enough.
+    #[error(
+        "the groups of the points do not separate the {} features (XᵀX is singular)",
+        N_FEATURES
+    )]
+    Singular,
+}
+
+/// Least squares of `ln β` on the features of `points`.
+pub fn fit(points: &[PocketPoint]) -> Result<PocketFit, FitError> {
+    let (n, p) = (points.len(), N_FEATURES);
+    if n < p + 2 {
+        return Err(FitError::TooFew { n, p });
+    }
+    let x = DMatrix::from_fn(n, p, |i, j| points[i].groups.features()[j]);
+    let y = DVector::from_iterator(n, points.iter().map(|q| q.ln_beta));
+    let xtx = x.transpose() * &x;
+    let sv = xtx.clone().singular_values();
+    if !(sv.min() > 1e-12 * sv.max()) {
+        return Err(FitError::Singular);
+    }
+    let inv = xtx.try_inverse().ok_or(FitError::Singular)?;
+    if inv.iter().any(|v| !v.is_finite()) {
+        return Err(FitError::Singular);
+    }
+    let c = &inv * x.transpose() * &y;
+    let r = &y - &x * &c;
+    let s2 = r.norm_squared() / (n - p) as f64;
+    let cov = inv * s2;
+    Ok(PocketFit {
+        coefficients: c.iter().copied().collect(),
+        covariance: (0..p)
+            .map(|i| (0..p).map(|j| cov[(i, j)]).collect())
+            .collect(),
+        residual_sigma: s2.sqrt(),
+        n,
+    })
+}
+
+/// A held-out point and its prediction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldOut {
+    /// The point.
+    pub point: PocketPoint,
+    /// Predicted `ln β` by the fit without its condition.
+    pub predicted: f64,
+    /// The 68 % half-width: `sqrt(s² + xᵀCx + own²)`.
+    pub sigma: f64,
+}
+
+impl HeldOut {
+    /// `(ln β_sim − ln β_pred) / σ`.
+    pub fn z(&self) -> f64 {
+        (self.point.ln_beta - self.predicted) / self.sigma
+    }
+
+    /// Within the 68 % interval.
+    pub fn covered(&self) -> bool {
+        self.z().abs() <= 1.0
+    }
+}
+
+/// The held-out prediction of `point` by `fit`: the fit's interval widened by the point's own
+/// error.
+pub fn hold_out(fit: &PocketFit, point: &PocketPoint) -> HeldOut {
+    let p = fit.predict(&point.groups);
+    HeldOut {
+        point: point.clone(),
+        predicted: p.ln_beta,
+        sigma: p.sigma.hypot(point.ln_error),
+    }
+}
+
+/// Leave-one-condition-out: every point predicted by the fit of the other conditions. A
+/// condition whose complement cannot be fitted is skipped (and its points are not in the
+/// result).
+pub fn leave_one_condition_out(points: &[PocketPoint]) -> Vec<HeldOut> {
+    let mut conditions: Vec<&str> = points.iter().map(|p| p.condition.as_str()).collect();
+    conditions.sort_unstable();
+    conditions.dedup();
+    let mut out = Vec::new();
+    for c in conditions {
+        let train: Vec<PocketPoint> = points
+            .iter()
+            .filter(|p| p.condition != c)
+            .cloned()
+            .collect();
+        let Ok(f) = fit(&train) else { continue };
+        out.extend(
+            points
+                .iter()
+                .filter(|p| p.condition == c)
+                .map(|p| hold_out(&f, p)),
+        );
+    }
+    out
+}
+
+/// Fraction of held-out points inside their 68 % interval (`None` without points).
+pub fn coverage(held: &[HeldOut]) -> Option<f64> {
+    (!held.is_empty())
+        .then(|| held.iter().filter(|h| h.covered()).count() as f64 / held.len() as f64)
+}
+
+/// The worst misses, largest `|z|` first.
+pub fn worst(held: &[HeldOut], k: usize) -> Vec<&HeldOut> {
+    let mut v: Vec<&HeldOut> = held.iter().collect();
+    v.sort_by(|a, b| b.z().abs().total_cmp(&a.z().abs()));
+    v.truncate(k);
+    v
+}
+
+/// The sampled ranges of the groups of `points` (the surrogate's domain).
+pub fn domain(points: &[PocketPoint]) -> Option<PocketDomain> {
+    if points.is_empty() {
+        return None;
+    }
+    let range = |f: &dyn Fn(&PocketGroups) -> f64| {
+        points
+            .iter()
+            .fold([f64::INFINITY, f64::NEG_INFINITY], |[lo, hi], p| {
+                let v = f(&p.groups);
+                [lo.min(v), hi.max(v)]
+            })
+    };
+    Some(PocketDomain {
+        u: range(&|g| g.u),
+        gamma: range(&|g| g.gamma),
+        fill: range(&|g| g.fill),
+        height_over_length: range(&|g| g.height_over_length),
+        length_over_radius: range(&|g| g.length_over_radius),
+        restitution: range(&|g| g.restitution),
+        friction: range(&|g| g.friction),
+    })
+}
+
+/// The `[pocket]` table of a calibration file for `fit` on `domain`.
+pub fn calibration_toml(
+    fit: &PocketFit,
+    domain: &PocketDomain,
+    coverage: f64,
+    source: &str,
+) -> String {
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:e}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let r = |[lo, hi]: [f64; 2]| format!("[{lo:.4}, {hi:.4}]");
+    let mut s = String::new();
+    s.push_str("[pocket]\n");
+    s.push_str(&format!("source = \"{}\"\n", source.replace('"', "'")));
+    s.push_str(&format!("# features: {}\n", FEATURES.join(", ")));
+    s.push_str(&format!("coefficients = [{}]\n", list(&fit.coefficients)));
+    s.push_str("covariance = [\n");
+    for row in &fit.covariance {
+        s.push_str(&format!("    [{}],\n", list(row)));
+    }
+    s.push_str("]\n");
+    s.push_str(&format!("residual_sigma = {:.4}\n", fit.residual_sigma));
+    s.push_str(&format!("held_out_coverage = {coverage:.3}\n"));
+    s.push_str("\n[pocket.domain]\n");
+    // Rounded outward so that every fitted point stays inside.
+    let out = |[lo, hi]: [f64; 2]| [(lo * 1e4).floor() / 1e4, (hi * 1e4).ceil() / 1e4];
+    for (name, v) in [
+        ("u", domain.u),
+        ("gamma", domain.gamma),
+        ("fill", domain.fill),
+        ("height_over_length", domain.height_over_length),
+        ("length_over_radius", domain.length_over_radius),
+        ("restitution", domain.restitution),
+        ("friction", domain.friction),
+    ] {
+        s.push_str(&format!("{name} = {}\n", r(out(v))));
+    }
+    s
+}
+
+/// How many points of a condition were used or dropped, and why.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ConditionCounts {
+    /// The condition.
+    pub condition: String,
+    /// Lines read.
+    pub total: usize,
+    /// Steady, overlap within the limit: used.
+    pub used: usize,
+    /// Failed (no b).
+    pub failed: usize,
+    /// Not steady.
+    pub unsteady: usize,
+    /// Overlap above the limit.
+    pub overlapping: usize,
+    /// Without groups (not a closed 2D pocket under gravity).
+    pub no_groups: usize,
+}
+
+/// The points of one condition that count, from its records and their groups (`None`: the
+/// design is not a closed 2D pocket), with the counts of those dropped.
+pub fn select(
+    condition: &str,
+    records: &[(PointRecord, Option<PocketGroups>)],
+) -> (Vec<PocketPoint>, ConditionCounts) {
+    let mut c = ConditionCounts {
+        condition: condition.to_string(),
+        total: records.len(),
+        ..Default::default()
+    };
+    let mut out = Vec::new();
+    for (r, g) in records {
+        match quality(r) {
+            Quality::Good => {}
+            Quality::Failed(_) => {
+                c.failed += 1;
+                continue;
+            }
+            Quality::Flagged { unsteady, overlap } => {
+                c.unsteady += usize::from(unsteady);
+                c.overlapping += usize::from(overlap.is_some());
+                continue;
+            }
+        }
+        let (Some(g), Some(b), Some(l)) = (g, r.figures.b, r.box_length) else {
+            c.no_groups += 1;
+            continue;
+        };
+        let gravity = r.velocity_amplitude * 2.0 * std::f64::consts::PI * r.frequency / g.gamma;
+        c.used += 1;
+        out.push(PocketPoint {
+            condition: condition.to_string(),
+            frequency: r.frequency,
+            velocity_amplitude: r.velocity_amplitude,
+            groups: *g,
+            ln_beta: (b * (l / gravity).sqrt()).ln(),
+            ln_error: r.figures.b_stderr.map_or(0.0, |e| e / b),
+        });
+    }
+    (out, c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Synthetic points on a grid of groups with `ln β = c·x + noise` (a deterministic
+    /// pseudo-noise of amplitude `noise`), `conditions` of them.
+    pub(crate) fn synthetic(c: &[f64; N_FEATURES], noise: f64) -> Vec<PocketPoint> {
+        let mut pts = Vec::new();
+        let mut k = 0u64;
+        for (ci, (fill, hl, lr, e)) in [
+            (0.3, 1.0, 30.0, 0.9),
+            (0.5, 0.5, 15.0, 0.9),
+            (0.8, 1.5, 50.0, 0.9),
+            (0.5, 1.0, 30.0, 0.4),
+            (0.3, 0.5, 50.0, 0.5),
+            (0.8, 1.0, 15.0, 0.6),
+            (0.5, 1.5, 20.0, 0.8),
+            (0.3, 0.8, 40.0, 0.7),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for f in [25.0, 50.0] {
+                for v in [0.05, 0.1, 0.2, 0.4, 0.8] {
+                    let l: f64 = lr * 0.002;
+                    let w = 2.0 * std::f64::consts::PI * f;
+                    let g = PocketGroups {
+                        u: v / (9.81 * l).sqrt(),
+                        gamma: v * w / 9.81,
+                        fill,
+                        height_over_length: hl,
+                        length_over_radius: lr,
+                        restitution: e,
+                        friction: 0.3,
+                    };
+                    let x = g.features();
+                    // A fixed ±1 pattern, scaled: zero mean over the grid, not correlated with x.
+                    k = k
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let eps = if (k >> 33) & 1 == 0 { noise } else { -noise };
+                    pts.push(PocketPoint {
+                        condition: format!("c{ci}"),
+                        frequency: f,
+                        velocity_amplitude: v,
+                        groups: g,
+                        ln_beta: x.iter().zip(c).map(|(a, b)| a * b).sum::<f64>() + eps,
+                        ln_error: 0.0,
+                    });
+                }
+            }
+        }
+        pts
+    }
+
+    const C: [f64; N_FEATURES] = [1.2, -0.6, 0.15, 0.3, -0.4, 0.25, 0.5, 0.2];
+
+    #[test]
+    fn the_fit_recovers_known_coefficients_from_exact_records() {
+        let f = fit(&synthetic(&C, 0.0)).unwrap();
+        for (got, want) in f.coefficients.iter().zip(C) {
+            assert!((got - want).abs() < 1e-8, "{got} vs {want}");
+        }
+        assert!(f.residual_sigma < 1e-8);
+    }
+
+    #[test]
+    fn with_noise_the_residual_sigma_is_the_noise_and_the_coefficients_are_within_errors() {
+        let pts = synthetic(&C, 0.1);
+        let f = fit(&pts).unwrap();
+        // ±0.1 noise: s ≈ 0.1 (n − p correction: slightly above).
+        assert!(
+            (f.residual_sigma - 0.1).abs() < 0.02,
+            "{}",
+            f.residual_sigma
+        );
+        for (i, (got, want)) in f.coefficients.iter().zip(C).enumerate() {
+            let err = f.covariance[i][i].sqrt();
+            assert!(
+                (got - want).abs() < 4.0 * err,
+                "{i}: {got} vs {want} ± {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn coverage_counts_the_points_inside_one_sigma() {
+        // Hand-made held-out points with z = (sim − pred)/σ of 0.5, 1.5, −0.9, −0.2, −1.1, 1.0.
+        let base = synthetic(&C, 0.0).remove(0);
+        let held: Vec<HeldOut> = [0.5, 1.5, -0.9, -0.2, -1.1, 1.0]
+            .iter()
+            .map(|z| HeldOut {
+                point: PocketPoint {
+                    ln_beta: 2.0 + 0.3 * z,
+                    ..base.clone()
+                },
+                predicted: 2.0,
+                sigma: 0.3,
+            })
+            .collect();
+        // 0.5, −0.9, −0.2 and 1.0 (the edge counts) are inside: 4 of 6.
+        assert!((coverage(&held).unwrap() - 4.0 / 6.0).abs() < 1e-12);
+        assert_eq!(coverage(&[]), None);
+        let w = worst(&held, 2);
+        assert!((w[0].z() - 1.5).abs() < 1e-9 && (w[1].z() + 1.1).abs() < 1e-9);
+        // The point's own error widens the interval: σ = hypot(fit σ, own).
+        let f = fit(&synthetic(&C, 0.1)).unwrap();
+        let mut p = base.clone();
+        p.ln_error = 0.3;
+        let h = hold_out(&f, &p);
+        assert!((h.sigma - f.predict(&p.groups).sigma.hypot(0.3)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_gaussian_scatter_gives_a_coverage_near_68_percent() {
+        // Residuals from a fixed quasi-normal sequence (sum of 4 uniforms) of σ = 0.2.
+        let mut pts = synthetic(&C, 0.0);
+        let mut k = 7u64;
+        for p in &mut pts {
+            let mut s = 0.0;
+            for _ in 0..4 {
+                k = k
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                s += (k >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            }
+            // Sum of 4 uniforms on [-½, ½]: variance 4/12.
+            p.ln_beta += 0.2 * s / (4.0f64 / 12.0).sqrt();
+        }
+        let cov = coverage(&leave_one_condition_out(&pts)).unwrap();
+        assert!((0.55..=0.85).contains(&cov), "{cov}");
+    }
+
+    #[test]
+    fn too_few_or_degenerate_points_are_refused() {
+        let pts = synthetic(&C, 0.0);
+        assert!(matches!(fit(&pts[..5]), Err(FitError::TooFew { .. })));
+        // One condition only: fill, H/L, L/R, e are constant, collinear with the intercept.
+        let one: Vec<PocketPoint> = pts
+            .iter()
+            .filter(|p| p.condition == "c0")
+            .cloned()
+            .collect();
+        assert_eq!(fit(&one), Err(FitError::Singular));
+    }
+
+    #[test]
+    fn the_calibration_table_parses_back_and_keeps_every_fitted_point_inside() {
+        let pts = synthetic(&C, 0.1);
+        let f = fit(&pts).unwrap();
+        let d = domain(&pts).unwrap();
+        let text = calibration_toml(&f, &d, 0.7, "synthetic");
+        let law: crate::physics::pocket::PocketLaw = toml::from_str::<toml::Table>(&text).unwrap()
+            ["pocket"]
+            .clone()
+            .try_into()
+            .unwrap();
+        law.check().unwrap();
+        for p in &pts {
+            assert!(
+                law.outside(&p.groups).is_empty(),
+                "{:?}",
+                law.outside(&p.groups)
+            );
+            let got = law.predict(&p.groups).ln_beta;
+            assert!((got - f.predict(&p.groups).ln_beta).abs() < 1e-6);
+        }
+    }
+}
