@@ -100,11 +100,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
         100.0 * coverage
     );
     let table = study::calibration_toml(&fit, &domain, coverage, &source);
-    let law: PocketLaw = toml::from_str::<toml::Table>(&table)
-        .ok()
-        .and_then(|t| t.get("pocket").cloned())
-        .and_then(|v| v.try_into().ok())
-        .ok_or_else(|| Failure::bad_input(anyhow!("the fitted table does not parse back")))?;
+    let law: PocketLaw = crate::physics::regime::parse_pocket(&table)
+        .map_err(|e| Failure::bad_input(anyhow!("the fitted table does not parse back: {e}")))?;
     let mut cal = Calibration::embedded().clone();
     cal.pocket = Some(law);
 
@@ -165,7 +162,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         check_name,
         cost,
         calibration_table: table,
-        calibration_path: "designs/calibration.toml".into(),
+        calibration_path: table_path.display().to_string(),
     };
     pockets::write(&report, &args.out).map_err(|e| Failure::bad_input(anyhow!("{e}")))?;
     out!(

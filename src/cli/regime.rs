@@ -35,7 +35,8 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Constants of the regime map from this file instead of the shipped calibration (e.g.
-    /// `designs/calibration-paper.toml` for the paper's own).
+    /// `designs/calibration-paper.toml` for the paper's own); a file without a `[pocket]` table
+    /// keeps the shipped pocket surrogate (designs/calibration-pocket.toml).
     #[arg(long, value_name = "FILE")]
     pub calibration: Option<PathBuf>,
 }
@@ -50,6 +51,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
             })?;
             Calibration::parse(&text)
                 .map_err(|e| Failure::bad_input(anyhow!("--calibration {}: {e}", path.display())))?
+                .with_shipped_pocket()
         }
         None => Calibration::embedded().clone(),
     };

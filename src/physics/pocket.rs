@@ -96,11 +96,18 @@ impl PocketGroups {
         ]
     }
 
+    /// The frequency in the box's own time, `ω sqrt(L/g) = Γ/u` [-]: at a given `u` it fixes
+    /// `Γ`, so its sampled range keeps the domain off the (u, Γ) corners no run reached.
+    pub fn box_frequency(&self) -> f64 {
+        self.gamma / self.u
+    }
+
     /// The groups by their names in a `[pocket.domain]` table, with their symbols.
-    fn named(&self) -> [(&'static str, &'static str, f64); 7] {
+    fn named(&self) -> [(&'static str, &'static str, f64); 8] {
         [
             ("u", "u = Aω/sqrt(gL)", self.u),
             ("gamma", "Γ", self.gamma),
+            ("box_frequency", "ω sqrt(L/g)", self.box_frequency()),
             ("fill", "fill fraction", self.fill),
             ("height_over_length", "H/L", self.height_over_length),
             ("length_over_radius", "L/R", self.length_over_radius),
@@ -118,6 +125,8 @@ pub struct PocketDomain {
     pub u: [f64; 2],
     /// Range of `Γ`.
     pub gamma: [f64; 2],
+    /// Range of `ω sqrt(L/g)`.
+    pub box_frequency: [f64; 2],
     /// Range of the fill fraction.
     pub fill: [f64; 2],
     /// Range of `H/L`.
@@ -131,10 +140,11 @@ pub struct PocketDomain {
 }
 
 impl PocketDomain {
-    fn ranges(&self) -> [[f64; 2]; 7] {
+    fn ranges(&self) -> [[f64; 2]; 8] {
         [
             self.u,
             self.gamma,
+            self.box_frequency,
             self.fill,
             self.height_over_length,
             self.length_over_radius,

@@ -50,6 +50,9 @@ use crate::physics::pocket::{PocketGroups, PocketLaw};
 
 /// The calibration file as shipped, compiled in: the constants `regime` uses by default.
 pub const CALIBRATION_TOML: &str = include_str!("../../designs/calibration.toml");
+/// The pocket surrogate as shipped (`designs/calibration-pocket.toml`, a `[pocket]` table written
+/// by `damper pockets`), compiled in: used by every calibration that has no `[pocket]` of its own.
+pub const POCKET_TOML: &str = include_str!("../../designs/calibration-pocket.toml");
 /// The paper's own constants, compiled in for comparison and tests.
 pub const PAPER_CALIBRATION_TOML: &str = include_str!("../../designs/calibration-paper.toml");
 
@@ -152,13 +155,32 @@ impl Calibration {
         })
     }
 
-    /// The shipped calibration (`designs/calibration.toml`, compiled in).
+    /// The shipped calibration (`designs/calibration.toml` with the shipped pocket surrogate,
+    /// compiled in).
     pub fn embedded() -> &'static Calibration {
         static CAL: OnceLock<Calibration> = OnceLock::new();
         CAL.get_or_init(|| {
-            // The file is part of the source and a test parses it; failing here is a build bug.
-            Calibration::parse(CALIBRATION_TOML).expect("designs/calibration.toml is valid")
+            // The files are part of the source and a test parses them; failing here is a build bug.
+            Calibration::parse(CALIBRATION_TOML)
+                .expect("designs/calibration.toml is valid")
+                .with_shipped_pocket()
         })
+    }
+
+    /// The shipped pocket surrogate (`designs/calibration-pocket.toml`).
+    pub fn shipped_pocket() -> &'static PocketLaw {
+        static LAW: OnceLock<PocketLaw> = OnceLock::new();
+        LAW.get_or_init(|| {
+            parse_pocket(POCKET_TOML).expect("designs/calibration-pocket.toml is valid")
+        })
+    }
+
+    /// This calibration, with the shipped pocket surrogate if it has none of its own.
+    pub fn with_shipped_pocket(mut self) -> Self {
+        if self.pocket.is_none() {
+            self.pocket = Some(Calibration::shipped_pocket().clone());
+        }
+        self
     }
 
     /// The constants by their names in the file.
@@ -179,6 +201,23 @@ impl Calibration {
         let u = 0.5 * self.c_l.rel_uncertainty.hypot(self.c_g.rel_uncertainty);
         (factor, u)
     }
+}
+
+/// Parses and checks a file holding a `[pocket]` table (`designs/calibration-pocket.toml`).
+pub fn parse_pocket(text: &str) -> Result<PocketLaw, CalibrationError> {
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct File {
+        pocket: PocketLaw,
+    }
+    let f: File = toml::from_str(text).map_err(|e| CalibrationError::Toml(e.to_string()))?;
+    f.pocket
+        .check()
+        .map_err(|reason| CalibrationError::Invalid {
+            name: "pocket",
+            reason,
+        })?;
+    Ok(f.pocket)
 }
 
 /// Fluid law, paper Eq. (7): `b = C_l g / (A ω)` [1/s].

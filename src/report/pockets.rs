@@ -205,37 +205,70 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
         .color(Rgb(0, 0, 0))
         .marker(Marker::Diamond),
     );
+    // The domain: the (u, Γ) box cut by the band of ω sqrt(L/g) = Γ/u.
+    let [k0, k1] = d.box_frequency;
+    let clip = |k: f64| {
+        let u0 = d.u[0].max(d.gamma[0] / k);
+        let u1 = d.u[1].min(d.gamma[1] / k);
+        vec![(u0, k * u0), (u1, k * u1)]
+    };
+    let mut outline = vec![];
+    let lo = clip(k0);
+    let hi = clip(k1);
+    outline.extend([hi[0], hi[1]]);
+    if hi[1].0 < d.u[1] {
+        outline.push((d.u[1], d.gamma[1]));
+    }
+    outline.extend([lo[1], lo[0]]);
+    if lo[0].0 > d.u[0] {
+        outline.push((d.u[0], d.gamma[0]));
+    }
+    outline.push(hi[0]);
     c.curves.push(Curve::dashed(
-        "domain: the sampled ranges",
-        rectangle(d.u, d.gamma),
+        format!(
+            "domain: sampled u, Γ and ω sqrt(L/g) = Γ/u ({})",
+            range(d.box_frequency)
+        ),
+        outline,
     ));
     save(&c, dir, "domain-u-gamma")?;
 
     let mut c = XyChart::new(
-        "Pocket surrogate's domain in the box groups (one marker per condition)",
+        "Domain in the box groups: one marker per condition (twins spread in L/R)",
         "L/R",
         "H/L",
     );
-    let mut fills: Vec<f64> = r
-        .conditions
-        .iter()
-        .filter_map(|k| k.box_groups.map(|g| (g.2 * 100.0).round() / 100.0))
-        .collect();
+    let round = |f: f64| (f * 10.0).round() / 10.0;
+    // Conditions at the same (L/R, H/L) are spread along L/R by 1.2 each, for legibility.
+    let mut placed: Vec<(f64, f64, f64, bool)> = vec![];
+    for k in &r.conditions {
+        let Some((lr, hl, fill)) = k.box_groups else {
+            continue;
+        };
+        let twins = placed
+            .iter()
+            .filter(|p| (p.1 - hl).abs() < 1e-6 && (p.0 - lr).abs() < 4.0)
+            .count();
+        let shift = 1.2 * twins as f64 * if twins % 2 == 1 { 1.0 } else { -1.0 };
+        placed.push((lr + shift, hl, round(fill), k.material.starts_with("steel")));
+    }
+    let mut fills: Vec<f64> = placed.iter().map(|p| p.2).collect();
     fills.sort_by(f64::total_cmp);
     fills.dedup();
     for (i, f) in fills.iter().enumerate() {
-        c.series.push(
-            Series::new(
-                format!("fill {f}"),
-                r.conditions
+        for (steel, name) in [(true, "steel"), (false, "lead")] {
+            let s = Series::new(
+                format!("{name}, fill {f}"),
+                placed
                     .iter()
-                    .filter_map(|k| k.box_groups)
-                    .filter(|g| ((g.2 * 100.0).round() / 100.0 - f).abs() < 1e-9)
-                    .map(|g| (g.0, g.1))
+                    .filter(|p| (p.2 - f).abs() < 1e-9 && p.3 == steel)
+                    .map(|p| (p.0, p.1))
                     .collect(),
             )
-            .marker(Marker::ALL[(i + 1) % Marker::ALL.len()]),
-        );
+            .marker(Marker::ALL[(i + 1) % Marker::ALL.len()])
+            .color(crate::report::charts::palette(i + 1));
+            c.series.push(if steel { s } else { s.open() });
+        }
     }
     if let Some(g) = r.check.iter().find_map(|row| row.groups) {
         c.series.push(
@@ -358,10 +391,13 @@ pub fn readme(r: &PocketReport) -> String {
     let _ = writeln!(
         s,
         "\n**Domain** (the sampled ranges; outside them the map gives no pocket prediction): \
-         u {}, Γ {}, fill {}, H/L {}, L/R {}, e {}, μ {}.\n\n\
+         u {}, Γ {}, ω sqrt(L/g) {}, fill {}, H/L {}, L/R {}, e {}, μ {}. The groups are \
+         checked one by one: inside the box of ranges, a combination far from every sampled \
+         condition is an extrapolation (the box-groups chart shows which were run).\n\n\
          ![domain in u and Γ](domain-u-gamma.png)\n\n![domain in the box groups](domain-box.png)\n",
         range(d.u),
         range(d.gamma),
+        range(d.box_frequency),
         range(d.fill),
         range(d.height_over_length),
         range(d.length_over_radius),

@@ -4,7 +4,7 @@ use comfy_table::{presets::UTF8_FULL, ContentArrangement, Table};
 use serde_json::{json, Value};
 
 use crate::format::sig;
-use crate::physics::regime::{Boundary, Calibration, Classification, Regime};
+use crate::physics::regime::{Boundary, Calibration, Classification, Law, Regime};
 use crate::report::charts::PlotLabel;
 
 fn opt(x: Option<f64>, digits: usize) -> String {
@@ -84,7 +84,10 @@ pub fn table(c: &Classification) -> Table {
     }
     match &c.prediction {
         Ok(b) => {
-            let mut note = format!("{} ({} regime)", b.law.formula(), b.law.as_str());
+            let mut note = match b.law {
+                Law::PocketSurrogate => b.law.formula().to_string(),
+                _ => format!("{} ({} regime)", b.law.formula(), b.law.as_str()),
+            };
             for n in &b.notes {
                 note.push_str("; ");
                 note.push_str(n);

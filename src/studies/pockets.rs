@@ -204,6 +204,7 @@ pub fn domain(points: &[PocketPoint]) -> Option<PocketDomain> {
     Some(PocketDomain {
         u: range(&|g| g.u),
         gamma: range(&|g| g.gamma),
+        box_frequency: range(&|g| g.box_frequency()),
         fill: range(&|g| g.fill),
         height_over_length: range(&|g| g.height_over_length),
         length_over_radius: range(&|g| g.length_over_radius),
@@ -227,6 +228,12 @@ pub fn calibration_toml(
     };
     let r = |[lo, hi]: [f64; 2]| format!("[{lo:.4}, {hi:.4}]");
     let mut s = String::new();
+    s.push_str(
+        "# The pocket surrogate of `damper regime` and `damper design` for closed 2D pockets\n\
+         # (README \"damper regime\", reports/pockets/README.md): ln β = c · x, β = b sqrt(L/g),\n\
+         # 68 % interval ln β ± sqrt(s² + xᵀCx). Written by `damper pockets` (regenerate:\n\
+         # bash reports/pockets/regenerate.sh); compiled in, so a change needs a rebuild.\n\n",
+    );
     s.push_str("[pocket]\n");
     s.push_str(&format!("source = \"{}\"\n", source.replace('"', "'")));
     s.push_str(&format!("# features: {}\n", FEATURES.join(", ")));
@@ -244,6 +251,7 @@ pub fn calibration_toml(
     for (name, v) in [
         ("u", domain.u),
         ("gamma", domain.gamma),
+        ("box_frequency", domain.box_frequency),
         ("fill", domain.fill),
         ("height_over_length", domain.height_over_length),
         ("length_over_radius", domain.length_over_radius),
