@@ -1,5 +1,7 @@
 //! The regime map's domain (issue 12, honest placement): a bed unlike the calibration's gets no
-//! scaling-law b and the reason; a bed like it keeps the prediction.
+//! scaling-law b and the reason; a bed like it keeps the prediction. (A bed given without its
+//! material, as here, gets no pocket surrogate either; the issue's pocket placed from its design
+//! file, with the surrogate, is in tests/pocket_regime.rs.)
 
 use granular_damper::physics::domain::Bed;
 use granular_damper::physics::operating::OperatingPoint;

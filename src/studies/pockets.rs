@@ -94,7 +94,8 @@ pub fn fit(points: &[PocketPoint]) -> Result<PocketFit, FitError> {
     let y = DVector::from_iterator(n, points.iter().map(|q| q.ln_beta));
     let xtx = x.transpose() * &x;
     let sv = xtx.clone().singular_values();
-    if !(sv.min() > 1e-12 * sv.max()) {
+    // NaN singular values count as singular too.
+    if sv.min().is_nan() || sv.min() <= 1e-12 * sv.max() {
         return Err(FitError::Singular);
     }
     let inv = xtx.try_inverse().ok_or(FitError::Singular)?;

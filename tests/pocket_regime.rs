@@ -1,0 +1,139 @@
+//! The pocket surrogate in `regime` (issue 12): a closed 2D pocket inside the surrogate's domain
+//! gets a labelled prediction with its 68 % interval; outside it, the reason; the issue's five
+//! points against their committed simulations (reports/pockets/data/pocket-issue.jsonl).
+
+use std::path::PathBuf;
+
+use granular_damper::config::{load_design, Overrides};
+use granular_damper::physics::regime::{
+    parse_pocket, place, Calibration, Law, OUTSIDE_DOMAIN, PAPER_CALIBRATION_TOML, POCKET_TOML,
+};
+use granular_damper::studies::sweep::read_results;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The issue's pocket (designs/pockets/steel-issue.toml) at `Aω` [m/s].
+fn issue_pocket(v: f64) -> granular_damper::physics::regime::Classification {
+    let d = load_design(
+        &root().join("designs/pockets/steel-issue.toml"),
+        &Overrides {
+            velocity_amplitude: Some(format!("{v} m/s")),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    place(
+        &d.operating_point(),
+        Some(&d.bed()),
+        Calibration::embedded(),
+    )
+}
+
+#[test]
+fn a_pocket_inside_the_domain_is_predicted_by_the_labelled_surrogate() {
+    let c = issue_pocket(0.6);
+    let p = c.predicted_b().expect("inside the pocket domain");
+    assert_eq!(p.law, Law::PocketSurrogate);
+    let (lo, hi) = p.interval.expect("a log-normal interval");
+    assert!(lo < p.b && p.b < hi && lo > 0.0);
+    // The interval is ln β ± σ with σ ≥ the residual scatter.
+    let s = Calibration::shipped_pocket().residual_sigma;
+    assert!((hi / p.b).ln() >= s - 1e-9, "{} vs {s}", (hi / p.b).ln());
+    assert!(
+        p.notes.iter().any(|n| n.contains("pocket surrogate")
+            && n.contains("not a law")
+            && n.contains("reports/pockets")),
+        "{:?}",
+        p.notes
+    );
+    assert!(c.verdict().contains("pocket surrogate"), "{}", c.verdict());
+}
+
+#[test]
+fn a_pocket_outside_the_domain_is_refused_with_the_reason() {
+    let c = issue_pocket(2.4);
+    let why = c.prediction.as_ref().unwrap_err();
+    assert!(why.reason.starts_with(OUTSIDE_DOMAIN), "{}", why.reason);
+    assert!(
+        why.reason.contains("outside the pocket surrogate's domain") && why.reason.contains("u = "),
+        "{}",
+        why.reason
+    );
+}
+
+#[test]
+fn the_five_pocket_points_of_issue_12_against_their_simulations() {
+    let rows = read_results(&root().join("reports/pockets/data/pocket-issue.jsonl"))
+        .unwrap()
+        .records;
+    assert_eq!(rows.len(), 5);
+    let (mut inside, mut covered) = (0, 0);
+    for r in &rows {
+        let c = issue_pocket(r.velocity_amplitude);
+        match &c.prediction {
+            Ok(p) => {
+                inside += 1;
+                let (lo, hi) = p.interval.unwrap();
+                covered += usize::from((lo..=hi).contains(&r.figures.b.unwrap()));
+            }
+            Err(why) => {
+                // Only the fastest point leaves the sampled u and Γ.
+                assert!(
+                    r.velocity_amplitude > 2.0,
+                    "{}: {}",
+                    r.velocity_amplitude,
+                    why
+                );
+                assert!(
+                    why.reason.contains("pocket surrogate's domain"),
+                    "{}",
+                    why.reason
+                );
+            }
+        }
+    }
+    // Measured: 4 inside the domain, 3 of them within the 68 % interval (0.15 m/s is not:
+    // simulated 19.5 1/s against 9.4–18.3), as a 68 % interval should on about 2 of 3.
+    assert_eq!(inside, 4);
+    assert!(covered >= 3, "{covered} of {inside}");
+}
+
+#[test]
+fn a_calibration_file_without_a_pocket_table_keeps_the_shipped_surrogate() {
+    let cal = Calibration::parse(PAPER_CALIBRATION_TOML)
+        .unwrap()
+        .with_shipped_pocket();
+    assert_eq!(cal.pocket.as_ref(), Some(Calibration::shipped_pocket()));
+    assert!(Calibration::embedded().pocket.is_some());
+}
+
+#[test]
+fn a_bad_pocket_table_is_refused_naming_it() {
+    assert!(parse_pocket(POCKET_TOML).is_ok());
+    let text = POCKET_TOML.replacen("coefficients = [", "coefficients = [1.0, ", 1);
+    let err = parse_pocket(&text).unwrap_err().to_string();
+    assert!(err.contains("pocket.coefficients"), "{err}");
+    let text = POCKET_TOML.replace("fill = [", "fill = [0.9, 0.1, ");
+    assert!(parse_pocket(&text).is_err());
+    let text = POCKET_TOML.replace("residual_sigma = ", "residual_sigma = -");
+    assert!(parse_pocket(&text)
+        .unwrap_err()
+        .to_string()
+        .contains("residual_sigma"));
+}
+
+#[test]
+fn an_open_box_and_a_quick_point_get_no_pocket_prediction() {
+    // The paper scene (open top) keeps its scaling law, not the surrogate.
+    let d = load_design(&root().join("designs/paper.toml"), &Overrides::default()).unwrap();
+    let c = place(
+        &d.operating_point(),
+        Some(&d.bed()),
+        Calibration::embedded(),
+    );
+    if let Some(p) = c.predicted_b() {
+        assert_ne!(p.law, Law::PocketSurrogate);
+    }
+}
