@@ -48,6 +48,8 @@ pub struct RegimeSummary {
     pub predicted_b: Option<f64>,
     /// Its error [1/s].
     pub predicted_b_stderr: Option<f64>,
+    /// Which law gave it (`fluid`, `gas`, `pocket_surrogate`).
+    pub predicted_b_law: Option<&'static str>,
     /// Why no law applies.
     pub no_prediction: Option<String>,
     /// Collect and collide (g = 0): the inelastic-block power per kilogram of grains and its
@@ -80,6 +82,7 @@ impl RegimeSummary {
                 .collect(),
             predicted_b: c.predicted_b().map(|p| p.b),
             predicted_b_stderr: c.predicted_b().map(|p| p.stderr),
+            predicted_b_law: c.predicted_b().map(|p| p.law.as_str()),
             no_prediction: c.prediction.as_ref().err().map(|e| e.reason.clone()),
             predicted_power_per_mass: c
                 .block

@@ -439,13 +439,26 @@ pub fn readme(r: &PocketReport) -> String {
     let _ = writeln!(
         s,
         "\nThe worst misses (largest |z| = |ln β_sim − ln β_pred|/σ):\n\n\
-         | condition | f [Hz] | Aω [m/s] | u | Γ | β simulated | β predicted | z |\n\
-         |---|---|---|---|---|---|---|---|"
+         | condition | f [Hz] | Aω [m/s] | u | Γ | β simulated | β predicted | z | why (the \
+         condition's mean z: a shared bias of the whole box) |\n\
+         |---|---|---|---|---|---|---|---|---|"
     );
     for h in crate::studies::pockets::worst(&r.held, 6) {
+        let same: Vec<f64> = r
+            .held
+            .iter()
+            .filter(|o| o.point.condition == h.point.condition)
+            .map(|o| o.z())
+            .collect();
+        let mean = same.iter().sum::<f64>() / same.len() as f64;
+        let why = if h.point.groups.gamma < 1.0 {
+            format!("below the glass line (Γ < 1): b depends on the bed's history; condition mean z {mean:+.2}")
+        } else {
+            format!("condition mean z {mean:+.2}")
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {:+.2} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:+.2} | {why} |",
             h.point.condition,
             h.point.frequency,
             h.point.velocity_amplitude,

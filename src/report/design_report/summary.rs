@@ -71,7 +71,11 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
                 (Some(b), e) => format!("{} 1/s", fmt(b, e)),
                 _ => "no law in this regime".into(),
             },
-            "scaling laws, instant".into(),
+            if op.regime.predicted_b_law == Some("pocket_surrogate") {
+                "pocket surrogate (an interpolating fit, ± half its 68 % interval), instant".into()
+            } else {
+                "scaling laws, instant".into()
+            },
         ],
     ];
     if let Some((w, e)) = op.regime.predicted_power_per_mass {
