@@ -4,7 +4,7 @@ use comfy_table::{presets::UTF8_FULL, ContentArrangement, Table};
 use serde_json::{json, Value};
 
 use crate::format::sig;
-use crate::physics::regime::{Boundary, Calibration, Classification, Regime};
+use crate::physics::regime::{Boundary, Calibration, Classification, Law, Regime};
 use crate::report::charts::PlotLabel;
 
 fn opt(x: Option<f64>, digits: usize) -> String {
@@ -84,14 +84,20 @@ pub fn table(c: &Classification) -> Table {
     }
     match &c.prediction {
         Ok(b) => {
-            let mut note = format!("{} ({} regime)", b.law.formula(), b.law.as_str());
+            let mut note = match b.law {
+                Law::PocketSurrogate => b.law.formula().to_string(),
+                _ => format!("{} ({} regime)", b.law.formula(), b.law.as_str()),
+            };
             for n in &b.notes {
                 note.push_str("; ");
                 note.push_str(n);
             }
             row(
                 "predicted b",
-                format!("{} ± {}", sig(b.b, 3), sig(b.stderr, 2)),
+                match b.interval {
+                    Some((lo, hi)) => format!("{} ({}–{})", sig(b.b, 3), sig(lo, 2), sig(hi, 2)),
+                    None => format!("{} ± {}", sig(b.b, 3), sig(b.stderr, 2)),
+                },
                 "1/s",
                 note,
             );
@@ -184,6 +190,7 @@ pub fn to_json(c: &Classification, cal: &Calibration) -> Value {
         "predicted_b": pred.map(|b| b.b),
         "predicted_b_stderr": pred.map(|b| b.stderr),
         "predicted_b_law": pred.map(|b| b.law.as_str()),
+        "predicted_b_interval_68": pred.and_then(|b| b.interval).map(|(lo, hi)| [lo, hi]),
         "predicted_b_notes": pred.map(|b| b.notes.clone()),
         "no_prediction_reason": c.prediction.as_ref().err().map(|e| e.reason.clone()),
         "block_gap_over_amplitude": c.block.map(|e| e.gap_over_amplitude),
