@@ -139,6 +139,16 @@ pub fn force_pass<S: Space, const SHEAR: bool, const LID: bool>(
     if SHEAR {
         torque.fill(S::Spin::zero());
     }
+    accumulate_forces::<S, SHEAR, LID>(input, force, torque)
+}
+
+/// [`force_pass`] onto `force` and `torque` already zeroed (`torque` only if `SHEAR`): the
+/// step's drift zeroes them as it reads them, which saves a pass over both columns.
+pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
+    input: &ForceInput<'_, S>,
+    force: &mut [S::Vector],
+    torque: &mut [S::Spin],
+) -> ForceSums {
     let mut sums = ForceSums::default();
     let radius = input.radius;
     for pair in input.pairs {
@@ -177,7 +187,14 @@ pub(crate) fn pair_contact<S: Space, const SHEAR: bool>(
     pair: &Pair,
     sums: &mut ForceSums,
 ) -> Option<(S::Vector, S::Spin)> {
-    let (pos, vel, omega, radius) = (input.pos, input.vel, input.omega, input.radius);
+    // Every column cut to the grains' count: one bounds check per index, not one per column.
+    let n = input.pos.len();
+    let (pos, vel, radius) = (input.pos, &input.vel[..n], &input.radius[..n]);
+    let omega = if SHEAR {
+        &input.omega[..n]
+    } else {
+        input.omega
+    };
     let (i, j) = (pair.i as usize, pair.j as usize);
     let d = pos[i] - pos[j];
     let dist2 = d.norm_squared();

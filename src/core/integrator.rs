@@ -12,8 +12,10 @@ use super::space::Space;
 
 /// The columns stage 1 reads and writes, for a contiguous range of grains.
 pub(crate) struct Drift<'a, S: Space> {
-    pub force: &'a [S::Vector],
-    pub torque: &'a [S::Spin],
+    /// Read, then zeroed for the force pass to add into.
+    pub force: &'a mut [S::Vector],
+    /// Read, then zeroed (with `SHEAR`).
+    pub torque: &'a mut [S::Spin],
     pub inv_mass: &'a [f64],
     pub mass: &'a [f64],
     pub inv_inertia: &'a [f64],
@@ -34,7 +36,7 @@ impl<S: Space> Drift<'_, S> {
         let mut max_v2: f64 = 0.0;
         let mut potential = 0.0;
         // Every column is sliced to `n` first, so the compiler drops the bounds checks.
-        let (force, inv_mass, mass) = (&self.force[..n], &self.inv_mass[..n], &self.mass[..n]);
+        let (force, inv_mass, mass) = (&mut self.force[..n], &self.inv_mass[..n], &self.mass[..n]);
         let (vel, pos, vel_pred) = (
             &mut self.vel[..n],
             &mut self.pos[..n],
@@ -42,6 +44,7 @@ impl<S: Space> Drift<'_, S> {
         );
         for i in 0..n {
             let mut a = force[i] * inv_mass[i];
+            force[i] = S::Vector::zeros();
             if GRAVITY {
                 *a.height_mut() -= g;
             }
@@ -56,10 +59,11 @@ impl<S: Space> Drift<'_, S> {
             }
         }
         if SHEAR {
-            let (torque, inv_inertia) = (&self.torque[..n], &self.inv_inertia[..n]);
+            let (torque, inv_inertia) = (&mut self.torque[..n], &self.inv_inertia[..n]);
             let (omega, omega_pred) = (&mut self.omega[..n], &mut self.omega_pred[..n]);
             for i in 0..n {
                 let alpha = torque[i] * inv_inertia[i];
+                torque[i] = S::Spin::zero();
                 let w0 = omega[i];
                 omega[i] = w0 + alpha * half;
                 omega_pred[i] = w0 + alpha * dt;
@@ -70,8 +74,8 @@ impl<S: Space> Drift<'_, S> {
 }
 
 split_columns!(Drift {
-    ref: [force, torque, inv_mass, mass, inv_inertia],
-    mut: [vel, pos, vel_pred, omega, omega_pred]
+    ref: [inv_mass, mass, inv_inertia],
+    mut: [force, torque, vel, pos, vel_pred, omega, omega_pred]
 });
 
 /// The columns stage 2 reads and writes, for a contiguous range of grains.

@@ -412,8 +412,9 @@ fn insertion_sort_bounded(v: &mut [(u64, u32)], budget: usize) -> bool {
     true
 }
 
-/// Adds `(i, j)` to `pairs` if they are within `R_i + R_j + skin`.
-#[inline]
+/// Adds `(i, j)` to `pairs` if they are within `R_i + R_j + skin`. Inlined into the stencil
+/// loops: most candidates fail the distance test, so the test must cost only itself.
+#[inline(always)]
 fn consider<S: Space>(
     pairs: &mut Vec<Pair>,
     skin: f64,
@@ -422,26 +423,41 @@ fn consider<S: Space>(
     i: u32,
     j: u32,
 ) {
-    {
-        let (iu, ju) = (i as usize, j as usize);
-        let r_sum = particles.radius[iu] + particles.radius[ju];
-        let reach = r_sum + skin;
-        if (particles.pos[iu] - particles.pos[ju]).norm_squared() < reach * reach {
-            let constants = PairConstants::grains(
-                law,
-                particles.radius[iu],
-                particles.radius[ju],
-                particles.mass[iu],
-                particles.mass[ju],
-            );
-            pairs.push(Pair {
-                i,
-                j,
-                r_sum,
-                constants,
-            });
-        }
+    let (iu, ju) = (i as usize, j as usize);
+    // Both columns cut to one length: one bounds check per index.
+    let n = particles.pos.len();
+    let (pos, radius) = (&particles.pos[..n], &particles.radius[..n]);
+    let r_sum = radius[iu] + radius[ju];
+    let reach = r_sum + skin;
+    if (pos[iu] - pos[ju]).norm_squared() < reach * reach {
+        push_pair(pairs, particles, law, i, j, r_sum);
     }
+}
+
+/// Appends the pair `(i, j)` with its constants (out of line: few candidates get here).
+#[inline(never)]
+fn push_pair<S: Space>(
+    pairs: &mut Vec<Pair>,
+    particles: &Particles<S>,
+    law: &ContactLaw,
+    i: u32,
+    j: u32,
+    r_sum: f64,
+) {
+    let (iu, ju) = (i as usize, j as usize);
+    let constants = PairConstants::grains(
+        law,
+        particles.radius[iu],
+        particles.radius[ju],
+        particles.mass[iu],
+        particles.mass[ju],
+    );
+    pairs.push(Pair {
+        i,
+        j,
+        r_sum,
+        constants,
+    });
 }
 
 /// All pairs in contact (`|r_i − r_j| < R_i + R_j`), by checking every pair: the oracle the

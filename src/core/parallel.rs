@@ -18,7 +18,7 @@
 
 use super::forces::{pair_contact, wall_terms, ForceInput, ForceSums};
 use super::integrator::{Kick, KickSums};
-use super::math::{Spin, Vector};
+use super::math::Spin;
 use super::neighbors::PairChunk;
 use super::space::Space;
 
@@ -132,10 +132,7 @@ fn pair_phase<S: Space, const SHEAR: bool>(
     let (Some(chunk), Some(w)) = (chunks.first(), work.first_mut()) else {
         return;
     };
-    force.fill(S::Vector::zeros());
-    if SHEAR {
-        torque.fill(S::Spin::zero());
-    }
+    // `force` and `torque` come zeroed from the drift.
     w.foreign.clear();
     let mut sums = ForceSums::default();
     let (radius, own) = (input.radius, force.len());

@@ -11,7 +11,7 @@ use super::contact::PairConstants;
 use super::container::BoxShape;
 use super::drive::Direction;
 use super::error::{CoreError, Instability};
-use super::forces::{force_pass, ForceInput, ForceSums, WallState};
+use super::forces::{accumulate_forces, force_pass, ForceInput, ForceSums, WallState};
 use super::integrator::{Drift, KickSums};
 use super::limits::Limits;
 use super::material::ContactLaw;
@@ -396,8 +396,8 @@ impl<S: Space> Simulation<S> {
         let p = &mut scene.particles;
         let n = p.len();
         let drift = Drift::<S> {
-            force: &self.force[..n],
-            torque: &self.torque[..n],
+            force: &mut self.force[..n],
+            torque: &mut self.torque[..n],
             inv_mass: &p.inv_mass[..n],
             mass: &p.mass[..n],
             inv_inertia: &p.inv_inertia[..n],
@@ -473,7 +473,8 @@ impl<S: Space> Simulation<S> {
                 g,
             )
         } else {
-            let sums = force_pass::<S, SHEAR, LID>(&input, kick.force, kick.torque);
+            // The drift zeroed the forces and torques.
+            let sums = accumulate_forces::<S, SHEAR, LID>(&input, kick.force, kick.torque);
             (sums, kick.kick(0..n).run::<SHEAR, GRAVITY>(dt, g))
         };
         let KickSums {
