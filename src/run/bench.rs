@@ -62,20 +62,27 @@ pub struct BenchResult {
     /// [`PARALLEL_MIN_GRAINS`] grains, whatever was asked).
     pub threads: usize,
     /// With more than one thread: particle-steps per second on `threads` threads over those on
-    /// one, timed right after on the same simulation for the same number of steps.
+    /// one, the median over the timed windows of each window's ratio (every window on
+    /// `threads` threads is followed by as many steps on one, on the same simulation).
     pub speedup: Option<f64>,
     /// Timed steps.
     pub steps: u64,
-    /// Wall-clock seconds of the timed steps.
+    /// Wall-clock seconds of the timed steps (on `threads` threads).
     pub wall_seconds: f64,
     /// Grains × steps / second.
     pub particle_steps_per_second: f64,
     /// Grain–grain contacts per grain at the end.
     pub contacts_per_grain: f64,
-    /// Neighbour rebuilds per 100 timed steps.
+    /// Neighbour rebuilds per 100 timed steps (on `threads` threads; with more than one, each
+    /// window starts with one, as the list is rebuilt in chunks after the switch back).
     pub rebuilds_per_100_steps: f64,
     /// Heap memory of state and workspace [bytes].
     pub memory_bytes: usize,
+    /// Timed windows the steps ran in ([`TIMED_WINDOWS`], fewer for fewer steps).
+    pub windows: u64,
+    /// The median over the windows of their particle-steps per second (on `threads` threads):
+    /// steadier than the whole run's rate on a shared machine.
+    pub median_particle_steps_per_second: f64,
 }
 
 /// The standard scenes from a base design (the paper preset): the paper point (20 Hz,
@@ -164,8 +171,9 @@ pub fn standard_scenes(base: &Design, scaling: bool) -> Vec<BenchScene> {
     scenes
 }
 
-/// Runs `scene`: warm-up, then `steps` timed steps on `threads` threads (and, with more than
-/// one, `steps` more on one thread for the speed-up).
+/// Runs `scene`: warm-up, then `steps` timed steps on `threads` threads in [`TIMED_WINDOWS`]
+/// windows (and, with more than one thread, after each window as many steps on one thread, for
+/// the speed-up).
 pub fn run_scene(
     scene: &BenchScene,
     steps: u64,
@@ -229,6 +237,24 @@ pub fn run_scene(
     }
 }
 
+/// Timed windows per scene: the rate of each is taken apart, so a burst of another process on
+/// a shared machine spoils one window, not the result (see [`BenchResult`]'s medians).
+pub const TIMED_WINDOWS: u64 = 5;
+
+/// The median of `values` (the mean of the middle two for an even count; 0 if empty).
+fn median(values: &mut [f64]) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let m = values.len() / 2;
+    if values.len() % 2 == 1 {
+        values[m]
+    } else {
+        0.5 * (values[m - 1] + values[m])
+    }
+}
+
 /// How a scene is timed.
 struct Timing {
     steps: u64,
@@ -255,38 +281,47 @@ impl Timing {
         let mut sim = Simulation::new(model, dt, &state, limits)?;
         sim.set_threads(threads)?;
         sim.run(&mut state, self.warmup, &mut ())?;
-        let builds = sim.neighbor_builds();
-        let rate = |sim: &mut Simulation<S>,
-                    state: &mut Scene<S>,
-                    observer: &mut dyn Observer<S>|
-         -> Result<(f64, f64), RunError> {
+        // The timed steps in windows; with more than one thread each window is followed by
+        // as many steps on one thread, so both rates see the same moments of the machine.
+        let windows = TIMED_WINDOWS.min(self.steps).max(1);
+        let (mut wall, mut rebuilds, mut record) = (0.0, 0, *sim.last_record());
+        let (mut rates, mut ratios) = (Vec::new(), Vec::new());
+        for w in 0..windows {
+            let steps = self.steps / windows + u64::from(w < self.steps % windows);
+            if threads > 1 && w > 0 {
+                sim.set_threads(threads)?;
+            }
+            let builds = sim.neighbor_builds();
             let started = Instant::now();
-            sim.run(state, self.steps, observer)?;
-            let wall = started.elapsed().as_secs_f64();
-            Ok((wall, n as f64 * self.steps as f64 / wall.max(1e-9)))
-        };
-        let (wall, speed) = rate(&mut sim, &mut state, observer)?;
-        let rebuilds = sim.neighbor_builds() - builds;
-        let record = *sim.last_record();
+            sim.run(&mut state, steps, observer)?;
+            let seconds = started.elapsed().as_secs_f64();
+            rebuilds += sim.neighbor_builds() - builds;
+            record = *sim.last_record();
+            wall += seconds;
+            let rate = n as f64 * steps as f64 / seconds.max(1e-9);
+            rates.push(rate);
+            if threads > 1 {
+                sim.set_threads(1)?;
+                let started = Instant::now();
+                sim.run(&mut state, steps, observer)?;
+                let one = n as f64 * steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                ratios.push(rate / one);
+            }
+        }
         let memory_bytes = state.particles.memory_bytes() + sim.memory_bytes();
-        let speedup = if threads > 1 {
-            sim.set_threads(1)?;
-            let (_, one) = rate(&mut sim, &mut state, observer)?;
-            Some(speed / one)
-        } else {
-            None
-        };
         Ok(BenchResult {
             scene: scene.name.clone(),
             grains: n,
             threads,
-            speedup,
+            speedup: (threads > 1).then(|| median(&mut ratios)),
             steps: self.steps,
             wall_seconds: wall,
-            particle_steps_per_second: speed,
+            particle_steps_per_second: n as f64 * self.steps as f64 / wall.max(1e-9),
             contacts_per_grain: record.sums.grain_contacts as f64 / n.max(1) as f64,
             rebuilds_per_100_steps: 100.0 * rebuilds as f64 / self.steps.max(1) as f64,
             memory_bytes,
+            windows,
+            median_particle_steps_per_second: median(&mut rates),
         })
     }
 }
