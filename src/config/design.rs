@@ -305,6 +305,7 @@ impl Design {
                 mu: w.mu,
                 radius: d.radius,
                 mass: d.shape.mass(d.radius, d.density),
+                softening: d.softening,
             },
         );
         match d.box_width {

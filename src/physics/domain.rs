@@ -36,7 +36,8 @@ pub struct Bed {
     pub wall_contact: Option<WallContact>,
 }
 
-/// What the pocket surrogate needs of the grain–wall contact: the unsoftened law and the grain.
+/// What the pocket surrogate needs of the grain–wall contact: the unsoftened law, the softening
+/// factor of the run and the grain.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallContact {
     /// Reduced modulus `Y*` [Pa].
@@ -49,12 +50,27 @@ pub struct WallContact {
     pub radius: f64,
     /// Mass of a grain of the mean radius [kg] (`m_eff` on a wall).
     pub mass: f64,
+    /// The design's softening factor `k` (1: the material as it is): the run's contact has
+    /// `Y*/k` and `a k^{2/5}` (README "Softening"), the same restitution, a longer contact.
+    pub softening: f64,
 }
 
 impl WallContact {
     /// The restitution of a head-on grain–wall impact at speed `v` [m/s].
     pub fn restitution_at(&self, v: f64) -> f64 {
         crate::core::restitution::restitution(self.a, self.y_star, self.radius, self.mass, v)
+    }
+
+    /// The elastic Hertz duration [s] of a head-on grain–wall impact at speed `v` [m/s] with the
+    /// softened modulus `Y*/k`: `t_c = 3.2181 (m_eff/ρ)^{2/5} v^{−1/5}`, `ρ = (2/3) (Y*/k)
+    /// sqrt(R_eff)` (README "Restitution, contact time"); softening lengthens it by `k^{2/5}`.
+    pub fn contact_time_at(&self, v: f64) -> f64 {
+        crate::core::restitution::hertz_contact_time(
+            self.y_star / self.softening,
+            self.radius,
+            self.mass,
+            v,
+        )
     }
 }
 

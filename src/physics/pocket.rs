@@ -8,12 +8,27 @@
 //!
 //! # Groups (box units)
 //! `u = Aω / sqrt(g L)`, `Γ = A ω²/g`, the fill fraction `N π R² / (φ L H)` (φ = 0.82), `H/L`,
-//! `L/R`, the grain–wall restitution `e` at the impact speed `Aω` (the material's, unsoftened)
-//! and the friction coefficient `μ`. The damping parameter is reported as `β = b sqrt(L/g)`: `b`
+//! `L/R`, the grain–wall restitution `e` at the impact speed `Aω` (the material's; softening
+//! keeps it), the grain–wall contact time over the drive's time, `ω t_c` (the stiffness group,
+//! below), and the friction coefficient `μ`. The damping parameter is reported as `β = b sqrt(L/g)`: `b`
 //! is a rate [1/s], and `sqrt(L/g)` is the box's own time, so `β` compares boxes of any size.
 //!
+//! # The stiffness group `ω t_c`
+//! Softening (README "Softening") keeps `e` at every speed but divides `Y*` by `k`, so the
+//! contact lasts `k^{2/5}` longer and compresses `k^{2/5}` deeper; `e` cannot see it. `ω t_c`,
+//! with `t_c = 3.2181 (m_eff/ρ)^{2/5} (Aω)^{−1/5}`, `ρ = (2/3) (Y*/k) sqrt(R)` the elastic
+//! Hertz duration of a grain–wall impact at `Aω` (README "Restitution, contact time"), does:
+//! it is how long a contact lasts next to the drive's time `1/ω`. We chose it over the largest
+//! compression `ξ_max/R` at `Aω`: in the log-linear fit the two are the same feature up to the
+//! others (`ln(ω t_c) − ln(ξ_max/R)` is a combination of `ln Γ`, `ln u`, `ln(L/R)`, the grain size
+//! dropping out), so they give the same `b`; they differ in the domain, and there `ξ_max ∝ (Aω)^{4/5}`
+//! moves 13× across the sampled speeds, so a real, unsoftened steel pocket at high `Aω` would
+//! look like a softened one at low `Aω`, while `t_c ∝ (Aω)^{−1/5}` moves 1.9× and mostly measures
+//! the stiffness.
+//!
 //! # The form
-//! `ln β = c · x` with `x = (1, ln u, (ln u)², ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e))`:
+//! `ln β = c · x` with
+//! `x = (1, ln u, (ln u)², ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e), ln(ω t_c))`:
 //! quadratic in `ln u` (the minimum of `b`), log-linear in the rest. `μ` is not a feature: with
 //! the two materials sampled it moves with `e` and cannot be told apart; its range bounds the
 //! domain. The 68 % interval of a prediction is `ln β ± σ` with
@@ -27,7 +42,7 @@ use super::operating::OperatingPoint;
 use crate::format::sig;
 
 /// Names of the features, in the order of [`PocketGroups::features`].
-pub const FEATURES: [&str; 8] = [
+pub const FEATURES: [&str; 9] = [
     "1",
     "ln u",
     "(ln u)^2",
@@ -36,6 +51,7 @@ pub const FEATURES: [&str; 8] = [
     "ln(H/L)",
     "ln(L/R)",
     "ln(1 − e)",
+    "ln(ω t_c)",
 ];
 
 /// Number of features.
@@ -56,6 +72,9 @@ pub struct PocketGroups {
     pub length_over_radius: f64,
     /// Grain–wall restitution at the impact speed `Aω` [-].
     pub restitution: f64,
+    /// `ω t_c`: the elastic Hertz duration of a grain–wall impact at `Aω` with the softened
+    /// modulus, in units of `1/ω` [-] ([`super::domain::WallContact::contact_time_at`]).
+    pub omega_contact_time: f64,
     /// Friction coefficient [-].
     pub friction: f64,
 }
@@ -77,6 +96,7 @@ impl PocketGroups {
             height_over_length: bed.height_over_length?,
             length_over_radius: bed.length_over_radius,
             restitution: contact.restitution_at(v),
+            omega_contact_time: point.omega() * contact.contact_time_at(v),
             friction: contact.mu,
         })
     }
@@ -93,6 +113,7 @@ impl PocketGroups {
             self.height_over_length.ln(),
             self.length_over_radius.ln(),
             (1.0 - self.restitution).max(1e-6).ln(),
+            self.omega_contact_time.ln(),
         ]
     }
 
@@ -103,7 +124,7 @@ impl PocketGroups {
     }
 
     /// The groups by their names in a `[pocket.domain]` table, with their symbols.
-    fn named(&self) -> [(&'static str, &'static str, f64); 8] {
+    fn named(&self) -> [(&'static str, &'static str, f64); 9] {
         [
             ("u", "u = Aω/sqrt(gL)", self.u),
             ("gamma", "Γ", self.gamma),
@@ -112,6 +133,11 @@ impl PocketGroups {
             ("height_over_length", "H/L", self.height_over_length),
             ("length_over_radius", "L/R", self.length_over_radius),
             ("restitution", "restitution e at Aω", self.restitution),
+            (
+                "omega_contact_time",
+                "contact stiffness ω t_c (grain–wall contact time at Aω, softened, over 1/ω)",
+                self.omega_contact_time,
+            ),
             ("friction", "μ", self.friction),
         ]
     }
@@ -135,12 +161,14 @@ pub struct PocketDomain {
     pub length_over_radius: [f64; 2],
     /// Range of the restitution at `Aω`.
     pub restitution: [f64; 2],
+    /// Range of `ω t_c`.
+    pub omega_contact_time: [f64; 2],
     /// Range of `μ`.
     pub friction: [f64; 2],
 }
 
 impl PocketDomain {
-    fn ranges(&self) -> [[f64; 2]; 8] {
+    fn ranges(&self) -> [[f64; 2]; 9] {
         [
             self.u,
             self.gamma,
@@ -149,6 +177,7 @@ impl PocketDomain {
             self.height_over_length,
             self.length_over_radius,
             self.restitution,
+            self.omega_contact_time,
             self.friction,
         ]
     }
@@ -228,6 +257,7 @@ impl PocketLaw {
             height_over_length: 1.0,
             length_over_radius: 1.0,
             restitution: 0.5,
+            omega_contact_time: 0.1,
             friction: 0.5,
         };
         for ((name, _, _), [lo, hi]) in empty.named().iter().zip(self.domain.ranges()) {

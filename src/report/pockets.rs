@@ -152,13 +152,18 @@ fn predicted_chart(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
             "predicted = simulated",
             vec![(lo, lo), (hi, hi)],
         ));
+        // Both bands in one style (grey, dashed), named once.
         let s = r.fit.residual_sigma.exp();
-        c.curves.push(Curve::dashed(
-            format!("× e^±s (s = {})", sig(r.fit.residual_sigma, 2)),
-            vec![(lo, lo * s), (hi, hi * s)],
-        ));
+        let band = Rgb(110, 110, 110);
+        c.curves.push(
+            Curve::dashed(
+                format!("× e^±s (s = {})", sig(r.fit.residual_sigma, 2)),
+                vec![(lo, lo * s), (hi, hi * s)],
+            )
+            .color(band),
+        );
         c.curves
-            .push(Curve::dashed("", vec![(lo, lo / s), (hi, hi / s)]));
+            .push(Curve::dashed("", vec![(lo, lo / s), (hi, hi / s)]).color(band));
     }
     save(&c, dir, "predicted-vs-simulated")?;
     Ok(())
@@ -320,14 +325,25 @@ pub fn readme(r: &PocketReport) -> String {
         s,
         "## Groups\n\n\
          `u = Aω/sqrt(g L)`, `Γ = A ω²/g`, fill fraction `N π R²/(0.82 L H)`, `H/L`, `L/R`, the \
-         grain–wall restitution `e` at the impact speed `Aω` (the material's, unsoftened) and `μ`. \
+         grain–wall restitution `e` at the impact speed `Aω` (the material's: softening keeps it), \
+         the contact stiffness `ω t_c` and `μ`. \
          `b` is reported as `β = b sqrt(L/g)`: `b` is a rate [1/s], `sqrt(L/g)` is the box's own \
          time, so `β` compares boxes of any size (the paper's laws read `β = C_l/u` and \
          `β = C_g u`).\n\n\
          The surrogate: `ln β = c · x`, `x = ({})`: quadratic in `ln u` (b of a pocket is not \
          monotonic in Aω), log-linear in the rest. It is an interpolating fit, not a law. `μ` is \
          not a feature: with the two materials sampled it moves with `e`; its range bounds the \
-         domain.\n",
+         domain.\n\n\
+         The stiffness group `ω t_c`: `t_c = 3.2181 (m/ρ)^(2/5) (Aω)^(−1/5)`, \
+         `ρ = (2/3) (Y*/k) sqrt(R)`, is the elastic Hertz duration of a grain–wall impact at `Aω` \
+         with the softened modulus (README \"Restitution, contact time\", \"Softening\"; `k` the \
+         design's softening, `m` the grain's mass). Softening keeps `e` at every speed, so `e` \
+         cannot see it; it lengthens `t_c` by `k^(2/5)`. In this log-linear fit `ln(ξ_max/R)` \
+         (the largest compression at `Aω`) would be the same feature up to `ln Γ`, `ln u` and \
+         `ln(L/R)`, so it would give the same `b`; `ω t_c` is the one whose range bounds the \
+         domain, because it moves 1.9× across the sampled speeds (`ξ_max`: 13×) and so mostly \
+         measures the stiffness: an unsoftened steel pocket (`ω t_c` 2.5–10× below the \
+         sampled) is declared outside.\n",
         FEATURES.join(", ")
     );
     let _ = writeln!(
@@ -391,7 +407,7 @@ pub fn readme(r: &PocketReport) -> String {
     let _ = writeln!(
         s,
         "\n**Domain** (the sampled ranges; outside them the map gives no pocket prediction): \
-         u {}, Γ {}, ω sqrt(L/g) {}, fill {}, H/L {}, L/R {}, e {}, μ {}. The groups are \
+         u {}, Γ {}, ω sqrt(L/g) {}, fill {}, H/L {}, L/R {}, e {}, ω t_c {}, μ {}. The groups are \
          checked one by one: inside the box of ranges, a combination far from every sampled \
          condition is an extrapolation (the box-groups chart shows which were run).\n\n\
          ![domain in u and Γ](domain-u-gamma.png)\n\n![domain in the box groups](domain-box.png)\n",
@@ -402,6 +418,7 @@ pub fn readme(r: &PocketReport) -> String {
         range(d.height_over_length),
         range(d.length_over_radius),
         range(d.restitution),
+        range(d.omega_contact_time),
         range(d.friction)
     );
     let _ = writeln!(
@@ -507,9 +524,8 @@ pub fn readme(r: &PocketReport) -> String {
     }
     let _ = writeln!(
         s,
-        "\nThe issue's pocket runs at softening 10, the study at 300 (steel) and 100 (lead): the \
-         check also tests that the softening chosen for cost does not move `b` beyond the \
-         interval.\n\n\
+        "\nThe issue's pocket runs at softening 10; the study's steel pockets at 300, 30 and 10, \
+         its lead pockets at 100, 30 and 10 (the softening enters through `ω t_c`).\n\n\
          ## Not covered\n\n\
          3D pockets, vertical shaking and g = 0 pockets are outside this study (the map says so \
          for each). Two materials only: `e` and `μ` are not separated.\n\n\

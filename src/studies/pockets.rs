@@ -210,6 +210,7 @@ pub fn domain(points: &[PocketPoint]) -> Option<PocketDomain> {
         height_over_length: range(&|g| g.height_over_length),
         length_over_radius: range(&|g| g.length_over_radius),
         restitution: range(&|g| g.restitution),
+        omega_contact_time: range(&|g| g.omega_contact_time),
         friction: range(&|g| g.friction),
     })
 }
@@ -227,7 +228,7 @@ pub fn calibration_toml(
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let r = |[lo, hi]: [f64; 2]| format!("[{lo:.4}, {hi:.4}]");
+    let r = |[lo, hi]: [f64; 2]| format!("[{lo:.6}, {hi:.6}]");
     let mut s = String::new();
     s.push_str(
         "# The pocket surrogate of `damper regime` and `damper design` for closed 2D pockets\n\
@@ -247,8 +248,8 @@ pub fn calibration_toml(
     s.push_str(&format!("residual_sigma = {:.4}\n", fit.residual_sigma));
     s.push_str(&format!("held_out_coverage = {coverage:.3}\n"));
     s.push_str("\n[pocket.domain]\n");
-    // Rounded outward so that every fitted point stays inside.
-    let out = |[lo, hi]: [f64; 2]| [(lo * 1e4).floor() / 1e4, (hi * 1e4).ceil() / 1e4];
+    // Rounded outward (to 1e-6: ω t_c is of order 0.01) so that every fitted point stays inside.
+    let out = |[lo, hi]: [f64; 2]| [(lo * 1e6).floor() / 1e6, (hi * 1e6).ceil() / 1e6];
     for (name, v) in [
         ("u", domain.u),
         ("gamma", domain.gamma),
@@ -257,6 +258,7 @@ pub fn calibration_toml(
         ("height_over_length", domain.height_over_length),
         ("length_over_radius", domain.length_over_radius),
         ("restitution", domain.restitution),
+        ("omega_contact_time", domain.omega_contact_time),
         ("friction", domain.friction),
     ] {
         s.push_str(&format!("{name} = {}\n", r(out(v))));
@@ -335,15 +337,16 @@ mod tests {
     pub(crate) fn synthetic(c: &[f64; N_FEATURES], noise: f64) -> Vec<PocketPoint> {
         let mut pts = Vec::new();
         let mut k = 0u64;
-        for (ci, (fill, hl, lr, e)) in [
-            (0.3, 1.0, 30.0, 0.9),
-            (0.5, 0.5, 15.0, 0.9),
-            (0.8, 1.5, 50.0, 0.9),
-            (0.5, 1.0, 30.0, 0.4),
-            (0.3, 0.5, 50.0, 0.5),
-            (0.8, 1.0, 15.0, 0.6),
-            (0.5, 1.5, 20.0, 0.8),
-            (0.3, 0.8, 40.0, 0.7),
+        // The last number: the condition's contact time at 1 m/s [s] (its stiffness).
+        for (ci, (fill, hl, lr, e, tc)) in [
+            (0.3, 1.0, 30.0, 0.9, 2e-4),
+            (0.5, 0.5, 15.0, 0.9, 1e-4),
+            (0.8, 1.5, 50.0, 0.9, 5e-5),
+            (0.5, 1.0, 30.0, 0.4, 1e-4),
+            (0.3, 0.5, 50.0, 0.5, 2e-4),
+            (0.8, 1.0, 15.0, 0.6, 5e-5),
+            (0.5, 1.5, 20.0, 0.8, 2e-4),
+            (0.3, 0.8, 40.0, 0.7, 1e-4),
         ]
         .into_iter()
         .enumerate()
@@ -359,6 +362,7 @@ mod tests {
                         height_over_length: hl,
                         length_over_radius: lr,
                         restitution: e,
+                        omega_contact_time: w * tc * f64::powf(v, -0.2),
                         friction: 0.3,
                     };
                     let x = g.features();
@@ -381,7 +385,7 @@ mod tests {
         pts
     }
 
-    const C: [f64; N_FEATURES] = [1.2, -0.6, 0.15, 0.3, -0.4, 0.25, 0.5, 0.2];
+    const C: [f64; N_FEATURES] = [1.2, -0.6, 0.15, 0.3, -0.4, 0.25, 0.5, 0.2, 0.35];
 
     #[test]
     fn the_fit_recovers_known_coefficients_from_exact_records() {
