@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use granular_damper::config::{load_design, Overrides};
+use granular_damper::config::softening::with_softening;
+use granular_damper::config::{load_design, Design, Overrides};
+use granular_damper::physics::pocket::PocketGroups;
 use granular_damper::physics::regime::{
     parse_pocket, place, Calibration, Law, OUTSIDE_DOMAIN, PAPER_CALIBRATION_TOML, POCKET_TOML,
 };
@@ -14,16 +16,21 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The issue's pocket (designs/pockets/steel-issue.toml) at `Aω` [m/s].
-fn issue_pocket(v: f64) -> granular_damper::physics::regime::Classification {
-    let d = load_design(
+/// The issue's pocket design (designs/pockets/steel-issue.toml, softening 10) at `Aω` [m/s].
+fn issue_design(v: f64) -> Design {
+    load_design(
         &root().join("designs/pockets/steel-issue.toml"),
         &Overrides {
             velocity_amplitude: Some(format!("{v} m/s")),
             ..Default::default()
         },
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// The issue's pocket placed at `Aω` [m/s].
+fn issue_pocket(v: f64) -> granular_damper::physics::regime::Classification {
+    let d = issue_design(v);
     place(
         &d.operating_point(),
         Some(&d.bed()),
@@ -64,6 +71,57 @@ fn a_pocket_outside_the_domain_is_refused_with_the_reason() {
 }
 
 #[test]
+fn the_stiffness_group_of_the_issue_pocket_matches_a_hand_computation() {
+    // Steel preset: Y = 200 GPa, ν = 0.29, 7850 kg/m³; a grain of R = 2 mm on a wall
+    // (R_eff = R, m_eff = m = (4/3) π R³ ρ), Y* = Y/(1 − ν²) softened by k = 10, at Aω = 0.15 m/s
+    // and 30 Hz: t_c = 3.2181 (m/ρ_H)^{2/5} v^{−1/5}, ρ_H = (2/3) (Y*/k) sqrt(R)
+    // (README "Restitution, contact time").
+    let (r, k, v, f) = (0.002_f64, 10.0, 0.15_f64, 30.0);
+    let m = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * 7850.0;
+    let y_star = 200e9 / (1.0 - 0.29 * 0.29) / k;
+    let rho_h = 2.0 / 3.0 * y_star * r.sqrt();
+    let t_c = 3.2181 * (m / rho_h).powf(0.4) * v.powf(-0.2);
+    let want = 2.0 * std::f64::consts::PI * f * t_c;
+    // By hand: m = 2.6304e-4 kg, ρ_H = 6.510e8, t_c = 5.19e-5 s, ω t_c = 9.78e-3.
+    assert!((want - 9.78e-3).abs() < 0.01e-3, "{want}");
+    let d = issue_design(v);
+    let g = PocketGroups::of(&d.operating_point(), &d.bed()).unwrap();
+    assert!(
+        (g.omega_contact_time / want - 1.0).abs() < 1e-4,
+        "{} vs {want}",
+        g.omega_contact_time
+    );
+    // Softening lengthens the contact by k^{2/5}; the restitution stays.
+    let d300 = with_softening(&d, 300.0);
+    let g300 = PocketGroups::of(&d300.operating_point(), &d300.bed()).unwrap();
+    let ratio = g300.omega_contact_time / g.omega_contact_time;
+    assert!((ratio - 30f64.powf(0.4)).abs() < 1e-9, "{ratio}");
+    assert!((g300.restitution - g.restitution).abs() < 1e-12);
+}
+
+#[test]
+fn an_unsoftened_steel_pocket_is_outside_naming_the_stiffness_group() {
+    // The issue's pocket with the material as it is (softening 1): its contacts last 10^{2/5} =
+    // 2.5× shorter than at softening 10, below every sampled ω t_c; the other groups are inside.
+    for v in [0.15, 0.3, 0.6, 1.2] {
+        let d = with_softening(&issue_design(v), 1.0);
+        let c = place(
+            &d.operating_point(),
+            Some(&d.bed()),
+            Calibration::embedded(),
+        );
+        let why = c.prediction.as_ref().unwrap_err();
+        assert!(
+            why.reason.contains("outside the pocket surrogate's domain")
+                && why.reason.contains("ω t_c"),
+            "{v}: {}",
+            why.reason
+        );
+        assert!(!why.reason.contains("u = Aω"), "{v}: {}", why.reason);
+    }
+}
+
+#[test]
 fn the_five_pocket_points_of_issue_12_against_their_simulations() {
     let rows = read_results(&root().join("reports/pockets/data/pocket-issue.jsonl"))
         .unwrap()
@@ -76,7 +134,16 @@ fn the_five_pocket_points_of_issue_12_against_their_simulations() {
             Ok(p) => {
                 inside += 1;
                 let (lo, hi) = p.interval.unwrap();
-                covered += usize::from((lo..=hi).contains(&r.figures.b.unwrap()));
+                let hit = (lo..=hi).contains(&r.figures.b.unwrap());
+                // The one measured miss is the slowest point (README "damper regime").
+                assert_eq!(
+                    hit,
+                    r.velocity_amplitude > 0.2,
+                    "{}: {} vs {lo}–{hi}",
+                    r.velocity_amplitude,
+                    r.figures.b.unwrap()
+                );
+                covered += usize::from(hit);
             }
             Err(why) => {
                 // Only the fastest point leaves the sampled u and Γ.
