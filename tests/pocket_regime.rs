@@ -161,8 +161,9 @@ fn the_five_pocket_points_of_issue_12_against_their_simulations() {
             }
         }
     }
-    // Measured: 4 inside the domain, 3 of them within the 68 % interval (0.15 m/s is not:
-    // simulated 19.5 1/s against 9.4–18.3), as a 68 % interval should on about 2 of 3.
+    // Measured (fit with the stiffness group ω t_c, 250 points of 24 pockets): 4 inside the
+    // domain, 3 of them within the 68 % interval; 0.15 m/s is not (simulated 19.5 1/s against
+    // 8.9–17.7, z = +1.3), as a 68 % interval should miss about 1 in 3.
     assert_eq!(inside, 4);
     assert!(covered >= 3, "{covered} of {inside}");
 }

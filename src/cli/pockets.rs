@@ -92,6 +92,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let domain = study::domain(&points).expect("a fit has points");
     let held = study::leave_one_condition_out(&points);
     let coverage = study::coverage(&held).unwrap_or(f64::NAN);
+    let held_by_box = study::leave_one_box_out(&points);
     let source = format!(
         "our pocket study (reports/pockets): {} steady points of {} closed 2D pockets, steel and \
          lead, R = 2 mm, 25 and 50 Hz; leave-one-condition-out coverage of the 68 % interval {:.0} %",
@@ -158,6 +159,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         fit,
         domain,
         held,
+        held_by_box,
         check,
         check_name,
         cost,

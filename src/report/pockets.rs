@@ -55,6 +55,8 @@ pub struct PocketReport {
     pub domain: PocketDomain,
     /// Leave-one-condition-out predictions.
     pub held: Vec<HeldOut>,
+    /// Leave-one-box-out predictions (a box's softening twins leave with it).
+    pub held_by_box: Vec<HeldOut>,
     /// The issue's pocket (held out, not fitted).
     pub check: Vec<CheckRow>,
     /// Name of the check's sweep.
@@ -239,23 +241,30 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
     save(&c, dir, "domain-u-gamma")?;
 
     let mut c = XyChart::new(
-        "Domain in the box groups: one marker per condition (twins spread in L/R)",
+        "Domain in the box groups: one marker per box, any softening",
         "L/R",
         "H/L",
     );
     let round = |f: f64| (f * 10.0).round() / 10.0;
     // Conditions at the same (L/R, H/L) are spread along L/R by 1.2 each, for legibility.
-    let mut placed: Vec<(f64, f64, f64, bool)> = vec![];
+    let mut placed: Vec<(f64, f64, f64, bool, f64)> = vec![];
     for k in &r.conditions {
         let Some((lr, hl, fill)) = k.box_groups else {
             continue;
         };
+        // The same box at another softening shares its marker.
+        let steel = k.material.starts_with("steel");
+        if placed.iter().any(|p| {
+            (p.1 - hl).abs() < 1e-6 && (p.4 - lr).abs() < 1e-6 && p.2 == round(fill) && p.3 == steel
+        }) {
+            continue;
+        }
         let twins = placed
             .iter()
             .filter(|p| (p.1 - hl).abs() < 1e-6 && (p.0 - lr).abs() < 4.0)
             .count();
         let shift = 1.2 * twins as f64 * if twins % 2 == 1 { 1.0 } else { -1.0 };
-        placed.push((lr + shift, hl, round(fill), k.material.starts_with("steel")));
+        placed.push((lr + shift, hl, round(fill), steel, lr));
     }
     let mut fills: Vec<f64> = placed.iter().map(|p| p.2).collect();
     fills.sort_by(f64::total_cmp);
@@ -305,6 +314,7 @@ pub fn readme(r: &PocketReport) -> String {
     let mut s = String::new();
     let n_held = r.held.len();
     let covered = r.held.iter().filter(|h| h.covered()).count();
+    let box_covered = r.held_by_box.iter().filter(|h| h.covered()).count();
     let used: usize = r.conditions.iter().map(|c| c.counts.used).sum();
     let total: usize = r.conditions.iter().map(|c| c.counts.total).sum();
     let unsteady: usize = r.conditions.iter().map(|c| c.counts.unsteady).sum();
@@ -428,11 +438,16 @@ pub fn readme(r: &PocketReport) -> String {
          material) is predicted by the fit of the other {}; a point is inside its 68 % interval \
          when `|ln β_sim − ln β_pred| ≤ σ`, `σ² = s² + xᵀCx + (b_stderr/b)²` (the scatter across \
          conditions, the parameter uncertainty and the point's own error).\n\n\
-         **Coverage: {covered} of {n_held} = {:.0} %** (the issue asks 55–80 %).\n\n\
+         **Coverage: {covered} of {n_held} = {:.0} %** (the issue asks 55–80 %). Stricter, \
+         leaving out each box with its softening twins (same `L/R`, `H/L`, fill and grains): \
+         **{} of {} = {:.0} %**.\n\n\
          ![predicted against simulated](predicted-vs-simulated.png)\n\n\
          | condition | held-out points | inside | coverage |\n|---|---|---|---|",
         r.conditions.len().saturating_sub(1),
-        100.0 * covered as f64 / n_held.max(1) as f64
+        100.0 * covered as f64 / n_held.max(1) as f64,
+        box_covered,
+        r.held_by_box.len(),
+        100.0 * box_covered as f64 / r.held_by_box.len().max(1) as f64
     );
     for c in &r.conditions {
         let h: Vec<&HeldOut> = r

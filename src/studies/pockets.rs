@@ -154,22 +154,43 @@ pub fn hold_out(fit: &PocketFit, point: &PocketPoint) -> HeldOut {
 /// condition whose complement cannot be fitted is skipped (and its points are not in the
 /// result).
 pub fn leave_one_condition_out(points: &[PocketPoint]) -> Vec<HeldOut> {
-    let mut conditions: Vec<&str> = points.iter().map(|p| p.condition.as_str()).collect();
-    conditions.sort_unstable();
-    conditions.dedup();
+    leave_out_by(points, |p| p.condition.clone())
+}
+
+/// Leave one box out: as [`leave_one_condition_out`], but the conditions of the same box and
+/// grains (`L/R`, `H/L`, fill, `μ`: the same pocket at another softening) leave together, so a
+/// softening twin cannot stand in for the pocket held out. The stricter test.
+pub fn leave_one_box_out(points: &[PocketPoint]) -> Vec<HeldOut> {
+    leave_out_by(points, |p| {
+        let g = &p.groups;
+        format!(
+            "{:.1} {:.2} {:.2} {:.2}",
+            g.length_over_radius, g.height_over_length, g.fill, g.friction
+        )
+    })
+}
+
+/// Every point predicted by the fit of the points of the other keys.
+fn leave_out_by(points: &[PocketPoint], key: impl Fn(&PocketPoint) -> String) -> Vec<HeldOut> {
+    let keys: Vec<String> = points.iter().map(&key).collect();
+    let mut unique = keys.clone();
+    unique.sort_unstable();
+    unique.dedup();
     let mut out = Vec::new();
-    for c in conditions {
+    for c in &unique {
         let train: Vec<PocketPoint> = points
             .iter()
-            .filter(|p| p.condition != c)
-            .cloned()
+            .zip(&keys)
+            .filter(|(_, k)| *k != c)
+            .map(|(p, _)| p.clone())
             .collect();
         let Ok(f) = fit(&train) else { continue };
         out.extend(
             points
                 .iter()
-                .filter(|p| p.condition == c)
-                .map(|p| hold_out(&f, p)),
+                .zip(&keys)
+                .filter(|(_, k)| *k == c)
+                .map(|(p, _)| hold_out(&f, p)),
         );
     }
     out
@@ -464,12 +485,50 @@ mod tests {
     }
 
     #[test]
+    fn leaving_out_a_box_takes_its_softening_twins_with_it() {
+        // Two copies of each condition differing only in their stiffness group: a twin.
+        let mut pts = synthetic(&C, 0.1);
+        let twins: Vec<PocketPoint> = pts
+            .iter()
+            .map(|p| {
+                let mut q = p.clone();
+                q.condition.push_str("-stiff");
+                q.groups.omega_contact_time *= 0.5;
+                q.ln_beta -= C[8] * 2f64.ln();
+                q
+            })
+            .collect();
+        pts.extend(twins);
+        let by_condition = leave_one_condition_out(&pts);
+        let by_box = leave_one_box_out(&pts);
+        assert_eq!(by_condition.len(), pts.len());
+        assert_eq!(by_box.len(), pts.len());
+        // Held out with its twin in the fit, a point is predicted from its own box's noise too;
+        // held out by box, not: the predictions differ.
+        let same = |a: &HeldOut, b: &HeldOut| {
+            a.point.condition == b.point.condition
+                && a.point.frequency == b.point.frequency
+                && a.point.velocity_amplitude == b.point.velocity_amplitude
+        };
+        for a in &by_condition {
+            let b = by_box.iter().find(|b| same(a, b)).unwrap();
+            assert!(
+                (a.predicted - b.predicted).abs() > 1e-6,
+                "{}",
+                a.point.condition
+            );
+        }
+    }
+
+    #[test]
     fn too_few_or_degenerate_points_are_refused() {
         let pts = synthetic(&C, 0.0);
         assert!(matches!(fit(&pts[..5]), Err(FitError::TooFew { .. })));
-        // One condition only: fill, H/L, L/R, e are constant, collinear with the intercept.
+        // One condition only (its 10 points twice, enough in number): fill, H/L, L/R, e are
+        // constant, collinear with the intercept.
         let one: Vec<PocketPoint> = pts
             .iter()
+            .chain(&pts)
             .filter(|p| p.condition == "c0")
             .cloned()
             .collect();
