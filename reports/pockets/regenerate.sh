@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the pocket study (reports/pockets, README "damper regime"): the sweeps (resumable:
 # finished points in reports/pockets/data/*.jsonl are kept; delete them for a fresh run, about
-# 23 min of one core), then the fit, the held-out test, the charts and README, and the shipped
+# 44 min of one core: 23 for the 13 first pockets and the check, 21 for the 11 stiffer twins at
+# softening 10 and 30), then the fit, the held-out test, the charts and README, and the shipped
 # pocket surrogate designs/calibration-pocket.toml (compiled in: rebuild afterwards). Run from
 # anywhere:
 #   bash reports/pockets/regenerate.sh
