@@ -6,6 +6,7 @@
 use std::path::PathBuf;
 
 use granular_damper::config::{load_design, Overrides};
+use granular_damper::format::fingerprint;
 use granular_damper::report::provenance::{calibration_hash, Provenance};
 
 fn root() -> PathBuf {
@@ -44,6 +45,31 @@ fn a_provenance_line_reads_back() {
     )
     .unwrap();
     assert_ne!(other.hash(), d.hash());
+}
+
+/// The calibration hash covers both files the regime map predicts with, in their order on disk:
+/// a change to the pocket surrogate alone makes a committed design report stale too.
+#[test]
+fn the_calibration_hash_covers_both_calibration_files() {
+    let read = |f: &str| std::fs::read(root().join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+    let paper_laws = read("designs/calibration.toml");
+    let pocket = read("designs/calibration-pocket.toml");
+    assert_eq!(
+        calibration_hash(),
+        fingerprint(&[paper_laws.as_slice(), pocket.as_slice()].concat())
+    );
+    assert_ne!(calibration_hash(), fingerprint(&paper_laws));
+    let line = Provenance {
+        version: "0".into(),
+        design: "d".into(),
+        design_hash: "h".into(),
+        calibration_hash: "c".into(),
+    }
+    .line();
+    assert!(
+        line.contains("`designs/calibration.toml` + `designs/calibration-pocket.toml` hash `c`"),
+        "{line}"
+    );
 }
 
 #[test]

@@ -1,13 +1,15 @@
 //! What a report was made with: the tool's version, the design hash and the calibration's hash
-//! (issue 16). Every written report carries one line of it, so that a test can check that a
+//! (issue 16): one fingerprint over both files the regime map is built from, the paper-law
+//! constants and the pocket surrogate (a design report predicts with either). Every written report carries one line of it, so that a test can check that a
 //! committed report matches the current tree, and a reader can tell a stale report.
 
 use crate::config::design::Design;
 use crate::format::fingerprint;
-use crate::physics::regime::CALIBRATION_TOML;
+use crate::physics::regime::{CALIBRATION_TOML, POCKET_TOML};
 
-/// The calibration file the regime map is built from (embedded at compile time).
-pub const CALIBRATION_FILE: &str = "designs/calibration.toml";
+/// The calibration files the regime map is built from (embedded at compile time), as the
+/// provenance line names them.
+pub const CALIBRATION_FILE: &str = "designs/calibration.toml` + `designs/calibration-pocket.toml";
 
 /// What a report was made with.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -18,7 +20,7 @@ pub struct Provenance {
     pub design: String,
     /// [`Design::hash`] of that design.
     pub design_hash: String,
-    /// Fingerprint of [`CALIBRATION_FILE`] as built into the tool.
+    /// Fingerprint of the files of [`CALIBRATION_FILE`] as built into the tool.
     pub calibration_hash: String,
 }
 
@@ -37,7 +39,7 @@ impl Provenance {
     }
 
     /// The line written into a report: "Provenance: granular-damper 0.1.0; design `x` hash
-    /// `…`; calibration `designs/calibration.toml` hash `…`."
+    /// `…`; calibration `designs/calibration.toml` + `designs/calibration-pocket.toml` hash `…`."
     pub fn line(&self) -> String {
         format!(
             "{PREFIX}{}; design `{}` hash `{}`; calibration `{CALIBRATION_FILE}` hash `{}`.",
@@ -63,7 +65,9 @@ impl Provenance {
     }
 }
 
-/// Fingerprint of the calibration built into this tool.
+/// Fingerprint of the calibration built into this tool: both files, in that order, so that a
+/// change to either makes a committed report stale.
 pub fn calibration_hash() -> String {
-    fingerprint(CALIBRATION_TOML.as_bytes())
+    let both = [CALIBRATION_TOML.as_bytes(), POCKET_TOML.as_bytes()].concat();
+    fingerprint(&both)
 }
