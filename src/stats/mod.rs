@@ -16,12 +16,14 @@
 //!
 //! One file an estimator family: `correlated` (autocorrelation time, the default error of a
 //! mean), `blocking`, `ratio`, `drift` (drift test, start-up transient), `fit` (least
-//! squares), `seeds` (spread across seeds, ensembles) and `student` (Student's t).
+//! squares), `kriging` (Gaussian-process interpolation of a fit's residuals), `seeds` (spread
+//! across seeds, ensembles) and `student` (Student's t).
 
 mod blocking;
 mod correlated;
 mod drift;
 mod fit;
+pub mod kriging;
 pub mod plain;
 mod ratio;
 mod seeds;
