@@ -45,9 +45,19 @@ fn a_pocket_inside_the_domain_is_predicted_by_the_labelled_surrogate() {
     assert_eq!(p.law, Law::PocketSurrogate);
     let (lo, hi) = p.interval.expect("a log-normal interval");
     assert!(lo < p.b && p.b < hi && lo > 0.0);
-    // The interval is ln β ± σ with σ ≥ the residual scatter.
-    let s = Calibration::shipped_pocket().residual_sigma;
-    assert!((hi / p.b).ln() >= s - 1e-9, "{} vs {s}", (hi / p.b).ln());
+    // The interval is ln β ± σ: at least the kriging's independent part, at most the trend's
+    // whole scatter plus the kriging's prior (far from every sampled box).
+    let law = Calibration::shipped_pocket();
+    let k = law
+        .kriging
+        .as_ref()
+        .expect("the shipped surrogate krigs its residuals");
+    let sigma = (hi / p.b).ln();
+    assert!(sigma >= k.noise_variance.sqrt() - 1e-9, "{sigma}");
+    assert!(
+        sigma <= (law.residual_sigma.powi(2) + k.signal_variance + k.noise_variance).sqrt(),
+        "{sigma}"
+    );
     assert!(
         p.notes.iter().any(|n| n.contains("pocket surrogate")
             && n.contains("not a law")
@@ -135,10 +145,10 @@ fn the_five_pocket_points_of_issue_12_against_their_simulations() {
                 inside += 1;
                 let (lo, hi) = p.interval.unwrap();
                 let hit = (lo..=hi).contains(&r.figures.b.unwrap());
-                // The one measured miss is the slowest point (README "damper regime").
-                assert_eq!(
+                // Each of the four inside the domain falls in its interval (README "damper
+                // regime"); 0.6 m/s is not steady, so it is compared but not a result.
+                assert!(
                     hit,
-                    r.velocity_amplitude > 0.2,
                     "{}: {} vs {lo}–{hi}",
                     r.velocity_amplitude,
                     r.figures.b.unwrap()
@@ -161,11 +171,40 @@ fn the_five_pocket_points_of_issue_12_against_their_simulations() {
             }
         }
     }
-    // Measured (fit with the stiffness group ω t_c, 250 points of 24 pockets): 4 inside the
-    // domain, 3 of them within the 68 % interval; 0.15 m/s is not (simulated 19.5 1/s against
-    // 8.9–17.7, z = +1.3), as a 68 % interval should miss about 1 in 3.
+    // Measured (trend and kriging, 250 points of 24 pockets): 4 inside the domain, all 4 within
+    // the 68 % interval; 0.15 m/s: simulated 19.5 1/s against 18.9 (16.3–21.9). The trend alone
+    // gave 12.6 (8.9–17.7) there: the same box at 25 and 50 Hz sits above the trend, and the
+    // kriging carries that offset.
     assert_eq!(inside, 4);
-    assert!(covered >= 3, "{covered} of {inside}");
+    assert_eq!(covered, 4, "{covered} of {inside}");
+}
+
+/// The shipped kriging table is coherent: at its own points the kriging mean follows their
+/// residuals (a box's shared offset is carried), and its variance there is below the prior.
+#[test]
+fn the_shipped_kriging_follows_its_points() {
+    let k = Calibration::shipped_pocket()
+        .kriging
+        .as_ref()
+        .expect("the shipped surrogate krigs its residuals");
+    let model = k.model().expect("the table conditions a model");
+    let prior = k.signal_variance + k.noise_variance;
+    let (mut closer, mut n) = (0, 0);
+    for (z, r) in k.inputs.iter().zip(&k.residuals).step_by(5) {
+        let (m, v) = model.predict(z);
+        n += 1;
+        closer += usize::from((m - r).abs() < r.abs() || r.abs() < 0.05);
+        assert!(
+            v < prior,
+            "variance {v} at a sampled point vs prior {prior}"
+        );
+        assert!(m.is_finite() && v.is_finite());
+    }
+    assert_eq!(closer, n, "{closer} of {n} residuals followed");
+    // Far from every box (ten spreads away in every input) it returns to the prior.
+    let far: Vec<f64> = k.inputs[0].iter().map(|v| v + 50.0).collect();
+    let (m, v) = model.predict(&far);
+    assert!(m.abs() < 1e-9 && (v - prior).abs() < 1e-9, "{m} {v}");
 }
 
 #[test]
@@ -185,6 +224,12 @@ fn a_bad_pocket_table_is_refused_naming_it() {
     assert!(err.contains("pocket.coefficients"), "{err}");
     let text = POCKET_TOML.replace("fill = [", "fill = [0.9, 0.1, ");
     assert!(parse_pocket(&text).is_err());
+    let text = POCKET_TOML.replacen("lengths = [", "lengths = [1.0, ", 1);
+    let err = parse_pocket(&text).unwrap_err().to_string();
+    assert!(err.contains("pocket.kriging"), "{err}");
+    let text = POCKET_TOML.replacen("noise_variance = ", "noise_variance = -", 1);
+    let err = parse_pocket(&text).unwrap_err().to_string();
+    assert!(err.contains("pocket.kriging"), "{err}");
     let text = POCKET_TOML.replace("residual_sigma = ", "residual_sigma = -");
     assert!(parse_pocket(&text)
         .unwrap_err()

@@ -90,12 +90,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
     }
     let fit = study::fit(&points).map_err(|e| Failure::bad_input(anyhow!("pocket fit: {e}")))?;
     let domain = study::domain(&points).expect("a fit has points");
-    let held = study::leave_one_condition_out(&points);
+    let held_by_condition = study::leave_one_condition_out(&points);
+    let held = study::leave_one_box_out(&points);
+    // The recorded coverage is the stricter test's: kriging would read a held-out condition
+    // off its softening twin.
     let coverage = study::coverage(&held).unwrap_or(f64::NAN);
-    let held_by_box = study::leave_one_box_out(&points);
     let source = format!(
         "our pocket study (reports/pockets): {} steady points of {} closed 2D pockets, steel and \
-         lead, R = 2 mm, 25 and 50 Hz; leave-one-condition-out coverage of the 68 % interval {:.0} %",
+         lead, R = 2 mm, 25 and 50 Hz, trend and kriging; leave-one-box-out coverage of the 68 % \
+         interval {:.0} %",
         fit.n,
         conditions.len(),
         100.0 * coverage
@@ -159,7 +162,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         fit,
         domain,
         held,
-        held_by_box,
+        held_by_condition,
         check,
         check_name,
         cost,

@@ -31,15 +31,25 @@
 //! `x = (1, ln u, (ln u)², ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e), ln(ω t_c))`:
 //! quadratic in `ln u` (the minimum of `b`), log-linear in the rest. `μ` is not a feature: with
 //! the two materials sampled it moves with `e` and cannot be told apart; its range bounds the
-//! domain. The 68 % interval of a prediction is `ln β ± σ` with
+//! domain. Without kriging the 68 % interval of a prediction is `ln β ± σ` with
 //! `σ² = s² + xᵀ C x` (`s` the residual scatter across conditions, `C` the coefficients'
 //! covariance).
+//!
+//! # Kriging of the residuals
+//! The trend `c · x` misses whole boxes in one direction (a box whose `b` sits 40 % above it at
+//! every speed): the residuals of neighbouring points are correlated. The `[pocket.kriging]`
+//! table holds the fitted points' residuals `r_i` at their inputs
+//! `z = (ln u, ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e), ln(ω t_c))` and a squared-exponential
+//! kernel with one length per input ([`crate::stats::kriging`]). The prediction is then
+//! `ln β = c · x + k*ᵀ K_y⁻¹ r` and `σ² = xᵀ C x + τ² − k*ᵀ K_y⁻¹ k* + σ_n²`: near sampled points
+//! it follows them, far from every one it falls back to the trend with `σ² ≈ xᵀCx + s²`.
 
 use serde::Deserialize;
 
 use super::domain::Bed;
 use super::operating::OperatingPoint;
 use crate::format::sig;
+use crate::stats::kriging::{Kriging, KrigingParams};
 
 /// Names of the features, in the order of [`PocketGroups::features`].
 pub const FEATURES: [&str; 9] = [
@@ -56,6 +66,21 @@ pub const FEATURES: [&str; 9] = [
 
 /// Number of features.
 pub const N_FEATURES: usize = FEATURES.len();
+
+/// Names of the kriging inputs, in the order of [`PocketGroups::kriging_inputs`]: the log-groups
+/// of the trend (without its constant and its square).
+pub const KRIGING_INPUTS: [&str; 7] = [
+    "ln u",
+    "ln Γ",
+    "ln fill",
+    "ln(H/L)",
+    "ln(L/R)",
+    "ln(1 − e)",
+    "ln(ω t_c)",
+];
+
+/// Number of kriging inputs.
+pub const N_KRIGING_INPUTS: usize = KRIGING_INPUTS.len();
 
 /// The groups of a closed pocket at an operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -115,6 +140,12 @@ impl PocketGroups {
             (1.0 - self.restitution).max(1e-6).ln(),
             self.omega_contact_time.ln(),
         ]
+    }
+
+    /// The kriging inputs `z` (see the module docs): the features without `1` and `(ln u)²`.
+    pub fn kriging_inputs(&self) -> Vec<f64> {
+        let x = self.features();
+        vec![x[1], x[3], x[4], x[5], x[6], x[7], x[8]]
     }
 
     /// The frequency in the box's own time, `ω sqrt(L/g) = Γ/u` [-]: at a given `u` it fixes
@@ -199,6 +230,41 @@ pub struct PocketLaw {
     pub held_out_coverage: f64,
     /// The sampled ranges of the groups.
     pub domain: PocketDomain,
+    /// The kriging of the trend's residuals; without it the trend alone predicts.
+    #[serde(default)]
+    pub kriging: Option<PocketKriging>,
+}
+
+/// The `[pocket.kriging]` table: the fitted points' residuals and the kernel.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PocketKriging {
+    /// Kernel length per input, in the units of [`KRIGING_INPUTS`] [-].
+    pub lengths: Vec<f64>,
+    /// Variance of the correlated part of the residuals, `τ²`.
+    pub signal_variance: f64,
+    /// Variance of their independent part, `σ_n²`.
+    pub noise_variance: f64,
+    /// The fitted points' inputs `z`, one row each.
+    pub inputs: Vec<Vec<f64>>,
+    /// Their residuals `ln β − c · x`, in the same order.
+    pub residuals: Vec<f64>,
+}
+
+impl PocketKriging {
+    /// The conditioned model; `None` when the table does not condition one (shapes, values or a
+    /// kernel matrix that is not positive definite).
+    pub fn model(&self) -> Option<Kriging> {
+        Kriging::new(
+            &self.inputs,
+            &self.residuals,
+            &KrigingParams {
+                lengths: self.lengths.clone(),
+                signal_variance: self.signal_variance,
+                noise_variance: self.noise_variance,
+            },
+        )
+    }
 }
 
 /// A surrogate prediction.
@@ -260,6 +326,26 @@ impl PocketLaw {
             omega_contact_time: 0.1,
             friction: 0.5,
         };
+        if let Some(k) = &self.kriging {
+            let n = k.residuals.len();
+            if k.lengths.len() != N_KRIGING_INPUTS
+                || k.inputs.len() != n
+                || k.inputs.iter().any(|z| z.len() != N_KRIGING_INPUTS)
+            {
+                return Err(format!(
+                    "pocket.kriging: {N_KRIGING_INPUTS} lengths, and one row of \
+                     {N_KRIGING_INPUTS} inputs ({}) for each of the {n} residuals",
+                    KRIGING_INPUTS.join(", ")
+                ));
+            }
+            if k.model().is_none() {
+                return Err(
+                    "pocket.kriging does not give a model: lengths and variances must be \
+                     positive and finite, inputs and residuals finite"
+                        .to_string(),
+                );
+            }
+        }
         for ((name, _, _), [lo, hi]) in empty.named().iter().zip(self.domain.ranges()) {
             if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi) {
                 return Err(format!(
@@ -288,28 +374,44 @@ impl PocketLaw {
     }
 
     /// The prediction at `g` (whether inside the domain or not: check [`PocketLaw::outside`]).
+    /// A kriging table that does not condition a model (refused by [`PocketLaw::check`]) leaves
+    /// the trend alone.
     pub fn predict(&self, g: &PocketGroups) -> PocketPrediction {
-        predict_with(&self.coefficients, &self.covariance, self.residual_sigma, g)
+        let model = self.kriging.as_ref().and_then(PocketKriging::model);
+        predict_with(
+            &self.coefficients,
+            &self.covariance,
+            self.residual_sigma,
+            model.as_ref(),
+            g,
+        )
     }
 }
 
-/// `ln β = c · x` and `σ² = s² + xᵀ C x` at the groups `g`.
+/// The trend `ln β = c · x` at the groups `g`, with `σ² = s² + xᵀ C x`; with a kriging model of
+/// the residuals, `ln β = c · x + m(z)` and `σ² = xᵀ C x + v(z)` (its mean and variance at the
+/// kriging inputs `z`).
 pub fn predict_with(
     coefficients: &[f64],
     covariance: &[Vec<f64>],
     residual_sigma: f64,
+    kriging: Option<&Kriging>,
     g: &PocketGroups,
 ) -> PocketPrediction {
     let x = g.features();
-    let ln_beta = x.iter().zip(coefficients).map(|(a, b)| a * b).sum();
-    let mut var = residual_sigma * residual_sigma;
+    let trend: f64 = x.iter().zip(coefficients).map(|(a, b)| a * b).sum();
+    let mut var = 0.0;
     for (i, xi) in x.iter().enumerate() {
         for (j, xj) in x.iter().enumerate() {
             var += xi * covariance[i][j] * xj;
         }
     }
+    let (shift, local_var) = match kriging {
+        Some(k) => k.predict(&g.kriging_inputs()),
+        None => (0.0, residual_sigma * residual_sigma),
+    };
     PocketPrediction {
-        ln_beta,
-        sigma: var.max(0.0).sqrt(),
+        ln_beta: trend + shift,
+        sigma: (var + local_var).max(0.0).sqrt(),
     }
 }

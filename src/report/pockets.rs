@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::format::sig;
-use crate::physics::pocket::{PocketDomain, PocketGroups, FEATURES};
+use crate::physics::pocket::{PocketDomain, PocketGroups, FEATURES, KRIGING_INPUTS};
 use crate::report::charts::{save, Axis, ChartError, Curve, Marker, Rgb, Series, XyChart};
 use crate::studies::pockets::{ConditionCounts, HeldOut, PocketFit, PocketPoint};
 
@@ -53,10 +53,11 @@ pub struct PocketReport {
     pub fit: PocketFit,
     /// The domain of the fit.
     pub domain: PocketDomain,
-    /// Leave-one-condition-out predictions.
+    /// Leave-one-box-out predictions (a box's softening twins leave with it): the held-out
+    /// test the tables, the chart and the recorded coverage use.
     pub held: Vec<HeldOut>,
-    /// Leave-one-box-out predictions (a box's softening twins leave with it).
-    pub held_by_box: Vec<HeldOut>,
+    /// Leave-one-condition-out predictions (a softening twin stays in the fit): the laxer test.
+    pub held_by_condition: Vec<HeldOut>,
     /// The issue's pocket (held out, not fitted).
     pub check: Vec<CheckRow>,
     /// Name of the check's sweep.
@@ -86,7 +87,7 @@ pub fn write(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
 
 fn predicted_chart(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
     let mut c = XyChart::new(
-        "Pocket surrogate: held-out β (each condition predicted by the fit of the others)",
+        "Pocket surrogate: held-out β (each box predicted by the fit of the other boxes)",
         "β = b sqrt(L/g), simulated",
         "β predicted (68 % interval)",
     );
@@ -159,7 +160,10 @@ fn predicted_chart(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
         let band = Rgb(110, 110, 110);
         c.curves.push(
             Curve::dashed(
-                format!("× e^±s (s = {})", sig(r.fit.residual_sigma, 2)),
+                format!(
+                    "× e^±s (the trend's scatter, s = {})",
+                    sig(r.fit.residual_sigma, 2)
+                ),
                 vec![(lo, lo * s), (hi, hi * s)],
             )
             .color(band),
@@ -314,7 +318,7 @@ pub fn readme(r: &PocketReport) -> String {
     let mut s = String::new();
     let n_held = r.held.len();
     let covered = r.held.iter().filter(|h| h.covered()).count();
-    let box_covered = r.held_by_box.iter().filter(|h| h.covered()).count();
+    let condition_covered = r.held_by_condition.iter().filter(|h| h.covered()).count();
     let used: usize = r.conditions.iter().map(|c| c.counts.used).sum();
     let total: usize = r.conditions.iter().map(|c| c.counts.total).sum();
     let unsteady: usize = r.conditions.iter().map(|c| c.counts.unsteady).sum();
@@ -340,10 +344,11 @@ pub fn readme(r: &PocketReport) -> String {
          `b` is reported as `β = b sqrt(L/g)`: `b` is a rate [1/s], `sqrt(L/g)` is the box's own \
          time, so `β` compares boxes of any size (the paper's laws read `β = C_l/u` and \
          `β = C_g u`).\n\n\
-         The surrogate: `ln β = c · x`, `x = ({})`: quadratic in `ln u` (b of a pocket is not \
-         monotonic in Aω), log-linear in the rest. It is an interpolating fit, not a law. `μ` is \
-         not a feature: with the two materials sampled it moves with `e`; its range bounds the \
-         domain.\n\n\
+         The surrogate: a trend `c · x`, `x = ({})`: quadratic in `ln u` (b of a pocket is not \
+         monotonic in Aω), log-linear in the rest; plus the kriging of its residuals over the \
+         log-groups (below), which carries a box's shared offset from the trend to points near \
+         it. It is an interpolating surrogate, not a law. `μ` is not a feature: with the two \
+         materials sampled it moves with `e`; its range bounds the domain.\n\n\
          The stiffness group `ω t_c`: `t_c = 3.2181 (m/ρ)^(2/5) (Aω)^(−1/5)`, \
          `ρ = (2/3) (Y*/k) sqrt(R)`, is the elastic Hertz duration of a grain–wall impact at `Aω` \
          with the softened modulus (README \"Restitution, contact time\", \"Softening\"; `k` the \
@@ -413,6 +418,31 @@ pub fn readme(r: &PocketReport) -> String {
             sig(r.fit.covariance[i][i].sqrt(), 2)
         );
     }
+    if let Some(k) = &r.fit.kriging {
+        let lengths: Vec<String> = KRIGING_INPUTS
+            .iter()
+            .zip(&k.lengths)
+            .map(|(n, l)| format!("{n} {}", sig(*l, 2)))
+            .collect();
+        let share = k.signal_variance / (k.signal_variance + k.noise_variance);
+        let _ = writeln!(
+            s,
+            "\n**Kriging of the residuals** (Gaussian-process regression, squared-exponential \
+             kernel with one length per input, chosen by the log marginal likelihood; \
+             `src/physics/pocket.rs`): lengths in the inputs' own units {}. A length far above \
+             the input's sampled range (100 × its spread is the longest tried) means the \
+             residuals do not depend on it. Of the residual variance {} is correlated \
+             (`τ² = {}`) and {} independent (`σ_n² = {}`). The prediction is \
+             `ln β = c · x + k*ᵀ K_y⁻¹ r`, its variance `xᵀCx + τ² − k*ᵀ K_y⁻¹ k* + σ_n²`: near \
+             sampled boxes it follows them, far from all of them it is the trend's \
+             `xᵀCx + s²`.",
+            lengths.join(", "),
+            format!("{:.0} %", 100.0 * share),
+            sig(k.signal_variance, 3),
+            format!("{:.0} %", 100.0 * (1.0 - share)),
+            sig(k.noise_variance, 3)
+        );
+    }
     let d = &r.domain;
     let _ = writeln!(
         s,
@@ -434,20 +464,21 @@ pub fn readme(r: &PocketReport) -> String {
     let _ = writeln!(
         s,
         "## Held-out test\n\n\
-         Rule: leave one condition out. Each condition (a whole sweep: one box, fill and \
-         material) is predicted by the fit of the other {}; a point is inside its 68 % interval \
-         when `|ln β_sim − ln β_pred| ≤ σ`, `σ² = s² + xᵀCx + (b_stderr/b)²` (the scatter across \
-         conditions, the parameter uncertainty and the point's own error).\n\n\
-         **Coverage: {covered} of {n_held} = {:.0} %** (the issue asks 55–80 %). Stricter, \
-         leaving out each box with its softening twins (same `L/R`, `H/L`, fill and grains): \
-         **{} of {} = {:.0} %**.\n\n\
+         Rule: leave one box out. Each box (one `L/R`, `H/L`, fill and grains, with all its \
+         softenings: a softening twin is the same pocket, and kriging would read the held-out \
+         box off it) is predicted by the trend and kriging refitted, kernel included, on the \
+         other boxes' points; a point is inside its 68 % interval when \
+         `|ln β_sim − ln β_pred| ≤ σ`, `σ² = xᵀCx + v(z) + (b_stderr/b)²` (the parameter \
+         uncertainty, the kriging variance and the point's own error).\n\n\
+         **Coverage: {covered} of {n_held} = {:.0} %** (the issue asks 55–80 %). Laxer, leaving \
+         out one condition at a time (its softening twins stay in the fit): **{} of {} = {:.0} \
+         %**.\n\n\
          ![predicted against simulated](predicted-vs-simulated.png)\n\n\
          | condition | held-out points | inside | coverage |\n|---|---|---|---|",
-        r.conditions.len().saturating_sub(1),
         100.0 * covered as f64 / n_held.max(1) as f64,
-        box_covered,
-        r.held_by_box.len(),
-        100.0 * box_covered as f64 / r.held_by_box.len().max(1) as f64
+        condition_covered,
+        r.held_by_condition.len(),
+        100.0 * condition_covered as f64 / r.held_by_condition.len().max(1) as f64
     );
     for c in &r.conditions {
         let h: Vec<&HeldOut> = r

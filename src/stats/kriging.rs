@@ -117,7 +117,7 @@ fn kernel(p: &KrigingParams, a: &[f64], b: &[f64]) -> f64 {
 pub const LENGTH_GRID: [f64; 9] = [0.5, 0.7, 1.0, 1.4, 2.0, 2.8, 4.0, 8.0, 100.0];
 
 /// Shares of the residual variance given to the correlated part `τ²` (the rest is noise).
-pub const SIGNAL_SHARE_GRID: [f64; 8] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95];
+pub const SIGNAL_SHARE_GRID: [f64; 11] = [0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95];
 
 /// The kernel that maximises the log marginal likelihood of `residuals` at `inputs`, by
 /// coordinate search over [`LENGTH_GRID`] for each input and [`SIGNAL_SHARE_GRID`] for the

@@ -10,11 +10,17 @@
 //! # The fit
 //! Ordinary least squares of `ln β` on the features `x` (unweighted: the points' own errors,
 //! about 1–5 %, are far below the scatter across conditions), `s² = RSS/(n − p)`, coefficient
-//! covariance `C = s² (XᵀX)⁻¹`.
+//! covariance `C = s² (XᵀX)⁻¹`. Then the kriging of the residuals
+//! ([`crate::physics::pocket`], "Kriging of the residuals"): each input scaled by its spread over
+//! the fitted points, the kernel's lengths and the split of the residual variance chosen by the
+//! log marginal likelihood ([`crate::stats::kriging::fit_lengths`]); an input that does not
+//! correlate the residuals gets the longest length, i.e. drops out.
 //!
 //! # The held-out test
 //! Leave one condition out: each condition (a sweep: one box, fill and material) is predicted
-//! by the fit of all the others. A held-out point is covered when
+//! by the fit of all the others, trend and kriging (its kernel too) refitted without it. Leave
+//! one box out, the stricter test and the one the calibration records: the same with a box's
+//! softening twins leaving together (kriging would otherwise read a held-out box off its twin). A held-out point is covered when
 //! `|ln β_sim − ln β_pred| ≤ σ` with `σ² = s² + xᵀ C x + (b_stderr/b)²` (the fit's scatter,
 //! its parameter uncertainty and the point's own error): the 68 % interval. The coverage is the
 //! fraction covered; the issue wants 55–80 %.
@@ -25,8 +31,13 @@ use crate::studies::paper::{quality, Quality};
 use crate::studies::sweep::PointRecord;
 
 use crate::physics::pocket::{
-    predict_with, PocketDomain, PocketGroups, PocketPrediction, FEATURES, N_FEATURES,
+    predict_with, PocketDomain, PocketGroups, PocketKriging, PocketPrediction, FEATURES,
+    KRIGING_INPUTS, N_FEATURES,
 };
+use crate::stats::kriging::{fit_lengths, Kriging};
+
+/// Coordinate-search rounds of the kriging kernel's fit.
+const KRIGING_ROUNDS: usize = 2;
 
 /// One simulated point of the study with its groups.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,13 +67,63 @@ pub struct PocketFit {
     pub residual_sigma: f64,
     /// Points fitted.
     pub n: usize,
+    /// The kriging of the residuals (`None` when they are all zero or no kernel fits them).
+    pub kriging: Option<PocketKriging>,
 }
 
 impl PocketFit {
+    /// The conditioned kriging model, when there is one.
+    pub fn model(&self) -> Option<Kriging> {
+        self.kriging.as_ref().and_then(PocketKriging::model)
+    }
+
     /// The prediction at `g`, without a point's own error.
     pub fn predict(&self, g: &PocketGroups) -> PocketPrediction {
-        predict_with(&self.coefficients, &self.covariance, self.residual_sigma, g)
+        self.predict_in(self.model().as_ref(), g)
     }
+
+    /// The prediction at `g` with the model of [`PocketFit::model`] made once by the caller.
+    pub fn predict_in(&self, model: Option<&Kriging>, g: &PocketGroups) -> PocketPrediction {
+        predict_with(
+            &self.coefficients,
+            &self.covariance,
+            self.residual_sigma,
+            model,
+            g,
+        )
+    }
+}
+
+/// The kriging of the residuals `r` of the trend at `points`: inputs scaled by their spread, the
+/// kernel by the log marginal likelihood, lengths returned in the inputs' own units.
+fn krige(points: &[PocketPoint], r: &[f64]) -> Option<PocketKriging> {
+    let inputs: Vec<Vec<f64>> = points.iter().map(|p| p.groups.kriging_inputs()).collect();
+    let dim = KRIGING_INPUTS.len();
+    let n = inputs.len() as f64;
+    let spread: Vec<f64> = (0..dim)
+        .map(|d| {
+            let m = inputs.iter().map(|z| z[d]).sum::<f64>() / n;
+            let s = (inputs.iter().map(|z| (z[d] - m).powi(2)).sum::<f64>() / n).sqrt();
+            if s > 1e-9 {
+                s
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let scaled: Vec<Vec<f64>> = inputs
+        .iter()
+        .map(|z| z.iter().zip(&spread).map(|(v, s)| v / s).collect())
+        .collect();
+    let k = fit_lengths(&scaled, r, KRIGING_ROUNDS)?;
+    let p = k.params();
+    Some(PocketKriging {
+        lengths: p.lengths.iter().zip(&spread).map(|(l, s)| l * s).collect(),
+        signal_variance: p.signal_variance,
+        noise_variance: p.noise_variance,
+        inputs,
+        residuals: r.to_vec(),
+    })
 }
 
 /// Why no fit was made.
@@ -106,7 +167,9 @@ pub fn fit(points: &[PocketPoint]) -> Result<PocketFit, FitError> {
     let r = &y - &x * &c;
     let s2 = r.norm_squared() / (n - p) as f64;
     let cov = inv * s2;
+    let residuals: Vec<f64> = r.iter().copied().collect();
     Ok(PocketFit {
+        kriging: krige(points, &residuals),
         coefficients: c.iter().copied().collect(),
         covariance: (0..p)
             .map(|i| (0..p).map(|j| cov[(i, j)]).collect())
@@ -142,7 +205,12 @@ impl HeldOut {
 /// The held-out prediction of `point` by `fit`: the fit's interval widened by the point's own
 /// error.
 pub fn hold_out(fit: &PocketFit, point: &PocketPoint) -> HeldOut {
-    let p = fit.predict(&point.groups);
+    hold_out_in(fit, fit.model().as_ref(), point)
+}
+
+/// [`hold_out`] with the fit's kriging model made once by the caller.
+fn hold_out_in(fit: &PocketFit, model: Option<&Kriging>, point: &PocketPoint) -> HeldOut {
+    let p = fit.predict_in(model, &point.groups);
     HeldOut {
         point: point.clone(),
         predicted: p.ln_beta,
@@ -185,12 +253,13 @@ fn leave_out_by(points: &[PocketPoint], key: impl Fn(&PocketPoint) -> String) ->
             .map(|(p, _)| p.clone())
             .collect();
         let Ok(f) = fit(&train) else { continue };
+        let model = f.model();
         out.extend(
             points
                 .iter()
                 .zip(&keys)
                 .filter(|(_, k)| *k == c)
-                .map(|(p, _)| hold_out(&f, p)),
+                .map(|(p, _)| hold_out_in(&f, model.as_ref(), p)),
         );
     }
     out
@@ -253,8 +322,9 @@ pub fn calibration_toml(
     let mut s = String::new();
     s.push_str(
         "# The pocket surrogate of `damper regime` and `damper design` for closed 2D pockets\n\
-         # (README \"damper regime\", reports/pockets/README.md): ln β = c · x, β = b sqrt(L/g),\n\
-         # 68 % interval ln β ± sqrt(s² + xᵀCx). Written by `damper pockets` (regenerate:\n\
+         # (README \"damper regime\", reports/pockets/README.md): ln β = c · x + kriging of the\n\
+         # residuals, β = b sqrt(L/g), 68 % interval ln β ± σ (src/physics/pocket.rs, \"Kriging of\n\
+         # the residuals\"). Written by `damper pockets` (regenerate:\n\
          # bash reports/pockets/regenerate.sh); compiled in, so a change needs a rebuild.\n\n",
     );
     s.push_str("[pocket]\n");
@@ -283,6 +353,19 @@ pub fn calibration_toml(
         ("friction", domain.friction),
     ] {
         s.push_str(&format!("{name} = {}\n", r(out(v))));
+    }
+    if let Some(k) = &fit.kriging {
+        s.push_str("\n[pocket.kriging]\n");
+        s.push_str(&format!("# inputs: {}\n", KRIGING_INPUTS.join(", ")));
+        s.push_str(&format!("lengths = [{}]\n", list(&k.lengths)));
+        s.push_str(&format!("signal_variance = {:e}\n", k.signal_variance));
+        s.push_str(&format!("noise_variance = {:e}\n", k.noise_variance));
+        s.push_str(&format!("residuals = [{}]\n", list(&k.residuals)));
+        s.push_str("inputs = [\n");
+        for z in &k.inputs {
+            s.push_str(&format!("    [{}],\n", list(z)));
+        }
+        s.push_str("]\n");
     }
     s
 }
