@@ -431,15 +431,15 @@ pub fn readme(r: &PocketReport) -> String {
              kernel with one length per input, chosen by the log marginal likelihood; \
              `src/physics/pocket.rs`): lengths in the inputs' own units {}. A length far above \
              the input's sampled range (100 × its spread is the longest tried) means the \
-             residuals do not depend on it. Of the residual variance {} is correlated \
-             (`τ² = {}`) and {} independent (`σ_n² = {}`). The prediction is \
+             residuals do not depend on it. Of the residual variance {:.0} % is correlated \
+             (`τ² = {}`) and {:.0} % independent (`σ_n² = {}`). The prediction is \
              `ln β = c · x + k*ᵀ K_y⁻¹ r`, its variance `xᵀCx + τ² − k*ᵀ K_y⁻¹ k* + σ_n²`: near \
              sampled boxes it follows them, far from all of them it is the trend's \
-             `xᵀCx + s²`.",
+             `≈ xᵀCx + s²`.",
             lengths.join(", "),
-            format!("{:.0} %", 100.0 * share),
+            100.0 * share,
             sig(k.signal_variance, 3),
-            format!("{:.0} %", 100.0 * (1.0 - share)),
+            100.0 * (1.0 - share),
             sig(k.noise_variance, 3)
         );
     }
