@@ -8,26 +8,51 @@
 //!
 //! # Groups (box units)
 //! `u = Aω / sqrt(g L)`, `Γ = A ω²/g`, the fill fraction `N π R² / (φ L H)` (φ = 0.82), `H/L`,
-//! `L/R`, the grain–wall restitution `e` at the impact speed `Aω` (the material's, unsoftened)
-//! and the friction coefficient `μ`. The damping parameter is reported as `β = b sqrt(L/g)`: `b`
+//! `L/R`, the grain–wall restitution `e` at the impact speed `Aω` (the material's; softening
+//! keeps it), the grain–wall contact time over the drive's time, `ω t_c` (the stiffness group,
+//! below), and the friction coefficient `μ`. The damping parameter is reported as `β = b sqrt(L/g)`: `b`
 //! is a rate [1/s], and `sqrt(L/g)` is the box's own time, so `β` compares boxes of any size.
 //!
+//! # The stiffness group `ω t_c`
+//! Softening (README "Softening") keeps `e` at every speed but divides `Y*` by `k`, so the
+//! contact lasts `k^{2/5}` longer and compresses `k^{2/5}` deeper; `e` cannot see it. `ω t_c`,
+//! with `t_c = 3.2181 (m_eff/ρ)^{2/5} (Aω)^{−1/5}`, `ρ = (2/3) (Y*/k) sqrt(R)` the elastic
+//! Hertz duration of a grain–wall impact at `Aω` (README "Restitution, contact time"), does:
+//! it is how long a contact lasts next to the drive's time `1/ω`. We chose it over the largest
+//! compression `ξ_max/R` at `Aω`: in the log-linear fit the two are the same feature up to the
+//! others (`ln(ω t_c) − ln(ξ_max/R)` is a combination of `ln Γ`, `ln u`, `ln(L/R)`, the grain size
+//! dropping out), so they give the same `b`; they differ in the domain, and there `ξ_max ∝ (Aω)^{4/5}`
+//! moves 13× across the sampled speeds, so a real, unsoftened steel pocket at high `Aω` would
+//! look like a softened one at low `Aω`, while `t_c ∝ (Aω)^{−1/5}` moves 1.9× and mostly measures
+//! the stiffness.
+//!
 //! # The form
-//! `ln β = c · x` with `x = (1, ln u, (ln u)², ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e))`:
+//! `ln β = c · x` with
+//! `x = (1, ln u, (ln u)², ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e), ln(ω t_c))`:
 //! quadratic in `ln u` (the minimum of `b`), log-linear in the rest. `μ` is not a feature: with
 //! the two materials sampled it moves with `e` and cannot be told apart; its range bounds the
-//! domain. The 68 % interval of a prediction is `ln β ± σ` with
+//! domain. Without kriging the 68 % interval of a prediction is `ln β ± σ` with
 //! `σ² = s² + xᵀ C x` (`s` the residual scatter across conditions, `C` the coefficients'
 //! covariance).
+//!
+//! # Kriging of the residuals
+//! The trend `c · x` misses whole boxes in one direction (a box whose `b` sits 40 % above it at
+//! every speed): the residuals of neighbouring points are correlated. The `[pocket.kriging]`
+//! table holds the fitted points' residuals `r_i` at their inputs
+//! `z = (ln u, ln Γ, ln fill, ln(H/L), ln(L/R), ln(1 − e), ln(ω t_c))` and a squared-exponential
+//! kernel with one length per input ([`crate::stats::kriging`]). The prediction is then
+//! `ln β = c · x + k*ᵀ K_y⁻¹ r` and `σ² = xᵀ C x + τ² − k*ᵀ K_y⁻¹ k* + σ_n²`: near sampled points
+//! it follows them, far from every one it falls back to the trend with `σ² ≈ xᵀCx + s²`.
 
 use serde::Deserialize;
 
 use super::domain::Bed;
 use super::operating::OperatingPoint;
 use crate::format::sig;
+use crate::stats::kriging::{Kriging, KrigingParams};
 
 /// Names of the features, in the order of [`PocketGroups::features`].
-pub const FEATURES: [&str; 8] = [
+pub const FEATURES: [&str; 9] = [
     "1",
     "ln u",
     "(ln u)^2",
@@ -36,10 +61,26 @@ pub const FEATURES: [&str; 8] = [
     "ln(H/L)",
     "ln(L/R)",
     "ln(1 − e)",
+    "ln(ω t_c)",
 ];
 
 /// Number of features.
 pub const N_FEATURES: usize = FEATURES.len();
+
+/// Names of the kriging inputs, in the order of [`PocketGroups::kriging_inputs`]: the log-groups
+/// of the trend (without its constant and its square).
+pub const KRIGING_INPUTS: [&str; 7] = [
+    "ln u",
+    "ln Γ",
+    "ln fill",
+    "ln(H/L)",
+    "ln(L/R)",
+    "ln(1 − e)",
+    "ln(ω t_c)",
+];
+
+/// Number of kriging inputs.
+pub const N_KRIGING_INPUTS: usize = KRIGING_INPUTS.len();
 
 /// The groups of a closed pocket at an operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +97,9 @@ pub struct PocketGroups {
     pub length_over_radius: f64,
     /// Grain–wall restitution at the impact speed `Aω` [-].
     pub restitution: f64,
+    /// `ω t_c`: the elastic Hertz duration of a grain–wall impact at `Aω` with the softened
+    /// modulus, in units of `1/ω` [-] ([`super::domain::WallContact::contact_time_at`]).
+    pub omega_contact_time: f64,
     /// Friction coefficient [-].
     pub friction: f64,
 }
@@ -77,6 +121,7 @@ impl PocketGroups {
             height_over_length: bed.height_over_length?,
             length_over_radius: bed.length_over_radius,
             restitution: contact.restitution_at(v),
+            omega_contact_time: point.omega() * contact.contact_time_at(v),
             friction: contact.mu,
         })
     }
@@ -93,7 +138,14 @@ impl PocketGroups {
             self.height_over_length.ln(),
             self.length_over_radius.ln(),
             (1.0 - self.restitution).max(1e-6).ln(),
+            self.omega_contact_time.ln(),
         ]
+    }
+
+    /// The kriging inputs `z` (see the module docs): the features without `1` and `(ln u)²`.
+    pub fn kriging_inputs(&self) -> Vec<f64> {
+        let x = self.features();
+        vec![x[1], x[3], x[4], x[5], x[6], x[7], x[8]]
     }
 
     /// The frequency in the box's own time, `ω sqrt(L/g) = Γ/u` [-]: at a given `u` it fixes
@@ -103,7 +155,7 @@ impl PocketGroups {
     }
 
     /// The groups by their names in a `[pocket.domain]` table, with their symbols.
-    fn named(&self) -> [(&'static str, &'static str, f64); 8] {
+    fn named(&self) -> [(&'static str, &'static str, f64); 9] {
         [
             ("u", "u = Aω/sqrt(gL)", self.u),
             ("gamma", "Γ", self.gamma),
@@ -112,6 +164,11 @@ impl PocketGroups {
             ("height_over_length", "H/L", self.height_over_length),
             ("length_over_radius", "L/R", self.length_over_radius),
             ("restitution", "restitution e at Aω", self.restitution),
+            (
+                "omega_contact_time",
+                "contact stiffness ω t_c (grain–wall contact time at Aω, softened, over 1/ω)",
+                self.omega_contact_time,
+            ),
             ("friction", "μ", self.friction),
         ]
     }
@@ -135,12 +192,14 @@ pub struct PocketDomain {
     pub length_over_radius: [f64; 2],
     /// Range of the restitution at `Aω`.
     pub restitution: [f64; 2],
+    /// Range of `ω t_c`.
+    pub omega_contact_time: [f64; 2],
     /// Range of `μ`.
     pub friction: [f64; 2],
 }
 
 impl PocketDomain {
-    fn ranges(&self) -> [[f64; 2]; 8] {
+    fn ranges(&self) -> [[f64; 2]; 9] {
         [
             self.u,
             self.gamma,
@@ -149,6 +208,7 @@ impl PocketDomain {
             self.height_over_length,
             self.length_over_radius,
             self.restitution,
+            self.omega_contact_time,
             self.friction,
         ]
     }
@@ -170,6 +230,41 @@ pub struct PocketLaw {
     pub held_out_coverage: f64,
     /// The sampled ranges of the groups.
     pub domain: PocketDomain,
+    /// The kriging of the trend's residuals; without it the trend alone predicts.
+    #[serde(default)]
+    pub kriging: Option<PocketKriging>,
+}
+
+/// The `[pocket.kriging]` table: the fitted points' residuals and the kernel.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PocketKriging {
+    /// Kernel length per input, in the units of [`KRIGING_INPUTS`] [-].
+    pub lengths: Vec<f64>,
+    /// Variance of the correlated part of the residuals, `τ²`.
+    pub signal_variance: f64,
+    /// Variance of their independent part, `σ_n²`.
+    pub noise_variance: f64,
+    /// The fitted points' inputs `z`, one row each.
+    pub inputs: Vec<Vec<f64>>,
+    /// Their residuals `ln β − c · x`, in the same order.
+    pub residuals: Vec<f64>,
+}
+
+impl PocketKriging {
+    /// The conditioned model; `None` when the table does not condition one (shapes, values or a
+    /// kernel matrix that is not positive definite).
+    pub fn model(&self) -> Option<Kriging> {
+        Kriging::new(
+            &self.inputs,
+            &self.residuals,
+            &KrigingParams {
+                lengths: self.lengths.clone(),
+                signal_variance: self.signal_variance,
+                noise_variance: self.noise_variance,
+            },
+        )
+    }
 }
 
 /// A surrogate prediction.
@@ -228,8 +323,29 @@ impl PocketLaw {
             height_over_length: 1.0,
             length_over_radius: 1.0,
             restitution: 0.5,
+            omega_contact_time: 0.1,
             friction: 0.5,
         };
+        if let Some(k) = &self.kriging {
+            let n = k.residuals.len();
+            if k.lengths.len() != N_KRIGING_INPUTS
+                || k.inputs.len() != n
+                || k.inputs.iter().any(|z| z.len() != N_KRIGING_INPUTS)
+            {
+                return Err(format!(
+                    "pocket.kriging: {N_KRIGING_INPUTS} lengths, and one row of \
+                     {N_KRIGING_INPUTS} inputs ({}) for each of the {n} residuals",
+                    KRIGING_INPUTS.join(", ")
+                ));
+            }
+            if k.model().is_none() {
+                return Err(
+                    "pocket.kriging does not give a model: lengths and variances must be \
+                     positive and finite, inputs and residuals finite"
+                        .to_string(),
+                );
+            }
+        }
         for ((name, _, _), [lo, hi]) in empty.named().iter().zip(self.domain.ranges()) {
             if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo <= hi) {
                 return Err(format!(
@@ -258,28 +374,44 @@ impl PocketLaw {
     }
 
     /// The prediction at `g` (whether inside the domain or not: check [`PocketLaw::outside`]).
+    /// A kriging table that does not condition a model (refused by [`PocketLaw::check`]) leaves
+    /// the trend alone.
     pub fn predict(&self, g: &PocketGroups) -> PocketPrediction {
-        predict_with(&self.coefficients, &self.covariance, self.residual_sigma, g)
+        let model = self.kriging.as_ref().and_then(PocketKriging::model);
+        predict_with(
+            &self.coefficients,
+            &self.covariance,
+            self.residual_sigma,
+            model.as_ref(),
+            g,
+        )
     }
 }
 
-/// `ln β = c · x` and `σ² = s² + xᵀ C x` at the groups `g`.
+/// The trend `ln β = c · x` at the groups `g`, with `σ² = s² + xᵀ C x`; with a kriging model of
+/// the residuals, `ln β = c · x + m(z)` and `σ² = xᵀ C x + v(z)` (its mean and variance at the
+/// kriging inputs `z`).
 pub fn predict_with(
     coefficients: &[f64],
     covariance: &[Vec<f64>],
     residual_sigma: f64,
+    kriging: Option<&Kriging>,
     g: &PocketGroups,
 ) -> PocketPrediction {
     let x = g.features();
-    let ln_beta = x.iter().zip(coefficients).map(|(a, b)| a * b).sum();
-    let mut var = residual_sigma * residual_sigma;
+    let trend: f64 = x.iter().zip(coefficients).map(|(a, b)| a * b).sum();
+    let mut var = 0.0;
     for (i, xi) in x.iter().enumerate() {
         for (j, xj) in x.iter().enumerate() {
             var += xi * covariance[i][j] * xj;
         }
     }
+    let (shift, local_var) = match kriging {
+        Some(k) => k.predict(&g.kriging_inputs()),
+        None => (0.0, residual_sigma * residual_sigma),
+    };
     PocketPrediction {
-        ln_beta,
-        sigma: var.max(0.0).sqrt(),
+        ln_beta: trend + shift,
+        sigma: (var + local_var).max(0.0).sqrt(),
     }
 }

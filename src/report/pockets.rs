@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::format::sig;
-use crate::physics::pocket::{PocketDomain, PocketGroups, FEATURES};
+use crate::physics::pocket::{PocketDomain, PocketGroups, FEATURES, KRIGING_INPUTS};
 use crate::report::charts::{save, Axis, ChartError, Curve, Marker, Rgb, Series, XyChart};
 use crate::studies::pockets::{ConditionCounts, HeldOut, PocketFit, PocketPoint};
 
@@ -53,8 +53,11 @@ pub struct PocketReport {
     pub fit: PocketFit,
     /// The domain of the fit.
     pub domain: PocketDomain,
-    /// Leave-one-condition-out predictions.
+    /// Leave-one-box-out predictions (a box's softening twins leave with it): the held-out
+    /// test the tables, the chart and the recorded coverage use.
     pub held: Vec<HeldOut>,
+    /// Leave-one-condition-out predictions (a softening twin stays in the fit): the laxer test.
+    pub held_by_condition: Vec<HeldOut>,
     /// The issue's pocket (held out, not fitted).
     pub check: Vec<CheckRow>,
     /// Name of the check's sweep.
@@ -84,7 +87,7 @@ pub fn write(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
 
 fn predicted_chart(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
     let mut c = XyChart::new(
-        "Pocket surrogate: held-out β (each condition predicted by the fit of the others)",
+        "Pocket surrogate: held-out β (each box predicted by the fit of the other boxes)",
         "β = b sqrt(L/g), simulated",
         "β predicted (68 % interval)",
     );
@@ -152,13 +155,21 @@ fn predicted_chart(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
             "predicted = simulated",
             vec![(lo, lo), (hi, hi)],
         ));
+        // Both bands in one style (grey, dashed), named once.
         let s = r.fit.residual_sigma.exp();
-        c.curves.push(Curve::dashed(
-            format!("× e^±s (s = {})", sig(r.fit.residual_sigma, 2)),
-            vec![(lo, lo * s), (hi, hi * s)],
-        ));
+        let band = Rgb(110, 110, 110);
+        c.curves.push(
+            Curve::dashed(
+                format!(
+                    "× e^±s (the trend's scatter, s = {})",
+                    sig(r.fit.residual_sigma, 2)
+                ),
+                vec![(lo, lo * s), (hi, hi * s)],
+            )
+            .color(band),
+        );
         c.curves
-            .push(Curve::dashed("", vec![(lo, lo / s), (hi, hi / s)]));
+            .push(Curve::dashed("", vec![(lo, lo / s), (hi, hi / s)]).color(band));
     }
     save(&c, dir, "predicted-vs-simulated")?;
     Ok(())
@@ -234,23 +245,30 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
     save(&c, dir, "domain-u-gamma")?;
 
     let mut c = XyChart::new(
-        "Domain in the box groups: one marker per condition (twins spread in L/R)",
+        "Domain in the box groups: one marker per box, any softening",
         "L/R",
         "H/L",
     );
     let round = |f: f64| (f * 10.0).round() / 10.0;
     // Conditions at the same (L/R, H/L) are spread along L/R by 1.2 each, for legibility.
-    let mut placed: Vec<(f64, f64, f64, bool)> = vec![];
+    let mut placed: Vec<(f64, f64, f64, bool, f64)> = vec![];
     for k in &r.conditions {
         let Some((lr, hl, fill)) = k.box_groups else {
             continue;
         };
+        // The same box at another softening shares its marker.
+        let steel = k.material.starts_with("steel");
+        if placed.iter().any(|p| {
+            (p.1 - hl).abs() < 1e-6 && (p.4 - lr).abs() < 1e-6 && p.2 == round(fill) && p.3 == steel
+        }) {
+            continue;
+        }
         let twins = placed
             .iter()
             .filter(|p| (p.1 - hl).abs() < 1e-6 && (p.0 - lr).abs() < 4.0)
             .count();
         let shift = 1.2 * twins as f64 * if twins % 2 == 1 { 1.0 } else { -1.0 };
-        placed.push((lr + shift, hl, round(fill), k.material.starts_with("steel")));
+        placed.push((lr + shift, hl, round(fill), steel, lr));
     }
     let mut fills: Vec<f64> = placed.iter().map(|p| p.2).collect();
     fills.sort_by(f64::total_cmp);
@@ -300,6 +318,7 @@ pub fn readme(r: &PocketReport) -> String {
     let mut s = String::new();
     let n_held = r.held.len();
     let covered = r.held.iter().filter(|h| h.covered()).count();
+    let condition_covered = r.held_by_condition.iter().filter(|h| h.covered()).count();
     let used: usize = r.conditions.iter().map(|c| c.counts.used).sum();
     let total: usize = r.conditions.iter().map(|c| c.counts.total).sum();
     let unsteady: usize = r.conditions.iter().map(|c| c.counts.unsteady).sum();
@@ -320,14 +339,26 @@ pub fn readme(r: &PocketReport) -> String {
         s,
         "## Groups\n\n\
          `u = Aω/sqrt(g L)`, `Γ = A ω²/g`, fill fraction `N π R²/(0.82 L H)`, `H/L`, `L/R`, the \
-         grain–wall restitution `e` at the impact speed `Aω` (the material's, unsoftened) and `μ`. \
+         grain–wall restitution `e` at the impact speed `Aω` (the material's: softening keeps it), \
+         the contact stiffness `ω t_c` and `μ`. \
          `b` is reported as `β = b sqrt(L/g)`: `b` is a rate [1/s], `sqrt(L/g)` is the box's own \
          time, so `β` compares boxes of any size (the paper's laws read `β = C_l/u` and \
          `β = C_g u`).\n\n\
-         The surrogate: `ln β = c · x`, `x = ({})`: quadratic in `ln u` (b of a pocket is not \
-         monotonic in Aω), log-linear in the rest. It is an interpolating fit, not a law. `μ` is \
-         not a feature: with the two materials sampled it moves with `e`; its range bounds the \
-         domain.\n",
+         The surrogate: a trend `c · x`, `x = ({})`: quadratic in `ln u` (b of a pocket is not \
+         monotonic in Aω), log-linear in the rest; plus the kriging of its residuals over the \
+         log-groups (below), which carries a box's shared offset from the trend to points near \
+         it. It is an interpolating surrogate, not a law. `μ` is not a feature: with the two \
+         materials sampled it moves with `e`; its range bounds the domain.\n\n\
+         The stiffness group `ω t_c`: `t_c = 3.2181 (m/ρ)^(2/5) (Aω)^(−1/5)`, \
+         `ρ = (2/3) (Y*/k) sqrt(R)`, is the elastic Hertz duration of a grain–wall impact at `Aω` \
+         with the softened modulus (README \"Restitution, contact time\", \"Softening\"; `k` the \
+         design's softening, `m` the grain's mass). Softening keeps `e` at every speed, so `e` \
+         cannot see it; it lengthens `t_c` by `k^(2/5)`. In this log-linear fit `ln(ξ_max/R)` \
+         (the largest compression at `Aω`) would be the same feature up to `ln Γ`, `ln u` and \
+         `ln(L/R)`, so it would give the same `b`; `ω t_c` is the one whose range bounds the \
+         domain, because it moves 1.9× across the sampled speeds (`ξ_max`: 13×) and so mostly \
+         measures the stiffness: an unsoftened steel pocket (`ω t_c` 2.5–10× below the \
+         sampled) is declared outside.\n",
         FEATURES.join(", ")
     );
     let _ = writeln!(
@@ -387,11 +418,36 @@ pub fn readme(r: &PocketReport) -> String {
             sig(r.fit.covariance[i][i].sqrt(), 2)
         );
     }
+    if let Some(k) = &r.fit.kriging {
+        let lengths: Vec<String> = KRIGING_INPUTS
+            .iter()
+            .zip(&k.lengths)
+            .map(|(n, l)| format!("{n} {}", sig(*l, 2)))
+            .collect();
+        let share = k.signal_variance / (k.signal_variance + k.noise_variance);
+        let _ = writeln!(
+            s,
+            "\n**Kriging of the residuals** (Gaussian-process regression, squared-exponential \
+             kernel with one length per input, chosen by the log marginal likelihood; \
+             `src/physics/pocket.rs`): lengths in the inputs' own units {}. A length far above \
+             the input's sampled range (100 × its spread is the longest tried) means the \
+             residuals do not depend on it. Of the residual variance {:.0} % is correlated \
+             (`τ² = {}`) and {:.0} % independent (`σ_n² = {}`). The prediction is \
+             `ln β = c · x + k*ᵀ K_y⁻¹ r`, its variance `xᵀCx + τ² − k*ᵀ K_y⁻¹ k* + σ_n²`: near \
+             sampled boxes it follows them, far from all of them it is the trend's \
+             `≈ xᵀCx + s²`.",
+            lengths.join(", "),
+            100.0 * share,
+            sig(k.signal_variance, 3),
+            100.0 * (1.0 - share),
+            sig(k.noise_variance, 3)
+        );
+    }
     let d = &r.domain;
     let _ = writeln!(
         s,
         "\n**Domain** (the sampled ranges; outside them the map gives no pocket prediction): \
-         u {}, Γ {}, ω sqrt(L/g) {}, fill {}, H/L {}, L/R {}, e {}, μ {}. The groups are \
+         u {}, Γ {}, ω sqrt(L/g) {}, fill {}, H/L {}, L/R {}, e {}, ω t_c {}, μ {}. The groups are \
          checked one by one: inside the box of ranges, a combination far from every sampled \
          condition is an extrapolation (the box-groups chart shows which were run).\n\n\
          ![domain in u and Γ](domain-u-gamma.png)\n\n![domain in the box groups](domain-box.png)\n",
@@ -402,20 +458,27 @@ pub fn readme(r: &PocketReport) -> String {
         range(d.height_over_length),
         range(d.length_over_radius),
         range(d.restitution),
+        range(d.omega_contact_time),
         range(d.friction)
     );
     let _ = writeln!(
         s,
         "## Held-out test\n\n\
-         Rule: leave one condition out. Each condition (a whole sweep: one box, fill and \
-         material) is predicted by the fit of the other {}; a point is inside its 68 % interval \
-         when `|ln β_sim − ln β_pred| ≤ σ`, `σ² = s² + xᵀCx + (b_stderr/b)²` (the scatter across \
-         conditions, the parameter uncertainty and the point's own error).\n\n\
-         **Coverage: {covered} of {n_held} = {:.0} %** (the issue asks 55–80 %).\n\n\
+         Rule: leave one box out. Each box (one `L/R`, `H/L`, fill and grains, with all its \
+         softenings: a softening twin is the same pocket, and kriging would read the held-out \
+         box off it) is predicted by the trend and kriging refitted, kernel included, on the \
+         other boxes' points; a point is inside its 68 % interval when \
+         `|ln β_sim − ln β_pred| ≤ σ`, `σ² = xᵀCx + v(z) + (b_stderr/b)²` (the parameter \
+         uncertainty, the kriging variance and the point's own error).\n\n\
+         **Coverage: {covered} of {n_held} = {:.0} %** (the issue asks 55–80 %). Laxer, leaving \
+         out one condition at a time (its softening twins stay in the fit): **{} of {} = {:.0} \
+         %**.\n\n\
          ![predicted against simulated](predicted-vs-simulated.png)\n\n\
          | condition | held-out points | inside | coverage |\n|---|---|---|---|",
-        r.conditions.len().saturating_sub(1),
-        100.0 * covered as f64 / n_held.max(1) as f64
+        100.0 * covered as f64 / n_held.max(1) as f64,
+        condition_covered,
+        r.held_by_condition.len(),
+        100.0 * condition_covered as f64 / r.held_by_condition.len().max(1) as f64
     );
     for c in &r.conditions {
         let h: Vec<&HeldOut> = r
@@ -507,9 +570,8 @@ pub fn readme(r: &PocketReport) -> String {
     }
     let _ = writeln!(
         s,
-        "\nThe issue's pocket runs at softening 10, the study at 300 (steel) and 100 (lead): the \
-         check also tests that the softening chosen for cost does not move `b` beyond the \
-         interval.\n\n\
+        "\nThe issue's pocket runs at softening 10; the study's steel pockets at 300, 30 and 10, \
+         its lead pockets at 100, 30 and 10 (the softening enters through `ω t_c`).\n\n\
          ## Not covered\n\n\
          3D pockets, vertical shaking and g = 0 pockets are outside this study (the map says so \
          for each). Two materials only: `e` and `μ` are not separated.\n\n\

@@ -10,11 +10,17 @@
 //! # The fit
 //! Ordinary least squares of `ln β` on the features `x` (unweighted: the points' own errors,
 //! about 1–5 %, are far below the scatter across conditions), `s² = RSS/(n − p)`, coefficient
-//! covariance `C = s² (XᵀX)⁻¹`.
+//! covariance `C = s² (XᵀX)⁻¹`. Then the kriging of the residuals
+//! ([`crate::physics::pocket`], "Kriging of the residuals"): each input scaled by its spread over
+//! the fitted points, the kernel's lengths and the split of the residual variance chosen by the
+//! log marginal likelihood ([`crate::stats::kriging::fit_lengths`]); an input that does not
+//! correlate the residuals gets the longest length, i.e. drops out.
 //!
 //! # The held-out test
 //! Leave one condition out: each condition (a sweep: one box, fill and material) is predicted
-//! by the fit of all the others. A held-out point is covered when
+//! by the fit of all the others, trend and kriging (its kernel too) refitted without it. Leave
+//! one box out, the stricter test and the one the calibration records: the same with a box's
+//! softening twins leaving together (kriging would otherwise read a held-out box off its twin). A held-out point is covered when
 //! `|ln β_sim − ln β_pred| ≤ σ` with `σ² = s² + xᵀ C x + (b_stderr/b)²` (the fit's scatter,
 //! its parameter uncertainty and the point's own error): the 68 % interval. The coverage is the
 //! fraction covered; the issue wants 55–80 %.
@@ -25,8 +31,13 @@ use crate::studies::paper::{quality, Quality};
 use crate::studies::sweep::PointRecord;
 
 use crate::physics::pocket::{
-    predict_with, PocketDomain, PocketGroups, PocketPrediction, FEATURES, N_FEATURES,
+    predict_with, PocketDomain, PocketGroups, PocketKriging, PocketPrediction, FEATURES,
+    KRIGING_INPUTS, N_FEATURES,
 };
+use crate::stats::kriging::{fit_lengths, Kriging};
+
+/// Coordinate-search rounds of the kriging kernel's fit.
+const KRIGING_ROUNDS: usize = 2;
 
 /// One simulated point of the study with its groups.
 #[derive(Debug, Clone, PartialEq)]
@@ -56,13 +67,63 @@ pub struct PocketFit {
     pub residual_sigma: f64,
     /// Points fitted.
     pub n: usize,
+    /// The kriging of the residuals (`None` when they are all zero or no kernel fits them).
+    pub kriging: Option<PocketKriging>,
 }
 
 impl PocketFit {
+    /// The conditioned kriging model, when there is one.
+    pub fn model(&self) -> Option<Kriging> {
+        self.kriging.as_ref().and_then(PocketKriging::model)
+    }
+
     /// The prediction at `g`, without a point's own error.
     pub fn predict(&self, g: &PocketGroups) -> PocketPrediction {
-        predict_with(&self.coefficients, &self.covariance, self.residual_sigma, g)
+        self.predict_in(self.model().as_ref(), g)
     }
+
+    /// The prediction at `g` with the model of [`PocketFit::model`] made once by the caller.
+    pub fn predict_in(&self, model: Option<&Kriging>, g: &PocketGroups) -> PocketPrediction {
+        predict_with(
+            &self.coefficients,
+            &self.covariance,
+            self.residual_sigma,
+            model,
+            g,
+        )
+    }
+}
+
+/// The kriging of the residuals `r` of the trend at `points`: inputs scaled by their spread, the
+/// kernel by the log marginal likelihood, lengths returned in the inputs' own units.
+fn krige(points: &[PocketPoint], r: &[f64]) -> Option<PocketKriging> {
+    let inputs: Vec<Vec<f64>> = points.iter().map(|p| p.groups.kriging_inputs()).collect();
+    let dim = KRIGING_INPUTS.len();
+    let n = inputs.len() as f64;
+    let spread: Vec<f64> = (0..dim)
+        .map(|d| {
+            let m = inputs.iter().map(|z| z[d]).sum::<f64>() / n;
+            let s = (inputs.iter().map(|z| (z[d] - m).powi(2)).sum::<f64>() / n).sqrt();
+            if s > 1e-9 {
+                s
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let scaled: Vec<Vec<f64>> = inputs
+        .iter()
+        .map(|z| z.iter().zip(&spread).map(|(v, s)| v / s).collect())
+        .collect();
+    let k = fit_lengths(&scaled, r, KRIGING_ROUNDS)?;
+    let p = k.params();
+    Some(PocketKriging {
+        lengths: p.lengths.iter().zip(&spread).map(|(l, s)| l * s).collect(),
+        signal_variance: p.signal_variance,
+        noise_variance: p.noise_variance,
+        inputs,
+        residuals: r.to_vec(),
+    })
 }
 
 /// Why no fit was made.
@@ -106,7 +167,9 @@ pub fn fit(points: &[PocketPoint]) -> Result<PocketFit, FitError> {
     let r = &y - &x * &c;
     let s2 = r.norm_squared() / (n - p) as f64;
     let cov = inv * s2;
+    let residuals: Vec<f64> = r.iter().copied().collect();
     Ok(PocketFit {
+        kriging: krige(points, &residuals),
         coefficients: c.iter().copied().collect(),
         covariance: (0..p)
             .map(|i| (0..p).map(|j| cov[(i, j)]).collect())
@@ -142,7 +205,12 @@ impl HeldOut {
 /// The held-out prediction of `point` by `fit`: the fit's interval widened by the point's own
 /// error.
 pub fn hold_out(fit: &PocketFit, point: &PocketPoint) -> HeldOut {
-    let p = fit.predict(&point.groups);
+    hold_out_in(fit, fit.model().as_ref(), point)
+}
+
+/// [`hold_out`] with the fit's kriging model made once by the caller.
+fn hold_out_in(fit: &PocketFit, model: Option<&Kriging>, point: &PocketPoint) -> HeldOut {
+    let p = fit.predict_in(model, &point.groups);
     HeldOut {
         point: point.clone(),
         predicted: p.ln_beta,
@@ -154,22 +222,44 @@ pub fn hold_out(fit: &PocketFit, point: &PocketPoint) -> HeldOut {
 /// condition whose complement cannot be fitted is skipped (and its points are not in the
 /// result).
 pub fn leave_one_condition_out(points: &[PocketPoint]) -> Vec<HeldOut> {
-    let mut conditions: Vec<&str> = points.iter().map(|p| p.condition.as_str()).collect();
-    conditions.sort_unstable();
-    conditions.dedup();
+    leave_out_by(points, |p| p.condition.clone())
+}
+
+/// Leave one box out: as [`leave_one_condition_out`], but the conditions of the same box and
+/// grains (`L/R`, `H/L`, fill, `μ`: the same pocket at another softening) leave together, so a
+/// softening twin cannot stand in for the pocket held out. The stricter test.
+pub fn leave_one_box_out(points: &[PocketPoint]) -> Vec<HeldOut> {
+    leave_out_by(points, |p| {
+        let g = &p.groups;
+        format!(
+            "{:.1} {:.2} {:.2} {:.2}",
+            g.length_over_radius, g.height_over_length, g.fill, g.friction
+        )
+    })
+}
+
+/// Every point predicted by the fit of the points of the other keys.
+fn leave_out_by(points: &[PocketPoint], key: impl Fn(&PocketPoint) -> String) -> Vec<HeldOut> {
+    let keys: Vec<String> = points.iter().map(&key).collect();
+    let mut unique = keys.clone();
+    unique.sort_unstable();
+    unique.dedup();
     let mut out = Vec::new();
-    for c in conditions {
+    for c in &unique {
         let train: Vec<PocketPoint> = points
             .iter()
-            .filter(|p| p.condition != c)
-            .cloned()
+            .zip(&keys)
+            .filter(|(_, k)| *k != c)
+            .map(|(p, _)| p.clone())
             .collect();
         let Ok(f) = fit(&train) else { continue };
+        let model = f.model();
         out.extend(
             points
                 .iter()
-                .filter(|p| p.condition == c)
-                .map(|p| hold_out(&f, p)),
+                .zip(&keys)
+                .filter(|(_, k)| *k == c)
+                .map(|(p, _)| hold_out_in(&f, model.as_ref(), p)),
         );
     }
     out
@@ -210,6 +300,7 @@ pub fn domain(points: &[PocketPoint]) -> Option<PocketDomain> {
         height_over_length: range(&|g| g.height_over_length),
         length_over_radius: range(&|g| g.length_over_radius),
         restitution: range(&|g| g.restitution),
+        omega_contact_time: range(&|g| g.omega_contact_time),
         friction: range(&|g| g.friction),
     })
 }
@@ -227,12 +318,13 @@ pub fn calibration_toml(
             .collect::<Vec<_>>()
             .join(", ")
     };
-    let r = |[lo, hi]: [f64; 2]| format!("[{lo:.4}, {hi:.4}]");
+    let r = |[lo, hi]: [f64; 2]| format!("[{lo:.6}, {hi:.6}]");
     let mut s = String::new();
     s.push_str(
         "# The pocket surrogate of `damper regime` and `damper design` for closed 2D pockets\n\
-         # (README \"damper regime\", reports/pockets/README.md): ln β = c · x, β = b sqrt(L/g),\n\
-         # 68 % interval ln β ± sqrt(s² + xᵀCx). Written by `damper pockets` (regenerate:\n\
+         # (README \"damper regime\", reports/pockets/README.md): ln β = c · x + kriging of the\n\
+         # residuals, β = b sqrt(L/g), 68 % interval ln β ± σ (src/physics/pocket.rs, \"Kriging of\n\
+         # the residuals\"). Written by `damper pockets` (regenerate:\n\
          # bash reports/pockets/regenerate.sh); compiled in, so a change needs a rebuild.\n\n",
     );
     s.push_str("[pocket]\n");
@@ -247,8 +339,8 @@ pub fn calibration_toml(
     s.push_str(&format!("residual_sigma = {:.4}\n", fit.residual_sigma));
     s.push_str(&format!("held_out_coverage = {coverage:.3}\n"));
     s.push_str("\n[pocket.domain]\n");
-    // Rounded outward so that every fitted point stays inside.
-    let out = |[lo, hi]: [f64; 2]| [(lo * 1e4).floor() / 1e4, (hi * 1e4).ceil() / 1e4];
+    // Rounded outward (to 1e-6: ω t_c is of order 0.01) so that every fitted point stays inside.
+    let out = |[lo, hi]: [f64; 2]| [(lo * 1e6).floor() / 1e6, (hi * 1e6).ceil() / 1e6];
     for (name, v) in [
         ("u", domain.u),
         ("gamma", domain.gamma),
@@ -257,9 +349,23 @@ pub fn calibration_toml(
         ("height_over_length", domain.height_over_length),
         ("length_over_radius", domain.length_over_radius),
         ("restitution", domain.restitution),
+        ("omega_contact_time", domain.omega_contact_time),
         ("friction", domain.friction),
     ] {
         s.push_str(&format!("{name} = {}\n", r(out(v))));
+    }
+    if let Some(k) = &fit.kriging {
+        s.push_str("\n[pocket.kriging]\n");
+        s.push_str(&format!("# inputs: {}\n", KRIGING_INPUTS.join(", ")));
+        s.push_str(&format!("lengths = [{}]\n", list(&k.lengths)));
+        s.push_str(&format!("signal_variance = {:e}\n", k.signal_variance));
+        s.push_str(&format!("noise_variance = {:e}\n", k.noise_variance));
+        s.push_str(&format!("residuals = [{}]\n", list(&k.residuals)));
+        s.push_str("inputs = [\n");
+        for z in &k.inputs {
+            s.push_str(&format!("    [{}],\n", list(z)));
+        }
+        s.push_str("]\n");
     }
     s
 }
@@ -335,15 +441,16 @@ mod tests {
     pub(crate) fn synthetic(c: &[f64; N_FEATURES], noise: f64) -> Vec<PocketPoint> {
         let mut pts = Vec::new();
         let mut k = 0u64;
-        for (ci, (fill, hl, lr, e)) in [
-            (0.3, 1.0, 30.0, 0.9),
-            (0.5, 0.5, 15.0, 0.9),
-            (0.8, 1.5, 50.0, 0.9),
-            (0.5, 1.0, 30.0, 0.4),
-            (0.3, 0.5, 50.0, 0.5),
-            (0.8, 1.0, 15.0, 0.6),
-            (0.5, 1.5, 20.0, 0.8),
-            (0.3, 0.8, 40.0, 0.7),
+        // The last number: the condition's contact time at 1 m/s [s] (its stiffness).
+        for (ci, (fill, hl, lr, e, tc)) in [
+            (0.3, 1.0, 30.0, 0.9, 2e-4),
+            (0.5, 0.5, 15.0, 0.9, 1e-4),
+            (0.8, 1.5, 50.0, 0.9, 5e-5),
+            (0.5, 1.0, 30.0, 0.4, 1e-4),
+            (0.3, 0.5, 50.0, 0.5, 2e-4),
+            (0.8, 1.0, 15.0, 0.6, 5e-5),
+            (0.5, 1.5, 20.0, 0.8, 2e-4),
+            (0.3, 0.8, 40.0, 0.7, 1e-4),
         ]
         .into_iter()
         .enumerate()
@@ -359,6 +466,7 @@ mod tests {
                         height_over_length: hl,
                         length_over_radius: lr,
                         restitution: e,
+                        omega_contact_time: w * tc * f64::powf(v, -0.2),
                         friction: 0.3,
                     };
                     let x = g.features();
@@ -381,7 +489,7 @@ mod tests {
         pts
     }
 
-    const C: [f64; N_FEATURES] = [1.2, -0.6, 0.15, 0.3, -0.4, 0.25, 0.5, 0.2];
+    const C: [f64; N_FEATURES] = [1.2, -0.6, 0.15, 0.3, -0.4, 0.25, 0.5, 0.2, 0.35];
 
     #[test]
     fn the_fit_recovers_known_coefficients_from_exact_records() {
@@ -460,12 +568,50 @@ mod tests {
     }
 
     #[test]
+    fn leaving_out_a_box_takes_its_softening_twins_with_it() {
+        // Two copies of each condition differing only in their stiffness group: a twin.
+        let mut pts = synthetic(&C, 0.1);
+        let twins: Vec<PocketPoint> = pts
+            .iter()
+            .map(|p| {
+                let mut q = p.clone();
+                q.condition.push_str("-stiff");
+                q.groups.omega_contact_time *= 0.5;
+                q.ln_beta -= C[8] * 2f64.ln();
+                q
+            })
+            .collect();
+        pts.extend(twins);
+        let by_condition = leave_one_condition_out(&pts);
+        let by_box = leave_one_box_out(&pts);
+        assert_eq!(by_condition.len(), pts.len());
+        assert_eq!(by_box.len(), pts.len());
+        // Held out with its twin in the fit, a point is predicted from its own box's noise too;
+        // held out by box, not: the predictions differ.
+        let same = |a: &HeldOut, b: &HeldOut| {
+            a.point.condition == b.point.condition
+                && a.point.frequency == b.point.frequency
+                && a.point.velocity_amplitude == b.point.velocity_amplitude
+        };
+        for a in &by_condition {
+            let b = by_box.iter().find(|b| same(a, b)).unwrap();
+            assert!(
+                (a.predicted - b.predicted).abs() > 1e-6,
+                "{}",
+                a.point.condition
+            );
+        }
+    }
+
+    #[test]
     fn too_few_or_degenerate_points_are_refused() {
         let pts = synthetic(&C, 0.0);
         assert!(matches!(fit(&pts[..5]), Err(FitError::TooFew { .. })));
-        // One condition only: fill, H/L, L/R, e are constant, collinear with the intercept.
+        // One condition only (its 10 points twice, enough in number): fill, H/L, L/R, e are
+        // constant, collinear with the intercept.
         let one: Vec<PocketPoint> = pts
             .iter()
+            .chain(&pts)
             .filter(|p| p.condition == "c0")
             .cloned()
             .collect();
