@@ -67,20 +67,17 @@ pub const FEATURES: [&str; 9] = [
 /// Number of features.
 pub const N_FEATURES: usize = FEATURES.len();
 
-/// Names of the kriging inputs, in the order of [`PocketGroups::kriging_inputs`]: the log-groups
-/// of the trend (without its constant and its square).
-pub const KRIGING_INPUTS: [&str; 7] = [
-    "ln u",
-    "ln Γ",
-    "ln fill",
-    "ln(H/L)",
-    "ln(L/R)",
-    "ln(1 − e)",
-    "ln(ω t_c)",
-];
+/// The kriging inputs, as indices into [`FEATURES`] (see [`PocketGroups::kriging_inputs`]): the
+/// log-groups of the trend, without its constant and its square.
+pub const KRIGING_FEATURES: [usize; 7] = [1, 3, 4, 5, 6, 7, 8];
 
 /// Number of kriging inputs.
-pub const N_KRIGING_INPUTS: usize = KRIGING_INPUTS.len();
+pub const N_KRIGING_INPUTS: usize = KRIGING_FEATURES.len();
+
+/// The kriging inputs' names, joined by `sep`.
+pub fn kriging_input_names(sep: &str) -> String {
+    KRIGING_FEATURES.map(|i| FEATURES[i]).join(sep)
+}
 
 /// The groups of a closed pocket at an operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,7 +142,7 @@ impl PocketGroups {
     /// The kriging inputs `z` (see the module docs): the features without `1` and `(ln u)²`.
     pub fn kriging_inputs(&self) -> Vec<f64> {
         let x = self.features();
-        vec![x[1], x[3], x[4], x[5], x[6], x[7], x[8]]
+        KRIGING_FEATURES.iter().map(|&i| x[i]).collect()
     }
 
     /// The frequency in the box's own time, `ω sqrt(L/g) = Γ/u` [-]: at a given `u` it fixes
@@ -239,7 +236,7 @@ pub struct PocketLaw {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PocketKriging {
-    /// Kernel length per input, in the units of [`KRIGING_INPUTS`] [-].
+    /// Kernel length per input, in the units of the inputs ([`KRIGING_FEATURES`]) [-].
     pub lengths: Vec<f64>,
     /// Variance of the correlated part of the residuals, `τ²`.
     pub signal_variance: f64,
@@ -335,7 +332,7 @@ impl PocketLaw {
                 return Err(format!(
                     "pocket.kriging: {N_KRIGING_INPUTS} lengths, and one row of \
                      {N_KRIGING_INPUTS} inputs ({}) for each of the {n} residuals",
-                    KRIGING_INPUTS.join(", ")
+                    kriging_input_names(", ")
                 ));
             }
             if k.model().is_none() {

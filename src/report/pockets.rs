@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::format::sig;
-use crate::physics::pocket::{PocketDomain, PocketGroups, FEATURES, KRIGING_INPUTS};
+use crate::physics::pocket::{PocketDomain, PocketGroups, FEATURES, KRIGING_FEATURES};
 use crate::report::charts::{save, Axis, ChartError, Curve, Marker, Rgb, Series, XyChart};
 use crate::studies::pockets::{ConditionCounts, HeldOut, PocketFit, PocketPoint};
 
@@ -419,10 +419,10 @@ pub fn readme(r: &PocketReport) -> String {
         );
     }
     if let Some(k) = &r.fit.kriging {
-        let lengths: Vec<String> = KRIGING_INPUTS
+        let lengths: Vec<String> = KRIGING_FEATURES
             .iter()
             .zip(&k.lengths)
-            .map(|(n, l)| format!("{n} {}", sig(*l, 2)))
+            .map(|(&i, l)| format!("{} {}", FEATURES[i], sig(*l, 2)))
             .collect();
         let share = k.signal_variance / (k.signal_variance + k.noise_variance);
         let _ = writeln!(

@@ -31,8 +31,8 @@ use crate::studies::paper::{quality, Quality};
 use crate::studies::sweep::PointRecord;
 
 use crate::physics::pocket::{
-    predict_with, PocketDomain, PocketGroups, PocketKriging, PocketPrediction, FEATURES,
-    KRIGING_INPUTS, N_FEATURES,
+    kriging_input_names, predict_with, PocketDomain, PocketGroups, PocketKriging, PocketPrediction,
+    FEATURES, N_FEATURES, N_KRIGING_INPUTS,
 };
 use crate::stats::kriging::{fit_lengths, Kriging};
 
@@ -98,7 +98,7 @@ impl PocketFit {
 /// kernel by the log marginal likelihood, lengths returned in the inputs' own units.
 fn krige(points: &[PocketPoint], r: &[f64]) -> Option<PocketKriging> {
     let inputs: Vec<Vec<f64>> = points.iter().map(|p| p.groups.kriging_inputs()).collect();
-    let dim = KRIGING_INPUTS.len();
+    let dim = N_KRIGING_INPUTS;
     let n = inputs.len() as f64;
     let spread: Vec<f64> = (0..dim)
         .map(|d| {
@@ -356,7 +356,7 @@ pub fn calibration_toml(
     }
     if let Some(k) = &fit.kriging {
         s.push_str("\n[pocket.kriging]\n");
-        s.push_str(&format!("# inputs: {}\n", KRIGING_INPUTS.join(", ")));
+        s.push_str(&format!("# inputs: {}\n", kriging_input_names(", ")));
         s.push_str(&format!("lengths = [{}]\n", list(&k.lengths)));
         s.push_str(&format!("signal_variance = {:e}\n", k.signal_variance));
         s.push_str(&format!("noise_variance = {:e}\n", k.noise_variance));
