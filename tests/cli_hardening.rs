@@ -261,3 +261,42 @@ fn default_report_folders_are_not_overwritten() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `bench --scene` takes a full scene name as that scene alone (not also the scenes that contain
+/// it), a part of names as every scene containing it, and refuses a name no scene has, listing
+/// the scenes (exit 2).
+#[test]
+fn bench_scene_selects_by_name_and_refuses_an_unknown_one() {
+    use granular_damper::config::{parse_design, Overrides};
+    use granular_damper::run::bench::{select, standard_scenes};
+    let preset = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/paper-spheres.toml"),
+    )
+    .unwrap();
+    let base = parse_design(&preset, "paper", &Overrides::default()).unwrap();
+    let names = |f: Option<&str>| -> Vec<String> {
+        select(standard_scenes(&base, false), f)
+            .into_iter()
+            .map(|s| s.name)
+            .collect()
+    };
+    let all = names(None);
+    assert!(
+        all.iter().filter(|n| n.contains("dense-100")).count() > 1,
+        "{all:?}"
+    );
+    assert_eq!(names(Some("dense-100")), vec!["dense-100".to_string()]);
+    let part = names(Some("dense-100-"));
+    assert!(
+        part.len() > 1 && part.iter().all(|n| n.starts_with("dense-100-")),
+        "{part:?}"
+    );
+    assert!(names(Some("no-such-scene")).is_empty());
+    let o = damper(&["bench", "--scene", "no-such-scene", "--steps", "10"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let msg = stderr(&o);
+    assert!(
+        msg.contains("no-such-scene") && msg.contains("dense-100"),
+        "{msg}"
+    );
+}

@@ -4,7 +4,7 @@
 use super::Failure;
 use crate::config::{parse_design, Overrides};
 use crate::report::tables;
-use crate::run::bench::{run_scene, standard_scenes};
+use crate::run::bench::{run_scene, select, standard_scenes};
 
 /// The paper preset shipped with the tool: the benchmark's base scene.
 pub const PAPER_PRESET: &str = include_str!("../../designs/paper-spheres.toml");
@@ -15,7 +15,7 @@ pub struct Args {
     /// Timed steps per scene.
     #[arg(long, default_value_t = 2000)]
     pub steps: u64,
-    /// Only the scenes whose name contains this.
+    /// Only the scene of this name, or (when none has it) the scenes whose name contains it.
     #[arg(long)]
     pub scene: Option<String>,
     /// Also the scaling scenes (N = 10⁴ and 10⁵ grains; slow).
@@ -37,10 +37,23 @@ pub struct Args {
 pub fn run(args: Args) -> Result<(), Failure> {
     let base =
         parse_design(PAPER_PRESET, "paper", &Overrides::default()).map_err(Failure::bad_input)?;
-    let scenes: Vec<_> = standard_scenes(&base, args.scaling)
-        .into_iter()
-        .filter(|s| args.scene.as_deref().is_none_or(|f| s.name.contains(f)))
-        .collect();
+    let scenes = select(standard_scenes(&base, args.scaling), args.scene.as_deref());
+    if scenes.is_empty() {
+        let names: Vec<String> = standard_scenes(&base, true)
+            .into_iter()
+            .map(|s| s.name)
+            .collect();
+        return Err(Failure::bad_input(anyhow::anyhow!(
+            "--scene {:?}: no bench scene has it in its name{}; the scenes: {}",
+            args.scene.as_deref().unwrap_or(""),
+            if args.scaling {
+                ""
+            } else {
+                " (the N = 10⁴, 10⁵ scenes need --scaling)"
+            },
+            names.join(", ")
+        )));
+    }
     let mut results = Vec::new();
     for s in &scenes {
         let r = run_scene(s, args.steps, args.warmup, args.threads.into())

@@ -39,7 +39,8 @@ pub enum SceneBox {
 /// A named benchmark scene: a variant of a base design.
 #[derive(Debug, Clone)]
 pub struct BenchScene {
-    /// Short name (no name contains another: `--scene` matches substrings).
+    /// Short name (`--scene` picks it by its full name, or every scene whose name contains the
+    /// given text: see [`select`]).
     pub name: String,
     /// What it shows.
     pub description: String,
@@ -83,6 +84,16 @@ pub struct BenchResult {
     /// The median over the windows of their particle-steps per second (on `threads` threads):
     /// steadier than the whole run's rate on a shared machine.
     pub median_particle_steps_per_second: f64,
+}
+
+/// The scenes `--scene filter` names: the one whose name is `filter` exactly (`dense-100`, not
+/// also `dense-100-field`), else every scene whose name contains it; all without a filter.
+pub fn select(scenes: Vec<BenchScene>, filter: Option<&str>) -> Vec<BenchScene> {
+    let Some(f) = filter else { return scenes };
+    if scenes.iter().any(|s| s.name == f) {
+        return scenes.into_iter().filter(|s| s.name == f).collect();
+    }
+    scenes.into_iter().filter(|s| s.name.contains(f)).collect()
 }
 
 /// The standard scenes from a base design (the paper preset): the paper point (20 Hz,
