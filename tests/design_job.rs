@@ -206,6 +206,25 @@ max_simulations = 5"#,
     ] {
         assert!(md.contains(s), "report.md lacks {s:?}");
     }
+    // Every run's row carries the map's prediction for its point beside its simulated b (issue
+    // 12): a value with its source, or why there is none.
+    let header = "| run | grains | b [1/s] | b predicted by the map |";
+    assert!(md.contains(header), "report.md lacks the prediction column");
+    let rows: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| operating point, seed") || l.starts_with("| optimum, seed"))
+        .collect();
+    assert!(!rows.is_empty(), "no run rows");
+    for row in rows {
+        let cell = row.split(" | ").nth(3).unwrap_or("");
+        assert!(
+            cell.ends_with("(scaling law)")
+                || cell.ends_with("(pocket surrogate)")
+                || cell.starts_with("none: outside")
+                || cell == "no law in this regime",
+            "{row}"
+        );
+    }
     // The report names what made it (issue 16): this build, this design, this calibration.
     let made_with = Provenance::find(&md).expect("report.md has a provenance line");
     let loaded = granular_damper::config::load_design(&design, &Overrides::default()).unwrap();

@@ -3,7 +3,9 @@
 
 use comfy_table::{presets::UTF8_FULL, Table};
 
-use crate::design::outcome::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
+use crate::design::outcome::{
+    DesignOutcome, Estimate, PointResult, RegimeSummary, RunRecord, TuningOutcome,
+};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
 use crate::physics::objective::Objective;
 
@@ -67,10 +69,7 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         ],
         [
             "b predicted".into(),
-            match (op.regime.predicted_b, op.regime.predicted_b_stderr) {
-                (Some(b), e) => format!("{} 1/s", fmt(b, e)),
-                _ => "no law in this regime".into(),
-            },
+            predicted_b(&op.regime),
             if op.regime.predicted_b_law == Some("pocket_surrogate") {
                 "pocket surrogate (an interpolating fit, ± half its 68 % interval), instant".into()
             } else {
@@ -361,13 +360,35 @@ pub(super) fn fmt_xs(t: &TuningOutcome, x: &[f64]) -> String {
         .join(", ")
 }
 
-pub(super) fn run_rows(runs: &[&RunRecord], zeta: bool) -> Vec<Vec<String>> {
+/// What the map predicts for `b` at a point: the value with its error and where it comes from,
+/// or why there is none (issue 12: predicted beside simulated, so a reader sees how far the map
+/// holds for the case at hand).
+pub(super) fn predicted_b(r: &RegimeSummary) -> String {
+    match (r.predicted_b, r.predicted_b_stderr) {
+        (Some(b), e) => {
+            let by = if r.predicted_b_law == Some("pocket_surrogate") {
+                "pocket surrogate"
+            } else {
+                "scaling law"
+            };
+            format!("{} 1/s ({by})", fmt(b, e))
+        }
+        _ if r.no_prediction.is_some() => {
+            "none: outside the calibrated domains (see the regime section)".into()
+        }
+        _ => "no law in this regime".into(),
+    }
+}
+
+/// One row a run, each beside the map's prediction for its point.
+pub(super) fn run_rows(runs: &[(&RunRecord, &RegimeSummary)], zeta: bool) -> Vec<Vec<String>> {
     runs.iter()
-        .map(|r| {
+        .map(|(r, regime)| {
             let mut row = vec![
                 r.label.clone(),
                 r.grains.to_string(),
                 fmt(r.b(), r.b_stderr()),
+                predicted_b(regime),
                 fmt(r.power, r.power_stderr),
                 fmt(r.c_eq, r.c_eq_stderr),
             ];
@@ -392,7 +413,14 @@ pub(super) fn run_rows(runs: &[&RunRecord], zeta: bool) -> Vec<Vec<String>> {
 }
 
 pub(super) fn run_header(zeta: bool) -> Vec<&'static str> {
-    let mut h = vec!["run", "grains", "b [1/s]", "P [W]", "c_eq [kg/s]"];
+    let mut h = vec![
+        "run",
+        "grains",
+        "b [1/s]",
+        "b predicted by the map",
+        "P [W]",
+        "c_eq [kg/s]",
+    ];
     if zeta {
         h.push("ζ");
     }

@@ -6,7 +6,9 @@ use super::summary::{
 };
 use super::{BedPictures, ReportChart};
 use crate::config::design::Design;
-use crate::design::outcome::{DesignOutcome, Estimate, PointResult, RunRecord, TuningOutcome};
+use crate::design::outcome::{
+    DesignOutcome, Estimate, PointResult, RegimeSummary, RunRecord, TuningOutcome,
+};
 use crate::format::{measured as fmt, percent as pct, seconds as secs, sig};
 use crate::report::document::{Document, Figure};
 use crate::report::provenance::Provenance;
@@ -209,7 +211,7 @@ fn operating_point(d: &mut Document, o: &DesignOutcome) {
 /// The runs of one point and their mean over seeds.
 fn point(d: &mut Document, p: &PointResult) {
     let zeta = p.zeta.is_some();
-    let runs: Vec<&RunRecord> = p.runs.iter().collect();
+    let runs: Vec<(&RunRecord, &RegimeSummary)> = p.runs.iter().map(|r| (r, &p.regime)).collect();
     d.table(run_header(zeta), run_rows(&runs, zeta));
     // Every objective is among these numbers: the objective is named, not repeated.
     d.paragraph(format!(
@@ -429,7 +431,11 @@ fn robustness(d: &mut Document, o: &DesignOutcome) {
         ],
         rows,
     );
-    let runs: Vec<&RunRecord> = o.robustness.iter().flat_map(|c| c.runs.iter()).collect();
+    let runs: Vec<(&RunRecord, &RegimeSummary)> = o
+        .robustness
+        .iter()
+        .flat_map(|c| c.runs.iter().map(move |r| (r, &c.regime)))
+        .collect();
     let zeta = o.modal_mass.is_some();
     d.table(run_header(zeta), run_rows(&runs, zeta));
 }
