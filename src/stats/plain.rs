@@ -16,6 +16,15 @@ pub fn std_dev(v: &[f64]) -> Option<f64> {
     })
 }
 
+/// Population standard deviation `sqrt(Σ (x − x̄)² / n)` (`None` for no value): the spread of
+/// a whole set, as the kriging scales its inputs by.
+pub fn population_std_dev(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| {
+        let m = mean(v);
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+    })
+}
+
 /// Sample standard deviation of `ln x` (`None` from fewer than 2 values): the relative
 /// spread of positive values such as `b` over seeds.
 pub fn std_ln(v: &[f64]) -> Option<f64> {
@@ -45,6 +54,9 @@ mod tests {
         assert!((geo_mean(&v) - 2.0).abs() < 1e-15);
         assert!((rms(&v).unwrap() - 7.0f64.sqrt()).abs() < 1e-15);
         assert!((std_ln(&[1.0, std::f64::consts::E]).unwrap() - 0.5f64.sqrt()).abs() < 1e-15);
+        // Σ (x − 7/3)² = 42/9, over n = 3
+        assert!((population_std_dev(&v).unwrap() - (42.0f64 / 27.0).sqrt()).abs() < 1e-15);
+        assert_eq!(population_std_dev(&[]), None);
         assert_eq!(std_dev(&[1.0]), None);
         assert_eq!(rms(&[]), None);
     }

@@ -35,6 +35,7 @@ use crate::physics::pocket::{
     FEATURES, N_FEATURES, N_KRIGING_INPUTS,
 };
 use crate::stats::kriging::{fit_lengths, Kriging};
+use crate::stats::plain;
 
 /// Coordinate-search rounds of the kriging kernel's fit.
 const KRIGING_ROUNDS: usize = 2;
@@ -99,16 +100,11 @@ impl PocketFit {
 fn krige(points: &[PocketPoint], r: &[f64]) -> Option<PocketKriging> {
     let inputs: Vec<Vec<f64>> = points.iter().map(|p| p.groups.kriging_inputs()).collect();
     let dim = N_KRIGING_INPUTS;
-    let n = inputs.len() as f64;
+    // Each input scaled by its spread over the points (a constant input keeps scale 1).
     let spread: Vec<f64> = (0..dim)
         .map(|d| {
-            let m = inputs.iter().map(|z| z[d]).sum::<f64>() / n;
-            let s = (inputs.iter().map(|z| (z[d] - m).powi(2)).sum::<f64>() / n).sqrt();
-            if s > 1e-9 {
-                s
-            } else {
-                1.0
-            }
+            let column: Vec<f64> = inputs.iter().map(|z| z[d]).collect();
+            plain::population_std_dev(&column).filter(|&s| s > 1e-9).unwrap_or(1.0)
         })
         .collect();
     let scaled: Vec<Vec<f64>> = inputs

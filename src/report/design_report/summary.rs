@@ -70,11 +70,16 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         [
             "b predicted".into(),
             predicted_b(&op.regime),
-            if op.regime.predicted_b_law == Some("pocket_surrogate") {
-                "pocket surrogate (an interpolating fit, ± half its 68 % interval), instant".into()
-            } else {
-                "scaling laws, instant".into()
-            },
+            match (op.regime.predicted_b, op.regime.predicted_b_law) {
+                (Some(_), Some("pocket_surrogate")) => {
+                    "pocket surrogate (an interpolating fit, ± half its 68 % interval), instant"
+                }
+                (None, _) if op.regime.no_prediction.is_some() => {
+                    "the calibrated domains' ranges, instant"
+                }
+                _ => "scaling laws, instant",
+            }
+            .into(),
         ],
     ];
     if let Some((w, e)) = op.regime.predicted_power_per_mass {
