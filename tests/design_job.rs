@@ -225,6 +225,20 @@ max_simulations = 5"#,
             "{row}"
         );
     }
+    // The summary's prediction row names where its value (or its absence) comes from.
+    let summary_row = md
+        .lines()
+        .find(|l| l.starts_with("| b predicted |"))
+        .expect("summary row 'b predicted'");
+    let source = summary_row.trim_end_matches(" |").rsplit(" | ").next().unwrap_or("");
+    let expected = if summary_row.contains("none: outside") {
+        "the calibrated domains' ranges, instant"
+    } else if summary_row.contains("(pocket surrogate)") {
+        "pocket surrogate (an interpolating fit, ± half its 68 % interval), instant"
+    } else {
+        "scaling laws, instant"
+    };
+    assert_eq!(source, expected, "{summary_row}");
     // The report names what made it (issue 16): this build, this design, this calibration.
     let made_with = Provenance::find(&md).expect("report.md has a provenance line");
     let loaded = granular_damper::config::load_design(&design, &Overrides::default()).unwrap();
