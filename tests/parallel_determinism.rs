@@ -36,10 +36,10 @@ fn run(s: &Shaken, threads: Option<usize>, steps: u64) -> (Scene<Volume>, Simula
 fn two_threads_give_bit_identical_runs_of_a_large_scene() {
     let s = large();
     assert!(s.scene.particles.len() >= PARALLEL_MIN_GRAINS);
-    // 400 steps: the grains fall onto each other, the list is rebuilt and the grains re-sorted
+    // 600 steps: the grains fall onto each other, the list is rebuilt and the grains re-sorted
     // in cell order (every 16 rebuilds) several times.
-    let (a, sim_a) = run(&s, Some(2), 400);
-    let (b, sim_b) = run(&s, Some(2), 400);
+    let (a, sim_a) = run(&s, Some(2), 600);
+    let (b, sim_b) = run(&s, Some(2), 600);
     println!(
         "{} rebuilds, {} contacts",
         sim_a.neighbor_builds(),
@@ -57,12 +57,12 @@ fn two_threads_give_bit_identical_runs_of_a_large_scene() {
             .all(|(x, y)| x.to_bits() == y.to_bits()));
     }
     // The same physics as the serial run: the sums differ in order only (at the chunks'
-    // borders), so after 400 steps the states agree to roundoff (1e-9 m). This also holds the
+    // borders), so after 600 steps the states agree to roundoff (1e-9 m). This also holds the
     // re-sorting of the columns to account: the two runs re-sort at different steps (the
     // parallel one rebuilds once more when it switches to chunks), so a re-sort that lost a
     // column (it once left the predicted velocities unsorted) shows here as a jump of mm/s.
     // The grains are compared by id: the columns are re-sorted at different rebuilds.
-    let (c, sim_c) = run(&s, None, 400);
+    let (c, sim_c) = run(&s, None, 600);
     let by_id = |p: &granular_damper::core::particles::Particles<Volume>| {
         let mut v: Vec<_> = p.id.iter().zip(&p.pos).map(|(&i, &x)| (i, x)).collect();
         v.sort_by_key(|e| e.0);

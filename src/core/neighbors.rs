@@ -39,9 +39,9 @@ pub struct PairChunk {
 ///
 /// The skin adapts at each rebuild (deterministically, from counts only): a larger skin means
 /// fewer rebuilds but more candidate pairs. With `k` steps between rebuilds, `P` candidate
-/// pairs and `C` contacts, the cost per step is about `(P − C) + c N / k` pair checks, and both
-/// `P − C` and `k` grow about linearly with the skin, so the best skin is near
-/// `s·sqrt(c N / (k (P − C)))`. A dense bed keeps a thin skin, a gas of fast grains a thick one.
+/// pairs and `C` contacts, the cost per step is about `(P − C) + c N / k` pair checks (`c`:
+/// [`Space::REBUILD_COST`]), and both `P − C` and `k` grow about linearly with the skin, so the
+/// best skin is near `s·sqrt(c N / (k (P − C)))`. A dense bed keeps a thin skin, a gas of fast grains a thick one.
 #[derive(Debug, Clone)]
 pub struct NeighborList<S: Space = Plane> {
     skin: f64,
@@ -206,13 +206,10 @@ impl<S: Space> NeighborList<S> {
         true
     }
 
-    /// Relative cost of rebuilding per grain, in candidate-pair checks (sort, bins, stencil).
-    const REBUILD_COST: f64 = 12.0;
-
     fn adapt_skin(&mut self, n: usize, contacts: u32) {
         let k = self.steps_since_build.max(1) as f64;
         let spare = (self.pair_count() as f64 - contacts as f64).max(1.0);
-        let factor = (Self::REBUILD_COST * n as f64 / (k * spare))
+        let factor = (S::REBUILD_COST * n as f64 / (k * spare))
             .sqrt()
             .clamp(0.7, 1.4);
         self.skin = (self.skin * factor).clamp(self.skin_min, self.skin_max);

@@ -31,6 +31,10 @@ pub struct PlaneGrid {
 impl Space for Plane {
     const DIMENSION: usize = 2;
     const RESTING_PACKING: f64 = RESTING_PACKING;
+    /// Chosen before it was measured (callgrind on `dense-100` gives about 17: 260 instructions
+    /// per grain and rebuild against ~15 per candidate check), and kept: a new value would change
+    /// the bits of every 2D result, for about 1 % of run time.
+    const REBUILD_COST: f64 = 12.0;
     type Vector = Vec2;
     type Spin = f64;
     type Slip = (Vec2, f64);

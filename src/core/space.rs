@@ -44,6 +44,9 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     /// Packing fraction of a random bed of these grains at rest (2D: discs' centres in a layer;
     /// 3D: random close packing of spheres), used to estimate bed heights.
     const RESTING_PACKING: f64;
+    /// The cost of a neighbour rebuild per grain (sort, cells, stencil) in candidate-pair checks
+    /// of the force pass: it sets the adaptive skin ([`super::neighbors::NeighborList`]).
+    const REBUILD_COST: f64;
 
     /// Positions [m], velocities [m/s], forces [N].
     type Vector: Vector;

@@ -34,6 +34,10 @@ impl Space for Volume {
     const DIMENSION: usize = 3;
     /// Random close packing of spheres (Scott & Kilgour 1969: 0.64).
     const RESTING_PACKING: f64 = 0.64;
+    /// Measured with callgrind on `shaken3d` (about 690 instructions per grain and rebuild, ~20
+    /// per candidate check: 34). Against the 2D value 12 it makes the skin thicker: rebuilds per
+    /// 100 steps 10.3 → 5.3, instructions −4.2 % (README "Benchmark").
+    const REBUILD_COST: f64 = 36.0;
     type Vector = Vec3;
     type Spin = Vec3;
     /// The tangential slip `v_t` and its length.
