@@ -230,7 +230,11 @@ max_simulations = 5"#,
         .lines()
         .find(|l| l.starts_with("| b predicted |"))
         .expect("summary row 'b predicted'");
-    let source = summary_row.trim_end_matches(" |").rsplit(" | ").next().unwrap_or("");
+    let source = summary_row
+        .trim_end_matches(" |")
+        .rsplit(" | ")
+        .next()
+        .unwrap_or("");
     let expected = if summary_row.contains("none: outside") {
         "the calibrated domains' ranges, instant"
     } else if summary_row.contains("(pocket surrogate)") {

@@ -104,7 +104,9 @@ fn krige(points: &[PocketPoint], r: &[f64]) -> Option<PocketKriging> {
     let spread: Vec<f64> = (0..dim)
         .map(|d| {
             let column: Vec<f64> = inputs.iter().map(|z| z[d]).collect();
-            plain::population_std_dev(&column).filter(|&s| s > 1e-9).unwrap_or(1.0)
+            plain::population_std_dev(&column)
+                .filter(|&s| s > 1e-9)
+                .unwrap_or(1.0)
         })
         .collect();
     let scaled: Vec<Vec<f64>> = inputs
