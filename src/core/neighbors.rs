@@ -41,7 +41,8 @@ pub struct PairChunk {
 /// fewer rebuilds but more candidate pairs. With `k` steps between rebuilds, `P` candidate
 /// pairs and `C` contacts, the cost per step is about `(P − C) + c N / k` pair checks (`c`:
 /// [`Space::REBUILD_COST`]), and both `P − C` and `k` grow about linearly with the skin, so the
-/// best skin is near `s·sqrt(c N / (k (P − C)))`. A dense bed keeps a thin skin, a gas of fast grains a thick one.
+/// best skin is near `s·sqrt(c N / (k (P − C)))`. A dense bed keeps a thin skin, a gas of fast
+/// grains a thick one.
 #[derive(Debug, Clone)]
 pub struct NeighborList<S: Space = Plane> {
     skin: f64,

@@ -70,14 +70,12 @@ pub fn summary_rows(o: &DesignOutcome) -> Vec<[String; 3]> {
         [
             "b predicted".into(),
             predicted_b(&op.regime),
-            match (op.regime.predicted_b, op.regime.predicted_b_law) {
-                (Some(_), Some("pocket_surrogate")) => {
+            match Source::of(&op.regime) {
+                Source::PocketSurrogate(_) => {
                     "pocket surrogate (an interpolating fit, ± half its 68 % interval), instant"
                 }
-                (None, _) if op.regime.no_prediction.is_some() => {
-                    "the calibrated domains' ranges, instant"
-                }
-                _ => "scaling laws, instant",
+                Source::OutsideDomains => "the calibrated domains' ranges, instant",
+                Source::ScalingLaw(_) | Source::NoLaw => "scaling laws, instant",
             }
             .into(),
         ],
@@ -369,19 +367,36 @@ pub(super) fn fmt_xs(t: &TuningOutcome, x: &[f64]) -> String {
 /// or why there is none (issue 12: predicted beside simulated, so a reader sees how far the map
 /// holds for the case at hand).
 pub(super) fn predicted_b(r: &RegimeSummary) -> String {
-    match (r.predicted_b, r.predicted_b_stderr) {
-        (Some(b), e) => {
-            let by = if r.predicted_b_law == Some("pocket_surrogate") {
-                "pocket surrogate"
-            } else {
-                "scaling law"
-            };
-            format!("{} 1/s ({by})", fmt(b, e))
+    match Source::of(r) {
+        Source::PocketSurrogate(b) => {
+            format!("{} 1/s (pocket surrogate)", fmt(b, r.predicted_b_stderr))
         }
-        _ if r.no_prediction.is_some() => {
+        Source::ScalingLaw(b) => format!("{} 1/s (scaling law)", fmt(b, r.predicted_b_stderr)),
+        Source::OutsideDomains => {
             "none: outside the calibrated domains (see the regime section)".into()
         }
-        _ => "no law in this regime".into(),
+        Source::NoLaw => "no law in this regime".into(),
+    }
+}
+
+/// Where the map's `b` [1/s] for a point comes from, or why it has none.
+enum Source {
+    PocketSurrogate(f64),
+    ScalingLaw(f64),
+    /// No value: the point is outside every calibrated domain (`no_prediction` says why).
+    OutsideDomains,
+    /// No value: no law covers the regime.
+    NoLaw,
+}
+
+impl Source {
+    fn of(r: &RegimeSummary) -> Source {
+        match r.predicted_b {
+            Some(b) if r.predicted_b_law == Some("pocket_surrogate") => Source::PocketSurrogate(b),
+            Some(b) => Source::ScalingLaw(b),
+            None if r.no_prediction.is_some() => Source::OutsideDomains,
+            None => Source::NoLaw,
+        }
     }
 }
 
