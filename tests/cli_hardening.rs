@@ -262,6 +262,35 @@ fn default_report_folders_are_not_overwritten() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A design's name is its report folder `reports/<name>`: a name that would leave `reports/`
+/// (a path, `.` or `..`) is refused naming the field, before anything runs.
+#[test]
+fn report_folder_names_stay_inside_reports() {
+    let dir = scratch("names");
+    let design = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/examples/machine-tool.toml"),
+    )
+    .unwrap();
+    assert!(design.contains("name = \"machine-tool\""));
+    for bad in ["..", ".", "../elsewhere", "a\\\\b", " "] {
+        let file = dir.join("named.toml");
+        let body = design.replace("name = \"machine-tool\"", &format!("name = \"{bad}\""));
+        std::fs::write(&file, body).unwrap();
+        let o = damper_in(&dir, &["design", "named.toml"]);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {err}");
+        assert!(
+            err.contains("name") && err.contains("report folder"),
+            "{bad:?}: {err}"
+        );
+        assert!(
+            !dir.join("report.md").exists(),
+            "{bad:?} wrote into the folder"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `bench --scene` takes a full scene name as that scene alone (not also the scenes that contain
 /// it), a part of names as every scene containing it, and refuses a name no scene has, listing
 /// the scenes (exit 2).

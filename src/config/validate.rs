@@ -45,11 +45,11 @@ pub(crate) fn validate(
         .name
         .clone()
         .unwrap_or_else(|| default_name.to_string());
-    if name.trim().is_empty() || name.contains(['/', '\\']) {
+    if name.trim().is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
         return Err(invalid(
             "name",
             format!("\"{name}\""),
-            "names the report folder: give a non-empty name without '/' or '\\'",
+            "names the report folder: give a non-empty name without '/' or '\\', not '.' or '..'",
         ));
     }
     let gravity = match &spec.gravity {
