@@ -291,6 +291,50 @@ fn report_folder_names_stay_inside_reports() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A tiny added-mass budget or fill fraction is refused with its numbers in short notation
+/// (not 300 zeros).
+#[test]
+fn tiny_numbers_are_echoed_in_short_notation() {
+    let dir = scratch("budget");
+    let design = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/examples/machine-tool.toml"),
+    )
+    .unwrap();
+    assert!(design.contains("max_added_mass_ratio = 0.015"));
+    let file = dir.join("budget.toml");
+    std::fs::write(
+        &file,
+        design.replace(
+            "max_added_mass_ratio = 0.015",
+            "max_added_mass_ratio = 1e-300",
+        ),
+    )
+    .unwrap();
+    let o = damper_in(&dir, &["design", "budget.toml", "--out", "out"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("tune.max_added_mass_ratio"), "{err}");
+    assert!(
+        err.contains("1e-300 × 8 kg") && !err.contains("0000000000"),
+        "{err}"
+    );
+    assert_finite_words(&err);
+    // A bare number in the file is echoed as typed, not as 300 zeros.
+    std::fs::write(
+        &file,
+        design.replace("fill_fraction = 0.5", "fill_fraction = 1e-300"),
+    )
+    .unwrap();
+    let o = damper_in(&dir, &["design", "budget.toml", "--out", "out"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("damper.grains.fill_fraction = 1e-300:") && !err.contains("0000000000"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// `bench --scene` takes a full scene name as that scene alone (not also the scenes that contain
 /// it), a part of names as every scene containing it, and refuses a name no scene has, listing
 /// the scenes (exit 2).

@@ -39,8 +39,8 @@ pub struct PictureArgs {
     /// ParaView; XYZ: trajectory.xyz, extended XYZ for OVITO).
     #[arg(long, value_name = "DIR")]
     pub trajectory: Option<PathBuf>,
-    /// Steps between trajectory frames.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..))]
+    /// Steps between trajectory frames (1 to 10⁹).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
     pub every: u64,
     /// Trajectory format: vtk or xyz.
     #[arg(long, default_value = "vtk")]

@@ -120,9 +120,13 @@ pub(crate) fn invalid(
     value: impl Display,
     reason: impl Into<String>,
 ) -> DesignError {
+    use crate::config::units::{cut, number, MAX_ECHO_CHARS};
+    let shown = value.to_string();
+    // A bare number echoed as one could type it: `1e-300`, not 300 zeros.
+    let shown = shown.parse::<f64>().map(number).unwrap_or(shown);
     DesignError::Invalid {
         field: field.into(),
-        value: crate::config::units::cut(&value.to_string(), crate::config::units::MAX_ECHO_CHARS),
+        value: cut(&shown, MAX_ECHO_CHARS),
         reason: reason.into(),
     }
 }

@@ -6,6 +6,7 @@ use crate::config::design::{capacity, fill_fraction, grain_measure, packed_floor
 use crate::design::error::JobError;
 use crate::design::outcome::MassConstraint;
 use crate::design::tune::Variable;
+use crate::format::{sig, sig_trimmed};
 
 /// Grain count of a closed `length × height` box (2D, `width` `None`) or
 /// `length × width × height` box (3D) at `fill` (the design files' rule):
@@ -106,8 +107,10 @@ pub fn apply_mass_budget(
     let m = d.mean_grain_mass();
     let max_grains = (r * mm / m).floor() as usize;
     let budget = format!(
-        "the added-mass budget {r} × {mm} kg = {:.4} kg allows {max_grains} grains of {:.3e} kg",
-        r * mm,
+        "the added-mass budget {} × {} kg = {} kg allows {max_grains} grains of {:.3e} kg",
+        sig_trimmed(r, 6),
+        sig_trimmed(mm, 6),
+        sig(r * mm, 4),
         m
     );
     if max_grains == 0 {
