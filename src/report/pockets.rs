@@ -7,7 +7,9 @@ use std::path::Path;
 
 use crate::format::sig;
 use crate::physics::pocket::{PocketDomain, PocketGroups, FEATURES, KRIGING_FEATURES};
-use crate::report::charts::{save, Axis, ChartError, Curve, Marker, Rgb, Series, XyChart};
+use crate::report::charts::{
+    save, Axis, ChartError, Curve, LegendPlace, Marker, Rgb, Series, XyChart,
+};
 use crate::studies::pockets::{ConditionCounts, HeldOut, PocketFit, PocketPoint};
 
 /// One condition (a sweep) of the study, as the README lists it.
@@ -289,10 +291,17 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
         }
     }
     if let Some(g) = r.check.iter().find_map(|row| row.groups) {
+        // Spread like a twin when a sampled box sits at the same place (it would hide it).
+        let (lr, hl) = (g.length_over_radius, g.height_over_length);
+        let twins = placed
+            .iter()
+            .filter(|p| (p.1 - hl).abs() < 1e-6 && (p.0 - lr).abs() < 4.0)
+            .count();
+        let shift = 1.2 * twins as f64 * if twins % 2 == 1 { 1.0 } else { -1.0 };
         c.series.push(
             Series::new(
                 format!("{} (issue 12, fill {})", r.check_name, sig(g.fill, 2)),
-                vec![(g.length_over_radius, g.height_over_length)],
+                vec![(lr + shift, hl)],
             )
             .color(Rgb(0, 0, 0))
             .marker(Marker::Diamond)
@@ -304,7 +313,9 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
         rectangle(d.length_over_radius, d.height_over_length),
     ));
     c.x_axis = Axis::linear().with_range(0.0, d.length_over_radius[1] * 1.15);
-    c.y_axis = Axis::linear().with_range(0.0, d.height_over_length[1] * 1.2);
+    // Room above the boxes for the legend, which would cover the domain's corner below.
+    c.y_axis = Axis::linear().with_range(0.0, d.height_over_length[1] * 1.75);
+    c.legend = LegendPlace::UpperLeft;
     save(&c, dir, "domain-box")?;
     Ok(())
 }
@@ -450,7 +461,9 @@ pub fn readme(r: &PocketReport) -> String {
          u {}, Γ {}, ω sqrt(L/g) {}, fill {}, H/L {}, L/R {}, e {}, ω t_c {}, μ {}. The groups are \
          checked one by one: inside the box of ranges, a combination far from every sampled \
          condition is an extrapolation (the box-groups chart shows which were run).\n\n\
-         ![domain in u and Γ](domain-u-gamma.png)\n\n![domain in the box groups](domain-box.png)\n",
+         ![domain in u and Γ](domain-u-gamma.png)\n\n![domain in the box groups](domain-box.png)\n\n\
+         *Boxes at the same H/L and within 4 of each other in L/R (the issue pocket among them) \
+         are spread along L/R by 1.2 each, so that none hides another.*\n",
         range(d.u),
         range(d.gamma),
         range(d.box_frequency),
