@@ -225,6 +225,30 @@ max_simulations = 5"#,
             "{row}"
         );
     }
+    // So does every tuning evaluation: the ensemble's b beside the map's b at its x.
+    let tuning =
+        "| zeta [-] | error set by | b [1/s] | b predicted by the map | why this evaluation |";
+    assert!(
+        md.contains(tuning),
+        "the tuning log lacks b and its prediction"
+    );
+    let evaluations: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with("| 1 | scan |") || l.starts_with("| 2 | scan |"))
+        .collect();
+    assert!(!evaluations.is_empty(), "no tuning rows");
+    for row in evaluations {
+        let cells: Vec<&str> = row.split(" | ").collect();
+        assert!(cells[7].contains(" ± "), "b of the ensemble: {row}");
+        let p = cells[8];
+        assert!(
+            p.ends_with("(scaling law)")
+                || p.ends_with("(pocket surrogate)")
+                || p.starts_with("none: outside")
+                || p == "no law in this regime",
+            "{row}"
+        );
+    }
     // The summary's prediction row names where its value (or its absence) comes from.
     let summary_row = md
         .lines()

@@ -504,6 +504,7 @@ impl Tuning<'_> {
                     runs: Vec::new(),
                     reused_from: None,
                     above_noise: None,
+                    regime: RegimeSummary::of_design(&d),
                 });
                 return Ok((value, 0.0));
             }
@@ -570,6 +571,7 @@ impl Tuning<'_> {
                     runs: Vec::new(),
                     reused_from: None,
                     above_noise: None,
+                    regime: RegimeSummary::of_design(&d),
                 });
                 return Ok((f64::NEG_INFINITY, 0.0));
             }
@@ -593,6 +595,7 @@ impl Tuning<'_> {
             runs,
             reused_from,
             above_noise: None,
+            regime: RegimeSummary::of_design(&d),
         });
         Ok((est.mean, err))
     }

@@ -378,6 +378,9 @@ pub struct TuneLogEntry {
     /// the noise it was compared with (`None` for the scan and the 2-D search).
     #[serde(default)]
     pub above_noise: Option<f64>,
+    /// The point on the phase diagram, with the `b` the map predicts there (instant), to set
+    /// beside the simulated `b`.
+    pub regime: RegimeSummary,
 }
 
 /// How the added-mass budget was applied.

@@ -1,8 +1,8 @@
 //! The design report as a [`Document`]: one function per section, in the order of the report.
 
 use super::summary::{
-    fmt_bounds, fmt_est, fmt_interval, fmt_xs, refinements, run_header, run_rows, summary_rows,
-    unit, THREE_D_NOTE, TWO_D_CAVEAT,
+    fmt_bounds, fmt_est, fmt_interval, fmt_xs, predicted_b, refinements, run_header, run_rows,
+    summary_rows, unit, THREE_D_NOTE, TWO_D_CAVEAT,
 };
 use super::{BedPictures, ReportChart};
 use crate::config::design::Design;
@@ -358,6 +358,14 @@ fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
                         None => "–".into(),
                     }
                 }),
+                if e.runs.is_empty() {
+                    "–".into()
+                } else {
+                    let (b, err): (Vec<f64>, Vec<Option<f64>>) =
+                        e.runs.iter().map(|r| (r.b(), r.b_stderr())).unzip();
+                    Estimate::combine(&b, &err).map_or("–".into(), |est| fmt_est(&est))
+                },
+                predicted_b(&e.regime),
                 if e.stage == "scan" || e.reason.is_empty() {
                     e.stage.clone()
                 } else {
@@ -381,6 +389,8 @@ fn tuning(d: &mut Document, o: &DesignOutcome, t: &TuningOutcome) {
             "added mass".into(),
             format!("{} [{}]", t.objective, o.objective_unit),
             "error set by".into(),
+            "b [1/s]".into(),
+            "b predicted by the map".into(),
             "why this evaluation".into(),
             "above the noise".into(),
             "wall time".into(),
