@@ -262,23 +262,30 @@ fn default_report_folders_are_not_overwritten() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `damper design` on the machine-tool example with `line` replaced by `with`, run in `dir`:
+/// it must be refused (exit 2) before anything runs; returns the message.
+fn refused_variant(dir: &Path, line: &str, with: &str) -> String {
+    let design = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/examples/machine-tool.toml"),
+    )
+    .unwrap();
+    assert!(design.contains(line), "the example has no {line:?}");
+    std::fs::write(dir.join("variant.toml"), design.replace(line, with)).unwrap();
+    let o = damper_in(dir, &["design", "variant.toml"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{with}: {err}");
+    assert_finite_words(&err);
+    err
+}
+
 /// A design's name is its report folder `reports/<name>`: a name that would leave `reports/`
 /// (a path, `.` or `..`) is refused naming the field, before anything runs.
 #[test]
 fn report_folder_names_stay_inside_reports() {
     let dir = scratch("names");
-    let design = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/examples/machine-tool.toml"),
-    )
-    .unwrap();
-    assert!(design.contains("name = \"machine-tool\""));
     for bad in ["..", ".", "../elsewhere", "a\\\\b", " "] {
-        let file = dir.join("named.toml");
-        let body = design.replace("name = \"machine-tool\"", &format!("name = \"{bad}\""));
-        std::fs::write(&file, body).unwrap();
-        let o = damper_in(&dir, &["design", "named.toml"]);
-        let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{bad:?}: {err}");
+        let with = format!("name = \"{bad}\"");
+        let err = refused_variant(&dir, "name = \"machine-tool\"", &with);
         assert!(
             err.contains("name") && err.contains("report folder"),
             "{bad:?}: {err}"
@@ -296,38 +303,15 @@ fn report_folder_names_stay_inside_reports() {
 #[test]
 fn tiny_numbers_are_echoed_in_short_notation() {
     let dir = scratch("budget");
-    let design = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("designs/examples/machine-tool.toml"),
-    )
-    .unwrap();
-    assert!(design.contains("max_added_mass_ratio = 0.015"));
-    let file = dir.join("budget.toml");
-    std::fs::write(
-        &file,
-        design.replace(
-            "max_added_mass_ratio = 0.015",
-            "max_added_mass_ratio = 1e-300",
-        ),
-    )
-    .unwrap();
-    let o = damper_in(&dir, &["design", "budget.toml", "--out", "out"]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let budget = "max_added_mass_ratio = 0.015";
+    let err = refused_variant(&dir, budget, "max_added_mass_ratio = 1e-300");
     assert!(err.contains("tune.max_added_mass_ratio"), "{err}");
     assert!(
         err.contains("1e-300 × 8 kg") && !err.contains("0000000000"),
         "{err}"
     );
-    assert_finite_words(&err);
-    // A bare number in the file is echoed as typed, not as 300 zeros.
-    std::fs::write(
-        &file,
-        design.replace("fill_fraction = 0.5", "fill_fraction = 1e-300"),
-    )
-    .unwrap();
-    let o = damper_in(&dir, &["design", "budget.toml", "--out", "out"]);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    // A bare number in the file is echoed as typed.
+    let err = refused_variant(&dir, "fill_fraction = 0.5", "fill_fraction = 1e-300");
     assert!(
         err.contains("damper.grains.fill_fraction = 1e-300:") && !err.contains("0000000000"),
         "{err}"

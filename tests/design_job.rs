@@ -216,14 +216,7 @@ max_simulations = 5"#,
         .collect();
     assert!(!rows.is_empty(), "no run rows");
     for row in rows {
-        let cell = row.split(" | ").nth(3).unwrap_or("");
-        assert!(
-            cell.ends_with("(scaling law)")
-                || cell.ends_with("(pocket surrogate)")
-                || cell.starts_with("none: outside")
-                || cell == "no law in this regime",
-            "{row}"
-        );
+        assert_prediction(row.split(" | ").nth(3).unwrap_or(""), row);
     }
     // So does every tuning evaluation: the ensemble's b beside the map's b at its x.
     let tuning =
@@ -240,14 +233,7 @@ max_simulations = 5"#,
     for row in evaluations {
         let cells: Vec<&str> = row.split(" | ").collect();
         assert!(cells[7].contains(" ± "), "b of the ensemble: {row}");
-        let p = cells[8];
-        assert!(
-            p.ends_with("(scaling law)")
-                || p.ends_with("(pocket surrogate)")
-                || p.starts_with("none: outside")
-                || p == "no law in this regime",
-            "{row}"
-        );
+        assert_prediction(cells[8], row);
     }
     // The summary's prediction row names where its value (or its absence) comes from.
     let summary_row = md
@@ -415,4 +401,15 @@ fn bad_design_files_fail_before_simulating() {
         assert!(!out.exists(), "{f}: something was written");
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A "b predicted by the map" cell of `row`: a value with its source, or why there is none.
+fn assert_prediction(cell: &str, row: &str) {
+    assert!(
+        cell.ends_with("(scaling law)")
+            || cell.ends_with("(pocket surrogate)")
+            || cell.starts_with("none: outside")
+            || cell == "no law in this regime",
+        "{row}"
+    );
 }
