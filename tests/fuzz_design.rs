@@ -70,6 +70,13 @@ fn has_non_finite(msg: &str, input: &str) -> bool {
         .any(|w| !input.contains(&w.to_lowercase()))
 }
 
+/// Whether a message holds a run of 25 or more digits that the `input` did not: a number like
+/// `1e308` or `1e-300` echoed as Rust prints it in full, not as it was typed.
+fn has_long_digits(msg: &str, input: &str) -> bool {
+    msg.split(|c: char| !c.is_ascii_digit())
+        .any(|run| run.len() >= 25 && !input.contains(run))
+}
+
 /// The seed of the cases: `PROPTEST_RNG_SEED` if set, else a fixed one.
 fn seed() -> RngSeed {
     RngSeed::Fixed(
@@ -158,6 +165,10 @@ fn check(input: &str, result: Result<Design, DesignError>) -> Result<(), TestCas
                 prop_assert!(!has_non_finite(&msg, input), "inf/NaN/overflow: {msg}");
             }
             prop_assert!(msg.len() < 4000, "message of {} bytes", msg.len());
+            prop_assert!(
+                !has_long_digits(&msg, input),
+                "a number echoed in 25+ digits: {msg}"
+            );
         }
         Ok(d) => {
             let est = ResourceEstimate::of(&d);
@@ -290,5 +301,49 @@ fn a_long_garbage_line_is_echoed_short() {
     assert!(
         msg.len() < 1000 && msg.contains("mechanism.frequency"),
         "{msg}"
+    );
+}
+
+/// Every leaf of every corpus file, in turn, set to each of a few extreme numbers: the design
+/// loads or is refused, and a refusal echoes the number as typed (`1e-300`), never in full.
+#[test]
+fn every_leaf_set_to_an_extreme_number_is_echoed_short() {
+    fn leaves(table: &toml::Table, path: &mut Vec<String>, out: &mut Vec<Vec<String>>) {
+        for (key, value) in table {
+            path.push(key.clone());
+            match value {
+                toml::Value::Table(t) => leaves(t, path, out),
+                _ => out.push(path.clone()),
+            }
+            path.pop();
+        }
+    }
+    let mut refused = 0;
+    for text in CORPUS {
+        let base: toml::Table = toml::from_str(text).unwrap();
+        let mut paths = Vec::new();
+        leaves(&base, &mut Vec::new(), &mut paths);
+        for path in &paths {
+            // As typed: toml's own writer would spell the numbers out in full.
+            for x in ["1e-300", "1e300", "-1e300", "3e-30"] {
+                let mut doc = base.clone();
+                let mut table = &mut doc;
+                for key in &path[..path.len() - 1] {
+                    table = table.get_mut(key).unwrap().as_table_mut().unwrap();
+                }
+                let slot = toml::Value::String("@@".into());
+                table.insert(path[path.len() - 1].clone(), slot);
+                let input = toml::to_string(&doc).unwrap().replace("\"@@\"", x);
+                if let Err(e) = parse_design(&input, "fuzz", &Overrides::default()) {
+                    refused += 1;
+                    let msg = e.to_string();
+                    assert!(!has_long_digits(&msg, &input), "{}: {msg}", path.join("."));
+                }
+            }
+        }
+    }
+    assert!(
+        refused > 100,
+        "only {refused} refusals: the sweep did not bite"
     );
 }

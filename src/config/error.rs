@@ -63,13 +63,31 @@ impl FileError {
         }
     }
 
-    /// A TOML error of `file`.
+    /// A TOML error of `file`. The toml crate quotes a wrong-typed number as Rust prints it
+    /// (`1e308` as 309 digits); such quotes are shortened to e-notation.
     pub fn toml(file: &str, e: toml::de::Error) -> FileError {
         FileError::Toml {
             file: file.to_string(),
-            message: e.to_string(),
+            message: short_quoted_numbers(&e.to_string()),
         }
     }
+}
+
+/// `text` with every backquoted number longer than 24 characters in e-notation.
+fn short_quoted_numbers(text: &str) -> String {
+    let mut parts = text.split('`');
+    let mut out = parts.next().unwrap_or("").to_string();
+    for (k, part) in parts.enumerate() {
+        out.push('`');
+        // Odd pieces lie between a pair of backquotes.
+        match part.parse::<f64>() {
+            Ok(x) if k % 2 == 0 && part.len() > 24 => {
+                out.push_str(&crate::config::units::number(x))
+            }
+            _ => out.push_str(part),
+        }
+    }
+    out
 }
 
 /// Why a design could not be loaded.
@@ -135,5 +153,21 @@ pub(crate) fn conflict(section: &str, reason: impl Into<String>) -> DesignError 
     DesignError::Conflict {
         section: section.to_string(),
         reason: reason.into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::short_quoted_numbers;
+
+    #[test]
+    fn long_quoted_numbers_are_shortened() {
+        let long = format!("invalid type: floating point `{}`, expected u64", 1e300);
+        assert_eq!(
+            short_quoted_numbers(&long),
+            "invalid type: floating point `1e300`, expected u64"
+        );
+        let kept = "expected `nan`, found `1.5` at `20`";
+        assert_eq!(short_quoted_numbers(kept), kept);
     }
 }
