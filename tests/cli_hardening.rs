@@ -356,4 +356,11 @@ fn bench_scene_selects_by_name_and_refuses_an_unknown_one() {
         msg.contains("no-such-scene") && msg.contains("dense-100"),
         "{msg}"
     );
+    // No timing of zero steps (a rate of 0), no warm-up without end.
+    for (flag, value) in [("--steps", "0"), ("--warmup", "5000")] {
+        let o = damper(&["bench", "--scene", "dense-100", flag, value]);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}: {msg}");
+        assert!(msg.contains(flag) && msg.contains(value), "{msg}");
+    }
 }

@@ -12,8 +12,8 @@ pub const PAPER_PRESET: &str = include_str!("../../designs/paper-spheres.toml");
 /// Options of `damper bench`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Timed steps per scene.
-    #[arg(long, default_value_t = 2000)]
+    /// Timed steps per scene (1 to 10⁹).
+    #[arg(long, default_value_t = 2000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
     pub steps: u64,
     /// Only the scene of this name, or (when none has it) the scenes whose name contains it.
     #[arg(long)]
@@ -21,9 +21,9 @@ pub struct Args {
     /// Also the scaling scenes (N = 10⁴ and 10⁵ grains; slow).
     #[arg(long)]
     pub scaling: bool,
-    /// Driving cycles run before timing (default: each scene's own, about 10).
-    #[arg(long)]
-    pub warmup: Option<usize>,
+    /// Driving cycles run before timing, 0 to 1000 (default: each scene's own, about 10).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(0..=1000))]
+    pub warmup: Option<u64>,
     /// Threads for scenes of 10⁴ grains or more (smaller ones run on one); with more than one,
     /// each such scene is also timed on one thread and the speed-up reported.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=256))]
@@ -56,8 +56,13 @@ pub fn run(args: Args) -> Result<(), Failure> {
     }
     let mut results = Vec::new();
     for s in &scenes {
-        let r = run_scene(s, args.steps, args.warmup, args.threads.into())
-            .map_err(Failure::unstable)?;
+        let r = run_scene(
+            s,
+            args.steps,
+            args.warmup.map(|w| w as usize),
+            args.threads.into(),
+        )
+        .map_err(Failure::unstable)?;
         if args.json {
             out!(
                 "{}",
