@@ -364,3 +364,19 @@ fn bench_scene_selects_by_name_and_refuses_an_unknown_one() {
         assert!(msg.contains(flag) && msg.contains(value), "{msg}");
     }
 }
+
+/// A picture option without the picture it shapes is refused, not ignored.
+#[test]
+fn picture_options_need_their_picture() {
+    for (flag, value, needs) in [
+        ("--phases", "0.5", "--snapshots"),
+        ("--animation-cycles", "3", "--animation"),
+        ("--every", "10", "--trajectory"),
+        ("--format", "xyz", "--trajectory"),
+    ] {
+        let o = damper(&["simulate", "designs/paper.toml", flag, value]);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {msg}");
+        assert!(msg.contains(needs), "{flag}: {msg}");
+    }
+}

@@ -25,14 +25,15 @@ pub struct PictureArgs {
         long,
         value_delimiter = ',',
         default_value = "0,0.25,0.5,0.75",
-        allow_hyphen_values = true
+        allow_hyphen_values = true,
+        requires = "snapshots"
     )]
     pub phases: Vec<f64>,
     /// Write the last --animation-cycles cycles as an animated GIF (24 frames per cycle).
     #[arg(long, value_name = "FILE.gif")]
     pub animation: Option<PathBuf>,
     /// Driving cycles the animation covers.
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=50))]
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=50), requires = "animation")]
     pub animation_cycles: u64,
     /// Write the trajectory into DIR: positions, velocities, spins and radii every --every
     /// steps and the final state (VTK: grains_*.vtp, box_*.vtp and trajectory.pvd for
@@ -40,10 +41,10 @@ pub struct PictureArgs {
     #[arg(long, value_name = "DIR")]
     pub trajectory: Option<PathBuf>,
     /// Steps between trajectory frames (1 to 10⁹).
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000))]
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000_000), requires = "trajectory")]
     pub every: u64,
     /// Trajectory format: vtk or xyz.
-    #[arg(long, default_value = "vtk")]
+    #[arg(long, default_value = "vtk", requires = "trajectory")]
     pub format: String,
 }
 
