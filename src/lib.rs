@@ -6,8 +6,9 @@
 //! The crate is layered, and dependencies point one way (README "Architecture"):
 //!
 //! * [`core`] — the soft-particle (DEM) engine, 2D and 3D, of Salueña, Pöschel & Esipov
-//!   (PRE 59, 4422, 1999): viscoelastic Hertz normal force, Coulomb-limited viscous shear, rotation, a rigid box
-//!   shaken as `A sin(ωt)` under gravity, and the measurements (dissipated power two ways, `b`).
+//!   (PRE 59, 4422, 1999): viscoelastic Hertz normal force, Coulomb-limited viscous shear,
+//!   rotation, a rigid box shaken as `A sin(ωt)` under gravity, and the measurements
+//!   (dissipated power two ways, `b`).
 //!   It knows nothing of files, the command line or plots.
 //! * [`stats`], [`format`] — statistics and number formatting used by every layer.
 //! * [`physics`] — the operating point, the regime map and its calibration.

@@ -12,6 +12,17 @@ use crate::report::charts::{
 };
 use crate::studies::pockets::{ConditionCounts, HeldOut, PocketFit, PocketPoint};
 
+/// Where a marker for the box `(lr, hl)` goes on the box-groups chart beside the markers
+/// `placed` (drawn L/R first): boxes at the same H/L within 4 in L/R are spread along L/R by
+/// 1.2 each, alternating right and left, so that none hides another.
+fn spread(placed: &[(f64, f64, f64, bool, f64)], lr: f64, hl: f64) -> f64 {
+    let twins = placed
+        .iter()
+        .filter(|p| (p.1 - hl).abs() < 1e-6 && (p.0 - lr).abs() < 4.0)
+        .count();
+    lr + 1.2 * twins as f64 * if twins % 2 == 1 { 1.0 } else { -1.0 }
+}
+
 /// One condition (a sweep) of the study, as the README lists it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Condition {
@@ -252,7 +263,7 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
         "H/L",
     );
     let round = |f: f64| (f * 10.0).round() / 10.0;
-    // Conditions at the same (L/R, H/L) are spread along L/R by 1.2 each, for legibility.
+    // Conditions at the same (L/R, H/L) are spread along L/R ([`spread`]), for legibility.
     let mut placed: Vec<(f64, f64, f64, bool, f64)> = vec![];
     for k in &r.conditions {
         let Some((lr, hl, fill)) = k.box_groups else {
@@ -265,12 +276,8 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
         }) {
             continue;
         }
-        let twins = placed
-            .iter()
-            .filter(|p| (p.1 - hl).abs() < 1e-6 && (p.0 - lr).abs() < 4.0)
-            .count();
-        let shift = 1.2 * twins as f64 * if twins % 2 == 1 { 1.0 } else { -1.0 };
-        placed.push((lr + shift, hl, round(fill), steel, lr));
+        let x = spread(&placed, lr, hl);
+        placed.push((x, hl, round(fill), steel, lr));
     }
     let mut fills: Vec<f64> = placed.iter().map(|p| p.2).collect();
     fills.sort_by(f64::total_cmp);
@@ -292,16 +299,11 @@ fn domain_charts(r: &PocketReport, dir: &Path) -> Result<(), ChartError> {
     }
     if let Some(g) = r.check.iter().find_map(|row| row.groups) {
         // Spread like a twin when a sampled box sits at the same place (it would hide it).
-        let (lr, hl) = (g.length_over_radius, g.height_over_length);
-        let twins = placed
-            .iter()
-            .filter(|p| (p.1 - hl).abs() < 1e-6 && (p.0 - lr).abs() < 4.0)
-            .count();
-        let shift = 1.2 * twins as f64 * if twins % 2 == 1 { 1.0 } else { -1.0 };
+        let hl = g.height_over_length;
         c.series.push(
             Series::new(
                 format!("{} (issue 12, fill {})", r.check_name, sig(g.fill, 2)),
-                vec![(lr + shift, hl)],
+                vec![(spread(&placed, g.length_over_radius, hl), hl)],
             )
             .color(Rgb(0, 0, 0))
             .marker(Marker::Diamond)
