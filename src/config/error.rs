@@ -5,7 +5,7 @@ use std::fmt::Display;
 use std::path::{Path, PathBuf};
 
 use crate::config::materials;
-use crate::config::units::QuantityError;
+use crate::config::units::{short_number, QuantityError};
 
 /// What can go wrong with any configuration file (a design, a sweep): reading or writing it,
 /// its TOML, its unit strings. Shared by [`DesignError`] and the sweep's error.
@@ -80,11 +80,10 @@ fn short_quoted_numbers(text: &str) -> String {
     for (k, part) in parts.enumerate() {
         out.push('`');
         // Odd pieces lie between a pair of backquotes.
-        match part.parse::<f64>() {
-            Ok(x) if k % 2 == 0 && part.len() > 24 => {
-                out.push_str(&crate::config::units::number(x))
-            }
-            _ => out.push_str(part),
+        if k % 2 == 0 {
+            out.push_str(&short_number(part));
+        } else {
+            out.push_str(part);
         }
     }
     out
@@ -138,10 +137,9 @@ pub(crate) fn invalid(
     value: impl Display,
     reason: impl Into<String>,
 ) -> DesignError {
-    use crate::config::units::{cut, number, MAX_ECHO_CHARS};
-    let shown = value.to_string();
+    use crate::config::units::{cut, MAX_ECHO_CHARS};
     // A bare number echoed as one could type it: `1e-300`, not 300 zeros.
-    let shown = shown.parse::<f64>().map(number).unwrap_or(shown);
+    let shown = short_number(&value.to_string());
     DesignError::Invalid {
         field: field.into(),
         value: cut(&shown, MAX_ECHO_CHARS),
@@ -167,7 +165,7 @@ mod tests {
             short_quoted_numbers(&long),
             "invalid type: floating point `1e300`, expected u64"
         );
-        let kept = "expected `nan`, found `1.5` at `20`";
+        let kept = "expected `nan`, found `1.5` at `18446744073709551615`";
         assert_eq!(short_quoted_numbers(kept), kept);
     }
 }

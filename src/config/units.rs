@@ -288,6 +288,15 @@ pub fn number(x: f64) -> String {
     }
 }
 
+/// `text` as a message echoes it: a number spelled out in more than 24 characters (as Rust
+/// prints `1e-300` in full) in e-notation; anything else, exact integers included, as it is.
+pub fn short_number(text: &str) -> String {
+    match text.parse::<f64>() {
+        Ok(x) if text.len() > 24 => number(x),
+        _ => text.to_string(),
+    }
+}
+
 /// `text`, cut to `max` characters with "…" and the count of the rest: long inputs are echoed
 /// short in messages.
 pub fn cut(text: &str, max: usize) -> String {
