@@ -5,7 +5,7 @@
 //! (slip, shear direction, torque) come from the [`Space`].
 
 use super::material::ContactLaw;
-use super::math::Vector;
+use super::math::{larger, smaller, Vector};
 use super::plane::Plane;
 use super::space::Space;
 
@@ -80,7 +80,7 @@ pub fn contact<const SHEAR: bool, S: Space>(
     let f_total = f_elastic + pair.k_n * law.a * sqrt_xi * xi_dot;
     // The sum turns negative near the end of a fast collision: an attraction the model does
     // not mean. Clamp at zero; the grains then separate slightly before ξ = 0.
-    let f_n = f_total.max(0.0);
+    let f_n = larger(f_total, 0.0);
     // Work balance: d/dt(kinetic + elastic) = −(F_N − F_el) ξ', so this is what is lost.
     let power_normal = (f_n - f_elastic) * xi_dot;
     let elastic_energy = 0.4 * f_elastic * xi;
@@ -88,7 +88,7 @@ pub fn contact<const SHEAR: bool, S: Space>(
         let slip = S::slip(n, dv, spin);
         let speed = S::slip_speed(&slip);
         // Paper Eq. 2: viscous shear, capped by Coulomb friction; opposes the slip.
-        let magnitude = (law.gamma_s * pair.m_eff * speed).min(law.mu * f_n);
+        let magnitude = smaller(law.gamma_s * pair.m_eff * speed, law.mu * f_n);
         let (tangential, shear) = S::shear(&slip, magnitude);
         ContactForce {
             force: n * f_n + tangential,

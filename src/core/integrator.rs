@@ -6,7 +6,7 @@
 //! so they are evaluated at it), drift. Stage 2 ([`Kick`]): half kick with the new forces, and
 //! the energies on the way. Every column of a range has the range's length.
 
-use super::math::{Spin, Vector};
+use super::math::{larger, Spin, Vector};
 use super::parallel::split_columns;
 use super::space::Space;
 
@@ -53,7 +53,7 @@ impl<S: Space> Drift<'_, S> {
             vel_pred[i] = v0 + a * dt;
             vel[i] = vh;
             pos[i] += vh * dt;
-            max_v2 = max_v2.max(vh.norm_squared());
+            max_v2 = larger(vh.norm_squared(), max_v2);
             if GRAVITY {
                 potential += mass[i] * g * pos[i].height();
             }

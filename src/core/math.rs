@@ -11,6 +11,28 @@ pub type Vec2 = nalgebra::Vector2<f64>;
 /// `z` the depth of the box.
 pub type Vec3 = nalgebra::Vector3<f64>;
 
+/// The larger of two numbers, `b` if either is NaN, in one instruction on the force pass's
+/// critical path (`f64::max` adds four to order NaN). It equals `a.max(b)` but for a NaN `b`
+/// (and the sign of equal zeros); the callers' `b` is never NaN (README "Benchmark").
+#[inline(always)]
+pub fn larger(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The smaller of two numbers, `b` if either is NaN (see [`larger`]).
+#[inline(always)]
+pub fn smaller(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
 /// The tangent `t̂ = (n_y, −n_x)` of a contact with normal `n̂` (physics convention of the
 /// README "Model": with it both torques are `+F_S R`).
 #[inline(always)]
