@@ -144,22 +144,19 @@ pub fn force_pass<S: Space, const SHEAR: bool, const LID: bool>(
     if SHEAR {
         torque.fill(S::Spin::zero());
     }
-    accumulate_forces::<S, SHEAR, LID>(input, force, torque, None)
+    accumulate_forces::<S, SHEAR, LID>(input, force, torque)
 }
 
 /// [`force_pass`] onto `force` and `torque` already zeroed (`torque` only if `SHEAR`): the
 /// step's drift zeroes them as it reads them, which saves a pass over both columns.
-///
-/// `touching` is the step's list of touching pairs ([`for_each_candidate`]).
 pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     input: &ForceInput<'_, S>,
     force: &mut [S::Vector],
     torque: &mut [S::Spin],
-    touching: Option<&mut Vec<u32>>,
 ) -> ForceSums {
     let mut sums = ForceSums::default();
     let radius = input.radius;
-    for_each_candidate::<S>(input.pos, input.pairs, touching, |pair| {
+    for pair in input.pairs {
         if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
             let (i, j) = (pair.i as usize, pair.j as usize);
             force[i] += f;
@@ -169,7 +166,7 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
                 torque[j] += arm * radius[j];
             }
         }
-    });
+    }
     let n = input.pos.len();
     let force = &mut force[..n];
     let mut wall_fx = 0.0;
@@ -185,43 +182,6 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     sums.wall_power = wall_fx * input.walls.velocity;
     sums.wall_force = wall_fx;
     sums
-}
-
-/// Runs `f` on the candidate pairs in their order: on every one, or, with a `list` and
-/// [`Space::SCREEN_PAIRS`], on those that touch, listed first into `list` by [`touching_pairs`].
-/// Either way [`pair_contact`] sees the touching pairs in the same order: the same sums and
-/// forces, bit for bit.
-#[inline(always)]
-pub(crate) fn for_each_candidate<S: Space>(
-    pos: &[S::Vector],
-    pairs: &[Pair],
-    list: Option<&mut Vec<u32>>,
-    mut f: impl FnMut(&Pair),
-) {
-    match list {
-        Some(list) if S::SCREEN_PAIRS => {
-            let count = touching_pairs::<S>(pos, pairs, list);
-            for &k in &list[..count] {
-                f(&pairs[k as usize]);
-            }
-        }
-        _ => pairs.iter().for_each(f),
-    }
-}
-
-/// Writes the indices of the candidate pairs that touch (the test of [`pair_contact`]) to the
-/// front of `list`, in order, and returns their count. The loop has no branch on the test: in
-/// 3D about half the candidates touch, so that branch is one the processor cannot predict.
-fn touching_pairs<S: Space>(pos: &[S::Vector], pairs: &[Pair], list: &mut Vec<u32>) -> usize {
-    // Grows only when the neighbour list does: no allocation in a settled run.
-    list.resize(pairs.len(), 0);
-    let mut count = 0;
-    for (k, pair) in pairs.iter().enumerate() {
-        let d = pos[pair.i as usize] - pos[pair.j as usize];
-        list[count] = k as u32;
-        count += usize::from(!(d.norm_squared() >= pair.r_sum * pair.r_sum));
-    }
-    count
 }
 
 /// The contact of one candidate pair, if it touches: the force on `i` and the torque per unit
@@ -343,105 +303,9 @@ mod tests {
     use rand_pcg::Pcg64;
 
     use super::*;
-    use crate::core::math::{larger, smaller, Vec3};
-    use crate::core::volume::Volume;
+    use crate::core::math::{larger, smaller};
 
-    /// Steel-like law [SI].
-    const LAW: ContactLaw = ContactLaw {
-        y_star: 2e11,
-        a: 2e-6,
-        gamma_s: 1e3,
-        mu: 0.5,
-    };
-
-    /// 3D grains of radius 1 mm at random in a 1 cm cube, every pair closer than 3 mm a
-    /// candidate (about half of them touch), all of them moving and spinning.
-    fn bed(rng: &mut Pcg64) -> (Vec<Vec3>, Vec<Vec3>, Vec<Vec3>, Vec<f64>, Vec<Pair>) {
-        let n = 300;
-        let mut vec = |scale: f64| -> Vec<Vec3> {
-            (0..n)
-                .map(|_| Vec3::new(rng.random(), rng.random(), rng.random()) * scale)
-                .collect()
-        };
-        let pos = vec(0.01);
-        let vel = vec(0.1);
-        let omega = vec(100.0);
-        let radius = vec![0.001; n];
-        let mut pairs = Vec::new();
-        for i in 0..n {
-            for j in i + 1..n {
-                let r_sum = radius[i] + radius[j];
-                if (pos[i] - pos[j]).norm() < 1.5 * r_sum {
-                    pairs.push(Pair {
-                        i: i as u32,
-                        j: j as u32,
-                        r_sum,
-                        constants: PairConstants::grains(&LAW, radius[i], radius[j], 1e-5, 1e-5),
-                    });
-                }
-            }
-        }
-        (pos, vel, omega, radius, pairs)
-    }
-
-    /// Listing the touching pairs first (3D) gives the forces, torques and sums of the plain
-    /// loop, bit for bit.
-    #[test]
-    fn screened_pairs_give_the_plain_pass_bit_for_bit() {
-        let mut rng = Pcg64::seed_from_u64(7);
-        let (pos, vel, omega, radius, pairs) = bed(&mut rng);
-        let wall_constants: Vec<_> = radius
-            .iter()
-            .map(|&r| PairConstants::wall(&LAW, r, 1e-5))
-            .collect();
-        let input = ForceInput::<Volume> {
-            grain_law: &LAW,
-            wall_law: &LAW,
-            front_back_law: &LAW,
-            pos: &pos,
-            vel: &vel,
-            omega: &omega,
-            radius: &radius,
-            wall_constants: &wall_constants,
-            pairs: &pairs,
-            walls: WallState {
-                left: 0.0,
-                floor: 0.0,
-                length: 0.01,
-                width: 0.01,
-                lid: 0.01,
-                velocity: 0.3,
-                direction: Direction::Horizontal,
-            },
-        };
-        assert!(Volume::SCREEN_PAIRS);
-        let n = pos.len();
-        let run = |list: Option<&mut Vec<u32>>| {
-            let (mut force, mut torque) = (vec![Vec3::zeros(); n], vec![Vec3::zeros(); n]);
-            let sums =
-                accumulate_forces::<Volume, true, true>(&input, &mut force, &mut torque, list);
-            (force, torque, sums)
-        };
-        let plain = run(None);
-        let mut list = Vec::new();
-        let screened = run(Some(&mut list));
-        let touching = plain.2.grain_contacts as usize;
-        assert!(
-            touching > pairs.len() / 5 && touching < pairs.len(),
-            "{touching} of {}",
-            pairs.len()
-        );
-        let bits = |v: &[Vec3]| {
-            v.iter()
-                .flat_map(|x| x.iter().map(|c| c.to_bits()))
-                .collect::<Vec<_>>()
-        };
-        assert!(bits(&plain.0) == bits(&screened.0), "the forces differ");
-        assert!(bits(&plain.1) == bits(&screened.1), "the torques differ");
-        assert_eq!(format!("{:?}", plain.2), format!("{:?}", screened.2));
-    }
-
-    /// `larger` and `smaller` are `f64::max` and `min` wherever the first argument is not NaN,
+    /// `larger` and `smaller` are `f64::max` and `min` wherever the second argument is not NaN,
     /// and the ratio screen never turns away a ratio above its bound.
     #[test]
     fn one_comparison_helpers_and_the_ratio_screen_agree_with_the_division() {
@@ -454,8 +318,8 @@ mod tests {
                 rng.random::<f64>() - 0.5
             };
             if !b.is_nan() {
-                assert_eq!(larger(a, b).to_bits(), b.max(a).to_bits());
-                assert_eq!(smaller(a, b).to_bits(), b.min(a).to_bits());
+                assert_eq!(larger(a, b).to_bits(), a.max(b).to_bits());
+                assert_eq!(smaller(a, b).to_bits(), a.min(b).to_bits());
             }
             assert!(larger(f64::NAN, a) == a && smaller(f64::NAN, a) == a);
             // Ratios at and just around the bound, where rounding decides.

@@ -16,7 +16,7 @@
 //! chunk and pair order. Then every grain gets its wall contacts and its stage-2 kick while its
 //! force is in cache. Memory stays linear in `N`.
 
-use super::forces::{for_each_candidate, pair_contact, wall_terms, ForceInput, ForceSums};
+use super::forces::{pair_contact, wall_terms, ForceInput, ForceSums};
 use super::integrator::{Kick, KickSums};
 use super::math::Spin;
 use super::neighbors::PairChunk;
@@ -82,8 +82,6 @@ where
 #[derive(Debug, Clone)]
 pub struct ChunkWork<S: Space> {
     foreign: Vec<(u32, S::Vector, S::Spin)>,
-    /// The chunk's touching pairs ([`for_each_candidate`]).
-    touching: Vec<u32>,
     sums: ForceSums,
 }
 
@@ -91,7 +89,6 @@ impl<S: Space> Default for ChunkWork<S> {
     fn default() -> Self {
         ChunkWork {
             foreign: Vec::new(),
-            touching: Vec::new(),
             sums: ForceSums::default(),
         }
     }
@@ -101,7 +98,6 @@ impl<S: Space> ChunkWork<S> {
     /// Heap memory held [bytes].
     pub fn memory_bytes(&self) -> usize {
         self.foreign.capacity() * std::mem::size_of::<(u32, S::Vector, S::Spin)>()
-            + self.touching.capacity() * std::mem::size_of::<u32>()
     }
 }
 
@@ -140,8 +136,7 @@ fn pair_phase<S: Space, const SHEAR: bool>(
     w.foreign.clear();
     let mut sums = ForceSums::default();
     let (radius, own) = (input.radius, force.len());
-    let list = Some(&mut w.touching);
-    for_each_candidate::<S>(input.pos, &chunk.pairs, list, |pair| {
+    for pair in &chunk.pairs {
         if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
             for (g, f) in [(pair.i as usize, f), (pair.j as usize, -f)] {
                 let t = if SHEAR {
@@ -160,7 +155,7 @@ fn pair_phase<S: Space, const SHEAR: bool>(
                 }
             }
         }
-    });
+    }
     w.sums = sums;
 }
 

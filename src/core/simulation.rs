@@ -142,8 +142,6 @@ pub struct Simulation<S: Space = Plane> {
     threads: usize,
     pool: Option<Arc<ThreadPool>>,
     chunk_work: Vec<ChunkWork<S>>,
-    /// The serial force pass's list of touching pairs ([`Space::SCREEN_PAIRS`]).
-    touching: Vec<u32>,
     /// The coupled mode and its state, if the box is a degree of freedom (else the drive
     /// prescribes its motion).
     mode: Option<(Mode, ModeState)>,
@@ -235,7 +233,6 @@ impl<S: Space> Simulation<S> {
             threads: 1,
             pool: None,
             chunk_work: Vec::new(),
-            touching: Vec::new(),
             mode: mode.map(|(m, s)| {
                 (
                     m,
@@ -356,7 +353,6 @@ impl<S: Space> Simulation<S> {
         (self.force.capacity() + self.vel_pred.capacity()) * std::mem::size_of::<S::Vector>()
             + (self.torque.capacity() + self.omega_pred.capacity()) * std::mem::size_of::<S::Spin>()
             + self.wall_constants.capacity() * std::mem::size_of::<PairConstants>()
-            + self.touching.capacity() * std::mem::size_of::<u32>()
             + self.neighbors.memory_bytes()
             + self
                 .chunk_work
@@ -478,9 +474,7 @@ impl<S: Space> Simulation<S> {
             )
         } else {
             // The drift zeroed the forces and torques.
-            let touching = Some(&mut self.touching);
-            let sums =
-                accumulate_forces::<S, SHEAR, LID>(&input, kick.force, kick.torque, touching);
+            let sums = accumulate_forces::<S, SHEAR, LID>(&input, kick.force, kick.torque);
             (sums, kick.kick(0..n).run::<SHEAR, GRAVITY>(dt, g))
         };
         let KickSums {

@@ -14,8 +14,6 @@
 //!   right, floor, lid; 3D also the front wall `z = 0` and the back wall `z = W`, which may have
 //!   their own contact law), and whether a grain has left the box;
 //! * the cell key of the neighbour search and the stencil of neighbouring cells;
-//! * whether the force pass lists the touching pairs before the contact law runs on them (a
-//!   matter of speed only: the results are the same);
 //! * the lattice, jitter and random velocities of the initial bed.
 //!
 //! Both spaces move spheres, `I = (2/5) m R²`, and shake the box along `x` with gravity along
@@ -49,10 +47,6 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     /// The cost of a neighbour rebuild per grain (sort, cells, stencil) in candidate-pair checks
     /// of the force pass: it sets the adaptive skin ([`super::neighbors::NeighborList`]).
     const REBUILD_COST: f64;
-    /// Whether the force pass lists the touching candidate pairs before it runs the contact
-    /// law on them (the same results, bit for bit; README "Benchmark"): faster where the
-    /// touching test is a coin toss and the law behind it long.
-    const SCREEN_PAIRS: bool;
 
     /// Positions [m], velocities [m/s], forces [N].
     type Vector: Vector;
