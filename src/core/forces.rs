@@ -31,6 +31,21 @@ fn tally_deep(deep: &mut [f64; 2], ratio: f64, p: f64) {
     }
 }
 
+/// Tallies a contact of compression `xi` [m] on grain `grain` whose smaller radius is `r` [m]
+/// and which dissipates `p` [W]: the deep tallies and the largest overlap. The ratio `xi / r`
+/// is wanted only for a deep or record overlap, so a product screens the others first.
+#[inline(always)]
+fn tally_overlap(sums: &mut ForceSums, xi: f64, r: f64, p: f64, grain: u32) {
+    if xi > RATIO_SCREEN * smaller(DEEP_COMPRESSIONS[0], sums.max_overlap_ratio) * r {
+        let ratio = xi / r;
+        tally_deep(&mut sums.deep, ratio, p);
+        if ratio > sums.max_overlap_ratio {
+            sums.max_overlap_ratio = ratio;
+            sums.max_overlap_grain = grain;
+        }
+    }
+}
+
 /// Sums over one force evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ForceSums {
@@ -226,16 +241,8 @@ pub(crate) fn pair_contact<S: Space, const SHEAR: bool>(
     sums.shear_grain += c.power_shear;
     sums.elastic_energy += c.elastic_energy;
     sums.grain_contacts += 1;
-    // The overlap ratio is wanted only for deep or record overlaps: screen by a product first.
     let r_min = smaller(radius[i], radius[j]);
-    if xi > RATIO_SCREEN * smaller(DEEP_COMPRESSIONS[0], sums.max_overlap_ratio) * r_min {
-        let ratio = xi / r_min;
-        tally_deep(&mut sums.deep, ratio, c.power_normal + c.power_shear);
-        if ratio > sums.max_overlap_ratio {
-            sums.max_overlap_ratio = ratio;
-            sums.max_overlap_grain = pair.i;
-        }
-    }
+    tally_overlap(sums, xi, r_min, c.power_normal + c.power_shear, pair.i);
     let arm = if SHEAR {
         S::torque_per_radius(n, c.shear)
     } else {
@@ -287,13 +294,7 @@ pub(crate) fn wall_terms<S: Space, const SHEAR: bool, const LID: bool>(
         sums.shear_wall += c.power_shear;
         sums.elastic_energy += c.elastic_energy;
         sums.wall_contacts += 1;
-        if xi > RATIO_SCREEN * DEEP_COMPRESSIONS[0] * r {
-            tally_deep(&mut sums.deep, xi / r, c.power_normal + c.power_shear);
-        }
-        if xi > sums.max_overlap_ratio * r {
-            sums.max_overlap_ratio = xi / r;
-            sums.max_overlap_grain = i as u32;
-        }
+        tally_overlap(sums, xi, r, c.power_normal + c.power_shear, i as u32);
     }
 }
 
