@@ -365,6 +365,28 @@ fn bench_scene_selects_by_name_and_refuses_an_unknown_one() {
     }
 }
 
+/// `bench --json` says how much of the timed run the host held the machine back (the steal
+/// share from /proc/stat, a number in [0, 1] on Linux once the kernel's clock has ticked: the
+/// 20000 steps take about half a second), so a low rate can be told from a slow core.
+#[test]
+fn bench_reports_the_hosts_steal() {
+    let o = damper(&[
+        "bench", "--scene", "rest-1", "--steps", "20000", "--warmup", "0", "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let line = String::from_utf8_lossy(&o.stdout).into_owned();
+    let v: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
+    let steal = &v["host_steal"];
+    if std::path::Path::new("/proc/stat").exists() {
+        let x = steal
+            .as_f64()
+            .unwrap_or_else(|| panic!("host_steal: {steal}"));
+        assert!((0.0..=1.0).contains(&x), "host_steal {x}");
+    } else {
+        assert!(steal.is_null(), "host_steal {steal} without /proc/stat");
+    }
+}
+
 /// A picture option without the picture it shapes is refused, not ignored.
 #[test]
 fn picture_options_need_their_picture() {

@@ -171,3 +171,49 @@ fn two_threads_give_bit_identical_runs_of_a_large_2d_scene() {
     println!("2D parallel vs serial: largest position difference {worst:.2e} m");
     assert!(worst < 1e-9);
 }
+
+#[test]
+fn a_scattered_order_is_resorted_at_the_next_rebuild() {
+    // The bed is made in random site order, so at first nearly every contact crosses the two
+    // chunks' index ranges and is added after them, on one thread. The first parallel pass that
+    // sees more than one contact in eight cross re-sorts the grains at the next rebuild, long
+    // before the periodic re-sort (every 16 rebuilds).
+    let s = large();
+    let mut scene = s.scene.clone();
+    let mut sim = Simulation::new(s.model, s.dt, &scene, Limits::default()).unwrap();
+    sim.set_threads(2).unwrap();
+    let mut steps = 0;
+    let share = |sim: &Simulation<Volume>| {
+        sim.cross_chunk_contributions() as f64 / sim.last_record().sums.grain_contacts as f64
+    };
+    // Until the first grains touch: the share is then that of a random order.
+    while sim.last_record().sums.grain_contacts < 20 {
+        sim.run(&mut scene, 1, &mut ()).unwrap();
+        steps += 1;
+        assert!(steps < 2000, "the grains never met");
+    }
+    let scattered = share(&sim);
+    let builds = sim.neighbor_builds();
+    // The next rebuild re-sorts; one more step is a pass over the sorted grains.
+    while sim.neighbor_builds() == builds {
+        sim.run(&mut scene, 1, &mut ()).unwrap();
+    }
+    sim.run(&mut scene, 1, &mut ()).unwrap();
+    let sorted = share(&sim);
+    println!(
+        "after {steps} steps: {scattered:.3} of the contacts crossed the chunks; after the \
+         rebuild {} ({} rebuilds)",
+        sorted,
+        sim.neighbor_builds()
+    );
+    assert!(scattered > 0.5, "the start was not scattered: {scattered}");
+    assert!(
+        sim.neighbor_builds() < 16,
+        "the periodic re-sort came first"
+    );
+    // Sorted: only the grains within a layer of cells of the chunks' border cross.
+    assert!(
+        sorted < 0.05,
+        "{sorted} of the contacts still cross after the re-sort"
+    );
+}

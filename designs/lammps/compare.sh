@@ -24,8 +24,10 @@
 #   QUIET     wait before each repetition until fewer than this many cores are busy (e.g. 0.2;
 #             default: do not wait), at most QUIET_TIMEOUT seconds (1800)
 # The machine's load (uptime) is printed before and after; for each run the cores busy during it
-# (from /proc/stat, this run included: 1.0 is a quiet machine) and LAMMPS's own "CPU use" of its
-# timed run (below ~95 % another process took the core and the numbers are low).
+# (from /proc/stat, this run included: 1.0 is a quiet machine), the host's steal (the share of
+# the time the machine wanted to run that a virtual machine's host gave to other guests: above
+# ~2 % that run's rate is low) and LAMMPS's own "CPU use" of its timed run (below ~95 % another
+# process took the core and the numbers are low).
 set -euo pipefail
 
 cd "$(dirname "$0")/../.."
@@ -96,6 +98,15 @@ busy_since() { # "total idle" of an earlier sample
   awk -v a="$1" -v b="$(jiffies)" -v c="$CORES" \
     'BEGIN { split(a, x, " "); split(b, y, " "); printf "%.2f", (1 - (y[2] - x[2]) / (y[1] - x[1] + 1e-9)) * c }'
 }
+# Ticks run (user nice system irq softirq) and stolen by the host; the share of the time the
+# machine wanted to run that the host held it back since such a sample (as `damper bench`'s
+# host steal: above 2 % the rates of that run are low).
+cpu_ticks() { awk '/^cpu / { print $2 + $3 + $4 + $7 + $8, $9 }' /proc/stat; }
+steal_since() { # "busy steal" of an earlier sample
+  awk -v a="$1" -v b="$(cpu_ticks)" \
+    'BEGIN { split(a, x, " "); split(b, y, " "); s = y[2] - x[2]; r = y[1] - x[1] + s;
+             v = 0; if (r > 0) v = 100 * s / r; printf "%.1f%%", v }'
+}
 wait_quiet() {
   [ -n "${QUIET:-}" ] || return 0
   local start=$SECONDS s b
@@ -131,22 +142,26 @@ compare() { # label grains damper-scene lammps-input steps repeat warmup-option 
   : >"$q"
   # Does the binary know the scene? (one step, no warm-up: cheap)
   if [ -z "$(damper_run "$scene" 1 --warmup 0 || true)" ]; then have=""; fi
-  local s0 bd=- bl pd=- pl
+  local s0 t0 bd=- bl sd=- sl pd=- pl
   for r in $(seq 1 "$repeat"); do
     wait_quiet
     if [ -n "$have" ]; then
       s0=$(jiffies)
+      t0=$(cpu_ticks)
       damper_run "$scene" "$steps" $warm >>"$d"
       bd=$(busy_since "$s0")
+      sd=$(steal_since "$t0")
       pd=$(tail -n 1 "$d" | cut -d' ' -f1)
     fi
     s0=$(jiffies)
+    t0=$(cpu_ticks)
     lammps_run "$input" "$steps" "$@" >>"$l"
     bl=$(busy_since "$s0")
+    sl=$(steal_since "$t0")
     pl=$(tail -n 1 "$l" | cut -d' ' -f1)
     [ -z "$have" ] || awk -v d="$pd" -v l="$pl" 'BEGIN { printf "%.3f\n", d / l }' >>"$q"
     echo "$label run $r/$repeat: damper $pd, LAMMPS $pl particle-steps/s$([ -z "$have" ] || echo ", ratio $(tail -n 1 "$q")");" \
-      "cores busy $bd / $bl of $CORES; LAMMPS CPU use $(tail -n 1 "$l" | cut -d' ' -f4)"
+      "cores busy $bd / $bl of $CORES; host steal $sd / $sl; LAMMPS CPU use $(tail -n 1 "$l" | cut -d' ' -f4)"
   done
   local lm dm=- rm=- rr=- dc=- drb=-
   lm=$(cut -d' ' -f1 "$l" | median)

@@ -5,6 +5,7 @@ use super::Failure;
 use crate::config::{parse_design, Overrides};
 use crate::report::tables;
 use crate::run::bench::{run_scene, select, standard_scenes};
+use crate::run::host::STEAL_WARNING;
 
 /// The paper preset shipped with the tool: the benchmark's base scene.
 pub const PAPER_PRESET: &str = include_str!("../../designs/paper-spheres.toml");
@@ -75,6 +76,16 @@ pub fn run(args: Args) -> Result<(), Failure> {
             eprintln!(
                 "{:<26} {:>10.3e} particle-steps/s on {} thread(s){speedup}",
                 r.scene, r.particle_steps_per_second, r.threads
+            );
+        }
+        if let Some(steal) = r.host_steal.filter(|&x| x > STEAL_WARNING) {
+            eprintln!(
+                "warning: {}: the host held this machine back {:.0} % of the time it wanted to \
+                 run while it was timed (steal, /proc/stat; above {:.0} % is flagged): its rates \
+                 are low and its speed-up is off; measure again when the host is quieter",
+                r.scene,
+                100.0 * steal,
+                100.0 * STEAL_WARNING
             );
         }
         results.push(r);

@@ -101,6 +101,11 @@ impl<S: Space> ChunkWork<S> {
     }
 }
 
+/// The contributions of the last parallel pass to grains outside their chunk's own range.
+pub(crate) fn cross_chunk_contributions<S: Space>(work: &[ChunkWork<S>]) -> usize {
+    work.iter().map(|w| w.foreign.len()).sum()
+}
+
 /// Phase 1 of the parallel force pass: chunk `k` of the pairs on its own contiguous range of
 /// grain indices ([`PairChunk::range`], split in a fixed binary tree). Forces on grains
 /// of its own range go straight into `force` and `torque`; the others into its `foreign` list.
@@ -138,20 +143,32 @@ fn pair_phase<S: Space, const SHEAR: bool>(
     let (radius, own) = (input.radius, force.len());
     for pair in &chunk.pairs {
         if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
-            for (g, f) in [(pair.i as usize, f), (pair.j as usize, -f)] {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            // Positions in this chunk's range (wrapping: a grain below it lands far above).
+            let (ki, kj) = (i.wrapping_sub(offset), j.wrapping_sub(offset));
+            if ki < own && kj < own {
+                // Most pairs: both grains are the chunk's own, as in the serial pass.
+                force[ki] += f;
+                force[kj] -= f;
+                if SHEAR {
+                    torque[ki] += arm * radius[i];
+                    torque[kj] += arm * radius[j];
+                }
+                continue;
+            }
+            for (g, k, f) in [(i, ki, f), (j, kj, -f)] {
                 let t = if SHEAR {
                     arm * radius[g]
                 } else {
                     S::Spin::zero()
                 };
-                match g.checked_sub(offset).filter(|&k| k < own) {
-                    Some(k) => {
-                        force[k] += f;
-                        if SHEAR {
-                            torque[k] += t;
-                        }
+                if k < own {
+                    force[k] += f;
+                    if SHEAR {
+                        torque[k] += t;
                     }
-                    None => w.foreign.push((g as u32, f, t)),
+                } else {
+                    w.foreign.push((g as u32, f, t));
                 }
             }
         }

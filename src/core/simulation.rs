@@ -19,7 +19,9 @@ use super::math::{Spin, Vector};
 use super::mode::{Mode, ModeState};
 use super::neighbors::NeighborList;
 use super::observe::Observer;
-use super::parallel::{force_pass_and_kick, split_run, ChunkWork, KickMut};
+use super::parallel::{
+    cross_chunk_contributions, force_pass_and_kick, split_run, ChunkWork, KickMut,
+};
 use super::particles::{permute_column, PermuteScratch};
 use super::plane::Plane;
 use super::record::StepRecord;
@@ -142,6 +144,9 @@ pub struct Simulation<S: Space = Plane> {
     threads: usize,
     pool: Option<Arc<ThreadPool>>,
     chunk_work: Vec<ChunkWork<S>>,
+    /// The last parallel force pass found the grains far from cell order (many contributions
+    /// across the chunks' ranges): re-sort at the next rebuild.
+    scattered: bool,
     /// The coupled mode and its state, if the box is a degree of freedom (else the drive
     /// prescribes its motion).
     mode: Option<(Mode, ModeState)>,
@@ -233,6 +238,7 @@ impl<S: Space> Simulation<S> {
             threads: 1,
             pool: None,
             chunk_work: Vec::new(),
+            scattered: false,
             mode: mode.map(|(m, s)| {
                 (
                     m,
@@ -343,6 +349,13 @@ impl<S: Space> Simulation<S> {
         self.neighbors.builds()
     }
 
+    /// Contributions the last parallel force pass made to grains outside the index range of
+    /// their pair's chunk (0 when serial): how far the grains are from cell order, since each
+    /// is added after the chunks, on one thread.
+    pub fn cross_chunk_contributions(&self) -> usize {
+        cross_chunk_contributions(&self.chunk_work)
+    }
+
     /// The neighbour list (for tests and diagnostics).
     pub fn neighbors(&self) -> &NeighborList<S> {
         &self.neighbors
@@ -430,9 +443,13 @@ impl<S: Space> Simulation<S> {
         );
         if rebuilt {
             self.check_inside(scene)?;
+            // A parallel pass re-sorts early when the order is scattered (at the start of a
+            // run, grains in the order they were made: nearly every pair crosses the chunks).
             if n >= REORDER_MIN_GRAINS
-                && self.neighbors.builds().is_multiple_of(REORDER_EVERY_BUILDS)
+                && (self.neighbors.builds().is_multiple_of(REORDER_EVERY_BUILDS)
+                    || (PARALLEL && self.scattered))
             {
+                self.scattered = false;
                 self.reorder(scene);
             }
         }
@@ -464,14 +481,18 @@ impl<S: Space> Simulation<S> {
         };
         let (sums, kicked) = if PARALLEL {
             let chunks = self.neighbors.pair_chunks();
-            force_pass_and_kick::<S, SHEAR, LID, GRAVITY>(
+            let done = force_pass_and_kick::<S, SHEAR, LID, GRAVITY>(
                 &input,
                 chunks,
                 &mut self.chunk_work,
                 kick,
                 dt,
                 g,
-            )
+            );
+            // Scattered: more than one contact in eight crossed the chunks' ranges.
+            self.scattered =
+                8 * cross_chunk_contributions(&self.chunk_work) > done.0.grain_contacts as usize;
+            done
         } else {
             // The drift zeroed the forces and torques.
             let sums = accumulate_forces::<S, SHEAR, LID>(&input, kick.force, kick.torque);

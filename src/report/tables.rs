@@ -216,6 +216,7 @@ pub fn bench_table(scenes: &[BenchScene], results: &[BenchResult]) -> Table {
         "contacts/grain",
         "rebuilds/100 steps",
         "memory",
+        "host steal",
     ]);
     for (s, r) in scenes.iter().zip(results) {
         t.add_row(vec![
@@ -228,6 +229,8 @@ pub fn bench_table(scenes: &[BenchScene], results: &[BenchResult]) -> Table {
             format!("{:.2}", r.contacts_per_grain),
             format!("{:.1}", r.rebuilds_per_100_steps),
             format!("{:.2} MiB", r.memory_bytes as f64 / 1048576.0),
+            r.host_steal
+                .map_or("–".into(), |x| format!("{:.1} %", 100.0 * x)),
         ]);
     }
     t

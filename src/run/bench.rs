@@ -13,6 +13,7 @@ use crate::core::scene::{Model, Scene};
 use crate::core::simulation::{Simulation, PARALLEL_MIN_GRAINS};
 use crate::core::space::Space;
 use crate::core::volume::Volume;
+use crate::run::host::CpuTimes;
 use crate::run::RunError;
 
 use crate::config::design::Design;
@@ -84,6 +85,10 @@ pub struct BenchResult {
     /// The median over the windows of their particle-steps per second (on `threads` threads):
     /// steadier than the whole run's rate on a shared machine.
     pub median_particle_steps_per_second: f64,
+    /// Share of the time this machine wanted to run during the timed steps (both kinds of
+    /// window) that the host gave to other guests ([`super::host`]), `None` where unknown:
+    /// above [`super::host::STEAL_WARNING`] the rates are low and the speed-up is off.
+    pub host_steal: Option<f64>,
 }
 
 /// The scenes `--scene filter` names: the one whose name is `filter` exactly (`dense-100`, not
@@ -297,6 +302,7 @@ impl Timing {
         let windows = TIMED_WINDOWS.min(self.steps).max(1);
         let (mut wall, mut rebuilds, mut record) = (0.0, 0, *sim.last_record());
         let (mut rates, mut ratios) = (Vec::new(), Vec::new());
+        let machine = CpuTimes::now();
         for w in 0..windows {
             let steps = self.steps / windows + u64::from(w < self.steps % windows);
             if threads > 1 && w > 0 {
@@ -319,6 +325,9 @@ impl Timing {
                 ratios.push(rate / one);
             }
         }
+        let host_steal = machine
+            .zip(CpuTimes::now())
+            .and_then(|(before, after)| after.steal_since(&before));
         let memory_bytes = state.particles.memory_bytes() + sim.memory_bytes();
         Ok(BenchResult {
             scene: scene.name.clone(),
@@ -333,6 +342,7 @@ impl Timing {
             memory_bytes,
             windows,
             median_particle_steps_per_second: median(&mut rates),
+            host_steal,
         })
     }
 }

@@ -8,6 +8,7 @@ mod dimension;
 mod ensemble;
 mod error;
 pub mod frames;
+pub mod host;
 mod plan;
 mod point;
 pub mod pour;
