@@ -217,3 +217,36 @@ fn a_scattered_order_is_resorted_at_the_next_rebuild() {
         "{sorted} of the contacts still cross after the re-sort"
     );
 }
+
+#[test]
+fn the_chunked_list_holds_every_contact_and_sorts_its_pairs_by_owner() {
+    // After a fall with re-sorts, on two threads: the chunks' pairs together hold exactly the
+    // brute-force contacts, each chunk's inner pairs join two grains of its range and its border
+    // pairs do not (the force pass adds the inner ones with no test).
+    use granular_damper::core::neighbors::{brute_force_contacts, list_contacts};
+    let (scene, sim) = run(&large(), Some(2), 300);
+    let chunks = sim.neighbors().pair_chunks();
+    assert_eq!(chunks.len(), 2);
+    let inside = |r: &std::ops::Range<usize>, g: u32| r.contains(&(g as usize));
+    for c in chunks {
+        assert!(c
+            .pairs
+            .iter()
+            .all(|p| inside(&c.range, p.i) && inside(&c.range, p.j)));
+        assert!(c
+            .border
+            .iter()
+            .all(|p| !(inside(&c.range, p.i) && inside(&c.range, p.j))));
+    }
+    let (inner, border) = chunks
+        .iter()
+        .fold((0, 0), |(a, b), c| (a + c.pairs.len(), b + c.border.len()));
+    println!("{inner} inner pairs, {border} border pairs");
+    assert!(
+        border > 0 && border * 20 < inner,
+        "{inner} inner, {border} border"
+    );
+    let brute = brute_force_contacts(&scene.particles);
+    assert!(brute.len() > 1000);
+    assert_eq!(list_contacts(sim.neighbors(), &scene.particles), brute);
+}

@@ -27,11 +27,41 @@ pub struct Pair {
 /// The candidate pairs of one chunk of the cell-sorted grains (parallel stepping).
 #[derive(Debug, Clone, Default)]
 pub struct PairChunk {
-    /// The pairs, in the serial order of their grains.
+    /// The pairs whose two grain indices lie in `range`, in the serial order of their grains:
+    /// the force pass adds their forces with no test.
     pub pairs: Vec<Pair>,
+    /// The other pairs of the chunk's grains (a partner's index outside `range`), in the same
+    /// order: the force pass tests which partner is its own.
+    pub border: Vec<Pair>,
     /// The sorted positions of the chunk's grains (the chunks' ranges tile `0..N`; after a
     /// re-sort into cell order these are grain indices too).
     pub range: std::ops::Range<usize>,
+}
+
+impl PairChunk {
+    /// Moves the pairs with a grain index outside `range` to `border`, keeping the order of
+    /// both lists.
+    fn split_border(&mut self) {
+        let PairChunk {
+            pairs,
+            border,
+            range,
+        } = self;
+        border.clear();
+        let inside = |g: u32| range.contains(&(g as usize));
+        pairs.retain(|p| {
+            let inner = inside(p.i) && inside(p.j);
+            if !inner {
+                border.push(*p);
+            }
+            inner
+        });
+    }
+
+    /// Both lists.
+    fn all(&self) -> impl Iterator<Item = &Pair> {
+        self.pairs.iter().chain(&self.border)
+    }
 }
 
 /// Verlet neighbour list: every pair closer than `R_i + R_j + skin` at the last build.
@@ -93,12 +123,17 @@ impl<S: Space> NeighborList<S> {
     pub fn all_pairs(&self) -> impl Iterator<Item = &Pair> {
         self.pairs
             .iter()
-            .chain(self.chunks.iter().flat_map(|c| c.pairs.iter()))
+            .chain(self.chunks.iter().flat_map(PairChunk::all))
     }
 
     /// Number of candidate pairs.
     pub fn pair_count(&self) -> usize {
-        self.pairs.len() + self.chunks.iter().map(|c| c.pairs.len()).sum::<usize>()
+        self.pairs.len()
+            + self
+                .chunks
+                .iter()
+                .map(|c| c.pairs.len() + c.border.len())
+                .sum::<usize>()
     }
 
     /// Builds the pairs in `chunks` chunks of the cell-sorted grains (`chunks ≤ 1`: one serial
@@ -153,7 +188,7 @@ impl<S: Space> NeighborList<S> {
             + self
                 .chunks
                 .iter()
-                .map(|c| c.pairs.capacity())
+                .map(|c| c.pairs.capacity() + c.border.capacity())
                 .sum::<usize>())
             * std::mem::size_of::<Pair>()
             + self.keys.capacity() * 16
@@ -258,6 +293,7 @@ impl<S: Space> NeighborList<S> {
                 law,
                 &mut chunk.pairs,
             );
+            chunk.split_border();
         });
     }
 

@@ -3,17 +3,19 @@
 //!
 //! Determinism for a given thread count `T`: the grains (and the neighbour list's cell-sorted
 //! keys) are split into `T` chunks whose bounds depend only on the state and `T`; each chunk's sums
-//! are formed in the serial order within it, and the chunks' results are combined in a fixed
-//! order (a fixed binary tree over the chunks). Which thread runs which chunk, and when, does
+//! are formed in a fixed order within it (its inner pairs, then its border pairs, each in the
+//! serial order), and the chunks' results are combined in a fixed order (a fixed binary tree
+//! over the chunks). Which thread runs which chunk, and when, does
 //! not matter.
 //!
 //! The force pass: the candidate pairs come in `T` chunks (those of the grains in each chunk of
 //! the cell-sorted keys, [`PairChunk`], balanced by the grains around each grain), and chunk
 //! `k` owns the range of grain indices of its sorted positions.
 //! Since the grains are kept close to cell order (re-sorted every few rebuilds), most pairs of a
-//! chunk join two of its own grains: their forces go straight into the force column; the few
-//! others (grains within a layer of cells of the range's end) are listed and added after, in
-//! chunk and pair order. Then every grain gets its wall contacts and its stage-2 kick while its
+//! chunk join two of its own grains: the build lists them apart ([`PairChunk::pairs`]), and
+//! their forces go straight into the force column with no test. The few others (grains within
+//! a layer of cells of the range's end, [`PairChunk::border`]) add to the partner they own, and
+//! list the other contribution to add after, in chunk and pair order. Then every grain gets its wall contacts and its stage-2 kick while its
 //! force is in cache. Memory stays linear in `N`.
 
 use super::forces::{pair_contact, wall_terms, ForceInput, ForceSums};
@@ -142,26 +144,29 @@ fn pair_phase<S: Space, const SHEAR: bool>(
     let mut sums = ForceSums::default();
     let (radius, own) = (input.radius, force.len());
     for pair in &chunk.pairs {
+        // Both grains are the chunk's own (PairChunk::pairs): the serial pass's two adds.
         if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
             let (i, j) = (pair.i as usize, pair.j as usize);
-            // Positions in this chunk's range (wrapping: a grain below it lands far above).
-            let (ki, kj) = (i.wrapping_sub(offset), j.wrapping_sub(offset));
-            if ki < own && kj < own {
-                // Most pairs: both grains are the chunk's own, as in the serial pass.
-                force[ki] += f;
-                force[kj] -= f;
-                if SHEAR {
-                    torque[ki] += arm * radius[i];
-                    torque[kj] += arm * radius[j];
-                }
-                continue;
+            let (ki, kj) = (i - offset, j - offset);
+            force[ki] += f;
+            force[kj] -= f;
+            if SHEAR {
+                torque[ki] += arm * radius[i];
+                torque[kj] += arm * radius[j];
             }
-            for (g, k, f) in [(i, ki, f), (j, kj, -f)] {
+        }
+    }
+    for pair in &chunk.border {
+        if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
+            for (g, f) in [(pair.i as usize, f), (pair.j as usize, -f)] {
                 let t = if SHEAR {
                     arm * radius[g]
                 } else {
                     S::Spin::zero()
                 };
+                // Its position in this chunk's range (wrapping: a grain below it lands far
+                // above).
+                let k = g.wrapping_sub(offset);
                 if k < own {
                     force[k] += f;
                     if SHEAR {
