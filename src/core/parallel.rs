@@ -5,8 +5,7 @@
 //! keys) are split into `T` chunks whose bounds depend only on the state and `T`; each chunk's sums
 //! are formed in a fixed order within it (its inner pairs, then its border pairs, each in the
 //! serial order), and the chunks' results are combined in a fixed order (a fixed binary tree
-//! over the chunks). Which thread runs which chunk, and when, does
-//! not matter.
+//! over the chunks). Which thread runs which chunk, and when, does not matter.
 //!
 //! The force pass: the candidate pairs come in `T` chunks (those of the grains in each chunk of
 //! the cell-sorted keys, [`PairChunk`], balanced by the grains around each grain), and chunk
@@ -15,8 +14,8 @@
 //! chunk join two of its own grains: the build lists them apart ([`PairChunk::pairs`]), and
 //! their forces go straight into the force column with no test. The few others (grains within
 //! a layer of cells of the range's end, [`PairChunk::border`]) add to the partner they own, and
-//! list the other contribution to add after, in chunk and pair order. Then every grain gets its wall contacts and its stage-2 kick while its
-//! force is in cache. Memory stays linear in `N`.
+//! list the other contribution to add after, in chunk and pair order. Then every grain gets its
+//! wall contacts and its stage-2 kick while its force is in cache. Memory stays linear in `N`.
 
 use super::forces::{pair_contact, wall_terms, ForceInput, ForceSums};
 use super::integrator::{Kick, KickSums};
