@@ -170,18 +170,7 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     torque: &mut [S::Spin],
 ) -> ForceSums {
     let mut sums = ForceSums::default();
-    let radius = input.radius;
-    for pair in input.pairs {
-        if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
-            let (i, j) = (pair.i as usize, pair.j as usize);
-            force[i] += f;
-            force[j] -= f;
-            if SHEAR {
-                torque[i] += arm * radius[i];
-                torque[j] += arm * radius[j];
-            }
-        }
-    }
+    accumulate_pairs::<S, SHEAR>(input, input.pairs, force, torque, 0, &mut sums);
     let n = input.pos.len();
     let force = &mut force[..n];
     let mut wall_fx = 0.0;
@@ -197,6 +186,33 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     sums.wall_power = wall_fx * input.walls.velocity;
     sums.wall_force = wall_fx;
     sums
+}
+
+/// The contacts of `pairs`, whose grains all lie in the columns `force` and `torque` starting
+/// at grain `offset` (the whole of them in the serial pass, a chunk's range for its inner
+/// pairs): each adds its force and torques to both grains, in pair order.
+#[inline(always)]
+pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
+    input: &ForceInput<'_, S>,
+    pairs: &[Pair],
+    force: &mut [S::Vector],
+    torque: &mut [S::Spin],
+    offset: usize,
+    sums: &mut ForceSums,
+) {
+    let radius = input.radius;
+    for pair in pairs {
+        if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, sums) {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            let (ki, kj) = (i - offset, j - offset);
+            force[ki] += f;
+            force[kj] -= f;
+            if SHEAR {
+                torque[ki] += arm * radius[i];
+                torque[kj] += arm * radius[j];
+            }
+        }
+    }
 }
 
 /// The contact of one candidate pair, if it touches: the force on `i` and the torque per unit

@@ -17,7 +17,7 @@
 //! list the other contribution to add after, in chunk and pair order. Then every grain gets its
 //! wall contacts and its stage-2 kick while its force is in cache. Memory stays linear in `N`.
 
-use super::forces::{pair_contact, wall_terms, ForceInput, ForceSums};
+use super::forces::{accumulate_pairs, pair_contact, wall_terms, ForceInput, ForceSums};
 use super::integrator::{Kick, KickSums};
 use super::math::Spin;
 use super::neighbors::PairChunk;
@@ -142,19 +142,8 @@ fn pair_phase<S: Space, const SHEAR: bool>(
     w.foreign.clear();
     let mut sums = ForceSums::default();
     let (radius, own) = (input.radius, force.len());
-    for pair in &chunk.pairs {
-        // Both grains are the chunk's own (PairChunk::pairs): the serial pass's two adds.
-        if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
-            let (i, j) = (pair.i as usize, pair.j as usize);
-            let (ki, kj) = (i - offset, j - offset);
-            force[ki] += f;
-            force[kj] -= f;
-            if SHEAR {
-                torque[ki] += arm * radius[i];
-                torque[kj] += arm * radius[j];
-            }
-        }
-    }
+    // Both grains of an inner pair are the chunk's own: the serial pass's loop.
+    accumulate_pairs::<S, SHEAR>(input, &chunk.pairs, force, torque, offset, &mut sums);
     for pair in &chunk.border {
         if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
             for (g, f) in [(pair.i as usize, f), (pair.j as usize, -f)] {
