@@ -188,9 +188,210 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     sums
 }
 
+/// Candidate pairs per block of [`accumulate_pairs`]: its lanes (about 13 kB in 3D) stay in
+/// the first-level cache, and the block's touching pairs are many enough to keep the law's
+/// arithmetic busy.
+const PAIR_BLOCK: usize = 64;
+
+/// What one touching pair exerts and dissipates, as the scatter needs it.
+#[derive(Clone, Copy)]
+struct PairOutcome<S: Space> {
+    /// Force on grain `i` [N].
+    force: S::Vector,
+    /// Torque per unit radius on either grain [N].
+    arm: S::Spin,
+    power_normal: f64,
+    power_shear: f64,
+    elastic_energy: f64,
+    /// Compression [m].
+    xi: f64,
+}
+
+/// A block's touching pairs, lane by lane: the law runs over them in a loop with no branch on
+/// the data, so the processor overlaps one pair's square roots and division with the next
+/// pair's (and may use vector instructions), where testing each candidate as it comes
+/// mispredicts about every other one in 3D (README "Benchmark", "The batched pair loop").
+struct PairLanes<S: Space> {
+    /// The touching candidates' places in the block, in order.
+    touching: [u8; PAIR_BLOCK],
+    d: [S::Vector; PAIR_BLOCK],
+    dist2: [f64; PAIR_BLOCK],
+    dv: [S::Vector; PAIR_BLOCK],
+    spin: [S::Spin; PAIR_BLOCK],
+    constants: [PairConstants; PAIR_BLOCK],
+    r_sum: [f64; PAIR_BLOCK],
+    out: [PairOutcome<S>; PAIR_BLOCK],
+}
+
+impl<S: Space> PairLanes<S> {
+    fn new() -> Self {
+        let zero = PairConstants {
+            k_n: 0.0,
+            m_eff: 0.0,
+        };
+        PairLanes {
+            touching: [0; PAIR_BLOCK],
+            d: [S::Vector::zeros(); PAIR_BLOCK],
+            dist2: [0.0; PAIR_BLOCK],
+            dv: [S::Vector::zeros(); PAIR_BLOCK],
+            spin: [S::Spin::zero(); PAIR_BLOCK],
+            constants: [zero; PAIR_BLOCK],
+            r_sum: [0.0; PAIR_BLOCK],
+            out: [PairOutcome {
+                force: S::Vector::zeros(),
+                arm: S::Spin::zero(),
+                power_normal: 0.0,
+                power_shear: 0.0,
+                elastic_energy: 0.0,
+                xi: 0.0,
+            }; PAIR_BLOCK],
+        }
+    }
+
+    /// Lists the candidates of `block` (at most [`PAIR_BLOCK`]) that touch, with no branch;
+    /// returns how many.
+    #[inline(always)]
+    fn select(&mut self, pos: &[S::Vector], block: &[Pair]) -> usize {
+        let mut k = 0;
+        for (c, pair) in block.iter().enumerate() {
+            let d = pos[pair.i as usize] - pos[pair.j as usize];
+            // `k ≤ c < PAIR_BLOCK`: the mask only tells the compiler so.
+            self.touching[k & (PAIR_BLOCK - 1)] = c as u8;
+            k += usize::from(touches(d.norm_squared(), pair.r_sum));
+        }
+        k
+    }
+
+    /// Gathers the first `k` touching pairs' geometry and velocities into the lanes.
+    #[inline(always)]
+    fn gather<const SHEAR: bool>(&mut self, input: &ForceInput<'_, S>, block: &[Pair], k: usize) {
+        let n = input.pos.len();
+        let (pos, vel, radius) = (input.pos, &input.vel[..n], &input.radius[..n]);
+        for t in 0..k {
+            let pair = &block[usize::from(self.touching[t])];
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            let d = pos[i] - pos[j];
+            self.d[t] = d;
+            self.dist2[t] = d.norm_squared();
+            self.dv[t] = vel[i] - vel[j];
+            self.spin[t] = spin::<S, SHEAR>(input, i, j, radius);
+            self.constants[t] = pair.constants;
+            self.r_sum[t] = pair.r_sum;
+        }
+    }
+
+    /// The law of the first `k` lanes.
+    #[inline(always)]
+    fn law<const SHEAR: bool>(&mut self, law: &ContactLaw, k: usize) {
+        law_lanes::<S, SHEAR>(
+            law,
+            &self.constants[..k],
+            &self.r_sum[..k],
+            &self.d[..k],
+            &self.dist2[..k],
+            &self.dv[..k],
+            &self.spin[..k],
+            &mut self.out[..k],
+        );
+    }
+}
+
+/// The law over lanes, each its own argument so that the compiler knows they do not overlap.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn law_lanes<S: Space, const SHEAR: bool>(
+    law: &ContactLaw,
+    constants: &[PairConstants],
+    r_sum: &[f64],
+    d: &[S::Vector],
+    dist2: &[f64],
+    dv: &[S::Vector],
+    spin: &[S::Spin],
+    out: &mut [PairOutcome<S>],
+) {
+    let k = out.len();
+    let (constants, r_sum, d, dist2, dv, spin) = (
+        &constants[..k],
+        &r_sum[..k],
+        &d[..k],
+        &dist2[..k],
+        &dv[..k],
+        &spin[..k],
+    );
+    for t in 0..k {
+        out[t] = touch::<S, SHEAR>(law, constants[t], r_sum[t], d[t], dist2[t], dv[t], spin[t]);
+    }
+}
+
+/// Whether a candidate at squared distance `dist2` [m²] with radii summing to `r_sum` [m]
+/// touches (written as the negation, so that a NaN distance counts as touching and shows).
+#[inline(always)]
+fn touches(dist2: f64, r_sum: f64) -> bool {
+    !(dist2 >= r_sum * r_sum)
+}
+
+/// `R_i ω_i + R_j ω_j` [m/s] of grains `i` and `j` (zero without `SHEAR`).
+#[inline(always)]
+fn spin<S: Space, const SHEAR: bool>(
+    input: &ForceInput<'_, S>,
+    i: usize,
+    j: usize,
+    radius: &[f64],
+) -> S::Spin {
+    if SHEAR {
+        let omega = &input.omega[..radius.len()];
+        omega[i] * radius[i] + omega[j] * radius[j]
+    } else {
+        S::Spin::zero()
+    }
+}
+
+/// The law of a touching pair at separation `d = r_i − r_j` with `|d|² = dist2`.
+#[inline(always)]
+fn touch<S: Space, const SHEAR: bool>(
+    law: &ContactLaw,
+    constants: PairConstants,
+    r_sum: f64,
+    d: S::Vector,
+    dist2: f64,
+    dv: S::Vector,
+    spin: S::Spin,
+) -> PairOutcome<S> {
+    let dist = dist2.sqrt();
+    let n = d / dist;
+    let xi = r_sum - dist;
+    let c = contact::<SHEAR, S>(law, constants, xi, n, dv, spin);
+    let arm = if SHEAR {
+        S::torque_per_radius(n, c.shear)
+    } else {
+        S::Spin::zero()
+    };
+    PairOutcome {
+        force: c.force,
+        arm,
+        power_normal: c.power_normal,
+        power_shear: c.power_shear,
+        elastic_energy: c.elastic_energy,
+        xi,
+    }
+}
+
+/// Adds a touching pair's dissipation, energy and overlap to `sums`; `r_min` is the smaller
+/// radius [m], `grain` the pair's first grain.
+#[inline(always)]
+fn tally_pair<S: Space>(sums: &mut ForceSums, o: &PairOutcome<S>, r_min: f64, grain: u32) {
+    sums.normal_grain += o.power_normal;
+    sums.shear_grain += o.power_shear;
+    sums.elastic_energy += o.elastic_energy;
+    sums.grain_contacts += 1;
+    tally_overlap(sums, o.xi, r_min, o.power_normal + o.power_shear, grain);
+}
+
 /// The contacts of `pairs`, whose grains all lie in the columns `force` and `torque` starting
 /// at grain `offset` (the whole of them in the serial pass, a chunk's range for its inner
-/// pairs): each adds its force and torques to both grains, in pair order.
+/// pairs): each adds its force and torques to both grains, in pair order. Block by block:
+/// select the touching candidates, gather them, run the law over them, then add in order, so
+/// every sum is the one a pair-by-pair loop gives, to the bit.
 #[inline(always)]
 pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     input: &ForceInput<'_, S>,
@@ -201,17 +402,62 @@ pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     sums: &mut ForceSums,
 ) {
     let radius = input.radius;
-    for pair in pairs {
-        if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, sums) {
-            let (i, j) = (pair.i as usize, pair.j as usize);
-            let (ki, kj) = (i - offset, j - offset);
-            force[ki] += f;
-            force[kj] -= f;
-            if SHEAR {
-                torque[ki] += arm * radius[i];
-                torque[kj] += arm * radius[j];
+    if !S::BATCHED_PAIRS {
+        for pair in pairs {
+            if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, sums) {
+                let (i, j) = (pair.i as usize, pair.j as usize);
+                add_pair::<S, SHEAR>(
+                    force,
+                    torque,
+                    radius,
+                    (i - offset, j - offset),
+                    offset,
+                    f,
+                    arm,
+                );
             }
         }
+        return;
+    }
+    let mut lanes = PairLanes::<S>::new();
+    for block in pairs.chunks(PAIR_BLOCK) {
+        let k = lanes.select(input.pos, block);
+        lanes.gather::<SHEAR>(input, block, k);
+        lanes.law::<SHEAR>(input.grain_law, k);
+        for (o, &c) in lanes.out[..k].iter().zip(&lanes.touching[..k]) {
+            let pair = &block[usize::from(c)];
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            tally_pair(sums, o, smaller(radius[i], radius[j]), pair.i);
+            add_pair::<S, SHEAR>(
+                force,
+                torque,
+                radius,
+                (i - offset, j - offset),
+                offset,
+                o.force,
+                o.arm,
+            );
+        }
+    }
+}
+
+/// Adds a pair's force `f` on its first grain (at column `ki`, grain index `ki + offset`) and
+/// the opposite on its second (`kj`), with the torques `arm R` on both.
+#[inline(always)]
+fn add_pair<S: Space, const SHEAR: bool>(
+    force: &mut [S::Vector],
+    torque: &mut [S::Spin],
+    radius: &[f64],
+    (ki, kj): (usize, usize),
+    offset: usize,
+    f: S::Vector,
+    arm: S::Spin,
+) {
+    force[ki] += f;
+    force[kj] -= f;
+    if SHEAR {
+        torque[ki] += arm * radius[ki + offset];
+        torque[kj] += arm * radius[kj + offset];
     }
 }
 
@@ -226,45 +472,24 @@ pub(crate) fn pair_contact<S: Space, const SHEAR: bool>(
     // Every column cut to the grains' count: one bounds check per index, not one per column.
     let n = input.pos.len();
     let (pos, vel, radius) = (input.pos, &input.vel[..n], &input.radius[..n]);
-    let omega = if SHEAR {
-        &input.omega[..n]
-    } else {
-        input.omega
-    };
     let (i, j) = (pair.i as usize, pair.j as usize);
     let d = pos[i] - pos[j];
     let dist2 = d.norm_squared();
-    if dist2 >= pair.r_sum * pair.r_sum {
+    if !touches(dist2, pair.r_sum) {
         return None;
     }
-    let dist = dist2.sqrt();
-    let n = d / dist;
-    let xi = pair.r_sum - dist;
-    let spin = if SHEAR {
-        omega[i] * radius[i] + omega[j] * radius[j]
-    } else {
-        S::Spin::zero()
-    };
-    let c = contact::<SHEAR, S>(
+    let spin = spin::<S, SHEAR>(input, i, j, radius);
+    let o = touch::<S, SHEAR>(
         input.grain_law,
         pair.constants,
-        xi,
-        n,
+        pair.r_sum,
+        d,
+        dist2,
         vel[i] - vel[j],
         spin,
     );
-    sums.normal_grain += c.power_normal;
-    sums.shear_grain += c.power_shear;
-    sums.elastic_energy += c.elastic_energy;
-    sums.grain_contacts += 1;
-    let r_min = smaller(radius[i], radius[j]);
-    tally_overlap(sums, xi, r_min, c.power_normal + c.power_shear, pair.i);
-    let arm = if SHEAR {
-        S::torque_per_radius(n, c.shear)
-    } else {
-        S::Spin::zero()
-    };
-    Some((c.force, arm))
+    tally_pair(sums, &o, smaller(radius[i], radius[j]), pair.i);
+    Some((o.force, o.arm))
 }
 
 /// The wall contacts of grain `i`: adds their force and torque to `force` and `torque`, the

@@ -47,6 +47,10 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     /// The cost of a neighbour rebuild per grain (sort, cells, stencil) in candidate-pair checks
     /// of the force pass: it sets the adaptive skin ([`super::neighbors::NeighborList`]).
     const REBUILD_COST: f64;
+    /// Whether the force pass runs the contact law over blocks of touching pairs (lanes the
+    /// compiler vectorises) rather than pair by pair; the bits are the same either way. Set
+    /// where it was measured to pay (README "Benchmark", "The batched pair loop").
+    const BATCHED_PAIRS: bool;
 
     /// Positions [m], velocities [m/s], forces [N].
     type Vector: Vector;
