@@ -326,6 +326,7 @@ fn law_lanes<S: Space, const SHEAR: bool>(
 /// Whether a candidate at squared distance `dist2` [m²] with radii summing to `r_sum` [m]
 /// touches (written as the negation, so that a NaN distance counts as touching and shows).
 #[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // the NaN case is the point
 fn touches(dist2: f64, r_sum: f64) -> bool {
     !(dist2 >= r_sum * r_sum)
 }
