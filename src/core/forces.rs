@@ -406,16 +406,7 @@ pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     if !S::BATCHED_PAIRS {
         for pair in pairs {
             if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, sums) {
-                let (i, j) = (pair.i as usize, pair.j as usize);
-                add_pair::<S, SHEAR>(
-                    force,
-                    torque,
-                    radius,
-                    (i - offset, j - offset),
-                    offset,
-                    f,
-                    arm,
-                );
+                add_pair::<S, SHEAR>(force, torque, radius, pair, offset, f, arm);
             }
         }
         return;
@@ -429,36 +420,30 @@ pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
             let pair = &block[usize::from(c)];
             let (i, j) = (pair.i as usize, pair.j as usize);
             tally_pair(sums, o, smaller(radius[i], radius[j]), pair.i);
-            add_pair::<S, SHEAR>(
-                force,
-                torque,
-                radius,
-                (i - offset, j - offset),
-                offset,
-                o.force,
-                o.arm,
-            );
+            add_pair::<S, SHEAR>(force, torque, radius, pair, offset, o.force, o.arm);
         }
     }
 }
 
-/// Adds a pair's force `f` on its first grain (at column `ki`, grain index `ki + offset`) and
-/// the opposite on its second (`kj`), with the torques `arm R` on both.
+/// Adds a pair's force `f` on its first grain and the opposite on its second, with the torques
+/// `arm R` on both; the columns start at grain `offset`.
 #[inline(always)]
 fn add_pair<S: Space, const SHEAR: bool>(
     force: &mut [S::Vector],
     torque: &mut [S::Spin],
     radius: &[f64],
-    (ki, kj): (usize, usize),
+    pair: &Pair,
     offset: usize,
     f: S::Vector,
     arm: S::Spin,
 ) {
+    let (i, j) = (pair.i as usize, pair.j as usize);
+    let (ki, kj) = (i - offset, j - offset);
     force[ki] += f;
     force[kj] -= f;
     if SHEAR {
-        torque[ki] += arm * radius[ki + offset];
-        torque[kj] += arm * radius[kj + offset];
+        torque[ki] += arm * radius[i];
+        torque[kj] += arm * radius[j];
     }
 }
 
