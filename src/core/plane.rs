@@ -35,9 +35,6 @@ impl Space for Plane {
     /// per grain and rebuild against ~15 per candidate check), and kept: a new value would change
     /// the bits of every 2D result, for about 1 % of run time.
     const REBUILD_COST: f64 = 12.0;
-    /// Pair by pair: fewer than half the 2D candidates touch, and the batch did not pay on
-    /// `dense-100`.
-    const BATCHED_PAIRS: bool = false;
     type Vector = Vec2;
     type Spin = f64;
     type Slip = (Vec2, f64);
