@@ -188,7 +188,7 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     sums
 }
 
-/// Candidate pairs per block of [`accumulate_pairs`]: its lanes (about 13 kB in 3D) stay in
+/// Candidate pairs per block of [`accumulate_pairs`]: its lanes (about 12 kB in 3D) stay in
 /// the first-level cache, and the block's touching pairs are many enough to keep the law's
 /// arithmetic busy.
 const PAIR_BLOCK: usize = 64;
