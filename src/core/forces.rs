@@ -172,17 +172,10 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     let mut sums = ForceSums::default();
     accumulate_pairs::<S, SHEAR>(input, input.pairs, force, torque, 0, &mut sums);
     let n = input.pos.len();
-    let force = &mut force[..n];
     let mut wall_fx = 0.0;
-    let mut no_torque = S::Spin::zero();
-    for i in 0..n {
-        let t = if SHEAR {
-            &mut torque[i]
-        } else {
-            &mut no_torque
-        };
-        wall_terms::<S, SHEAR, LID>(input, i, &mut force[i], t, &mut sums, &mut wall_fx);
-    }
+    let mut lanes = WallLanes::<S>::new();
+    let columns = (&mut force[..n], &mut torque[..]);
+    accumulate_walls::<S, SHEAR, LID>(input, &mut lanes, 0, columns, &mut sums, &mut wall_fx);
     sums.wall_power = wall_fx * input.walls.velocity;
     sums.wall_force = wall_fx;
     sums
@@ -255,24 +248,27 @@ impl<S: Space> PairLanes<S> {
         let mut k = 0;
         for (c, pair) in block.iter().enumerate() {
             let d = pos[pair.i as usize] - pos[pair.j as usize];
-            // `k ≤ c < PAIR_BLOCK`: the mask only tells the compiler so.
-            self.touching[k & (PAIR_BLOCK - 1)] = c as u8;
-            k += usize::from(touches(d.norm_squared(), pair.r_sum));
+            let dist2 = d.norm_squared();
+            // `k ≤ c < PAIR_BLOCK`: the mask only tells the compiler so. A lane is written for
+            // every candidate and kept only if it touches.
+            let t = k & (PAIR_BLOCK - 1);
+            self.touching[t] = c as u8;
+            self.d[t] = d;
+            self.dist2[t] = dist2;
+            k += usize::from(touches(dist2, pair.r_sum));
         }
         k
     }
 
-    /// Gathers the first `k` touching pairs' geometry and velocities into the lanes.
+    /// Gathers the first `k` touching pairs' velocities and constants into the lanes (their
+    /// separations are there from [`Self::select`]).
     #[inline(always)]
     fn gather<const SHEAR: bool>(&mut self, input: &ForceInput<'_, S>, block: &[Pair], k: usize) {
         let n = input.pos.len();
-        let (pos, vel, radius) = (input.pos, &input.vel[..n], &input.radius[..n]);
+        let (vel, radius) = (&input.vel[..n], &input.radius[..n]);
         for t in 0..k {
             let pair = &block[usize::from(self.touching[t])];
             let (i, j) = (pair.i as usize, pair.j as usize);
-            let d = pos[i] - pos[j];
-            self.d[t] = d;
-            self.dist2[t] = d.norm_squared();
             self.dv[t] = vel[i] - vel[j];
             self.spin[t] = spin::<S, SHEAR>(input, i, j, radius);
             self.constants[t] = pair.constants;
@@ -478,50 +474,194 @@ pub(crate) fn pair_contact<S: Space, const SHEAR: bool>(
     Some((o.force, o.arm))
 }
 
-/// The wall contacts of grain `i`: adds their force and torque to `force` and `torque`, the
-/// walls' force along the box's direction to `wall_fx` [N], and their dissipation, energy and overlap to `sums`.
+/// Wall contacts the lanes of [`accumulate_walls`] hold before their law runs.
+const WALL_LANES: usize = 64;
+
+/// The most walls one grain touches at once (a corner of the 3D box touches three; the
+/// lanes keep room for six).
+const MAX_WALLS: usize = 6;
+
+/// Wall contacts lane by lane, as [`PairLanes`] for pairs: the law runs over them with no
+/// branch on the data.
+pub(crate) struct WallLanes<S: Space> {
+    /// Each lane's grain.
+    grain: [u32; WALL_LANES],
+    xi: [f64; WALL_LANES],
+    normal: [S::Vector; WALL_LANES],
+    dv: [S::Vector; WALL_LANES],
+    spin: [S::Spin; WALL_LANES],
+    law: [ContactLaw; WALL_LANES],
+    constants: [PairConstants; WALL_LANES],
+    out: [PairOutcome<S>; WALL_LANES],
+    /// Lanes in use.
+    len: usize,
+}
+
+impl<S: Space> WallLanes<S> {
+    pub(crate) fn new() -> Self {
+        let law = ContactLaw {
+            y_star: 0.0,
+            a: 0.0,
+            gamma_s: 0.0,
+            mu: 0.0,
+        };
+        WallLanes {
+            grain: [0; WALL_LANES],
+            xi: [0.0; WALL_LANES],
+            normal: [S::Vector::zeros(); WALL_LANES],
+            dv: [S::Vector::zeros(); WALL_LANES],
+            spin: [S::Spin::zero(); WALL_LANES],
+            law: [law; WALL_LANES],
+            constants: [PairConstants {
+                k_n: 0.0,
+                m_eff: 0.0,
+            }; WALL_LANES],
+            out: [PairOutcome {
+                force: S::Vector::zeros(),
+                arm: S::Spin::zero(),
+                power_normal: 0.0,
+                power_shear: 0.0,
+                elastic_energy: 0.0,
+                xi: 0.0,
+            }; WALL_LANES],
+            len: 0,
+        }
+    }
+}
+
+/// The wall contacts of the grains whose columns `force` and `torque` hold, starting at grain
+/// `offset`: adds their forces and torques, the walls' force along the box's direction to
+/// `wall_fx` [N], and their dissipation, energy and overlap to `sums`. Grain by grain, the
+/// walls it touches go into the lanes; the law runs over full lanes, and the outcomes are
+/// added in grain and wall order, so every sum is the one a grain-by-grain loop gives.
 #[inline(always)]
-pub(crate) fn wall_terms<S: Space, const SHEAR: bool, const LID: bool>(
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // the NaN case: see the lanes' count
+pub(crate) fn accumulate_walls<S: Space, const SHEAR: bool, const LID: bool>(
     input: &ForceInput<'_, S>,
-    i: usize,
-    force: &mut S::Vector,
-    torque: &mut S::Spin,
+    lanes: &mut WallLanes<S>,
+    offset: usize,
+    (force, torque): (&mut [S::Vector], &mut [S::Spin]),
     sums: &mut ForceSums,
     wall_fx: &mut f64,
 ) {
     let w = &input.walls;
-    let (p, r) = (input.pos[i], input.radius[i]);
-    let Some(walls) = S::touching_walls::<LID>(w, p, r) else {
-        return;
-    };
     let wall_vel = w.direction.vector::<S::Vector>(w.velocity);
-    for (xi, normal, front_back) in walls {
-        if xi <= 0.0 {
+    let grains = offset..offset + force.len();
+    let (pos, vel) = (&input.pos[grains.clone()], &input.vel[grains.clone()]);
+    let (radius, wall_constants) = (&input.radius[grains.clone()], &input.wall_constants[grains]);
+    let n = pos.len();
+    for k in 0..n {
+        let (p, r) = (pos[k], radius[k]);
+        let Some(walls) = S::touching_walls::<LID>(w, p, r) else {
             continue;
+        };
+        if lanes.len + MAX_WALLS > WALL_LANES {
+            wall_flush::<S, SHEAR>(input, lanes, offset, force, torque, sums, wall_fx);
         }
         let spin = if SHEAR {
-            input.omega[i] * r
+            input.omega[offset + k] * r
         } else {
             S::Spin::zero()
         };
-        let (law, constants) = if front_back {
-            let law = input.front_back_law;
-            let m = input.wall_constants[i].m_eff;
-            (law, PairConstants::wall(law, r, m))
-        } else {
-            (input.wall_law, input.wall_constants[i])
-        };
-        let c = contact::<SHEAR, S>(law, constants, xi, normal, input.vel[i] - wall_vel, spin);
-        *force += c.force;
-        if SHEAR {
-            *torque += S::torque_per_radius(normal, c.shear) * r;
+        let dv = vel[k] - wall_vel;
+        let constants = wall_constants[k];
+        let fb_law = *input.front_back_law;
+        let fb_constants = PairConstants::wall(&fb_law, r, constants.m_eff);
+        for (xi, normal, front_back) in walls {
+            let t = lanes.len & (WALL_LANES - 1);
+            lanes.grain[t] = (offset + k) as u32;
+            lanes.xi[t] = xi;
+            lanes.normal[t] = normal;
+            lanes.dv[t] = dv;
+            lanes.spin[t] = spin;
+            if front_back {
+                lanes.law[t] = fb_law;
+                lanes.constants[t] = fb_constants;
+            } else {
+                lanes.law[t] = *input.wall_law;
+                lanes.constants[t] = constants;
+            }
+            // `ξ ≤ 0` skips the wall; a NaN `ξ` goes on to the law and the stability checks.
+            lanes.len += usize::from(!(xi <= 0.0));
         }
-        *wall_fx += w.direction.component(&c.force);
-        sums.normal_wall += c.power_normal;
-        sums.shear_wall += c.power_shear;
-        sums.elastic_energy += c.elastic_energy;
+    }
+    wall_flush::<S, SHEAR>(input, lanes, offset, force, torque, sums, wall_fx);
+}
+
+/// Runs the law over the wall lanes in use and adds their outcomes in order; empties them.
+#[inline(always)]
+fn wall_flush<S: Space, const SHEAR: bool>(
+    input: &ForceInput<'_, S>,
+    lanes: &mut WallLanes<S>,
+    offset: usize,
+    force: &mut [S::Vector],
+    torque: &mut [S::Spin],
+    sums: &mut ForceSums,
+    wall_fx: &mut f64,
+) {
+    let k = lanes.len;
+    wall_law_lanes::<S, SHEAR>(
+        &lanes.law[..k],
+        &lanes.constants[..k],
+        &lanes.xi[..k],
+        &lanes.normal[..k],
+        &lanes.dv[..k],
+        &lanes.spin[..k],
+        &mut lanes.out[..k],
+    );
+    let direction = input.walls.direction;
+    for (o, &g) in lanes.out[..k].iter().zip(&lanes.grain[..k]) {
+        let g = g as usize;
+        let r = input.radius[g];
+        force[g - offset] += o.force;
+        if SHEAR {
+            torque[g - offset] += o.arm * r;
+        }
+        *wall_fx += direction.component(&o.force);
+        sums.normal_wall += o.power_normal;
+        sums.shear_wall += o.power_shear;
+        sums.elastic_energy += o.elastic_energy;
         sums.wall_contacts += 1;
-        tally_overlap(sums, xi, r, c.power_normal + c.power_shear, i as u32);
+        tally_overlap(sums, o.xi, r, o.power_normal + o.power_shear, g as u32);
+    }
+    lanes.len = 0;
+}
+
+/// The wall law over lanes, each its own argument (as [`law_lanes`]).
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn wall_law_lanes<S: Space, const SHEAR: bool>(
+    law: &[ContactLaw],
+    constants: &[PairConstants],
+    xi: &[f64],
+    normal: &[S::Vector],
+    dv: &[S::Vector],
+    spin: &[S::Spin],
+    out: &mut [PairOutcome<S>],
+) {
+    let k = out.len();
+    let (law, constants, xi, normal, dv, spin) = (
+        &law[..k],
+        &constants[..k],
+        &xi[..k],
+        &normal[..k],
+        &dv[..k],
+        &spin[..k],
+    );
+    for t in 0..k {
+        let c = contact::<SHEAR, S>(&law[t], constants[t], xi[t], normal[t], dv[t], spin[t]);
+        out[t] = PairOutcome {
+            force: c.force,
+            arm: if SHEAR {
+                S::torque_per_radius(normal[t], c.shear)
+            } else {
+                S::Spin::zero()
+            },
+            power_normal: c.power_normal,
+            power_shear: c.power_shear,
+            elastic_energy: c.elastic_energy,
+            xi: xi[t],
+        };
     }
 }
 

@@ -17,7 +17,9 @@
 //! list the other contribution to add after, in chunk and pair order. Then every grain gets its
 //! wall contacts and its stage-2 kick while its force is in cache. Memory stays linear in `N`.
 
-use super::forces::{accumulate_pairs, pair_contact, wall_terms, ForceInput, ForceSums};
+use super::forces::{
+    accumulate_pairs, accumulate_walls, pair_contact, ForceInput, ForceSums, WallLanes,
+};
 use super::integrator::{Kick, KickSums};
 use super::math::Spin;
 use super::neighbors::PairChunk;
@@ -217,25 +219,23 @@ pub(crate) fn force_pass_and_kick<
         let mut wall_fx = 0.0;
         let mut kicked = KickSums::default();
         let n = piece.force.len();
-        let mut no_torque = S::Spin::zero();
+        let mut lanes = WallLanes::<S>::new();
         let mut start = 0;
         while start < n {
             let end = (start + BLOCK).min(n);
-            for k in start..end {
-                let t = if SHEAR {
-                    &mut piece.torque[k]
-                } else {
-                    &mut no_torque
-                };
-                wall_terms::<S, SHEAR, LID>(
-                    input,
-                    offset + k,
-                    &mut piece.force[k],
-                    t,
-                    &mut sums,
-                    &mut wall_fx,
-                );
-            }
+            let columns = if SHEAR {
+                (&mut piece.force[start..end], &mut piece.torque[start..end])
+            } else {
+                (&mut piece.force[start..end], &mut [][..])
+            };
+            accumulate_walls::<S, SHEAR, LID>(
+                input,
+                &mut lanes,
+                offset + start,
+                columns,
+                &mut sums,
+                &mut wall_fx,
+            );
             let block = piece.kick(start..end);
             kicked = kicked.add(block.run::<SHEAR, GRAVITY>(dt, g));
             start = end;
