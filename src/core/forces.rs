@@ -3,7 +3,7 @@
 //! power by channel, power injected by the walls, elastic energy, largest overlap), so a
 //! measurement costs no second pass. Written once for both dimensions (see [`super::space`]).
 
-use super::contact::{contact, PairConstants};
+use super::contact::{contact, ContactForce, PairConstants};
 use super::drive::Direction;
 use super::material::ContactLaw;
 use super::math::{smaller, Spin, Vector};
@@ -186,6 +186,12 @@ pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
 /// arithmetic busy.
 const PAIR_BLOCK: usize = 64;
 
+/// An unused lane's constants.
+const NO_CONSTANTS: PairConstants = PairConstants {
+    k_n: 0.0,
+    m_eff: 0.0,
+};
+
 /// What one touching pair exerts and dissipates, as the scatter needs it.
 #[derive(Clone, Copy)]
 struct PairOutcome<S: Space> {
@@ -198,6 +204,37 @@ struct PairOutcome<S: Space> {
     elastic_energy: f64,
     /// Compression [m].
     xi: f64,
+}
+
+impl<S: Space> PairOutcome<S> {
+    /// An unused lane's outcome.
+    fn zero() -> Self {
+        PairOutcome {
+            force: S::Vector::zeros(),
+            arm: S::Spin::zero(),
+            power_normal: 0.0,
+            power_shear: 0.0,
+            elastic_energy: 0.0,
+            xi: 0.0,
+        }
+    }
+
+    /// The outcome of contact `c` along the unit normal `n` at compression `xi` [m].
+    #[inline(always)]
+    fn new<const SHEAR: bool>(c: ContactForce<S>, n: S::Vector, xi: f64) -> Self {
+        PairOutcome {
+            force: c.force,
+            arm: if SHEAR {
+                S::torque_per_radius(n, c.shear)
+            } else {
+                S::Spin::zero()
+            },
+            power_normal: c.power_normal,
+            power_shear: c.power_shear,
+            elastic_energy: c.elastic_energy,
+            xi,
+        }
+    }
 }
 
 /// A block's touching pairs, lane by lane: the law runs over them in a loop with no branch on
@@ -218,26 +255,15 @@ struct PairLanes<S: Space> {
 
 impl<S: Space> PairLanes<S> {
     fn new() -> Self {
-        let zero = PairConstants {
-            k_n: 0.0,
-            m_eff: 0.0,
-        };
         PairLanes {
             touching: [0; PAIR_BLOCK],
             d: [S::Vector::zeros(); PAIR_BLOCK],
             dist2: [0.0; PAIR_BLOCK],
             dv: [S::Vector::zeros(); PAIR_BLOCK],
             spin: [S::Spin::zero(); PAIR_BLOCK],
-            constants: [zero; PAIR_BLOCK],
+            constants: [NO_CONSTANTS; PAIR_BLOCK],
             r_sum: [0.0; PAIR_BLOCK],
-            out: [PairOutcome {
-                force: S::Vector::zeros(),
-                arm: S::Spin::zero(),
-                power_normal: 0.0,
-                power_shear: 0.0,
-                elastic_energy: 0.0,
-                xi: 0.0,
-            }; PAIR_BLOCK],
+            out: [PairOutcome::zero(); PAIR_BLOCK],
         }
     }
 
@@ -357,20 +383,7 @@ fn touch<S: Space, const SHEAR: bool>(
     let dist = dist2.sqrt();
     let n = d / dist;
     let xi = r_sum - dist;
-    let c = contact::<SHEAR, S>(law, constants, xi, n, dv, spin);
-    let arm = if SHEAR {
-        S::torque_per_radius(n, c.shear)
-    } else {
-        S::Spin::zero()
-    };
-    PairOutcome {
-        force: c.force,
-        arm,
-        power_normal: c.power_normal,
-        power_shear: c.power_shear,
-        elastic_energy: c.elastic_energy,
-        xi,
-    }
+    PairOutcome::new::<SHEAR>(contact::<SHEAR, S>(law, constants, xi, n, dv, spin), n, xi)
 }
 
 /// Adds a touching pair's dissipation, energy and overlap to `sums`; `r_min` is the smaller
@@ -512,19 +525,27 @@ impl<S: Space> WallLanes<S> {
             dv: [S::Vector::zeros(); WALL_LANES],
             spin: [S::Spin::zero(); WALL_LANES],
             law: [law; WALL_LANES],
-            constants: [PairConstants {
-                k_n: 0.0,
-                m_eff: 0.0,
-            }; WALL_LANES],
-            out: [PairOutcome {
-                force: S::Vector::zeros(),
-                arm: S::Spin::zero(),
-                power_normal: 0.0,
-                power_shear: 0.0,
-                elastic_energy: 0.0,
-                xi: 0.0,
-            }; WALL_LANES],
+            constants: [NO_CONSTANTS; WALL_LANES],
+            out: [PairOutcome::zero(); WALL_LANES],
             len: 0,
+        }
+    }
+
+    /// The law of the lanes in use (out of line, so that a profile shows it apart).
+    #[inline(never)]
+    fn law<const SHEAR: bool>(&mut self) {
+        let k = self.len;
+        for t in 0..k {
+            let (xi, normal) = (self.xi[t], self.normal[t]);
+            let c = contact::<SHEAR, S>(
+                &self.law[t],
+                self.constants[t],
+                xi,
+                normal,
+                self.dv[t],
+                self.spin[t],
+            );
+            self.out[t] = PairOutcome::new::<SHEAR>(c, normal, xi);
         }
     }
 }
@@ -600,15 +621,7 @@ fn wall_flush<S: Space, const SHEAR: bool>(
     wall_fx: &mut f64,
 ) {
     let k = lanes.len;
-    wall_law_lanes::<S, SHEAR>(
-        &lanes.law[..k],
-        &lanes.constants[..k],
-        &lanes.xi[..k],
-        &lanes.normal[..k],
-        &lanes.dv[..k],
-        &lanes.spin[..k],
-        &mut lanes.out[..k],
-    );
+    lanes.law::<SHEAR>();
     let direction = input.walls.direction;
     for (o, &g) in lanes.out[..k].iter().zip(&lanes.grain[..k]) {
         let g = g as usize;
@@ -625,44 +638,6 @@ fn wall_flush<S: Space, const SHEAR: bool>(
         tally_overlap(sums, o.xi, r, o.power_normal + o.power_shear, g as u32);
     }
     lanes.len = 0;
-}
-
-/// The wall law over lanes, each its own argument (as [`law_lanes`]).
-#[allow(clippy::too_many_arguments)]
-#[inline(never)]
-fn wall_law_lanes<S: Space, const SHEAR: bool>(
-    law: &[ContactLaw],
-    constants: &[PairConstants],
-    xi: &[f64],
-    normal: &[S::Vector],
-    dv: &[S::Vector],
-    spin: &[S::Spin],
-    out: &mut [PairOutcome<S>],
-) {
-    let k = out.len();
-    let (law, constants, xi, normal, dv, spin) = (
-        &law[..k],
-        &constants[..k],
-        &xi[..k],
-        &normal[..k],
-        &dv[..k],
-        &spin[..k],
-    );
-    for t in 0..k {
-        let c = contact::<SHEAR, S>(&law[t], constants[t], xi[t], normal[t], dv[t], spin[t]);
-        out[t] = PairOutcome {
-            force: c.force,
-            arm: if SHEAR {
-                S::torque_per_radius(normal[t], c.shear)
-            } else {
-                S::Spin::zero()
-            },
-            power_normal: c.power_normal,
-            power_shear: c.power_shear,
-            elastic_energy: c.elastic_energy,
-            xi: xi[t],
-        };
-    }
 }
 
 #[cfg(test)]
