@@ -503,7 +503,11 @@ pub(crate) struct WallLanes<S: Space> {
     normal: [S::Vector; WALL_LANES],
     dv: [S::Vector; WALL_LANES],
     spin: [S::Spin; WALL_LANES],
-    law: [ContactLaw; WALL_LANES],
+    /// Each lane's grain radius [m].
+    radius: [f64; WALL_LANES],
+    /// Whether the wall is the front or back one (3D), with its own law.
+    front_back: [bool; WALL_LANES],
+    /// The grain's constants against the side walls, floor and lid.
     constants: [PairConstants; WALL_LANES],
     out: [PairOutcome<S>; WALL_LANES],
     /// Lanes in use.
@@ -512,39 +516,37 @@ pub(crate) struct WallLanes<S: Space> {
 
 impl<S: Space> WallLanes<S> {
     pub(crate) fn new() -> Self {
-        let law = ContactLaw {
-            y_star: 0.0,
-            a: 0.0,
-            gamma_s: 0.0,
-            mu: 0.0,
-        };
         WallLanes {
             grain: [0; WALL_LANES],
             xi: [0.0; WALL_LANES],
             normal: [S::Vector::zeros(); WALL_LANES],
             dv: [S::Vector::zeros(); WALL_LANES],
             spin: [S::Spin::zero(); WALL_LANES],
-            law: [law; WALL_LANES],
+            radius: [0.0; WALL_LANES],
+            front_back: [false; WALL_LANES],
             constants: [NO_CONSTANTS; WALL_LANES],
             out: [PairOutcome::zero(); WALL_LANES],
             len: 0,
         }
     }
 
-    /// The law of the lanes in use (out of line, so that a profile shows it apart).
+    /// The law of the lanes in use (out of line, so that a profile shows it apart): `wall_law`
+    /// for the side walls, floor and lid, `front_back_law` for the front and back walls.
     #[inline(never)]
-    fn law<const SHEAR: bool>(&mut self) {
+    fn law<const SHEAR: bool>(&mut self, wall_law: &ContactLaw, front_back_law: &ContactLaw) {
         let k = self.len;
         for t in 0..k {
             let (xi, normal) = (self.xi[t], self.normal[t]);
-            let c = contact::<SHEAR, S>(
-                &self.law[t],
-                self.constants[t],
-                xi,
-                normal,
-                self.dv[t],
-                self.spin[t],
-            );
+            let (law, constants) = if self.front_back[t] {
+                let m = self.constants[t].m_eff;
+                (
+                    front_back_law,
+                    PairConstants::wall(front_back_law, self.radius[t], m),
+                )
+            } else {
+                (wall_law, self.constants[t])
+            };
+            let c = contact::<SHEAR, S>(law, constants, xi, normal, self.dv[t], self.spin[t]);
             self.out[t] = PairOutcome::new::<SHEAR>(c, normal, xi);
         }
     }
@@ -585,9 +587,6 @@ pub(crate) fn accumulate_walls<S: Space, const SHEAR: bool, const LID: bool>(
             S::Spin::zero()
         };
         let dv = vel[k] - wall_vel;
-        let constants = wall_constants[k];
-        let fb_law = *input.front_back_law;
-        let fb_constants = PairConstants::wall(&fb_law, r, constants.m_eff);
         for (xi, normal, front_back) in walls {
             let t = lanes.len & (WALL_LANES - 1);
             lanes.grain[t] = (offset + k) as u32;
@@ -595,13 +594,9 @@ pub(crate) fn accumulate_walls<S: Space, const SHEAR: bool, const LID: bool>(
             lanes.normal[t] = normal;
             lanes.dv[t] = dv;
             lanes.spin[t] = spin;
-            if front_back {
-                lanes.law[t] = fb_law;
-                lanes.constants[t] = fb_constants;
-            } else {
-                lanes.law[t] = *input.wall_law;
-                lanes.constants[t] = constants;
-            }
+            lanes.radius[t] = r;
+            lanes.front_back[t] = front_back;
+            lanes.constants[t] = wall_constants[k];
             // `ξ ≤ 0` skips the wall; a NaN `ξ` goes on to the law and the stability checks.
             lanes.len += usize::from(!(xi <= 0.0));
         }
@@ -621,11 +616,14 @@ fn wall_flush<S: Space, const SHEAR: bool>(
     wall_fx: &mut f64,
 ) {
     let k = lanes.len;
-    lanes.law::<SHEAR>();
+    lanes.law::<SHEAR>(input.wall_law, input.front_back_law);
     let direction = input.walls.direction;
-    for (o, &g) in lanes.out[..k].iter().zip(&lanes.grain[..k]) {
+    for ((o, &g), &r) in lanes.out[..k]
+        .iter()
+        .zip(&lanes.grain[..k])
+        .zip(&lanes.radius[..k])
+    {
         let g = g as usize;
-        let r = input.radius[g];
         force[g - offset] += o.force;
         if SHEAR {
             torque[g - offset] += o.arm * r;

@@ -223,11 +223,7 @@ pub(crate) fn force_pass_and_kick<
         let mut start = 0;
         while start < n {
             let end = (start + BLOCK).min(n);
-            let columns = if SHEAR {
-                (&mut piece.force[start..end], &mut piece.torque[start..end])
-            } else {
-                (&mut piece.force[start..end], &mut [][..])
-            };
+            let columns = (&mut piece.force[start..end], &mut piece.torque[start..end]);
             accumulate_walls::<S, SHEAR, LID>(
                 input,
                 &mut lanes,
