@@ -305,30 +305,64 @@ impl<S: Space> PairLanes<S> {
     /// The law of the first `k` lanes.
     #[inline(always)]
     fn law<const SHEAR: bool>(&mut self, law: &ContactLaw, k: usize) {
-        law_lanes::<S, SHEAR>(
-            law,
+        let inputs = (
             &self.constants[..k],
             &self.r_sum[..k],
             &self.d[..k],
             &self.dist2[..k],
             &self.dv[..k],
             &self.spin[..k],
-            &mut self.out[..k],
         );
+        law_lanes::<S, SHEAR>(law, inputs, &mut self.out[..k]);
     }
 }
 
-/// The law over lanes, each its own argument so that the compiler knows they do not overlap.
-#[allow(clippy::too_many_arguments)]
+/// The lanes' inputs to the law: constants, radii sums, separations, their squares, relative
+/// velocities and spins, each its own slice so that the compiler knows they do not overlap.
+type LawInputs<'a, S> = (
+    &'a [PairConstants],
+    &'a [f64],
+    &'a [<S as Space>::Vector],
+    &'a [f64],
+    &'a [<S as Space>::Vector],
+    &'a [<S as Space>::Spin],
+);
+
+/// The law over lanes (out of line, so that a profile shows it apart). On a processor with
+/// AVX2 it runs a copy compiled for it, whose wider vectors take four lanes at a time where the
+/// baseline's take two: the same operations, so the same bits (Rust never fuses a multiply
+/// and an add on its own), about a third less time in the law (README "Benchmark").
 #[inline(never)]
 fn law_lanes<S: Space, const SHEAR: bool>(
     law: &ContactLaw,
-    constants: &[PairConstants],
-    r_sum: &[f64],
-    d: &[S::Vector],
-    dist2: &[f64],
-    dv: &[S::Vector],
-    spin: &[S::Spin],
+    inputs: LawInputs<'_, S>,
+    out: &mut [PairOutcome<S>],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, the one feature `law_lanes_avx2` is compiled for.
+        unsafe { law_lanes_avx2::<S, SHEAR>(law, inputs, out) };
+        return;
+    }
+    law_lanes_baseline::<S, SHEAR>(law, inputs, out);
+}
+
+/// [`law_lanes_baseline`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn law_lanes_avx2<S: Space, const SHEAR: bool>(
+    law: &ContactLaw,
+    inputs: LawInputs<'_, S>,
+    out: &mut [PairOutcome<S>],
+) {
+    law_lanes_baseline::<S, SHEAR>(law, inputs, out);
+}
+
+/// The law over lanes, lane by lane.
+#[inline(always)]
+fn law_lanes_baseline<S: Space, const SHEAR: bool>(
+    law: &ContactLaw,
+    (constants, r_sum, d, dist2, dv, spin): LawInputs<'_, S>,
     out: &mut [PairOutcome<S>],
 ) {
     let k = out.len();
@@ -645,6 +679,87 @@ mod tests {
 
     use super::*;
     use crate::core::math::{larger, smaller};
+
+    /// A vector with components uniform in [−s/2, s/2).
+    fn random_vector(rng: &mut Pcg64, s: f64) -> crate::core::math::Vec3 {
+        crate::core::math::Vec3::from_fn(|_, _| (rng.random::<f64>() - 0.5) * s)
+    }
+
+    /// The law's copy for AVX2 gives the baseline's bits, lane by lane, with and without
+    /// shear, over compressions, approach speeds and slips that reach the clamp and both shear
+    /// branches (on a processor without AVX2 both calls run the baseline).
+    #[test]
+    fn the_law_compiled_for_avx2_gives_the_baseline_bits() {
+        use crate::core::math::Vec3;
+        use crate::core::volume::Volume;
+        let law = ContactLaw {
+            y_star: 2.2e11,
+            a: 1.0e-4,
+            gamma_s: 1.0e9,
+            mu: 0.3,
+        };
+        let mut rng = Pcg64::seed_from_u64(5);
+        let k = PAIR_BLOCK - 3;
+        let r_sum: Vec<f64> = (0..k).map(|t| 2e-3 * (1.0 + 0.01 * t as f64)).collect();
+        // Compressions up to 2 % of the radii sum; speeds over three decades.
+        let mut d = Vec::new();
+        let (mut dv, mut spin) = (Vec::new(), Vec::new());
+        for &r in &r_sum {
+            let u = rng.random::<f64>();
+            d.push(random_vector(&mut rng, 1.0).normalize() * r * (1.0 - 0.02 * u));
+            let (a, b) = (rng.random::<f64>(), rng.random::<f64>());
+            dv.push(random_vector(&mut rng, 2.0) * 10f64.powf(-3.0 * a));
+            spin.push(random_vector(&mut rng, 1.0) * 10f64.powf(-3.0 * b));
+        }
+        let dist2: Vec<f64> = d.iter().map(|d| d.norm_squared()).collect();
+        let constants: Vec<PairConstants> = (0..k)
+            .map(|t| PairConstants::grains(&law, 1e-3, 1e-3 * (1.0 + 0.01 * t as f64), 3e-5, 4e-5))
+            .collect();
+        let inputs = (
+            &constants[..],
+            &r_sum[..],
+            &d[..],
+            &dist2[..],
+            &dv[..],
+            &spin[..],
+        );
+        let bits = |o: &PairOutcome<Volume>| {
+            let mut b: Vec<u64> = o
+                .force
+                .iter()
+                .chain(o.arm.iter())
+                .map(|x| x.to_bits())
+                .collect();
+            b.extend([o.power_normal, o.power_shear, o.elastic_energy, o.xi].map(f64::to_bits));
+            b
+        };
+        let (mut fast, mut base) = (vec![PairOutcome::zero(); k], vec![PairOutcome::zero(); k]);
+        law_lanes::<Volume, true>(&law, inputs, &mut fast);
+        law_lanes_baseline::<Volume, true>(&law, inputs, &mut base);
+        assert!(fast.iter().zip(&base).all(|(a, b)| bits(a) == bits(b)));
+        // The cases are there: clamped lanes (no force at all) and both shear branches (the
+        // viscous one dissipates `γ_S m_eff |v_t|²`, the capped one less).
+        let (mut clamped, mut viscous, mut capped) = (0, 0, 0);
+        for t in 0..k {
+            let o = &base[t];
+            let speed = Volume::slip(d[t] / dist2[t].sqrt(), dv[t], spin[t]).1;
+            let viscous_power = law.gamma_s * constants[t].m_eff * speed * speed;
+            if o.force == Vec3::zeros() {
+                clamped += 1;
+            } else if o.power_shear < 0.999 * viscous_power {
+                capped += 1;
+            } else {
+                viscous += 1;
+            }
+        }
+        assert!(
+            clamped > 0 && viscous > 0 && capped > 0,
+            "{clamped} clamped, {viscous} viscous, {capped} capped"
+        );
+        law_lanes::<Volume, false>(&law, inputs, &mut fast);
+        law_lanes_baseline::<Volume, false>(&law, inputs, &mut base);
+        assert!(fast.iter().zip(&base).all(|(a, b)| bits(a) == bits(b)));
+    }
 
     /// `larger` and `smaller` are `f64::max` and `min` wherever the second argument is not NaN,
     /// and the ratio screen never turns away a ratio above its bound.
