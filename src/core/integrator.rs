@@ -78,10 +78,12 @@ split_columns!(Drift {
     mut: [force, torque, vel, pos, vel_pred, omega, omega_pred]
 });
 
-/// The columns stage 2 reads and writes, for a contiguous range of grains.
+/// The columns stage 2 reads and writes, for a contiguous range of grains. Stage 2 only reads
+/// the forces and torques; it holds them mutably so that the parallel pass adds the walls'
+/// forces to a block just before it kicks the block ([`Kick::range`]).
 pub(crate) struct Kick<'a, S: Space> {
-    pub force: &'a [S::Vector],
-    pub torque: &'a [S::Spin],
+    pub force: &'a mut [S::Vector],
+    pub torque: &'a mut [S::Spin],
     pub inv_mass: &'a [f64],
     pub mass: &'a [f64],
     pub inv_inertia: &'a [f64],
@@ -115,6 +117,21 @@ impl KickSums {
 }
 
 impl<S: Space> Kick<'_, S> {
+    /// The columns of the grains `range` within this range.
+    pub(crate) fn range(&mut self, range: std::ops::Range<usize>) -> Kick<'_, S> {
+        Kick {
+            force: &mut self.force[range.clone()],
+            torque: &mut self.torque[range.clone()],
+            inv_mass: &self.inv_mass[range.clone()],
+            mass: &self.mass[range.clone()],
+            inv_inertia: &self.inv_inertia[range.clone()],
+            radius: &self.radius[range.clone()],
+            vel: &mut self.vel[range.clone()],
+            omega: &mut self.omega[range],
+            inertia_factor: self.inertia_factor,
+        }
+    }
+
     /// Stage 2 with time step `dt` [s] and gravity `g` [m/s²].
     #[inline(always)]
     pub fn run<const SHEAR: bool, const GRAVITY: bool>(self, dt: f64, g: f64) -> KickSums {
@@ -159,7 +176,7 @@ impl<S: Space> Kick<'_, S> {
 }
 
 split_columns!(Kick {
-    ref: [force, torque, inv_mass, mass, inv_inertia, radius],
-    mut: [vel, omega],
+    ref: [inv_mass, mass, inv_inertia, radius],
+    mut: [force, torque, vel, omega],
     copy: [inertia_factor]
 });

@@ -189,7 +189,7 @@ pub(crate) fn force_pass_and_kick<
     input: &ForceInput<'_, S>,
     chunks: &[PairChunk],
     work: &mut Vec<ChunkWork<S>>,
-    kick: KickMut<'_, S>,
+    kick: Kick<'_, S>,
     dt: f64,
     g: f64,
 ) -> (ForceSums, KickSums) {
@@ -214,7 +214,7 @@ pub(crate) fn force_pass_and_kick<
         }
     }
     // 2. Every grain, block by block: its walls, then the block's kick.
-    let reduce = |mut piece: KickMut<'_, S>, offset: usize| {
+    let reduce = |mut piece: Kick<'_, S>, offset: usize| {
         let mut sums = ForceSums::default();
         let mut wall_fx = 0.0;
         let mut kicked = KickSums::default();
@@ -232,7 +232,7 @@ pub(crate) fn force_pass_and_kick<
                 &mut sums,
                 &mut wall_fx,
             );
-            let block = piece.kick(start..end);
+            let block = piece.range(start..end);
             kicked = kicked.add(block.run::<SHEAR, GRAVITY>(dt, g));
             start = end;
         }
@@ -254,41 +254,4 @@ pub(crate) fn force_pass_and_kick<
     sums.wall_power = wall_fx * input.walls.velocity;
     sums.wall_force = wall_fx;
     (sums, kicked)
-}
-
-/// Every grain's columns of stage 2, with the force and torque columns to overwrite.
-pub(crate) struct KickMut<'a, S: Space> {
-    pub force: &'a mut [S::Vector],
-    pub torque: &'a mut [S::Spin],
-    pub inv_mass: &'a [f64],
-    pub mass: &'a [f64],
-    pub inv_inertia: &'a [f64],
-    pub radius: &'a [f64],
-    pub vel: &'a mut [S::Vector],
-    pub omega: &'a mut [S::Spin],
-    /// `k` in `I = k m R²` (the grains' shape).
-    pub inertia_factor: f64,
-}
-
-split_columns!(KickMut {
-    ref: [inv_mass, mass, inv_inertia, radius],
-    mut: [force, torque, vel, omega],
-    copy: [inertia_factor]
-});
-
-impl<S: Space> KickMut<'_, S> {
-    /// Stage 2 of the grains `range` (their forces and torques read, no longer written).
-    pub(crate) fn kick(&mut self, range: std::ops::Range<usize>) -> Kick<'_, S> {
-        Kick {
-            force: &self.force[range.clone()],
-            torque: &self.torque[range.clone()],
-            inv_mass: &self.inv_mass[range.clone()],
-            mass: &self.mass[range.clone()],
-            inv_inertia: &self.inv_inertia[range.clone()],
-            radius: &self.radius[range.clone()],
-            vel: &mut self.vel[range.clone()],
-            omega: &mut self.omega[range],
-            inertia_factor: self.inertia_factor,
-        }
-    }
 }

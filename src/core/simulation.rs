@@ -12,16 +12,14 @@ use super::container::BoxShape;
 use super::drive::Direction;
 use super::error::{CoreError, Instability};
 use super::forces::{accumulate_forces, force_pass, ForceInput, ForceSums, WallState};
-use super::integrator::{Drift, KickSums};
+use super::integrator::{Drift, Kick, KickSums};
 use super::limits::Limits;
 use super::material::ContactLaw;
 use super::math::{Spin, Vector};
 use super::mode::{Mode, ModeState};
 use super::neighbors::NeighborList;
 use super::observe::Observer;
-use super::parallel::{
-    cross_chunk_contributions, force_pass_and_kick, split_run, ChunkWork, KickMut,
-};
+use super::parallel::{cross_chunk_contributions, force_pass_and_kick, split_run, ChunkWork};
 use super::particles::{permute_column, PermuteScratch};
 use super::plane::Plane;
 use super::record::StepRecord;
@@ -118,6 +116,26 @@ impl<S: Space> Kernels<S> {
             forces: force_pass::<S, SHEAR, LID>,
         }
     }
+}
+
+/// The force pass's inputs from a simulation `sim`'s fields, the grains `p` and the walls: a
+/// macro, not a method, so that the borrows stay per field and the caller keeps the force and
+/// torque columns to write.
+macro_rules! force_input {
+    ($sim:expr, $p:expr, $walls:expr) => {
+        ForceInput {
+            grain_law: &$sim.model.grain_law,
+            wall_law: &$sim.model.wall_law,
+            front_back_law: &$sim.front_back_law,
+            pos: &$p.pos,
+            vel: &$sim.vel_pred,
+            omega: &$sim.omega_pred,
+            radius: &$p.radius,
+            wall_constants: &$sim.wall_constants,
+            pairs: $sim.neighbors.pairs(),
+            walls: $walls,
+        }
+    };
 }
 
 /// Steps a scene: the model, the time step, and scratch space reused by every step.
@@ -456,19 +474,8 @@ impl<S: Space> Simulation<S> {
         let t = scene.time;
         let walls = self.walls(t);
         let p = &mut scene.particles;
-        let input = ForceInput {
-            grain_law: &self.model.grain_law,
-            wall_law: &self.model.wall_law,
-            front_back_law: &self.front_back_law,
-            pos: &p.pos,
-            vel: &self.vel_pred,
-            omega: &self.omega_pred,
-            radius: &p.radius,
-            wall_constants: &self.wall_constants,
-            pairs: self.neighbors.pairs(),
-            walls,
-        };
-        let mut kick = KickMut::<S> {
+        let input = force_input!(self, p, walls);
+        let mut kick = Kick::<S> {
             force: &mut self.force[..n],
             torque: &mut self.torque[..n],
             inv_mass: &p.inv_mass[..n],
@@ -496,7 +503,9 @@ impl<S: Space> Simulation<S> {
         } else {
             // The drift zeroed the forces and torques.
             let sums = accumulate_forces::<S, SHEAR, LID>(&input, kick.force, kick.torque);
-            (sums, kick.kick(0..n).run::<SHEAR, GRAVITY>(dt, g))
+            // Through `range`: cut here to one length, the kick's loops lose their bounds
+            // checks (cachegrind: 2 % fewer instructions in `dense-100` than `kick.run`).
+            (sums, kick.range(0..n).run::<SHEAR, GRAVITY>(dt, g))
         };
         let KickSums {
             sum_mv2,
@@ -606,18 +615,7 @@ impl<S: Space> Simulation<S> {
         let p = &scene.particles;
         self.vel_pred.copy_from_slice(&p.vel);
         self.omega_pred.copy_from_slice(&p.omega);
-        let input = ForceInput {
-            grain_law: &self.model.grain_law,
-            wall_law: &self.model.wall_law,
-            front_back_law: &self.front_back_law,
-            pos: &p.pos,
-            vel: &self.vel_pred,
-            omega: &self.omega_pred,
-            radius: &p.radius,
-            wall_constants: &self.wall_constants,
-            pairs: self.neighbors.pairs(),
-            walls: self.walls(scene.time),
-        };
+        let input = force_input!(self, p, self.walls(scene.time));
         (self.kernels.forces)(&input, &mut self.force, &mut self.torque)
     }
 
