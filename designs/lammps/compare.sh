@@ -125,6 +125,10 @@ wait_quiet() {
 median() { sort -g | awk '{ v[NR] = $1 } END { printf "%.3e\n", (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'; }
 
 echo "machine: $CORES cores, $(uptime | sed 's/.*load/load/')"
+# The processor: ratios measured on different CPUs (a Zen 1 against a later core) differ.
+CPU=$(awk -F': *' '/^model name/ {n=$2} /^cpu family/ {f=$2} /^model\t/ {m=$2} /^$/ {exit} END {printf "%s (family %s, model %s)", n, f, m}' /proc/cpuinfo 2>/dev/null || true)
+L3=$(cat /sys/devices/system/cpu/cpu0/cache/index3/size 2>/dev/null || true)
+echo "CPU:     ${CPU:-unknown}${L3:+, L3 $L3}"
 echo "damper:  $("$DAMPER" --version)  ($DAMPER)"
 echo "LAMMPS:  $("$LMP" -h | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - //p' | head -n 1) ($(command -v "$LMP")), 1 process, OMP_NUM_THREADS=1"
 echo

@@ -89,6 +89,8 @@ pub struct BenchResult {
     /// window) that the host gave to other guests ([`super::host`]), `None` where unknown:
     /// above [`super::host::STEAL_WARNING`] the rates are low and the speed-up is off.
     pub host_steal: Option<f64>,
+    /// The processor, in words ([`super::host::cpu_description`]); `None` where unknown.
+    pub cpu: Option<String>,
 }
 
 /// The scenes `--scene filter` names: the one whose name is `filter` exactly (`dense-100`, not
@@ -343,6 +345,7 @@ impl Timing {
             windows,
             median_particle_steps_per_second: median(&mut rates),
             host_steal,
+            cpu: super::host::cpu_description(),
         })
     }
 }

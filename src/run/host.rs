@@ -50,6 +50,40 @@ impl CpuTimes {
 /// Above this share of held-back time a benchmark's numbers are flagged: the host was busy.
 pub const STEAL_WARNING: f64 = 0.02;
 
+/// The processor the rates were measured on, in words: a rate (and a ratio against another
+/// program) is a property of the CPU as much as of the code. On this workplace's virtual
+/// machines the model name alone says only "AMD EPYC"; the family and model numbers tell a Zen 1
+/// (family 23, model 1) from a later core, and the L3 size tells how much of a large scene stays
+/// near. Read from Linux's `/proc/cpuinfo` and `/sys`; `None` elsewhere.
+pub fn cpu_description() -> Option<String> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    let l3 = std::fs::read_to_string("/sys/devices/system/cpu/cpu0/cache/index3/size").ok();
+    describe_cpu(&info, l3.as_deref())
+}
+
+/// [`cpu_description`] from the texts of `/proc/cpuinfo` and of the L3 cache's `size` file:
+/// `AMD EPYC (family 23, model 1), L3 8192K`.
+pub fn describe_cpu(cpuinfo: &str, l3_size: Option<&str>) -> Option<String> {
+    let field = |key: &str| {
+        cpuinfo
+            .lines()
+            .take_while(|l| !l.trim().is_empty())
+            .find_map(|l| {
+                let (k, v) = l.split_once(':')?;
+                (k.trim() == key).then(|| v.trim().to_string())
+            })
+    };
+    let name = field("model name")?;
+    let mut text = match (field("cpu family"), field("model")) {
+        (Some(family), Some(model)) => format!("{name} (family {family}, model {model})"),
+        _ => name,
+    };
+    if let Some(l3) = l3_size.map(str::trim).filter(|s| !s.is_empty()) {
+        text.push_str(&format!(", L3 {l3}"));
+    }
+    Some(text)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -68,6 +102,18 @@ mod tests {
         };
         assert_eq!(later.steal_since(&t), Some(0.25));
         assert_eq!(t.steal_since(&t), None);
+    }
+
+    #[test]
+    fn the_cpu_is_named_with_its_family_model_and_l3() {
+        let info = "processor\t: 0\nvendor_id\t: AuthenticAMD\ncpu family\t: 23\nmodel\t\t: 1\n\
+                    model name\t: AMD EPYC\n\nprocessor\t: 1\nmodel name\t: other\n";
+        assert_eq!(
+            describe_cpu(info, Some("8192K\n")).as_deref(),
+            Some("AMD EPYC (family 23, model 1), L3 8192K")
+        );
+        assert_eq!(describe_cpu("model name : X\n", None).as_deref(), Some("X"));
+        assert_eq!(describe_cpu("processor : 0\n", None), None);
     }
 
     #[test]
