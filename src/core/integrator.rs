@@ -143,6 +143,14 @@ impl<S: Space> Kick<'_, S> {
         let mut sum_iw2 = 0.0;
         let (force, inv_mass, mass) = (&self.force[..n], &self.inv_mass[..n], &self.mass[..n]);
         let vel = &mut self.vel[..n];
+        // The spin columns are read only with `SHEAR` (they may be empty without).
+        let k = if SHEAR { n } else { 0 };
+        let (torque, inv_inertia, radius) =
+            (&self.torque[..k], &self.inv_inertia[..k], &self.radius[..k]);
+        let omega = &mut self.omega[..k];
+        // One loop for both kicks: the sums are chains of dependent additions (each keeps the
+        // grains' order, so the bits do not depend on the loop's form), and in one loop the
+        // processor runs the translational and the rotational chain side by side.
         for i in 0..n {
             let mut a = force[i] * inv_mass[i];
             if GRAVITY {
@@ -154,16 +162,11 @@ impl<S: Space> Kick<'_, S> {
             sum_mv2 += m * v.norm_squared();
             sum_mvx += m * v.x();
             sum_mvy += m * v.height();
-        }
-        if SHEAR {
-            let (torque, inv_inertia, radius) =
-                (&self.torque[..n], &self.inv_inertia[..n], &self.radius[..n]);
-            let omega = &mut self.omega[..n];
-            for i in 0..n {
+            if SHEAR {
                 let w = omega[i] + torque[i] * inv_inertia[i] * half;
                 omega[i] = w;
                 // (I ω)·ω = I ω² with I = k m R² (the 2D order of operations).
-                sum_iw2 += (w * (self.inertia_factor * mass[i] * radius[i] * radius[i])).dot(&w);
+                sum_iw2 += (w * (self.inertia_factor * m * radius[i] * radius[i])).dot(&w);
             }
         }
         KickSums {

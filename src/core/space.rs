@@ -48,9 +48,9 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     /// of the force pass: it sets the adaptive skin ([`super::neighbors::NeighborList`]).
     const REBUILD_COST: f64;
     /// Whether the force pass runs the contact law over blocks of touching pairs (lanes the
-    /// compiler vectorises) rather than pair by pair; the bits are the same either way. On
-    /// where it was measured to pay (README "Benchmark", "The batched pair loop"): not in 2D,
-    /// where fewer than half the candidates touch and the batch did not pay on `dense-100`.
+    /// compiler vectorises) rather than pair by pair; the bits are the same either way. Both
+    /// spaces opt in (README "Benchmark", "The batched pair loop"); the default keeps the
+    /// pair-by-pair loop for a space where the batch does not pay.
     const BATCHED_PAIRS: bool = false;
 
     /// Positions [m], velocities [m/s], forces [N].
