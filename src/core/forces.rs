@@ -435,7 +435,9 @@ fn tally_pair<S: Space>(sums: &mut ForceSums, o: &PairOutcome<S>, r_min: f64, gr
 /// at grain `offset` (the whole of them in the serial pass, a chunk's range for its inner
 /// pairs): each adds its force and torques to both grains, in pair order. Block by block:
 /// select the touching candidates, gather them, run the law over them, then add in order, so
-/// every sum is the one a pair-by-pair loop gives, to the bit.
+/// every sum is the one a pair-by-pair loop gives, to the bit. Both dimensions run it (README
+/// "Benchmark", "The batched pair loop" and "On a Zen 1 processor"): in 3D it gained 11–15 % on
+/// `shaken3d`; in 2D 1.15× on `dense-100` on a Zen 1 and nothing lost on a later core.
 #[inline(always)]
 pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     input: &ForceInput<'_, S>,
@@ -446,14 +448,6 @@ pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     sums: &mut ForceSums,
 ) {
     let radius = input.radius;
-    if !S::BATCHED_PAIRS {
-        for pair in pairs {
-            if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, sums) {
-                add_pair::<S, SHEAR>(force, torque, radius, pair, offset, f, arm);
-            }
-        }
-        return;
-    }
     let mut lanes = PairLanes::<S>::new();
     for block in pairs.chunks(PAIR_BLOCK) {
         let k = lanes.select(input.pos, block);

@@ -31,9 +31,6 @@ pub struct PlaneGrid {
 impl Space for Plane {
     const DIMENSION: usize = 2;
     const RESTING_PACKING: f64 = RESTING_PACKING;
-    /// Batched: on a Zen 1 processor `dense-100` runs 1.15× as fast so (its pair-by-pair loop
-    /// waits on each pair's two square roots); on the processor before it, 1.00×.
-    const BATCHED_PAIRS: bool = true;
     /// Chosen before it was measured (callgrind on `dense-100` gives about 17: 260 instructions
     /// per grain and rebuild against ~15 per candidate check), and kept: a new value would change
     /// the bits of every 2D result, for about 1 % of run time.

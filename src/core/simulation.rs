@@ -503,8 +503,9 @@ impl<S: Space> Simulation<S> {
         } else {
             // The drift zeroed the forces and torques.
             let sums = accumulate_forces::<S, SHEAR, LID>(&input, kick.force, kick.torque);
-            // Through `range`: cut here to one length, the kick's loops lose their bounds
-            // checks (cachegrind: 2 % fewer instructions in `dense-100` than `kick.run`).
+            // Through `range`: cut here to one length, the kick's loop loses its bounds
+            // checks (cachegrind, when the kick was two loops: 2 % fewer instructions in
+            // `dense-100` than `kick.run`).
             (sums, kick.range(0..n).run::<SHEAR, GRAVITY>(dt, g))
         };
         let KickSums {

@@ -47,11 +47,6 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     /// The cost of a neighbour rebuild per grain (sort, cells, stencil) in candidate-pair checks
     /// of the force pass: it sets the adaptive skin ([`super::neighbors::NeighborList`]).
     const REBUILD_COST: f64;
-    /// Whether the force pass runs the contact law over blocks of touching pairs (lanes the
-    /// compiler vectorises) rather than pair by pair; the bits are the same either way. Both
-    /// spaces opt in (README "Benchmark", "The batched pair loop"); the default keeps the
-    /// pair-by-pair loop for a space where the batch does not pay.
-    const BATCHED_PAIRS: bool = false;
 
     /// Positions [m], velocities [m/s], forces [N].
     type Vector: Vector;

@@ -38,9 +38,6 @@ impl Space for Volume {
     /// per candidate check: 34). Against the 2D value 12 it makes the skin thicker: rebuilds per
     /// 100 steps 10.3 → 5.3, instructions −4.2 % (README "The 3D skin").
     const REBUILD_COST: f64 = 36.0;
-    /// Batched: about half the 3D candidates touch, and the law's vector form gained 11–15 % on
-    /// `shaken3d`.
-    const BATCHED_PAIRS: bool = true;
     type Vector = Vec3;
     type Spin = Vec3;
     /// The tangential slip `v_t` and its length.
