@@ -437,7 +437,7 @@ fn tally_pair<S: Space>(sums: &mut ForceSums, o: &PairOutcome<S>, r_min: f64, gr
 /// select the touching candidates, gather them, run the law over them, then add in order, so
 /// every sum is the one a pair-by-pair loop gives, to the bit. Both dimensions run it (README
 /// "Benchmark", "The batched pair loop" and "On a Zen 1 processor"): in 3D it gained 11–15 % on
-/// `shaken3d`; in 2D 1.15× on `dense-100` on a Zen 1 and nothing lost on a later core.
+/// `shaken3d`; in 2D 1.15× on `dense-100` on a Zen 1, and 1.00× on the processor measured before.
 #[inline(always)]
 pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     input: &ForceInput<'_, S>,
