@@ -388,6 +388,44 @@ fn bench_reports_the_hosts_steal() {
 }
 
 /// A picture option without the picture it shapes is refused, not ignored.
+/// `bench --threads 2` on a scene large enough to run in parallel times each part of the step
+/// on both thread counts (`step_part_seconds`, `step_part_seconds_one_thread`), and the parts
+/// come close to the timed wall time; on one thread the clock is not read and both are null.
+#[test]
+fn bench_times_the_parts_of_the_step_with_more_threads() {
+    let args = [
+        "bench", "--scene", "shaken3d", "--steps", "40", "--warmup", "0", "--json",
+    ];
+    let json = |threads: &str| {
+        let o = damper(&[&args[..], &["--threads", threads]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let v = json("2");
+    let wall = v["wall_seconds"].as_f64().unwrap();
+    for key in ["step_part_seconds", "step_part_seconds_one_thread"] {
+        let parts = v[key].as_object().unwrap_or_else(|| panic!("{key}: {v}"));
+        let names: Vec<&str> = parts.keys().map(String::as_str).collect();
+        assert_eq!(names.len(), 4, "{key}: {names:?}");
+        for name in ["drift", "neighbours", "forces_and_kick", "record"] {
+            let x = parts[name]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{key}.{name}"));
+            assert!(x >= 0.0, "{key}.{name} = {x}");
+        }
+    }
+    let total: f64 = ["drift", "neighbours", "forces_and_kick", "record"]
+        .iter()
+        .map(|n| v["step_part_seconds"][n].as_f64().unwrap())
+        .sum();
+    assert!(
+        total <= wall && total > 0.5 * wall,
+        "parts {total} s of {wall} s"
+    );
+    let v = json("1");
+    assert!(v["step_part_seconds"].is_null() && v["step_part_seconds_one_thread"].is_null());
+}
+
 #[test]
 fn picture_options_need_their_picture() {
     for (flag, value, needs) in [

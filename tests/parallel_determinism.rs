@@ -10,15 +10,25 @@ use granular_damper::core::scene::Scene;
 use granular_damper::core::simulation::{Simulation, PARALLEL_MIN_GRAINS};
 use granular_damper::core::volume::Volume;
 
-/// 2 · 10⁴ paper grains in an open 80 × 40 cm box, 20 Hz at Aω = 1 m/s.
-fn large() -> Shaken {
+/// `grains` paper grains in an open `length × width` box [m], 20 Hz at Aω = 1 m/s.
+fn open_box(length: f64, width: f64, grains: usize, seed: u64) -> Shaken {
     let container = Cuboid {
-        length: 0.8,
-        width: 0.4,
+        length,
+        width,
         height: None,
         front_back_law: None,
     };
-    shaken(container, 20_000, 20.0, 1.0, 21)
+    shaken(container, grains, 20.0, 1.0, seed)
+}
+
+/// 2 · 10⁴ grains in 80 × 40 cm.
+fn large() -> Shaken {
+    open_box(0.8, 0.4, 20_000, 21)
+}
+
+/// 300 grains in 20 × 10 cm: below the parallel threshold.
+fn small() -> Shaken {
+    open_box(0.2, 0.1, 300, 4)
 }
 
 /// `steps` steps of `s` on `threads` threads (None: the default, serial).
@@ -86,13 +96,7 @@ fn two_threads_give_bit_identical_runs_of_a_large_scene() {
 #[test]
 fn small_scenes_ignore_the_thread_count() {
     // Below PARALLEL_MIN_GRAINS the serial path runs whatever the thread count: bit-identical.
-    let container = Cuboid {
-        length: 0.2,
-        width: 0.1,
-        height: None,
-        front_back_law: None,
-    };
-    let s = shaken(container, 300, 20.0, 1.0, 4);
+    let s = small();
     let (a, sim_a) = run(&s, None, 2000);
     let (b, sim_b) = run(&s, Some(2), 2000);
     assert_eq!(a, b);
@@ -249,4 +253,47 @@ fn the_chunked_list_holds_every_contact_and_sorts_its_pairs_by_owner() {
     let brute = brute_force_contacts(&scene.particles);
     assert!(brute.len() > 1000);
     assert_eq!(list_contacts(sim.neighbors(), &scene.particles), brute);
+}
+
+#[test]
+fn the_step_part_timer_changes_no_number_and_accounts_for_the_steps() {
+    // `damper bench` times the parts of the step to show each one's speed-up: the clock reads
+    // must leave every bit as it was, and the parts must add up to the run's wall time.
+    let s = small();
+    let (a, sim_a) = run(&s, None, 1000);
+    let mut b = s.scene.clone();
+    let mut sim_b = Simulation::new(s.model, s.dt, &b, Limits::default()).unwrap();
+    assert_eq!(
+        sim_b.take_step_part_seconds(),
+        None,
+        "the timer is off by default"
+    );
+    sim_b.time_step_parts(true);
+    let started = std::time::Instant::now();
+    sim_b.run(&mut b, 1000, &mut ()).unwrap();
+    let wall = started.elapsed().as_secs_f64();
+    assert_eq!(a, b);
+    assert_eq!(sim_a.last_record(), sim_b.last_record());
+    let parts = sim_b.take_step_part_seconds().unwrap();
+    println!("{parts:?}, wall {wall:.4} s");
+    for (part, seconds) in parts.named() {
+        assert!(seconds >= 0.0, "{part}: {seconds} s");
+    }
+    assert!(parts.forces_and_kick > 0.0 && parts.drift > 0.0);
+    // Each part is timed inside the step, the loop around them is not: at most the wall time,
+    // and most of it.
+    assert!(
+        parts.total() <= wall,
+        "{} s of parts in {wall} s",
+        parts.total()
+    );
+    assert!(
+        parts.total() > 0.5 * wall,
+        "{} s of parts in {wall} s",
+        parts.total()
+    );
+    // Taken, the count starts again from zero; switched off, there is none.
+    assert_eq!(sim_b.take_step_part_seconds().unwrap().total(), 0.0);
+    sim_b.time_step_parts(false);
+    assert_eq!(sim_b.take_step_part_seconds(), None);
 }

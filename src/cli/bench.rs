@@ -92,6 +92,9 @@ pub fn run(args: Args) -> Result<(), Failure> {
     }
     if !args.json {
         out!("{}", tables::bench_table(&scenes, &results));
+        if let Some(parts) = tables::step_part_table(&results) {
+            out!("{parts}");
+        }
         if let Some(cpu) = results.first().and_then(|r| r.cpu.as_deref()) {
             out!("CPU: {cpu} (the rates hold for this processor)");
         }

@@ -59,6 +59,7 @@ pub mod restitution;
 pub mod scene;
 pub mod simulation;
 pub mod space;
+pub mod step_parts;
 pub mod timestep;
 pub mod volume;
 

@@ -25,6 +25,7 @@ use super::plane::Plane;
 use super::record::StepRecord;
 use super::scene::{Model, Scene};
 use super::space::Space;
+use super::step_parts::{PartClock, StepPartSeconds};
 use rayon::ThreadPool;
 use std::sync::Arc;
 
@@ -165,6 +166,8 @@ pub struct Simulation<S: Space = Plane> {
     /// The last parallel force pass found the grains far from cell order (many contributions
     /// across the chunks' ranges): re-sort at the next rebuild.
     scattered: bool,
+    /// Seconds per part of the step since [`Self::time_step_parts`] switched the timer on.
+    step_parts: Option<StepPartSeconds>,
     /// The coupled mode and its state, if the box is a degree of freedom (else the drive
     /// prescribes its motion).
     mode: Option<(Mode, ModeState)>,
@@ -257,6 +260,7 @@ impl<S: Space> Simulation<S> {
             pool: None,
             chunk_work: Vec::new(),
             scattered: false,
+            step_parts: None,
             mode: mode.map(|(m, s)| {
                 (
                     m,
@@ -362,6 +366,18 @@ impl<S: Space> Simulation<S> {
         &self.last
     }
 
+    /// Times the parts of every step from now on (`true`) or no longer (`false`), starting
+    /// from zero: a few clock reads per step, no change to the numbers.
+    pub fn time_step_parts(&mut self, on: bool) {
+        self.step_parts = on.then(StepPartSeconds::default);
+    }
+
+    /// The seconds per part of the step since the timer was switched on or last taken, and
+    /// zero from there on; `None` with the timer off.
+    pub fn take_step_part_seconds(&mut self) -> Option<StepPartSeconds> {
+        self.step_parts.as_mut().map(std::mem::take)
+    }
+
     /// Neighbour-list rebuilds so far.
     pub fn neighbor_builds(&self) -> u64 {
         self.neighbors.builds()
@@ -422,6 +438,7 @@ impl<S: Space> Simulation<S> {
         &mut self,
         scene: &mut Scene<S>,
     ) -> Result<(), CoreError> {
+        let mut clock = PartClock::start(self.step_parts.is_some());
         let dt = self.dt;
         let g = self.model.gravity;
         let p = &mut scene.particles;
@@ -453,6 +470,7 @@ impl<S: Space> Simulation<S> {
         }
         scene.time += dt;
         scene.step += 1;
+        let drift_seconds = clock.lap();
         let rebuilt = self.neighbors.update(
             p,
             &self.model.grain_law,
@@ -471,6 +489,7 @@ impl<S: Space> Simulation<S> {
                 self.reorder(scene);
             }
         }
+        let neighbours_seconds = clock.lap();
         let t = scene.time;
         let walls = self.walls(t);
         let p = &mut scene.particles;
@@ -508,6 +527,7 @@ impl<S: Space> Simulation<S> {
             // `dense-100` than `kick.run`).
             (sums, kick.range(0..n).run::<SHEAR, GRAVITY>(dt, g))
         };
+        let forces_seconds = clock.lap();
         let KickSums {
             sum_mv2,
             sum_mvx,
@@ -543,6 +563,12 @@ impl<S: Space> Simulation<S> {
         self.advance_ledger(&record);
         self.check(scene, &record)?;
         self.last = record;
+        if let Some(parts) = &mut self.step_parts {
+            parts.drift += drift_seconds;
+            parts.neighbours += neighbours_seconds;
+            parts.forces_and_kick += forces_seconds;
+            parts.record += clock.lap();
+        }
         Ok(())
     }
 

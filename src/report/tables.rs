@@ -235,3 +235,42 @@ pub fn bench_table(scenes: &[BenchScene], results: &[BenchResult]) -> Table {
     }
     t
 }
+
+/// Each part of the step on one thread and on more, for the results timed both ways: which
+/// parts gain from the threads and which the memory's bandwidth holds back (README
+/// "Benchmark"). `None` if no result has a speed-up.
+pub fn step_part_table(results: &[BenchResult]) -> Option<Table> {
+    let mut t = Table::new();
+    t.load_style(UTF8_FULL);
+    t.set_header(vec![
+        "scene",
+        "part of the step",
+        "share on 1 thread",
+        "seconds on 1 thread",
+        "seconds on more",
+        "speed-up",
+    ]);
+    let mut any = false;
+    for r in results {
+        let (Some(many), Some(one)) = (r.step_part_seconds, r.step_part_seconds_one_thread) else {
+            continue;
+        };
+        any = true;
+        let total = one.total();
+        for ((part, s1), (_, sn)) in one.named().into_iter().zip(many.named()) {
+            t.add_row(vec![
+                r.scene.clone(),
+                part.replace('_', " "),
+                format!("{:.0} %", 100.0 * s1 / total.max(1e-12)),
+                format!("{s1:.3}"),
+                format!("{sn:.3} ({})", r.threads),
+                if sn > 0.0 {
+                    format!("{:.2}×", s1 / sn)
+                } else {
+                    "–".into()
+                },
+            ]);
+        }
+    }
+    any.then_some(t)
+}

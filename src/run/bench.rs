@@ -12,6 +12,7 @@ use crate::core::plane::Plane;
 use crate::core::scene::{Model, Scene};
 use crate::core::simulation::{Simulation, PARALLEL_MIN_GRAINS};
 use crate::core::space::Space;
+use crate::core::step_parts::StepPartSeconds;
 use crate::core::volume::Volume;
 use crate::run::host::CpuTimes;
 use crate::run::RunError;
@@ -91,6 +92,12 @@ pub struct BenchResult {
     pub host_steal: Option<f64>,
     /// The processor, in words ([`super::host::cpu_description`]); `None` where unknown.
     pub cpu: Option<String>,
+    /// With more than one thread: seconds of the timed steps on `threads` threads in each part
+    /// of the step (the clock is read only then, so a one-thread rate is never touched by it).
+    pub step_part_seconds: Option<StepPartSeconds>,
+    /// With more than one thread: the same in the windows on one thread, so each part's own
+    /// speed-up shows.
+    pub step_part_seconds_one_thread: Option<StepPartSeconds>,
 }
 
 /// The scenes `--scene filter` names: the one whose name is `filter` exactly (`dense-100`, not
@@ -304,6 +311,8 @@ impl Timing {
         let windows = TIMED_WINDOWS.min(self.steps).max(1);
         let (mut wall, mut rebuilds, mut record) = (0.0, 0, *sim.last_record());
         let (mut rates, mut ratios) = (Vec::new(), Vec::new());
+        let (mut parts, mut parts_one) = (StepPartSeconds::default(), StepPartSeconds::default());
+        sim.time_step_parts(threads > 1);
         let machine = CpuTimes::now();
         for w in 0..windows {
             let steps = self.steps / windows + u64::from(w < self.steps % windows);
@@ -314,6 +323,7 @@ impl Timing {
             let started = Instant::now();
             sim.run(&mut state, steps, observer)?;
             let seconds = started.elapsed().as_secs_f64();
+            parts.add(&sim.take_step_part_seconds().unwrap_or_default());
             rebuilds += sim.neighbor_builds() - builds;
             record = *sim.last_record();
             wall += seconds;
@@ -324,6 +334,7 @@ impl Timing {
                 let started = Instant::now();
                 sim.run(&mut state, steps, observer)?;
                 let one = n as f64 * steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+                parts_one.add(&sim.take_step_part_seconds().unwrap_or_default());
                 ratios.push(rate / one);
             }
         }
@@ -346,6 +357,8 @@ impl Timing {
             median_particle_steps_per_second: median(&mut rates),
             host_steal,
             cpu: super::host::cpu_description(),
+            step_part_seconds: (threads > 1).then_some(parts),
+            step_part_seconds_one_thread: (threads > 1).then_some(parts_one),
         })
     }
 }
