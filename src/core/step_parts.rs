@@ -39,7 +39,7 @@ impl StepPartSeconds {
 
     /// All four [s].
     pub fn total(&self) -> f64 {
-        self.drift + self.neighbours + self.forces_and_kick + self.record
+        self.named().iter().map(|(_, seconds)| seconds).sum()
     }
 }
 
