@@ -356,6 +356,14 @@ fn bench_scene_selects_by_name_and_refuses_an_unknown_one() {
         msg.contains("no-such-scene") && msg.contains("dense-100"),
         "{msg}"
     );
+    // A scaling scene without `--scaling` is named with the flag it needs.
+    let o = damper(&["bench", "--scene", "box3d-N100000", "--steps", "10"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let msg = stderr(&o);
+    assert!(
+        msg.contains("box3d-N100000 is a scaling scene") && msg.contains("--scaling"),
+        "{msg}"
+    );
     // No timing of zero steps (a rate of 0), no warm-up without end.
     for (flag, value) in [("--steps", "0"), ("--warmup", "5000")] {
         let o = damper(&["bench", "--scene", "dense-100", flag, value]);

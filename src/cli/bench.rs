@@ -2,7 +2,7 @@
 //! or more threads.
 
 use super::Failure;
-use crate::config::{parse_design, Overrides};
+use crate::config::{parse_design, Design, Overrides};
 use crate::report::tables;
 use crate::run::bench::{run_scene, select, standard_scenes};
 use crate::run::host::STEAL_WARNING;
@@ -40,20 +40,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
         parse_design(PAPER_PRESET, "paper", &Overrides::default()).map_err(Failure::bad_input)?;
     let scenes = select(standard_scenes(&base, args.scaling), args.scene.as_deref());
     if scenes.is_empty() {
-        let names: Vec<String> = standard_scenes(&base, true)
-            .into_iter()
-            .map(|s| s.name)
-            .collect();
-        return Err(Failure::bad_input(anyhow::anyhow!(
-            "--scene {:?}: no bench scene has it in its name{}; the scenes: {}",
-            args.scene.as_deref().unwrap_or(""),
-            if args.scaling {
-                ""
-            } else {
-                " (the N = 10⁴, 10⁵ scenes need --scaling)"
-            },
-            names.join(", ")
-        )));
+        return Err(Failure::bad_input(no_scene(&base, args.scene.as_deref())));
     }
     let mut results = Vec::new();
     for s in &scenes {
@@ -100,4 +87,34 @@ pub fn run(args: Args) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// The error for a `--scene` that selects nothing: a scaling scene asked for without
+/// `--scaling` is named with the flag it needs; any other name gets the list of scenes.
+fn no_scene(base: &Design, scene: Option<&str>) -> anyhow::Error {
+    let scene = scene.unwrap_or("");
+    let scaling: Vec<String> = select(standard_scenes(base, true), Some(scene))
+        .into_iter()
+        .map(|s| s.name)
+        .collect();
+    if !scaling.is_empty() {
+        let what = if scaling.len() == 1 {
+            "is a scaling scene"
+        } else {
+            "are scaling scenes"
+        };
+        return anyhow::anyhow!(
+            "--scene {scene:?}: {} {what} (N = 10⁴ or 10⁵ grains), timed only with --scaling \
+             (add it: `damper bench --scaling --scene {scene}`)",
+            scaling.join(", ")
+        );
+    }
+    let names: Vec<String> = standard_scenes(base, true)
+        .into_iter()
+        .map(|s| s.name)
+        .collect();
+    anyhow::anyhow!(
+        "--scene {scene:?}: no bench scene has it in its name; the scenes: {}",
+        names.join(", ")
+    )
 }
