@@ -321,7 +321,7 @@ fn tiny_numbers_are_echoed_in_short_notation() {
 
 /// `bench --scene` takes a full scene name as that scene alone (not also the scenes that contain
 /// it), a part of names as every scene containing it, and refuses a name no scene has, listing
-/// the scenes (exit 2).
+/// the scenes, and a scaling scene without `--scaling`, naming the flag (exit 2).
 #[test]
 fn bench_scene_selects_by_name_and_refuses_an_unknown_one() {
     use granular_damper::config::{parse_design, Overrides};
@@ -349,21 +349,19 @@ fn bench_scene_selects_by_name_and_refuses_an_unknown_one() {
         "{part:?}"
     );
     assert!(names(Some("no-such-scene")).is_empty());
-    let o = damper(&["bench", "--scene", "no-such-scene", "--steps", "10"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let msg = stderr(&o);
-    assert!(
-        msg.contains("no-such-scene") && msg.contains("dense-100"),
-        "{msg}"
-    );
-    // A scaling scene without `--scaling` is named with the flag it needs.
-    let o = damper(&["bench", "--scene", "box3d-N100000", "--steps", "10"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let msg = stderr(&o);
-    assert!(
-        msg.contains("box3d-N100000 is a scaling scene") && msg.contains("--scaling"),
-        "{msg}"
-    );
+    // A name no scene has gets the list; a scaling scene without `--scaling` the flag it needs.
+    for (scene, words) in [
+        ("no-such-scene", ["no-such-scene", "dense-100"]),
+        (
+            "box3d-N100000",
+            ["box3d-N100000 is a scaling scene", "--scaling"],
+        ),
+    ] {
+        let o = damper(&["bench", "--scene", scene, "--steps", "10"]);
+        let msg = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{scene}: {msg}");
+        assert!(words.iter().all(|w| msg.contains(w)), "{msg}");
+    }
     // No timing of zero steps (a rate of 0), no warm-up without end.
     for (flag, value) in [("--steps", "0"), ("--warmup", "5000")] {
         let o = damper(&["bench", "--scene", "dense-100", flag, value]);
