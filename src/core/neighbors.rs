@@ -1,5 +1,5 @@
 //! Neighbour search: a Verlet list with a skin, built from sorted cell bins in O(N log N)
-//! (nearly sorted input sorts in about O(N)), with no grid array, so a domain that is
+//! (a rebuild re-sorts in O(N + m log m), m the grains that changed cell), with no grid array, so a domain that is
 //! unbounded upwards (open box, grains flying metres high) costs nothing extra.
 //! A brute-force pair search is kept as the test oracle. The cell keys and the stencil of
 //! neighbouring cells come from the [`Space`] (rows in 2D, rows and layers in 3D).
@@ -83,6 +83,11 @@ pub struct NeighborList<S: Space = Plane> {
     /// The pairs in chunks instead (parallel stepping; empty when serial).
     chunks: Vec<PairChunk>,
     keys: Vec<(u64, u32)>,
+    /// Scratch of the re-sort: the grains whose cell changed (capacity N).
+    moved: Vec<(u64, u32)>,
+    /// Scratch of a parallel re-sort: the new key at each sorted position (N, or empty when
+    /// serial).
+    fresh: Vec<u64>,
     reference: Vec<S::Vector>,
     /// Upper bound of the largest displacement since the last build [m].
     displacement_bound: f64,
@@ -101,6 +106,8 @@ impl<S: Space> NeighborList<S> {
             pairs: Vec::with_capacity(4 * n + 16),
             chunks: Vec::new(),
             keys: Vec::with_capacity(n),
+            moved: Vec::with_capacity(n),
+            fresh: Vec::new(),
             reference: Vec::with_capacity(n),
             displacement_bound: f64::INFINITY,
             builds: 0,
@@ -191,7 +198,8 @@ impl<S: Space> NeighborList<S> {
                 .map(|c| c.pairs.capacity() + c.border.capacity())
                 .sum::<usize>())
             * std::mem::size_of::<Pair>()
-            + self.keys.capacity() * 16
+            + (self.keys.capacity() + self.moved.capacity()) * 16
+            + self.fresh.capacity() * 8
             + self.reference.capacity() * std::mem::size_of::<S::Vector>()
     }
 
@@ -305,26 +313,21 @@ impl<S: Space> NeighborList<S> {
         let grid = S::grid(&particles.pos, cell);
         let key = |p: &S::Vector| S::cell_key(&grid, p);
         if self.keys.len() == n {
-            // The previous order is nearly sorted for the new keys: insertion sort is about
-            // O(N) then; fall back to a full sort if it would take long.
-            if self.chunks.is_empty() {
-                for slot in self.keys.iter_mut() {
-                    slot.0 = key(&particles.pos[slot.1 as usize]);
-                }
-            } else {
+            let parallel = !self.chunks.is_empty();
+            if parallel {
+                // The keys on the pool, by sorted position; the re-sort then only compares.
                 use rayon::prelude::*;
-                self.keys
+                self.fresh.resize(n, 0);
+                self.fresh
                     .par_iter_mut()
-                    .for_each(|slot| slot.0 = key(&particles.pos[slot.1 as usize]));
-            }
-            if !insertion_sort_bounded(&mut self.keys, 8 * n) {
-                // (key, grain) pairs are distinct: any sort gives the same order.
-                if self.chunks.is_empty() {
-                    self.keys.sort_unstable();
-                } else {
-                    use rayon::prelude::*;
-                    self.keys.par_sort_unstable();
-                }
+                    .zip(&self.keys)
+                    .for_each(|(k, slot)| *k = key(&particles.pos[slot.1 as usize]));
+                let fresh = &self.fresh;
+                resort_keys(&mut self.keys, &mut self.moved, parallel, |r, _| fresh[r]);
+            } else {
+                resort_keys(&mut self.keys, &mut self.moved, parallel, |_, g| {
+                    key(&particles.pos[g as usize])
+                });
             }
         } else {
             self.keys.clear();
@@ -426,24 +429,50 @@ fn balance_chunks(keys: &[(u64, u32)], chunks: &mut [PairChunk]) {
     chunks[count - 1].range = start..keys.len();
 }
 
-/// Sorts `v` by insertion, giving up (returning `false`, `v` a permutation of itself) after
-/// `budget` element moves.
-fn insertion_sort_bounded(v: &mut [(u64, u32)], budget: usize) -> bool {
-    let mut moves = 0;
-    for a in 1..v.len() {
-        let x = v[a];
-        let mut b = a;
-        while b > 0 && v[b - 1] > x {
-            v[b] = v[b - 1];
-            b -= 1;
-            moves += 1;
-        }
-        v[b] = x;
-        if moves > budget {
-            return false;
+/// Re-sorts the cell-sorted `(key, grain)` list `keys` for the new keys `key(position, grain)` in
+/// O(N + m log m), `m` the grains whose cell changed. The grains that kept their key are still
+/// in order (a subsequence of a sorted list): they are compacted to the front in place; the
+/// others are sorted apart in `moved` (scratch, capacity N) and merged in from the back. The
+/// pairs are distinct, so the order is the one any sort gives. (Insertion sort, used before,
+/// is O(N) only while keys move a few places: in a 3D box a grain that changes slab moves by a
+/// slab's cells, and at 10⁵ spheres it gave up at every rebuild.) `parallel`: sort a long
+/// `moved` on the rayon pool.
+fn resort_keys(
+    keys: &mut [(u64, u32)],
+    moved: &mut Vec<(u64, u32)>,
+    parallel: bool,
+    key: impl Fn(usize, u32) -> u64,
+) {
+    moved.clear();
+    let mut kept = 0;
+    for r in 0..keys.len() {
+        let (old, g) = keys[r];
+        let new = key(r, g);
+        if new == old {
+            keys[kept] = (old, g);
+            kept += 1;
+        } else {
+            moved.push((new, g));
         }
     }
-    true
+    if parallel && moved.len() > 4096 {
+        use rayon::prelude::*;
+        moved.par_sort_unstable();
+    } else {
+        moved.sort_unstable();
+    }
+    // From the back: the write position never passes an unread kept entry.
+    let (mut i, mut w) = (kept, keys.len());
+    while let Some(&m) = moved.last() {
+        w -= 1;
+        if i > 0 && keys[i - 1] > m {
+            i -= 1;
+            keys[w] = keys[i];
+        } else {
+            keys[w] = m;
+            moved.pop();
+        }
+    }
 }
 
 /// Adds `(i, j)` to `pairs` if they are within `R_i + R_j + skin`. Inlined into the stencil
@@ -524,4 +553,38 @@ pub fn list_contacts<S: Space>(
         .collect();
     out.sort_unstable();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resort_keys;
+
+    /// The re-sort gives the order of a full sort, whichever keys change and by how much.
+    #[test]
+    fn resort_equals_a_full_sort() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for (n, share) in [(0, 0), (1, 1), (50, 0), (500, 3), (2000, 50), (20000, 60)] {
+            let old: Vec<u64> = (0..n).map(|_| next() % 97).collect();
+            let mut keys: Vec<(u64, u32)> = (0..n as u32).map(|g| (old[g as usize], g)).collect();
+            keys.sort_unstable();
+            // New keys: `share` % of the grains jump anywhere, the rest keep theirs.
+            let new: Vec<u64> = old
+                .iter()
+                .map(|&k| if next() % 100 < share { next() % 97 } else { k })
+                .collect();
+            let mut expected: Vec<(u64, u32)> =
+                (0..n as u32).map(|g| (new[g as usize], g)).collect();
+            expected.sort_unstable();
+            let mut moved = Vec::with_capacity(n);
+            // The last case sorts its moved grains on the pool (more than 4096).
+            resort_keys(&mut keys, &mut moved, n > 1000, |_, g| new[g as usize]);
+            assert_eq!(keys, expected, "n = {n}, {share} % moved");
+        }
+    }
 }
