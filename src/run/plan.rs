@@ -29,7 +29,8 @@ pub const NOMINAL_PARTICLE_STEPS_PER_SECOND: f64 = 3e7;
 /// Memory per grain a run is planned with [bytes], about 1.8 times what was measured: the peak
 /// resident size of `damper simulate` grows by about 290 bytes per grain (11.1 MB at 2e4 grains,
 /// 33.3 MB at 1e5, the paper's design in a 20 m box, `--cycles-skip 0 --cycles-avg 1`, measured
-/// with `/usr/bin/time -f %M`); the margin covers larger neighbour lists in denser beds.
+/// with `/usr/bin/time -f %M`), and since then by the neighbour re-sort's scratch columns, 16
+/// bytes (24 on several threads); the margin covers larger neighbour lists in denser beds.
 pub const BYTES_PER_GRAIN: f64 = 512.0;
 /// Memory of a run that does not grow with its size [bytes] (the program, the fonts, buffers).
 pub const BYTES_BASE: f64 = 16.0 * 1024.0 * 1024.0;
