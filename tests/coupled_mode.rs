@@ -18,7 +18,7 @@ use granular_damper::core::record::StepRecord;
 use granular_damper::core::scene::{Model, Scene};
 use granular_damper::core::simulation::Simulation;
 
-/// The paper's material (README "Model"): Y* = 7.5 MPa, a = γ_n/Y*, γ_S = 30 1/s, μ = 0.5.
+/// The paper's material (README "The model"): Y* = 7.5 MPa, a = γ_n/Y*, γ_S = 30 1/s, μ = 0.5.
 fn paper_law() -> ContactLaw {
     ContactLaw {
         y_star: 7.5e6,

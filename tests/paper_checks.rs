@@ -1,4 +1,4 @@
-//! The paper reproduction's pipeline on small scenes (README "Reproducing the paper"): disk grains,
+//! The paper reproduction's pipeline on small scenes (README "The paper's figures: `damper figures`"): disk grains,
 //! discarding and averaging by time, the dissipation share of deep contacts, the bulk convection
 //! metric with its split-half noise, and the constants pooled over frequencies with the error of
 //! their scatter.

@@ -1,6 +1,6 @@
 //! Collisions of spheres in 3D through the engine (`Simulation<Volume>::step`), against the
 //! core's `restitution` module (its own converged integration of the one-contact equation) and
-//! the tangential relations of the README "Model" (physics.md §5 and §7):
+//! the tangential relations of the README "The model" (physics.md §5 and §7):
 //!
 //! * normal: `ε(ψ)` of the clamped viscoelastic Hertz contact, `ψ = a κ^{2/5} v^{1/5}`, for a
 //!   grain pair meeting along an oblique line of centres and a grain on the floor, a side wall

@@ -1,4 +1,4 @@
-//! The contact law of one contact (README "Model"; paper Eqs. 1–3): geometry in, force and
+//! The contact law of one contact (README "The model"; paper Eqs. 1–3): geometry in, force and
 //! dissipated power out. Grain–grain and grain–wall contacts both go through [`contact`]; a
 //! flat wall is a partner of infinite radius and mass (`R_eff = R_i`, `m_eff = m_i`). The law
 //! is written once for both dimensions: the normal part is scalar, the tangential kinematics
@@ -55,7 +55,7 @@ pub struct ContactForce<S: Space = Plane> {
     pub elastic_energy: f64,
 }
 
-/// The contact law (README "Model"): normal force, clamp, then shear with its Coulomb cap.
+/// The contact law (README "The model"): normal force, clamp, then shear with its Coulomb cap.
 ///
 /// * `xi` — compression `ξ > 0` [m]; `n` — unit normal from the partner to grain `i`;
 /// * `dv` — `v_i − v_j` [m/s] (the wall's velocity for a wall);

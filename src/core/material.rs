@@ -1,4 +1,4 @@
-//! The material parameters of the contact law (README "Model"; paper Eqs. 1–2).
+//! The material parameters of the contact law (README "The model"; paper Eqs. 1–2).
 
 /// Parameters of the contact law between two bodies, SI units.
 ///

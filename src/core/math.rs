@@ -34,7 +34,7 @@ pub fn smaller(a: f64, b: f64) -> f64 {
 }
 
 /// The tangent `t̂ = (n_y, −n_x)` of a contact with normal `n̂` (physics convention of the
-/// README "Model": with it both torques are `+F_S R`).
+/// README "The model": with it both torques are `+F_S R`).
 #[inline(always)]
 pub fn tangent(n: Vec2) -> Vec2 {
     Vec2::new(n.y, -n.x)

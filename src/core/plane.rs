@@ -1,5 +1,5 @@
 //! The 2D space: spheres whose centres move in the plane `(x, y)`, spinning about `z`
-//! (README "Model"). The box `[0, L] × [0, H]` has side walls, a floor and an optional lid.
+//! (README "The model"). The box `[0, L] × [0, H]` has side walls, a floor and an optional lid.
 
 use rand::Rng;
 use rand_pcg::Pcg64;
@@ -68,7 +68,7 @@ impl Space for Plane {
         0.0
     }
 
-    /// Both torques are `+F_S R` (README "Model").
+    /// Both torques are `+F_S R` (README "The model").
     #[inline(always)]
     fn torque_per_radius(_n: Vec2, shear: f64) -> f64 {
         shear

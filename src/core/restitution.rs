@@ -1,4 +1,4 @@
-//! Coefficient of restitution of the viscoelastic Hertz contact (README "Model", physics §5).
+//! Coefficient of restitution of the viscoelastic Hertz contact (README "The model", physics §5).
 //!
 //! # The one-contact problem
 //!

@@ -9,7 +9,7 @@
 //! * the vector type (positions, velocities, forces) and the spin type (angular velocity and
 //!   torque: `f64` about `z` in 2D, a 3-vector in 3D), see [`super::math`];
 //! * the tangential kinematics of a contact: the slip of the contact points, the shear force
-//!   along it, and the torque it exerts (README "Model"; physics.md §2 in 2D, §7 in 3D);
+//!   along it, and the torque it exerts (README "The model"; physics.md §2 in 2D, §7 in 3D);
 //! * the walls: which walls a grain touches, with compression and inward normal (2D: left,
 //!   right, floor, lid; 3D also the front wall `z = 0` and the back wall `z = W`, which may have
 //!   their own contact law), and whether a grain has left the box;
@@ -68,7 +68,7 @@ pub trait Space: Copy + Debug + Default + PartialEq + Send + Sync + 'static {
     /// other rows (at most [`MAX_STENCIL_ROWS`]); the next cell in the same row is implied.
     type Stencil: Copy + AsRef<[u64]> + Send + Sync;
 
-    // --- Tangential kinematics (README "Model", physics.md §2 and §7). ---
+    // --- Tangential kinematics (README "The model", physics.md §2 and §7). ---
 
     /// The slip of the contact points. `n` is the unit normal from the partner to grain `i`,
     /// `dv = v_i − v_j`, `spin = R_i ω_i + R_j ω_j` (no partner term for a wall).

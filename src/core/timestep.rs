@@ -1,4 +1,4 @@
-//! Choosing the time step from the Hertz contact time (README "Model", physics checks).
+//! Choosing the time step from the Hertz contact time (README "The model", physics checks).
 
 use super::error::CoreError;
 use super::limits::MIN_STEPS_PER_CONTACT;

@@ -51,7 +51,7 @@ pub struct WallContact {
     /// Mass of a grain of the mean radius [kg] (`m_eff` on a wall).
     pub mass: f64,
     /// The design's softening factor `k` (1: the material as it is): the run's contact has
-    /// `Y*/k` and `a k^{2/5}` (README "Softening"), the same restitution, a longer contact.
+    /// `Y*/k` and `a k^{2/5}` (README "Stiff materials: softening"), the same restitution, a longer contact.
     pub softening: f64,
 }
 

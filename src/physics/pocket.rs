@@ -14,7 +14,7 @@
 //! is a rate [1/s], and `sqrt(L/g)` is the box's own time, so `β` compares boxes of any size.
 //!
 //! # The stiffness group `ω t_c`
-//! Softening (README "Softening") keeps `e` at every speed but divides `Y*` by `k`, so the
+//! Softening (README "Stiff materials: softening") keeps `e` at every speed but divides `Y*` by `k`, so the
 //! contact lasts `k^{2/5}` longer and compresses `k^{2/5}` deeper; `e` cannot see it. `ω t_c`,
 //! with `t_c = 3.2181 (m_eff/ρ)^{2/5} (Aω)^{−1/5}`, `ρ = (2/3) (Y*/k) sqrt(R)` the elastic
 //! Hertz duration of a grain–wall impact at `Aω` (README "Restitution, contact time"), does:

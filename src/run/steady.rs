@@ -1,4 +1,4 @@
-//! The protocol's steady-state tests (README "Protocol: steady states, measured"): where the
+//! The protocol's steady-state tests (README "Protocol: start, transient, steadiness"): where the
 //! start-up transient ends (MSER on the per-cycle series), and whether the measured window is
 //! steady — injected and dissipated power within 2 %, `Σ m v²` and the centre of mass drifting
 //! by at most 3 % and 5 % between the window's halves, and never when the transient test fails.
