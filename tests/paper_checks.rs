@@ -1,7 +1,7 @@
-//! The paper reproduction's pipeline on small scenes (README "The paper's figures: `damper figures`"): disk grains,
-//! discarding and averaging by time, the dissipation share of deep contacts, the bulk convection
-//! metric with its split-half noise, and the constants pooled over frequencies with the error of
-//! their scatter.
+//! The paper reproduction's pipeline on small scenes (README "The paper's figures: `damper
+//! figures`"): disk grains, discarding and averaging by time, the dissipation share of deep
+//! contacts, the bulk convection metric with its split-half noise, and the constants pooled over
+//! frequencies with the error of their scatter.
 
 use granular_damper::config::{parse_design, Overrides};
 use granular_damper::core::particles::GrainShape;
