@@ -1,7 +1,7 @@
 #!/bin/bash
 # How fast this machine streams memory on one core and on two: the ceiling on the 2-core speed-up
 # of the step's streaming parts (the drift, the walls and the kick read and write every grain's
-# columns once per step; at N = 10⁵ the columns are several times the L3). README "Benchmark",
+# columns once per step; at N = 10⁵ the columns are several times the L3). reports/performance.md,
 # "Why the 2-core speed-up is lower on a Zen 1".
 #
 #   bash designs/bench/bandwidth.sh [ROUNDS]

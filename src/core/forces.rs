@@ -240,7 +240,7 @@ impl<S: Space> PairOutcome<S> {
 /// A block's touching pairs, lane by lane: the law runs over them in a loop with no branch on
 /// the data, so the processor overlaps one pair's square roots and division with the next
 /// pair's (and may use vector instructions), where testing each candidate as it comes
-/// mispredicts about every other one in 3D (README "Benchmark", "The batched pair loop").
+/// mispredicts about every other one in 3D (`reports/performance.md`, "The batched pair loop").
 struct PairLanes<S: Space> {
     /// The touching candidates' places in the block, in order.
     touching: [u8; PAIR_BLOCK],
@@ -331,7 +331,8 @@ type LawInputs<'a, S> = (
 /// The law over lanes (out of line, so that a profile shows it apart). On a processor with
 /// AVX2 it runs a copy compiled for it, whose wider vectors take four lanes at a time where the
 /// baseline's take two: the same operations, so the same bits (Rust never fuses a multiply
-/// and an add on its own), about a third less time in the law (README "Benchmark").
+/// and an add on its own), about a third less time in the law (`reports/performance.md`, "The
+/// pair law compiled for AVX2").
 #[inline(never)]
 fn law_lanes<S: Space, const SHEAR: bool>(
     law: &ContactLaw,
@@ -435,9 +436,11 @@ fn tally_pair<S: Space>(sums: &mut ForceSums, o: &PairOutcome<S>, r_min: f64, gr
 /// at grain `offset` (the whole of them in the serial pass, a chunk's range for its inner
 /// pairs): each adds its force and torques to both grains, in pair order. Block by block:
 /// select the touching candidates, gather them, run the law over them, then add in order, so
-/// every sum is the one a pair-by-pair loop gives, to the bit. Both dimensions run it (README
-/// "Benchmark", "The batched pair loop" and "On a Zen 1 processor"): in 3D it gained 11–15 % on
-/// `shaken3d`; in 2D 1.15× on `dense-100` on a Zen 1, and 1.00× on the processor measured before.
+/// every sum is the one a pair-by-pair loop gives, to the bit. Both dimensions run it
+/// (`reports/performance.md`, "The batched pair loop" and "On a Zen 1 processor"): in 3D it
+/// gained 11–15 % on `shaken3d`; in 2D 1.15× on `dense-100` on a Zen 1, 1.00× on the processor
+/// measured before, and on a Zen 3 1.03× on `dense-100` but 0.93× on the dilute `gas-700` and
+/// `paper-600` (README "Benchmark").
 #[inline(always)]
 pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     input: &ForceInput<'_, S>,

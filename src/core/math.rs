@@ -13,7 +13,7 @@ pub type Vec3 = nalgebra::Vector3<f64>;
 
 /// The larger of two numbers, `b` if either is NaN, in one instruction on the force pass's
 /// critical path (`f64::max` adds four to order NaN). It equals `a.max(b)` but for a NaN `b`
-/// (and the sign of equal zeros); the callers' `b` is never NaN (README "Benchmark").
+/// (and the sign of equal zeros); the callers' `b` is never NaN (`reports/performance.md`).
 #[inline(always)]
 pub fn larger(a: f64, b: f64) -> f64 {
     if a > b {

@@ -1,7 +1,7 @@
 //! Where a step's time goes: wall-clock seconds per part of the step, when asked for
 //! ([`super::simulation::Simulation::time_step_parts`]). `damper bench` uses it to show which parts
 //! gain from a second thread and which are held back by the memory's bandwidth (README
-//! "Benchmark", "Why the 2-core speed-up is lower on a Zen 1").
+//! "Benchmark"; `reports/performance.md`, "Why the 2-core speed-up is lower on a Zen 1").
 
 use std::time::Instant;
 

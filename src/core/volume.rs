@@ -36,7 +36,7 @@ impl Space for Volume {
     const RESTING_PACKING: f64 = 0.64;
     /// Measured with callgrind on `shaken3d` (about 690 instructions per grain and rebuild, ~20
     /// per candidate check: 34). Against the 2D value 12 it makes the skin thicker: rebuilds per
-    /// 100 steps 10.3 → 5.3, instructions −4.2 % (README "The 3D skin").
+    /// 100 steps 10.3 → 5.3, instructions −4.2 % (`reports/performance.md`, "The 3D skin").
     const REBUILD_COST: f64 = 36.0;
     type Vector = Vec3;
     type Spin = Vec3;

@@ -24,7 +24,8 @@ pub const MAX_GRAINS: usize = u32::MAX as usize;
 
 /// Samples of the velocity field per driving cycle.
 pub const FIELD_SAMPLES_PER_CYCLE: u64 = 32;
-/// Speed of the core assumed in run-time estimates (README "Benchmark": 3–6e7 on one core).
+/// Speed of the core assumed in run-time estimates (README "Benchmark": 2.7–4.4e7 on one core
+/// in 2D, 1.05e7 for 10⁴ spheres in 3D, on the processor of 2026-12-25).
 pub const NOMINAL_PARTICLE_STEPS_PER_SECOND: f64 = 3e7;
 /// Memory per grain a run is planned with [bytes], about 1.8 times what was measured: the peak
 /// resident size of `damper simulate` grows by about 290 bytes per grain (11.1 MB at 2e4 grains,
