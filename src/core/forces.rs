@@ -159,26 +159,64 @@ pub fn force_pass<S: Space, const SHEAR: bool, const LID: bool>(
     if SHEAR {
         torque.fill(S::Spin::zero());
     }
-    accumulate_forces::<S, SHEAR, LID>(input, force, torque)
+    accumulate_forces::<S, SHEAR, LID>(input, &mut ForceLanes::boxed(), force, torque)
 }
 
 /// [`force_pass`] onto `force` and `torque` already zeroed (`torque` only if `SHEAR`): the
-/// step's drift zeroes them as it reads them, which saves a pass over both columns.
+/// step's drift zeroes them as it reads them, which saves a pass over both columns. `lanes`
+/// is the pass's scratch, kept by the caller between steps: set up anew each pass, its 16 kB
+/// were 3.6 % of the instructions of the dilute `gas-700` (cachegrind, a `memset`).
 pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     input: &ForceInput<'_, S>,
+    lanes: &mut ForceLanes<S>,
     force: &mut [S::Vector],
     torque: &mut [S::Spin],
 ) -> ForceSums {
     let mut sums = ForceSums::default();
-    accumulate_pairs::<S, SHEAR>(input, input.pairs, force, torque, 0, &mut sums);
+    let pairs = &mut lanes.pairs;
+    accumulate_pairs::<S, SHEAR>(input, pairs, input.pairs, force, torque, 0, &mut sums);
     let n = input.pos.len();
     let mut wall_fx = 0.0;
-    let mut lanes = WallLanes::<S>::new();
     let columns = (&mut force[..n], &mut torque[..]);
-    accumulate_walls::<S, SHEAR, LID>(input, &mut lanes, 0, columns, &mut sums, &mut wall_fx);
+    let walls = &mut lanes.walls;
+    accumulate_walls::<S, SHEAR, LID>(input, walls, 0, columns, &mut sums, &mut wall_fx);
     sums.wall_power = wall_fx * input.walls.velocity;
     sums.wall_force = wall_fx;
     sums
+}
+
+/// The scratch lanes of a serial force pass: the pairs' and the walls'. Their contents never
+/// outlive a block, so one set serves every pass.
+pub(crate) struct ForceLanes<S: Space> {
+    pairs: PairLanes<S>,
+    walls: WallLanes<S>,
+}
+
+impl<S: Space> ForceLanes<S> {
+    /// Fresh lanes, on the heap (about 16 kB).
+    pub(crate) fn boxed() -> Box<Self> {
+        Box::new(Self::fresh())
+    }
+
+    fn fresh() -> Self {
+        ForceLanes {
+            pairs: PairLanes::new(),
+            walls: WallLanes::new(),
+        }
+    }
+}
+
+/// A copy of a simulation gets fresh lanes: their contents are scratch.
+impl<S: Space> Clone for ForceLanes<S> {
+    fn clone(&self) -> Self {
+        Self::fresh()
+    }
+}
+
+impl<S: Space> std::fmt::Debug for ForceLanes<S> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ForceLanes { .. }")
+    }
 }
 
 /// Candidate pairs per block of [`accumulate_pairs`]: its lanes (about 12 kB in 3D) stay in
@@ -241,7 +279,7 @@ impl<S: Space> PairOutcome<S> {
 /// the data, so the processor overlaps one pair's square roots and division with the next
 /// pair's (and may use vector instructions), where testing each candidate as it comes
 /// mispredicts about every other one in 3D (`reports/performance.md`, "The batched pair loop").
-struct PairLanes<S: Space> {
+pub(crate) struct PairLanes<S: Space> {
     /// The touching candidates' places in the block, in order.
     touching: [u8; PAIR_BLOCK],
     d: [S::Vector; PAIR_BLOCK],
@@ -254,7 +292,7 @@ struct PairLanes<S: Space> {
 }
 
 impl<S: Space> PairLanes<S> {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         PairLanes {
             touching: [0; PAIR_BLOCK],
             d: [S::Vector::zeros(); PAIR_BLOCK],
@@ -439,11 +477,12 @@ fn tally_pair<S: Space>(sums: &mut ForceSums, o: &PairOutcome<S>, r_min: f64, gr
 /// every sum is the one a pair-by-pair loop gives, to the bit. Both dimensions run it
 /// (`reports/performance.md`, "The batched pair loop" and "On a Zen 1 processor"): in 3D it
 /// gained 11–15 % on `shaken3d`; in 2D 1.15× on `dense-100` on a Zen 1, 1.00× on the processor
-/// measured before, and on a Zen 3 1.03× on `dense-100` but 0.93× on the dilute `gas-700` and
-/// `paper-600` (README "Benchmark").
+/// measured before; on a Zen 3 the pair-by-pair loop was 0.95–0.98× the batch in the dilute 2D
+/// scenes (`reports/performance.md`, "The force pass's lanes kept between steps").
 #[inline(always)]
 pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     input: &ForceInput<'_, S>,
+    lanes: &mut PairLanes<S>,
     pairs: &[Pair],
     force: &mut [S::Vector],
     torque: &mut [S::Spin],
@@ -451,7 +490,6 @@ pub(crate) fn accumulate_pairs<S: Space, const SHEAR: bool>(
     sums: &mut ForceSums,
 ) {
     let radius = input.radius;
-    let mut lanes = PairLanes::<S>::new();
     for block in pairs.chunks(PAIR_BLOCK) {
         let k = lanes.select(input.pos, block);
         lanes.gather::<SHEAR>(input, block, k);

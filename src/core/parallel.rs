@@ -18,7 +18,7 @@
 //! wall contacts and its stage-2 kick while its force is in cache. Memory stays linear in `N`.
 
 use super::forces::{
-    accumulate_pairs, accumulate_walls, pair_contact, ForceInput, ForceSums, WallLanes,
+    accumulate_pairs, accumulate_walls, pair_contact, ForceInput, ForceSums, PairLanes, WallLanes,
 };
 use super::integrator::{Kick, KickSums};
 use super::math::Spin;
@@ -145,7 +145,8 @@ fn pair_phase<S: Space, const SHEAR: bool>(
     let mut sums = ForceSums::default();
     let (radius, own) = (input.radius, force.len());
     // Both grains of an inner pair are the chunk's own: the serial pass's loop.
-    accumulate_pairs::<S, SHEAR>(input, &chunk.pairs, force, torque, offset, &mut sums);
+    let lanes = &mut PairLanes::new();
+    accumulate_pairs::<S, SHEAR>(input, lanes, &chunk.pairs, force, torque, offset, &mut sums);
     for pair in &chunk.border {
         if let Some((f, arm)) = pair_contact::<S, SHEAR>(input, pair, &mut sums) {
             for (g, f) in [(pair.i as usize, f), (pair.j as usize, -f)] {

@@ -11,7 +11,7 @@ use super::contact::PairConstants;
 use super::container::BoxShape;
 use super::drive::Direction;
 use super::error::{CoreError, Instability};
-use super::forces::{accumulate_forces, force_pass, ForceInput, ForceSums, WallState};
+use super::forces::{accumulate_forces, force_pass, ForceInput, ForceLanes, ForceSums, WallState};
 use super::integrator::{Drift, Kick, KickSums};
 use super::limits::Limits;
 use super::material::ContactLaw;
@@ -163,6 +163,8 @@ pub struct Simulation<S: Space = Plane> {
     threads: usize,
     pool: Option<Arc<ThreadPool>>,
     chunk_work: Vec<ChunkWork<S>>,
+    /// The serial force pass's scratch lanes, kept between steps.
+    lanes: Box<ForceLanes<S>>,
     /// The last parallel force pass found the grains far from cell order (many contributions
     /// across the chunks' ranges): re-sort at the next rebuild.
     scattered: bool,
@@ -259,6 +261,7 @@ impl<S: Space> Simulation<S> {
             threads: 1,
             pool: None,
             chunk_work: Vec::new(),
+            lanes: ForceLanes::boxed(),
             scattered: false,
             step_parts: None,
             mode: mode.map(|(m, s)| {
@@ -521,7 +524,8 @@ impl<S: Space> Simulation<S> {
             done
         } else {
             // The drift zeroed the forces and torques.
-            let sums = accumulate_forces::<S, SHEAR, LID>(&input, kick.force, kick.torque);
+            let lanes = &mut self.lanes;
+            let sums = accumulate_forces::<S, SHEAR, LID>(&input, lanes, kick.force, kick.torque);
             // Through `range`: cut here to one length, the kick's loop loses its bounds
             // checks (cachegrind, when the kick was two loops: 2 % fewer instructions in
             // `dense-100` than `kick.run`).
