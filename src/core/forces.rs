@@ -165,7 +165,7 @@ pub fn force_pass<S: Space, const SHEAR: bool, const LID: bool>(
 /// [`force_pass`] onto `force` and `torque` already zeroed (`torque` only if `SHEAR`): the
 /// step's drift zeroes them as it reads them, which saves a pass over both columns. `lanes`
 /// is the pass's scratch, kept by the caller between steps: set up anew each pass, its 16 kB
-/// were 3.6 % of the instructions of the dilute `gas-700` (cachegrind, a `memset`).
+/// were 7 % of the instructions of the dilute `gas-700` (cachegrind, a `memset`).
 pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     input: &ForceInput<'_, S>,
     lanes: &mut ForceLanes<S>,
