@@ -164,7 +164,7 @@ pub fn force_pass<S: Space, const SHEAR: bool, const LID: bool>(
 
 /// [`force_pass`] onto `force` and `torque` already zeroed (`torque` only if `SHEAR`): the
 /// step's drift zeroes them as it reads them, which saves a pass over both columns. `lanes`
-/// is the pass's scratch, kept by the caller between steps: set up anew each pass, its 16 kB
+/// is the pass's scratch, kept by the caller between steps: set up anew each pass, its 16 kB (2D)
 /// were 7 % of the instructions of the dilute `gas-700` (cachegrind, a `memset`).
 pub(crate) fn accumulate_forces<S: Space, const SHEAR: bool, const LID: bool>(
     input: &ForceInput<'_, S>,
@@ -193,7 +193,7 @@ pub(crate) struct ForceLanes<S: Space> {
 }
 
 impl<S: Space> ForceLanes<S> {
-    /// Fresh lanes, on the heap (about 16 kB).
+    /// Fresh lanes, on the heap (16 kB in 2D, 23 kB in 3D).
     pub(crate) fn boxed() -> Box<Self> {
         Box::new(Self::fresh())
     }

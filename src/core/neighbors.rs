@@ -1,6 +1,7 @@
 //! Neighbour search: a Verlet list with a skin, built from sorted cell bins in O(N log N)
-//! (a rebuild re-sorts in O(N + m log m), m the grains that changed cell), with no grid array, so a domain that is
-//! unbounded upwards (open box, grains flying metres high) costs nothing extra.
+//! (a rebuild re-sorts in O(N + m log m), m the grains that changed cell), with no grid
+//! array, so a domain that is unbounded upwards (open box, grains flying metres high) costs
+//! nothing extra.
 //! A brute-force pair search is kept as the test oracle. The cell keys and the stencil of
 //! neighbouring cells come from the [`Space`] (rows in 2D, rows and layers in 3D).
 
