@@ -307,14 +307,44 @@ fn design_runs_a_3d_design_and_reports_the_whole_box() {
 }
 
 #[test]
-fn the_coupled_response_refuses_a_3d_design() {
+fn the_coupled_response_runs_a_3d_design_with_the_whole_box_on_the_mode() {
+    // `damper response` on the tiny 3D box (a short sweep of one seed): it runs in 3D, the mass
+    // on the mode is the whole box's spheres (N spheres of radius 3 mm ± 10 %, 1 g/cm³), and the
+    // report says which model it is.
     let (file, _) = tiny_3d_file("response");
-    let out = damper(&["response", file.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(3));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let text = std::fs::read_to_string(&file).unwrap()
+        + "\n[response]\nfrequencies = 3\nsettle_cycles = 2\nmeasure_cycles = 2\nringdown_cycles = 4\n";
+    std::fs::write(&file, text).unwrap();
+    let out_dir = file.parent().unwrap().join("response");
+    let out = damper(&[
+        "response",
+        file.to_str().unwrap(),
+        "--seeds",
+        "1",
+        "--json",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
     assert!(
-        err.contains("damper.dimension = 3") && err.contains("2D designs only"),
-        "{err}"
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["dimension"], 3);
+    let (_, n) = tiny_fill();
+    let sphere = 4.0 / 3.0 * PI * 0.003f64.powi(3) * 1000.0;
+    let m = j["grain_mass"].as_f64().unwrap();
+    let (lo, hi) = (
+        n as f64 * sphere * 0.9f64.powi(3),
+        n as f64 * sphere * 1.1f64.powi(3),
+    );
+    assert!(
+        m > lo && m < hi,
+        "grain mass {m} kg outside [{lo}, {hi}] for {n} spheres"
+    );
+    assert!(j["peak_reduction"].as_f64().unwrap().is_finite());
+    let md = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
+    assert!(md.contains("The simulation is 3D"), "{md}");
     let _ = std::fs::remove_dir_all(file.parent().unwrap());
 }

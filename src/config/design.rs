@@ -32,6 +32,13 @@ pub enum Dimension {
     Three,
 }
 
+/// In JSON a dimension is its number, `2` or `3`, as in a design file.
+impl serde::Serialize for Dimension {
+    fn serialize<Z: serde::Serializer>(&self, serializer: Z) -> Result<Z::Ok, Z::Error> {
+        serializer.serialize_u8(self.number())
+    }
+}
+
 impl Dimension {
     /// `2` or `3`, as written in a design file.
     pub fn number(self) -> u8 {

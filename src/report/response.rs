@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use super::charts::{save, ChartError, Curve, Marker, RefLine, Series, XyChart};
 use super::document::{Document, Figure};
 use super::provenance::Provenance;
-use crate::config::design::Design;
+use crate::config::design::{Design, Dimension};
 use crate::format::sig;
 use crate::run::coupled::{CoupledResponse, RINGDOWN_SAMPLES_PER_PERIOD};
 
@@ -22,6 +22,7 @@ pub fn to_json(r: &CoupledResponse) -> Value {
     let p = r.at_peak();
     let rd = &r.ringdown;
     let mut j = json!({
+        "dimension": r.dimension.number(),
         "direction": r.direction.as_str(),
         "natural_frequency": r.natural_frequency,
         "modal_mass": r.modal_mass,
@@ -72,12 +73,18 @@ pub fn to_json(r: &CoupledResponse) -> Value {
     j["peak_reduction_per_seed"] = json!(r.peak_reduction_per_seed);
     j["peak_reduction_stderr_seeds"] = json!(r.peak_reduction_stderr_seeds);
     j["seeds"] = json!(r.seeds);
-    j["error_source"] = json!(if r.seeds.len() > 1 {
+    j["error_source"] = json!(error_source(r));
+    j
+}
+
+/// What the stated errors are made of: one bed's measured cycles, or over several seeds the
+/// larger of their spread and those errors (README "damper response", seed ensembles).
+fn error_source(r: &CoupledResponse) -> &'static str {
+    if r.seeds.len() > 1 {
         "the larger of the seeds' spread (t-scaled) and the errors over the measured cycles"
     } else {
         "the measured cycles of one bed"
-    });
-    j
+    }
 }
 
 /// The frequency-response chart: amplitude with (measured, error bars) and without (analytic).
@@ -231,6 +238,16 @@ fn intro(d: &mut Document, r: &CoupledResponse, design: &Design, command: &str) 
         design.damper.grains,
         sig(r.grain_mass, 3),
     ));
+    d.paragraph(match r.dimension {
+        Dimension::Three => {
+            "The simulation is 3D (spheres in the box L × W × H): the grain mass and the grains' \
+             force on the box are those of the whole box."
+        }
+        Dimension::Two => {
+            "The simulation is 2D (grains move in a plane, one layer deep): the grain mass and \
+             the grains' force on the box are those of that one layer."
+        }
+    });
     if r.direction == crate::core::drive::Direction::Vertical {
         d.paragraph(
             "Vertical mode: the regime map is for horizontal shaking and does not apply; every \
@@ -290,9 +307,28 @@ fn result(d: &mut Document, r: &CoupledResponse) {
                 3
             )
         ),
-        "Errors: standard errors over the measured cycles of one run (one initial bed); the \
-         spread between initial beds is not in them."
-            .to_string(),
+        if r.seeds.len() > 1 {
+            format!(
+                "Errors: {} initial beds (seeds {}); each error is {} (to 68 %). The peak \
+                 reductions of the seeds: {}.",
+                r.seeds.len(),
+                r.seeds
+                    .iter()
+                    .map(u64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                error_source(r),
+                r.peak_reduction_per_seed
+                    .iter()
+                    .map(|q| sig(*q, 4))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        } else {
+            "Errors: standard errors over the measured cycles of one run (one initial bed); the \
+             spread between initial beds is not in them (`--seeds` adds beds)."
+                .to_string()
+        },
         "Loss factor η = (c + c_d) ω / k of mode and damper (2 ζ for viscous damping) and the \
          apparent mass m_a, from the first harmonic of X against the force."
             .to_string(),
@@ -324,9 +360,11 @@ fn frequency_response(d: &mut Document, r: &CoupledResponse) {
     d.figure(Figure {
         stem: "frf".into(),
         alt: "amplitude against frequency with and without the damper".into(),
-        caption: "Stepped sine: steady amplitude with the damper (coupled simulation, error \
-                  bars: standard error over the measured cycles) and without (analytic)."
-            .into(),
+        caption: format!(
+            "Stepped sine: steady amplitude with the damper (coupled simulation, error bars: {}) \
+             and without (analytic).",
+            error_source(r)
+        ),
     });
     d.table(
         [

@@ -12,7 +12,8 @@ use crate::core::CoreError;
 use super::setup::{bare_mode, bare_peak};
 use super::sweep::mean_stderr;
 use super::DescribingPoint;
-use crate::run::plan::initial_scene;
+use crate::run::dimension::RunSpace;
+use crate::run::plan::{initial_scene, RunPlan};
 
 /// Fractions of the describing function's top amplitude ([`describing_top`]) of its runs.
 pub const DESCRIBING_FRACTIONS: [f64; 6] = [0.05, 0.15, 0.3, 0.5, 0.75, 1.0];
@@ -29,9 +30,9 @@ pub fn describing_top(design: &Design, bare: &Mode) -> f64 {
 /// `A sin(ω_n t)` (the drive of `damper simulate`, ramped in over the first cycles), and per
 /// measured cycle the first harmonic of the grains' force on the box, `D̂ = K_d X̂`, gives
 /// `m_a(A)` and `c_d(A)` (module docs).
-pub fn describing_function(
+pub fn describing_function<S: RunSpace>(
     design: &Design,
-    run_plan: &crate::run::RunPlan,
+    run_plan: &RunPlan<S>,
     bare: &Mode,
 ) -> Result<(Vec<DescribingPoint>, u64), CoreError> {
     let f = design.mechanism.frequency;

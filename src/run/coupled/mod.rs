@@ -15,7 +15,22 @@
 //! One file a stage: `setup` (the bare mode, the frequencies, the coupled model), `sweep`
 //! (the stepped sine and its steady states), `response` (one seed or an ensemble, assembled),
 //! `ringdown` (the free decay and its fits), `describing` (the describing function and its
-//! prediction) and `peak` (the peaks `damper design`'s coupled objective asks for).
+//! prediction) and `peak` (the peaks `damper design`'s coupled objective asks for). Each stage
+//! is generic over the space; the public entry points run a design in its own dimension (2D:
+//! one grain layer, its masses those of the layer; 3D: the whole box).
+
+/// `$f::<S>(args)` with `S` the space of `$design`'s dimension: the one place the coupled layer
+/// matches it (its stages are written once, generic over [`crate::run::dimension::RunSpace`]).
+macro_rules! in_design_space {
+    ($design:expr, $f:ident($($arg:expr),*)) => {
+        match $design.damper.dimension() {
+            crate::config::design::Dimension::Two => $f::<crate::core::plane::Plane>($($arg),*),
+            crate::config::design::Dimension::Three => {
+                $f::<crate::core::volume::Volume>($($arg),*)
+            }
+        }
+    };
+}
 
 mod describing;
 mod peak;
@@ -108,6 +123,9 @@ pub struct RingDown {
 /// The coupled response of a design.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CoupledResponse {
+    /// The design's dimension: 2D, one grain layer (its mass and forces are the layer's), or
+    /// 3D, the whole box.
+    pub dimension: crate::config::design::Dimension,
     /// The mode's axis.
     pub direction: Direction,
     /// Natural frequency `f_n` of the bare mode [Hz].

@@ -13,6 +13,7 @@ use super::describing::{describing_function, predict};
 use super::setup::{bare_mode, bare_peak, sweep_frequencies, Setup};
 use super::sweep::{mean_stderr, measure_cycle, sweep};
 use super::{highest, DescribingPoint, SteadyState};
+use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
 use crate::run::plan::plan_in;
 
@@ -61,8 +62,12 @@ fn predicted_peak(bare: &Mode, force: f64, df: &[DescribingPoint], freqs: &[f64]
 /// over the sweep's frequencies: the search of `damper design`'s coupled objective. Costs the
 /// six prescribed-motion runs of [`describing_function`], no coupled run.
 pub fn predict_peak(design: &Design) -> Result<(Peak, Vec<DescribingPoint>), RunError> {
+    in_design_space!(design, predict_peak_in(design))
+}
+
+fn predict_peak_in<S: RunSpace>(design: &Design) -> Result<(Peak, Vec<DescribingPoint>), RunError> {
     let start = Instant::now();
-    let setup = Setup::of(design)?;
+    let setup = Setup::<S>::of(design)?;
     let (bare, force) = (setup.bare, setup.force);
     let (df, _) = describing_function(design, &setup.run_plan, &bare)
         .map_err(|core| RunError::Stopped { core })?;
@@ -101,8 +106,12 @@ pub fn predict_peak(design: &Design) -> Result<(Peak, Vec<DescribingPoint>), Run
 /// The coupled sweep's peak of `design` (one bed: the design's seed), without the ring-down and
 /// the describing function: the confirmation of `damper design`'s coupled objective.
 pub fn sweep_peak(design: &Design) -> Result<(Peak, Vec<SteadyState>), RunError> {
+    in_design_space!(design, sweep_peak_in(design))
+}
+
+fn sweep_peak_in<S: RunSpace>(design: &Design) -> Result<(Peak, Vec<SteadyState>), RunError> {
     let start = Instant::now();
-    let mut setup = Setup::of(design)?;
+    let mut setup = Setup::<S>::of(design)?;
     let (states, _) = sweep(design, &mut setup, &sweep_frequencies(design), |_| {})?;
     let peak = highest(&states);
     Ok((
@@ -135,8 +144,12 @@ pub struct UntreatedCheck {
 
 /// Runs the [`UntreatedCheck`] of `design` (no grains: fast).
 pub fn untreated_peak(design: &Design) -> Result<UntreatedCheck, RunError> {
+    in_design_space!(design, untreated_peak_in(design))
+}
+
+fn untreated_peak_in<S: RunSpace>(design: &Design) -> Result<UntreatedCheck, RunError> {
     let (bare, force) = bare_mode(design)?;
-    let run_plan = plan_in::<crate::core::plane::Plane>(design)?;
+    let run_plan = plan_in::<S>(design)?;
     let dt = run_plan.timestep.dt;
     let z = bare.damping_ratio();
     let f = bare.natural_omega() * (1.0 - 2.0 * z * z).max(0.0).sqrt() / TAU;
@@ -145,7 +158,7 @@ pub fn untreated_peak(design: &Design) -> Result<UntreatedCheck, RunError> {
         drive: Drive::Fixed,
         ..run_plan.model
     };
-    let mut scene = Scene::new(crate::core::particles::Particles::new());
+    let mut scene = Scene::<S>::new(crate::core::particles::Particles::new());
     let stopped = |core| RunError::Stopped { core };
     let mut sim = Simulation::coupled(
         model,

@@ -10,6 +10,7 @@ use super::ringdown::ring_down;
 use super::setup::{bare_peak, sweep_frequencies, Setup};
 use super::sweep::sweep;
 use super::{highest, CoupledResponse, DescribingPoint, RingDown, SteadyState, BARE_CURVE_POINTS};
+use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
 
 /// What one seed's response leaves before the curves and the peak are drawn from it.
@@ -46,10 +47,18 @@ fn seed_mean(pairs: impl Iterator<Item = (f64, f64)>) -> (f64, f64, Option<f64>)
     )
 }
 
-/// Runs the sweep, the ring-down and the describing function of `design` on its seed;
-/// `progress(done, total)` after each stage.
-fn raw_response(design: &Design, mut progress: impl FnMut(usize, usize)) -> Result<Raw, RunError> {
-    let mut setup = Setup::of(design)?;
+/// Runs the sweep, the ring-down and the describing function of `design` on its seed, in its
+/// dimension; `progress(done, total)` after each stage.
+fn raw_response(design: &Design, progress: impl FnMut(usize, usize)) -> Result<Raw, RunError> {
+    in_design_space!(design, raw_response_in(design, progress))
+}
+
+/// [`raw_response`] in space `S`.
+fn raw_response_in<S: RunSpace>(
+    design: &Design,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Raw, RunError> {
+    let mut setup = Setup::<S>::of(design)?;
     let grain_mass = setup.scene.particles.total_mass();
     let stopped = |core| RunError::Stopped { core };
     let freqs = sweep_frequencies(design);
@@ -232,6 +241,7 @@ fn assemble(
     let peak_without = bare_peak(&bare, force);
     let peak = highest(&states);
     CoupledResponse {
+        dimension: design.damper.dimension(),
         direction: bare.direction,
         natural_frequency: f_n,
         modal_mass: bare.mass,

@@ -9,15 +9,16 @@ use crate::core::simulation::Simulation;
 use crate::core::CoreError;
 
 use super::{RingDown, RINGDOWN_SAMPLES_PER_PERIOD};
+use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
-use crate::run::plan::initial_scene;
+use crate::run::plan::{initial_scene, RunPlan};
 
 /// The ring-down: the bed settles in the fixed box for `settle_cycles` natural periods, then
 /// the mode is released with the velocity `2π f_n A` at `X = 0` (no wall jumps into the bed).
-pub(super) fn ring_down(
+pub(super) fn ring_down<S: RunSpace>(
     design: &Design,
-    run_plan: &crate::run::RunPlan,
-    model: Model,
+    run_plan: &RunPlan<S>,
+    model: Model<S>,
     bare: Mode,
 ) -> Result<(RingDown, u64), CoreError> {
     let dt = run_plan.timestep.dt;

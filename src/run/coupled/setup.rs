@@ -8,8 +8,9 @@ use crate::core::mode::Mode;
 use crate::core::scene::{Model, Scene};
 use crate::core::CoreError;
 
+use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
-use crate::run::plan::{initial_scene, plan_in};
+use crate::run::plan::{initial_scene, plan_in, RunPlan};
 
 /// The bare mode of the design: `M` from `mechanism.modal_mass`, `f_n` the mechanism's
 /// frequency, `ζ_s` and `F` from `[response]` (`F = 2 ζ_s k A` unless given).
@@ -43,20 +44,21 @@ pub fn sweep_frequencies(design: &Design) -> Vec<f64> {
         .collect()
 }
 
-/// What the sweep needs of a design: its plan, the model with the box held by the mode, the
-/// initial bed, the bare mode loaded with the grains' weight (vertical) and the force.
-pub(super) struct Setup {
-    pub(super) run_plan: crate::run::RunPlan,
-    pub(super) model: Model,
-    pub(super) scene: Scene,
+/// What the sweep needs of a design in space `S`: its plan, the model with the box held by the
+/// mode, the initial bed, the bare mode loaded with the grains' weight (vertical) and the force.
+pub(super) struct Setup<S: RunSpace> {
+    pub(super) run_plan: RunPlan<S>,
+    pub(super) model: Model<S>,
+    pub(super) scene: Scene<S>,
     pub(super) bare: Mode,
     pub(super) force: f64,
 }
 
-impl Setup {
-    pub(super) fn of(design: &Design) -> Result<Setup, RunError> {
+impl<S: RunSpace> Setup<S> {
+    /// The setup of `design`, refused when the design is of the other dimension.
+    pub(super) fn of(design: &Design) -> Result<Setup<S>, RunError> {
         let (bare, force) = bare_mode(design)?;
-        let run_plan = plan_in::<crate::core::plane::Plane>(design)?;
+        let run_plan = plan_in::<S>(design)?;
         let model = Model {
             drive: Drive::Fixed,
             ..run_plan.model

@@ -10,14 +10,15 @@ use crate::core::CoreError;
 
 use super::setup::Setup;
 use super::{SteadyState, STEADY_AMPLITUDE_DRIFT};
+use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
 
 /// The stepped-sine sweep with the damper: the steady states at `freqs` (upwards, each frequency
 /// continuing the previous state, the force keeping its phase), and the steps taken;
 /// `progress(i)` after the `i`-th frequency.
-pub(super) fn sweep(
+pub(super) fn sweep<S: RunSpace>(
     design: &Design,
-    setup: &mut Setup,
+    setup: &mut Setup<S>,
     freqs: &[f64],
     mut progress: impl FnMut(usize),
 ) -> Result<(Vec<SteadyState>, u64), RunError> {
@@ -62,9 +63,9 @@ pub(super) struct Cycle {
     harmonic: (f64, f64),
 }
 
-pub(super) fn measure_cycle(
-    sim: &mut Simulation,
-    scene: &mut Scene,
+pub(super) fn measure_cycle<S: RunSpace>(
+    sim: &mut Simulation<S>,
+    scene: &mut Scene<S>,
     mode: &Mode,
     steps: u64,
 ) -> Result<Cycle, CoreError> {
