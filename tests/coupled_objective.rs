@@ -324,3 +324,34 @@ fn the_coupled_objective_tunes_fill_fraction_and_box_length_together() {
         c.confirmed.reduction
     );
 }
+
+#[test]
+fn the_coupled_objective_tunes_a_3d_box() {
+    // The same scene as a 3D box 5 cm deep (the 10 grains now spheres of the whole box): the
+    // search, the confirmation and the untreated check run in 3D, end to end.
+    let body = text("force = \"0.8 N\"", MODAL_MASS).replace(
+        "box_height = \"10 cm\"",
+        "box_height = \"10 cm\"\ndimension = 3\nbox_width = \"5 cm\"",
+    );
+    let design = parse(&body);
+    let outcome = job(&design, 1);
+    assert!(outcome.operating.runs.iter().all(|r| r.dimension == 3));
+    let t = outcome.tuning.as_ref().expect("tuned");
+    assert_eq!(t.objective.as_str(), "peak_reduction");
+    let x = t.best_x[0];
+    assert!((0.08..=0.16).contains(&x), "pick {x} m outside the bounds");
+    let c = outcome.coupled.as_ref().expect("coupled outcome");
+    for (what, q) in [("predicted", &c.predicted), ("confirmed", &c.confirmed)] {
+        assert!(
+            q.reduction.mean.is_finite() && q.reduction.mean > 1.0,
+            "{what} peak reduction {}",
+            q.reduction.mean
+        );
+    }
+    // The verdict follows the numbers (measured on this cheap scene, one seed: reduction 1.62 ±
+    // 0.10 predicted, 1.91 ± 0.06 confirmed, so `agree` is false here).
+    let (p, q) = (&c.predicted.amplitude, &c.confirmed.amplitude);
+    let z = (p.mean - q.mean) / p.err.unwrap().hypot(q.err.unwrap());
+    assert_eq!(c.agree, z.abs() <= AGREEMENT_ERRORS, "z = {z}");
+    assert!(c.untreated.rel_error.abs() < 0.01, "{:?}", c.untreated);
+}
