@@ -1,22 +1,30 @@
 //! The coupled mode (README "Coupled mode"): the box as a degree of freedom integrated with the
 //! grains. Checked against the analytic single-degree-of-freedom response, against momentum
 //! conservation (the grains' wall forces act back on the box), and by the energy ledger of
-//! grains and mode together (drive work = energy change + modal and contact dissipation).
+//! grains and mode together (drive work = energy change + modal and contact dissipation). The
+//! momentum and ledger checks run in 2D and in 3D (a closed cube of spheres) through the same
+//! helpers.
 
 use std::f64::consts::TAU;
+
+mod common3d;
+
+use common3d::closed_cube;
 
 use granular_damper::core::container::Container;
 use granular_damper::core::drive::{Direction, Drive};
 use granular_damper::core::error::CoreError;
 use granular_damper::core::limits::Limits;
 use granular_damper::core::material::ContactLaw;
-use granular_damper::core::math::Vec2;
+use granular_damper::core::math::{Vec2, Vec3, Vector};
 use granular_damper::core::mode::{Mode, ModeState};
 use granular_damper::core::observe::Observer;
 use granular_damper::core::particles::Particles;
 use granular_damper::core::record::StepRecord;
 use granular_damper::core::scene::{Model, Scene};
 use granular_damper::core::simulation::Simulation;
+use granular_damper::core::space::Space;
+use granular_damper::core::volume::Volume;
 
 /// The paper's material (README "The model"): Y* = 7.5 MPa, a = γ_n/Y*, γ_S = 30 1/s, μ = 0.5.
 fn paper_law() -> ContactLaw {
@@ -48,6 +56,28 @@ fn grains(n: usize, per_row: usize, speed: f64) -> Particles {
         let phase = 1.7 * k as f64;
         let vel = Vec2::new(speed * phase.cos(), speed * phase.sin());
         p.push_sphere(pos, vel, 0.01, 1000.0);
+    }
+    p
+}
+
+/// `n` spheres of radius 1 cm on a cubic lattice of pitch 2.2 cm from (2, 2, 2) cm, `per_row`
+/// a side, with velocities of order `speed` [m/s] from a fixed pattern.
+fn spheres(n: usize, per_row: usize, speed: f64) -> Particles<Volume> {
+    let mut p = Particles::new();
+    for k in 0..n {
+        let (a, b, c) = (
+            k % per_row,
+            (k / per_row) % per_row,
+            k / (per_row * per_row),
+        );
+        let at = |i: usize| 0.02 + 0.022 * i as f64;
+        let phase = 1.7 * k as f64;
+        let vel = Vec3::new(
+            speed * phase.cos(),
+            speed * phase.sin(),
+            speed * (0.6 * phase).cos(),
+        );
+        p.push_sphere(Vec3::new(at(a), at(b), at(c)), vel, 0.01, 1000.0);
     }
     p
 }
@@ -125,17 +155,16 @@ fn empty_mode_rings_down_at_its_damped_frequency_and_rate() {
     );
 }
 
-#[test]
-fn grains_and_box_conserve_momentum_without_spring() {
-    // No spring, no damping, no force, no gravity: the grains' wall forces are the only force
-    // on the box, so M V + Σ m v stays what it was (to roundoff).
+/// No spring, no damping, no force, no gravity: the grains' wall forces along x are the only
+/// force on the box, so M V + Σ m v_x stays what it was (to roundoff); in 3D the front and back
+/// walls push the grains along z but not the mode.
+fn momentum_is_conserved<S: Space>(model: Model<S>, particles: Particles<S>) {
     let mut mode = Mode::new(0.5, 1.0, 0.0, Direction::Horizontal).unwrap();
     mode.stiffness = 0.0;
-    let particles = grains(30, 6, 0.8);
     let mut scene = Scene::new(particles);
     let dt = 2e-5;
     let mut sim = Simulation::coupled(
-        model(0.0, 0.16, Some(0.16)),
+        model,
         dt,
         &scene,
         Limits::default(),
@@ -143,9 +172,9 @@ fn grains_and_box_conserve_momentum_without_spring() {
         ModeState::at(0.0, -0.3),
     )
     .unwrap();
-    let momentum = |sim: &Simulation, scene: &Scene| {
+    let momentum = |sim: &Simulation<S>, scene: &Scene<S>| {
         let p = &scene.particles;
-        let grains: f64 = (0..p.len()).map(|i| p.mass[i] * p.vel[i].x).sum();
+        let grains: f64 = (0..p.len()).map(|i| p.mass[i] * p.vel[i].x()).sum();
         grains + 0.5 * sim.mode().unwrap().1.velocity
     };
     let p0 = momentum(&sim, &scene);
@@ -155,16 +184,27 @@ fn grains_and_box_conserve_momentum_without_spring() {
         wall_hits += u64::from(r.sums.wall_contacts > 0 && r.sums.wall_force.abs() > 0.0);
     }
     let p1 = momentum(&sim, &scene);
+    let d = S::DIMENSION;
     assert!(
         wall_hits > 1000,
-        "the grains must hit the walls ({wall_hits} steps with contacts)"
+        "{d}D: the grains must hit the walls ({wall_hits} steps with contacts)"
     );
     assert!(
         (p1 - p0).abs() < 1e-12 * (1.0 + p0.abs()),
-        "momentum {p0} kg m/s became {p1}"
+        "{d}D: momentum {p0} kg m/s became {p1}"
     );
     // And the box moved because of them: its velocity changed from −0.3 m/s.
     assert!((sim.mode().unwrap().1.velocity + 0.3).abs() > 0.01);
+}
+
+#[test]
+fn grains_and_box_conserve_momentum_without_spring() {
+    momentum_is_conserved(model(0.0, 0.16, Some(0.16)), grains(30, 6, 0.8));
+}
+
+#[test]
+fn spheres_and_box_conserve_momentum_without_spring_in_3d() {
+    momentum_is_conserved(closed_cube(paper_law(), 0.0, 0.12), spheres(27, 3, 0.8));
 }
 
 /// Integrates drive work, modal and contact dissipation by the trapezoid rule.
@@ -177,8 +217,8 @@ struct Books {
     dt: f64,
 }
 
-impl Observer for Books {
-    fn observe(&mut self, _scene: &Scene, r: &StepRecord) -> Result<(), CoreError> {
+impl<S: Space> Observer<S> for Books {
+    fn observe(&mut self, _scene: &Scene<S>, r: &StepRecord) -> Result<(), CoreError> {
         if let Some(p) = self.previous {
             let h = 0.5 * self.dt;
             self.drive += h * (p.drive_power + r.drive_power);
@@ -190,10 +230,16 @@ impl Observer for Books {
     }
 }
 
-/// Runs a forced mode with grains for `seconds` and returns (residual, dissipated) [J].
-fn ledger(direction: Direction, base: Drive, force: f64, seconds: f64) -> (f64, f64, f64) {
-    let dt = 2e-5;
-    let particles = grains(40, 8, 0.0);
+/// Runs a forced mode of 1 kg at 10 Hz (ζ_s = 0.01, forced at 9.5 Hz) holding `particles` in
+/// `box_model` under gravity for 1.5 s, and returns (residual, dissipated, by the contacts) [J].
+fn ledger<S: Space>(
+    box_model: Model<S>,
+    particles: Particles<S>,
+    direction: Direction,
+    base: Drive,
+    force: f64,
+) -> (f64, f64, f64) {
+    let (dt, seconds) = (2e-5, 1.5);
     let weight = particles.total_mass() * 9.81;
     let preload = if direction == Direction::Vertical {
         weight
@@ -207,7 +253,8 @@ fn ledger(direction: Direction, base: Drive, force: f64, seconds: f64) -> (f64, 
     let mut scene = Scene::new(particles);
     let model = Model {
         drive: base,
-        ..model(9.81, 0.2, Some(0.2))
+        gravity: 9.81,
+        ..box_model
     };
     let mut sim = Simulation::coupled(
         model,
@@ -235,31 +282,56 @@ fn ledger(direction: Direction, base: Drive, force: f64, seconds: f64) -> (f64, 
     )
 }
 
-#[test]
-fn ledger_closes_for_a_horizontal_mode_with_grains() {
-    let (residual, dissipated, contacts) = ledger(Direction::Horizontal, Drive::Fixed, 3.0, 1.5);
+/// The ledger's checks: the grains dissipate, and the residual is below 1 % of the dissipation.
+fn assert_ledger_closes(what: &str, (residual, dissipated, contacts): (f64, f64, f64)) {
     assert!(
         contacts > 0.1 * dissipated,
-        "the grains must dissipate ({contacts} of {dissipated} J)"
+        "{what}: the grains must dissipate ({contacts} of {dissipated} J)"
     );
     assert!(
         residual.abs() < 0.01 * dissipated,
-        "ledger residual {residual} J of {dissipated} J dissipated"
+        "{what}: ledger residual {residual} J of {dissipated} J dissipated"
     );
 }
 
+/// The modes of the ledger checks: (axis, base motion, force [N]): a horizontal mode on a fixed
+/// base, a vertical one on a base moving at 9.5 Hz, 2 mm.
+fn ledger_modes() -> [(Direction, Drive, f64); 2] {
+    let moving = Drive::sinusoidal(9.5, 0.002).along(Direction::Vertical);
+    [
+        (Direction::Horizontal, Drive::Fixed, 3.0),
+        (Direction::Vertical, moving, 5.0),
+    ]
+}
+
 #[test]
-fn ledger_closes_for_a_vertical_mode_with_grains_and_a_moving_base() {
-    let base = Drive::sinusoidal(9.5, 0.002).along(Direction::Vertical);
-    let (residual, dissipated, contacts) = ledger(Direction::Vertical, base, 5.0, 1.5);
-    assert!(
-        contacts > 0.1 * dissipated,
-        "the grains must dissipate ({contacts} of {dissipated} J)"
-    );
-    assert!(
-        residual.abs() < 0.01 * dissipated,
-        "ledger residual {residual} J of {dissipated} J dissipated"
-    );
+fn ledger_closes_for_2d_modes_with_grains() {
+    // 40 grains in a closed 20 cm box.
+    for (axis, base, force) in ledger_modes() {
+        let books = ledger(
+            model(9.81, 0.2, Some(0.2)),
+            grains(40, 8, 0.0),
+            axis,
+            base,
+            force,
+        );
+        assert_ledger_closes(&format!("2D, {axis:?}"), books);
+    }
+}
+
+#[test]
+fn ledger_closes_for_3d_modes_with_spheres() {
+    // 36 spheres in a closed 15 cm cube.
+    for (axis, base, force) in ledger_modes() {
+        let books = ledger(
+            closed_cube(paper_law(), 9.81, 0.15),
+            spheres(36, 4, 0.0),
+            axis,
+            base,
+            force,
+        );
+        assert_ledger_closes(&format!("3D, {axis:?}"), books);
+    }
 }
 
 #[test]

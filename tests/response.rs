@@ -1,7 +1,11 @@
 //! `damper response` (README "damper response"): the JSON keys and their errors, bad input
-//! refused with exit 2 naming the field, the value and what is allowed.
+//! refused with exit 2 naming the field, the value and what is allowed, seed ensembles, and
+//! grains riding a slow vertical mode adding their mass and no damping in 2D and 3D.
 
 use std::process::Command;
+
+use granular_damper::config::{parse_design, Overrides};
+use granular_damper::run::coupled::coupled_response;
 
 fn damper(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_damper"))
@@ -195,4 +199,82 @@ fn seed_ensembles_state_the_seed_spread_in_every_error() {
     }
     assert_eq!(one["error_source"], "the measured cycles of one bed");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A vertical 10 Hz mode of 2 kg with ζ_s = 0.05 (its transient dies within the 30 settling
+/// cycles) driven to Γ = 0.3 (A = 0.75 mm: the floor never lifts the grains), holding 10 grains
+/// of radius 1 cm resting on the floor of a 10 cm box (3D: 5 cm deep).
+fn riding_design(dimension: u32) -> String {
+    let depth = if dimension == 3 {
+        "dimension = 3\nbox_width = \"5 cm\""
+    } else {
+        ""
+    };
+    format!(
+        r#"
+name = "riding"
+[mechanism]
+frequency = "10 Hz"
+acceleration = 0.3
+direction = "vertical"
+modal_mass = "2 kg"
+[damper]
+box_length = "10 cm"
+box_height = "10 cm"
+{depth}
+[damper.grains]
+count = 10
+radius = "1 cm"
+material = "paper"
+[run]
+initial_speed = "0.01 m/s"
+[response]
+modal_damping = 0.05
+frequencies = 3
+band = 0.1
+settle_cycles = 30
+measure_cycles = 4
+ringdown_cycles = 4
+"#
+    )
+}
+
+#[test]
+fn grains_riding_a_slow_vertical_mode_add_their_mass_and_no_damping_in_2d_and_3d() {
+    // Below Γ = 1 the bed rides the floor as a rigid mass: the first harmonic of the mode's
+    // motion gives an apparent mass equal to the grain mass and the bare mode's loss factor
+    // 2 ζ_s f/f_n (the grains dissipate nothing once settled). Measured (2026-12-25): apparent
+    // mass / grain mass 1.016–1.022 in the sweep and 1.013–1.043 in the describing points in
+    // 2D, 1.004–1.005 and 1.005 in 3D (the bed on its soft contacts is a little more than a
+    // rigid mass); loss factor within 0.03 % of the bare one. Tolerances: 6 % and 1 %.
+    for dimension in [2, 3] {
+        let text = riding_design(dimension);
+        let design = parse_design(&text, "riding", &Overrides::default()).unwrap();
+        let r =
+            coupled_response(&design, |_, _| {}).unwrap_or_else(|e| panic!("{dimension}D: {e}"));
+        assert!(r.grain_mass > 0.0);
+        let mass = |what: String, m_a: f64| {
+            assert!(
+                (m_a / r.grain_mass - 1.0).abs() < 0.06,
+                "{dimension}D {what}: apparent mass {m_a} kg, grain mass {} kg",
+                r.grain_mass
+            )
+        };
+        for s in &r.steady_states {
+            mass(format!("at {} Hz", s.frequency), s.added_mass);
+            let bare = 2.0 * r.modal_damping * s.frequency / r.natural_frequency;
+            assert!(
+                (s.loss_factor / bare - 1.0).abs() < 0.01,
+                "{dimension}D at {} Hz: loss factor {}, the bare mode's 2 ζ_s f/f_n = {bare}",
+                s.frequency,
+                s.loss_factor,
+            );
+        }
+        for p in &r.describing {
+            mass(
+                format!("describing point at {} m", p.amplitude),
+                p.added_mass,
+            );
+        }
+    }
 }

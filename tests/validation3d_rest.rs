@@ -5,7 +5,7 @@
 
 mod common3d;
 
-use common3d::{paper_law, DENSITY, G};
+use common3d::{closed_cube, paper_law, DENSITY, G};
 use granular_damper::core::container::Cuboid;
 use granular_damper::core::drive::Drive;
 use granular_damper::core::init::{random_bed, InitialState};
@@ -188,18 +188,7 @@ fn neighbour_list_matches_brute_force_on_a_dense_random_state() {
     // a violent expansion (rebuilds every few steps).
     let side = 0.16;
     let particles = dense_random(600, side, 42);
-    let model = Model {
-        grain_law: paper_law(),
-        wall_law: paper_law(),
-        container: Cuboid {
-            length: side,
-            width: side,
-            height: Some(side),
-            front_back_law: None,
-        },
-        drive: Drive::Fixed,
-        gravity: 0.0,
-    };
+    let model = closed_cube(paper_law(), 0.0, side);
     let mut scene = Scene::new(particles);
     let m_min = sphere_mass(0.8 * RADIUS, DENSITY);
     let dt = hertz_contact_time(paper_law().y_star, 0.4 * RADIUS, 0.5 * m_min, 30.0) / 50.0;

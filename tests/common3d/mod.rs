@@ -61,6 +61,22 @@ pub fn free_model(law: ContactLaw, gravity: f64) -> Model<Volume> {
     }
 }
 
+/// A fixed closed cube of side `side` [m], all six walls of `law`, without drive.
+pub fn closed_cube(law: ContactLaw, gravity: f64, side: f64) -> Model<Volume> {
+    Model {
+        grain_law: law,
+        wall_law: law,
+        container: Cuboid {
+            length: side,
+            width: side,
+            height: Some(side),
+            front_back_law: None,
+        },
+        drive: Drive::Fixed,
+        gravity,
+    }
+}
+
 /// Which collision the harness sets up.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Target {
