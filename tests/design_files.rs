@@ -547,6 +547,53 @@ dir = "out/here"
 }
 
 #[test]
+fn every_shipped_example_reads_back_from_its_resolved_file() {
+    // The resolved file repeats the job: a vertical mode keeps its direction and a [response]
+    // section its settings (both were once dropped).
+    let dir = root().join("designs/examples");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() >= 7, "{files:?}");
+    for f in &files {
+        let d = load_design(f, &Overrides::default()).unwrap_or_else(|e| panic!("{e}"));
+        assert_round_trip(&d);
+    }
+    let vertical = load_design(&dir.join("vertical-mode.toml"), &Overrides::default()).unwrap();
+    let text = vertical.to_resolved_toml();
+    assert!(text.contains("direction = \"vertical\""), "{text}");
+    assert!(text.contains("[response]"), "{text}");
+}
+
+#[test]
+fn the_sweep_settles_until_the_bare_modes_transient_is_gone() {
+    // Not given: the bed settles 20 cycles; the sweep ln(1000)/(2π ζ_s) cycles, 20 to 500.
+    let settings = |extra: &str| {
+        parse_design(
+            &small(&format!("[response]\n{extra}")),
+            "t",
+            &Overrides::default(),
+        )
+        .unwrap()
+        .response
+    };
+    for (zeta, sweep) in [(0.02, 55), (0.05, 22), (0.2, 20), (0.0, 500)] {
+        let r = settings(&format!("modal_damping = {zeta}"));
+        assert_eq!(r.bed_settle_cycles(), 20, "ζ_s = {zeta}");
+        assert_eq!(r.sweep_settle_cycles(), sweep, "ζ_s = {zeta}");
+    }
+    let r = settings("modal_damping = 0.02");
+    assert!(r.sweep_transient_left() <= 1e-3 && r.sweep_transient_left() > 0.9e-3);
+    // Given: both, as given, and what the sweep leaves of a step is stated.
+    let r = settings("modal_damping = 0.02\nsettle_cycles = 7");
+    assert_eq!((r.bed_settle_cycles(), r.sweep_settle_cycles()), (7, 7));
+    assert!((r.sweep_transient_left() - (-std::f64::consts::TAU * 0.02 * 7.0).exp()).abs() < 1e-15);
+}
+
+#[test]
 fn engineering_presets_resolve_to_a_contact_law() {
     for name in ["steel", "glass", "lead", "nylon"] {
         let text = small("").replace(r#"material = "paper""#, &format!("material = \"{name}\""));

@@ -102,8 +102,10 @@ pub struct ResponseSettings {
     pub frequencies: usize,
     /// Half-width of the band over `f_n` [-].
     pub band: f64,
-    /// Cycles run at each frequency before measuring.
-    pub settle_cycles: usize,
+    /// `response.settle_cycles` as given: cycles run before measuring, at each frequency of the
+    /// sweep and in each describing-function run and before the ring-down; `None`: the defaults
+    /// of [`Self::bed_settle_cycles`] and [`Self::sweep_settle_cycles`].
+    pub settle_cycles: Option<usize>,
     /// Cycles measured at each frequency.
     pub measure_cycles: usize,
     /// Cycles of the ring-down.
@@ -117,10 +119,53 @@ impl Default for ResponseSettings {
             force: None,
             frequencies: 9,
             band: 0.3,
-            settle_cycles: 20,
+            settle_cycles: None,
             measure_cycles: 10,
             ringdown_cycles: 30,
         }
+    }
+}
+
+/// Settling cycles of the bed when `settle_cycles` is not given (the describing function's
+/// runs, the ring-down) and the fewest of the sweep's.
+pub const BED_SETTLE_CYCLES: usize = 20;
+
+/// The most settling cycles the sweep takes by default (ζ_s ≥ 0.0022 reach
+/// [`SWEEP_TRANSIENT_LEFT`] within them; a lighter mode gets a warning, or `settle_cycles`).
+pub const MAX_DEFAULT_SWEEP_SETTLE_CYCLES: usize = 500;
+
+/// What is left of a step's transient in the bare mode when the sweep's default settling ends.
+pub const SWEEP_TRANSIENT_LEFT: f64 = 1e-3;
+
+impl ResponseSettings {
+    /// Cycles the bed settles before each describing-function run and the ring-down: as given,
+    /// else [`BED_SETTLE_CYCLES`].
+    pub fn bed_settle_cycles(&self) -> usize {
+        self.settle_cycles.unwrap_or(BED_SETTLE_CYCLES)
+    }
+
+    /// Cycles the stepped sine settles at each frequency (twice at the first): as given, else
+    /// [`Self::mode_settle_cycles`], at least [`BED_SETTLE_CYCLES`].
+    pub fn sweep_settle_cycles(&self) -> usize {
+        self.settle_cycles.unwrap_or_else(|| {
+            self.mode_settle_cycles()
+                .clamp(BED_SETTLE_CYCLES, MAX_DEFAULT_SWEEP_SETTLE_CYCLES)
+        })
+    }
+
+    /// The share of a step's transient the bare mode still carries when the sweep's settling
+    /// ends, `exp(−2π ζ_s n)` [-]: above [`SWEEP_TRANSIENT_LEFT`] the report warns.
+    pub fn sweep_transient_left(&self) -> f64 {
+        (-std::f64::consts::TAU * self.modal_damping * self.sweep_settle_cycles() as f64).exp()
+    }
+
+    /// Cycles in which the bare mode's transient decays to [`SWEEP_TRANSIENT_LEFT`] of its
+    /// start, `ln(1/left) / (2π ζ_s)`: after a frequency step the amplitude still carries that
+    /// share of the step (the grains only damp it faster). 55 at ζ_s = 0.02, where 20 cycles
+    /// leave 8 % and biased the 3D pocket's peak by 4 % (README "damper response", "In 3D").
+    pub fn mode_settle_cycles(&self) -> usize {
+        let zeta = self.modal_damping.max(1e-6);
+        ((1.0 / SWEEP_TRANSIENT_LEFT).ln() / (std::f64::consts::TAU * zeta)).ceil() as usize
     }
 }
 
@@ -452,6 +497,37 @@ impl Design {
         crate::format::fingerprint(self.to_resolved_toml().as_bytes())
     }
 
+    /// The `[response]` section of the resolved file, when it differs from the defaults (a
+    /// design without one resolves, and hashes, as before).
+    fn write_response(&self, t: &mut String) {
+        let r = &self.response;
+        if *r == ResponseSettings::default() {
+            return;
+        }
+        let _ = writeln!(t, "\n[response]");
+        let _ = writeln!(t, "modal_damping = {}", num(r.modal_damping));
+        if let Some(f) = r.force {
+            let _ = writeln!(t, "force = {} # N", num(f));
+        }
+        let _ = writeln!(t, "frequencies = {}", r.frequencies);
+        let _ = writeln!(t, "band = {}", num(r.band));
+        match r.settle_cycles {
+            Some(n) => {
+                let _ = writeln!(t, "settle_cycles = {n}");
+            }
+            None => {
+                let _ = writeln!(
+                    t,
+                    "# settle_cycles not given: {} for the bed, {} at each frequency of the sweep",
+                    r.bed_settle_cycles(),
+                    r.sweep_settle_cycles()
+                );
+            }
+        }
+        let _ = writeln!(t, "measure_cycles = {}", r.measure_cycles);
+        let _ = writeln!(t, "ringdown_cycles = {}", r.ringdown_cycles);
+    }
+
     /// The design as a design file in SI, every default and derived value written out (the
     /// "inputs as resolved" of a report). Reading it back gives an equal `Design`.
     pub fn to_resolved_toml(&self) -> String {
@@ -482,6 +558,10 @@ impl Design {
         );
         if let Some(mm) = m.modal_mass {
             let _ = writeln!(t, "modal_mass = {} # kg", num(mm));
+        }
+        // Horizontal, the default, is not written (the resolved file, and hash, are as before).
+        if m.direction != crate::core::drive::Direction::Horizontal {
+            let _ = writeln!(t, "direction = {}", quoted(m.direction.as_str()));
         }
         let _ = writeln!(t, "\n[damper]");
         // 2D designs write no dimension (their resolved file, and hash, are as before 3D).
@@ -576,6 +656,7 @@ impl Design {
                 let _ = writeln!(t, "max_wall_time = {} # s", num(x));
             }
         }
+        self.write_response(&mut t);
         let _ = writeln!(t, "\n[report]");
         let _ = writeln!(t, "dir = {}", quoted(&self.report.dir.to_string_lossy()));
         t

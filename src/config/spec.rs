@@ -69,7 +69,9 @@ pub struct ResponseSpec {
     pub frequencies: Option<u64>,
     /// Half-width of the swept band over `f_n` [-] (default 0.3: 0.7 f_n to 1.3 f_n).
     pub band: Option<f64>,
-    /// Cycles run at each frequency before measuring (default 20; twice at the first).
+    /// Cycles run before measuring: at each frequency of the sweep (twice at the first), in
+    /// each describing-function run and before the ring-down. Default: 20, and for the sweep
+    /// the cycles in which the bare mode's transient falls to 1e-3 if more (55 at ζ_s = 0.02).
     pub settle_cycles: Option<u64>,
     /// Cycles measured at each frequency (default 10).
     pub measure_cycles: Option<u64>,

@@ -139,13 +139,10 @@ fn validate_response(
         force,
         frequencies: count("response.frequencies", r.frequencies, 3, 101, d.frequencies)?,
         band,
-        settle_cycles: count(
-            "response.settle_cycles",
-            r.settle_cycles,
-            1,
-            10_000,
-            d.settle_cycles,
-        )?,
+        settle_cycles: r
+            .settle_cycles
+            .map(|n| count("response.settle_cycles", Some(n), 1, 10_000, 0))
+            .transpose()?,
         measure_cycles: count(
             "response.measure_cycles",
             r.measure_cycles,

@@ -39,7 +39,7 @@
 use std::sync::Mutex;
 use std::time::Instant;
 
-use crate::config::design::Design;
+use crate::config::design::{Design, SWEEP_TRANSIENT_LEFT};
 use crate::design::coupled::{self, PeakEstimate};
 use crate::design::error::JobError;
 use crate::design::outcome::{
@@ -372,6 +372,16 @@ pub fn run_job(
             ));
             if !out.agree {
                 warnings.push(format!("coupled objective: {}", out.verdict));
+            }
+            let settle = &d.response;
+            if settle.sweep_transient_left() > SWEEP_TRANSIENT_LEFT * (1.0 + 1e-9) {
+                warnings.push(format!(
+                    "coupled objective: the confirming sweeps settle {} cycles a frequency, which \
+                     leave {:.2} % of each step's transient in the bare mode: the confirmed peak \
+                     may be low; leave response.settle_cycles out or raise it",
+                    settle.sweep_settle_cycles(),
+                    100.0 * settle.sweep_transient_left()
+                ));
             }
             Some(out)
         }

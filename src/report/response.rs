@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use super::charts::{save, ChartError, Curve, Marker, RefLine, Series, XyChart};
 use super::document::{Document, Figure};
 use super::provenance::Provenance;
-use crate::config::design::{Design, Dimension};
+use crate::config::design::{Design, Dimension, SWEEP_TRANSIENT_LEFT};
 use crate::format::sig;
 use crate::run::coupled::{CoupledResponse, RINGDOWN_SAMPLES_PER_PERIOD};
 
@@ -73,6 +73,8 @@ pub fn to_json(r: &CoupledResponse) -> Value {
     j["peak_reduction_per_seed"] = json!(r.peak_reduction_per_seed);
     j["peak_reduction_stderr_seeds"] = json!(r.peak_reduction_stderr_seeds);
     j["seeds"] = json!(r.seeds);
+    j["settle_cycles"] = json!(r.settle_cycles);
+    j["transient_left"] = json!(r.transient_left);
     j["error_source"] = json!(error_source(r));
     j
 }
@@ -345,6 +347,16 @@ fn result(d: &mut Document, r: &CoupledResponse) {
             )
         })
         .collect();
+    if r.transient_left > SWEEP_TRANSIENT_LEFT * (1.0 + 1e-9) {
+        d.paragraph(format!(
+            "Short settling: {} cycles a frequency leave {} % of each step's transient in the \
+             bare mode (exp(−2π ζ_s n)); near the peak the amplitudes can still be rising, and \
+             the drift rule may not see it. Leave response.settle_cycles out (the sweep then \
+             settles until 0.1 % is left) or raise it.",
+            r.settle_cycles,
+            sig(100.0 * r.transient_left, 2)
+        ));
+    }
     if !unsteady.is_empty() {
         d.paragraph(format!(
             "Not steady (amplitude drift between the halves of the measured cycles above 3 %): {}. \

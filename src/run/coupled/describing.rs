@@ -40,7 +40,7 @@ pub fn describing_function<S: RunSpace>(
     let dt = run_plan.timestep.dt;
     let per = ((1.0 / f) / dt).round().max(1.0) as u64;
     let r = &design.response;
-    let (settle, measure) = (r.settle_cycles as u64, r.measure_cycles);
+    let (settle, measure) = (r.bed_settle_cycles() as u64, r.measure_cycles);
     let mut out = vec![];
     let mut steps = 0;
     for frac in DESCRIBING_FRACTIONS {

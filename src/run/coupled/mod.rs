@@ -140,6 +140,11 @@ pub struct CoupledResponse {
     pub grain_mass: f64,
     /// The steady states, in sweep order (upwards).
     pub steady_states: Vec<SteadyState>,
+    /// Cycles the sweep settled at each frequency (twice at the first) [-].
+    pub settle_cycles: usize,
+    /// The share of a frequency step's transient the bare mode still carried when the settling
+    /// ended, `exp(−2π ζ_s n)` [-] (the grains only damp it faster).
+    pub transient_left: f64,
     /// The bare mode's analytic response on a fine grid: (frequency [Hz], amplitude [m]).
     pub bare_curve: Vec<(f64, f64)>,
     /// Peak of the bare mode (analytic) [m].

@@ -256,6 +256,8 @@ fn assemble(
         seeds,
         peak_without,
         steady_states: states,
+        settle_cycles: r.sweep_settle_cycles(),
+        transient_left: r.sweep_transient_left(),
         bare_curve,
         ringdown,
         describing,

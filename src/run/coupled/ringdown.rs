@@ -13,7 +13,8 @@ use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
 use crate::run::plan::{initial_scene, RunPlan};
 
-/// The ring-down: the bed settles in the fixed box for `settle_cycles` natural periods, then
+/// The ring-down: the bed settles in the fixed box for the bed's settling cycles
+/// ([`crate::config::design::ResponseSettings::bed_settle_cycles`]) of natural periods, then
 /// the mode is released with the velocity `2π f_n A` at `X = 0` (no wall jumps into the bed).
 pub(super) fn ring_down<S: RunSpace>(
     design: &Design,
@@ -30,7 +31,7 @@ pub(super) fn ring_down<S: RunSpace>(
             reason: other.to_string(),
         },
     })?;
-    let settle = per_period * design.response.settle_cycles as u64;
+    let settle = per_period * design.response.bed_settle_cycles() as u64;
     let mut fixed = Simulation::new(model, dt, &scene, run_plan.limits)?;
     fixed.run(&mut scene, settle, &mut ())?;
     let a0 = design.mechanism.amplitude;
