@@ -92,9 +92,15 @@ fn json_has_every_key_with_its_error_and_the_ringdown() {
     // the bare mode, and the report says so.
     assert_eq!(j["settle_cycles"], 2);
     let left = j["transient_left"].as_f64().unwrap();
-    assert!((left - (-std::f64::consts::TAU * 0.02 * 2.0).exp()).abs() < 1e-12, "{left}");
+    assert!(
+        (left - (-std::f64::consts::TAU * 0.02 * 2.0).exp()).abs() < 1e-12,
+        "{left}"
+    );
     let md = std::fs::read_to_string(out_dir.join("report.md")).unwrap();
-    assert!(md.contains("Short settling: 2 cycles a frequency leave 78 %"), "{md}");
+    assert!(
+        md.contains("Short settling: 2 cycles a frequency leave 78 %"),
+        "{md}"
+    );
     for f in [
         "frf.png",
         "frf.svg",

@@ -3,7 +3,7 @@
 use std::f64::consts::TAU;
 
 use crate::config::design::Design;
-use crate::core::drive::Drive;
+use crate::core::drive::{Direction, Drive};
 use crate::core::mode::Mode;
 use crate::core::scene::Model;
 use crate::core::simulation::Simulation;
@@ -111,14 +111,25 @@ fn describing_at(df: &[DescribingPoint], x: f64) -> (f64, f64) {
 }
 
 /// The amplitude the describing function predicts at `f` [Hz]: the largest `X` with
-/// `X |k − (M + m_a(X)) ω² + i (c + c_d(X)) ω| = F` (the upper branch where several solve it).
+/// `X |k − (M + m_a(X')) ω² + i (c + c_d(X')) ω| = F` (the upper branch where several solve it).
+/// For a horizontal mode `X' = X`. For a vertical one `X' = X (ω/ω_n)²`: the bed's state, and
+/// so its apparent mass and damping, is taken to be set by the floor's peak acceleration `X ω²`
+/// (`Γ g`: the grains lift off at Γ = 1), and the describing points are at `ω_n`, so at `ω` the
+/// point of the same acceleration is at `X'`. A rigid riding mass and an amplitude-independent
+/// damper come out the same either way. On the vertical example it halves the largest miss
+/// against the coupled sweep (README "damper response"); for horizontal modes, where no one
+/// variable sets the bed's state, it helped one example and hurt another, so they keep `X`.
 pub fn predict(bare: &Mode, force: f64, df: &[DescribingPoint], f: f64) -> f64 {
     if df.is_empty() {
         return f64::NAN;
     }
     let w = TAU * f;
+    let same_state = match bare.direction {
+        Direction::Vertical => (w / bare.natural_omega()).powi(2),
+        Direction::Horizontal => 1.0,
+    };
     let residual = |x: f64| {
-        let (ma, cd) = describing_at(df, x);
+        let (ma, cd) = describing_at(df, x * same_state);
         let re = bare.stiffness - (bare.mass + ma) * w * w;
         let im = (bare.damping + cd) * w;
         x * re.hypot(im) - force
@@ -144,4 +155,60 @@ pub fn predict(bare: &Mode, force: f64, df: &[DescribingPoint], f: f64) -> f64 {
         }
     }
     root
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn points(masses: [f64; 2], dampings: [f64; 2]) -> Vec<DescribingPoint> {
+        [5e-4, 5e-3]
+            .iter()
+            .zip(masses.iter().zip(dampings))
+            .map(|(&amplitude, (&added_mass, damping))| DescribingPoint {
+                amplitude,
+                added_mass,
+                added_mass_stderr: 0.0,
+                damping,
+                damping_stderr: 0.0,
+                zeta: 0.0,
+            })
+            .collect()
+    }
+
+    /// `X |k − (M + m_a) ω² + i (c + c_d) ω| − F` over `F` with the damper's `(m_a, c_d)`.
+    fn residual(bare: &Mode, force: f64, f: f64, x: f64, (ma, cd): (f64, f64)) -> f64 {
+        let w = TAU * f;
+        let re = bare.stiffness - (bare.mass + ma) * w * w;
+        (x * re.hypot((bare.damping + cd) * w) - force) / force
+    }
+
+    #[test]
+    fn a_vertical_mode_reads_the_describing_points_at_the_same_acceleration() {
+        let force = 1.58;
+        for direction in [Direction::Horizontal, Direction::Vertical] {
+            let bare = Mode::new(2.0, 10.0, 0.02, direction).unwrap();
+            // Flat points (a riding mass and a viscous damper): the linear response, either way.
+            let flat = points([0.2, 0.2], [0.5, 0.5]);
+            for f in [9.0, 10.0, 11.0] {
+                let x = predict(&bare, force, &flat, f);
+                assert!(
+                    residual(&bare, force, f, x, (0.2, 0.5)).abs() < 1e-9,
+                    "{f} Hz"
+                );
+            }
+            // A mass rising with amplitude: read at X (f/f_n)² in a vertical mode, at X else.
+            let rising = points([0.0, 0.4], [0.5, 0.5]);
+            let f = 9.0;
+            let x = predict(&bare, force, &rising, f);
+            let read = match direction {
+                Direction::Vertical => x * 0.81,
+                Direction::Horizontal => x,
+            };
+            assert!((5e-4..5e-3).contains(&read), "{direction:?}: {x} m");
+            let ma = 0.4 * (read - 5e-4) / 4.5e-3;
+            let r = residual(&bare, force, f, x, (ma, 0.5));
+            assert!(r.abs() < 1e-9, "{direction:?}: residual {r}");
+        }
+    }
 }
