@@ -348,3 +348,83 @@ fn the_coupled_response_runs_a_3d_design_with_the_whole_box_on_the_mode() {
     assert!(md.contains("The simulation is 3D"), "{md}");
     let _ = std::fs::remove_dir_all(file.parent().unwrap());
 }
+
+/// 10⁴ paper spheres of 3 mm in a closed 20 × 10 × 18 cm box at 40 Hz, 1 + 1 cycles: the
+/// smallest scene that steps in parallel (`PARALLEL_MIN_GRAINS`).
+const LARGE_3D: &str = r#"
+name = "large3d"
+[mechanism]
+frequency = "40 Hz"
+velocity_amplitude = "0.5 m/s"
+[damper]
+dimension = 3
+box_length = "20 cm"
+box_width = "10 cm"
+box_height = "18 cm"
+[damper.grains]
+count = 10000
+radius = "3 mm"
+radius_spread = 0.1
+density = "1 g/cm^3"
+material = "paper"
+[run]
+cycles_skip = 1
+cycles_avg = 1
+initial_speed = "0.3 m/s"
+"#;
+
+#[test]
+fn threads_step_a_large_run_in_parallel_reproducibly() {
+    // `--threads 2` reaches the core: the bits differ from one thread's (other chunk sums), the
+    // same on a rerun, and `run.threads = 2` in the file is the same run. Below 10⁴ grains the
+    // count changes nothing. Zero threads are refused naming the field and the flag.
+    let dir = std::env::temp_dir().join(format!("damper-threads-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("large3d.toml");
+    std::fs::write(&file, LARGE_3D).unwrap();
+    let in_file = dir.join("large3d-threads.toml");
+    std::fs::write(
+        &in_file,
+        LARGE_3D.replace("cycles_avg = 1", "cycles_avg = 1\nthreads = 2"),
+    )
+    .unwrap();
+    let b = |path: &std::path::Path, extra: &[&str]| {
+        let mut args = vec!["simulate", path.to_str().unwrap(), "--json"];
+        args.extend_from_slice(extra);
+        let out = damper(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["b"].as_f64().unwrap()
+    };
+    let one = b(&file, &[]);
+    let two = b(&file, &["--threads", "2"]);
+    assert_ne!(
+        one.to_bits(),
+        two.to_bits(),
+        "two threads must step in parallel"
+    );
+    assert!(
+        (two / one - 1.0).abs() < 0.05,
+        "b {one} and {two} 1/s: the same physics"
+    );
+    assert_eq!(two.to_bits(), b(&file, &["--threads", "2"]).to_bits());
+    assert_eq!(two.to_bits(), b(&in_file, &[]).to_bits());
+    let (small, _) = tiny_3d_file("threads");
+    assert_eq!(
+        b(&small, &[]).to_bits(),
+        b(&small, &["--threads", "2"]).to_bits()
+    );
+    let out = damper(&["simulate", file.to_str().unwrap(), "--threads", "0"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("run.threads") && err.contains("--threads"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(small.parent().unwrap());
+}

@@ -522,6 +522,7 @@ fn resolved_toml_reads_back_to_the_same_design() {
             r#"
 [run]
 dt = "1 us"
+threads = 2
 velocity_field = [40, 30]
 initial_speed = "30 cm/s"
 steps_per_contact = 64.5

@@ -42,6 +42,11 @@ pub struct RunArgs {
     /// Memory budget of a run (replaces run.max_memory, default 4 GiB), e.g. `"8 GiB"`.
     #[arg(long, allow_hyphen_values = true)]
     pub max_memory: Option<String>,
+    /// Threads each run steps on (replaces run.threads, default 1): runs of 10⁴ grains or more
+    /// then step in parallel, the same bits for the same count. Seeds share the cores too: with
+    /// several seeds, seeds × threads above the cores only queue.
+    #[arg(long, allow_hyphen_values = true)]
+    pub threads: Option<String>,
 }
 
 impl PointArgs {
@@ -74,6 +79,7 @@ impl PointArgs {
             seed: count("run.seed", flags::SEED, &run.seed)?,
             grains: usize_count("damper.grains.count", flags::GRAINS, &run.grains)?,
             max_memory: run.max_memory.clone(),
+            threads: count("run.threads", flags::THREADS, &run.threads)?,
             ..self.overrides()
         })
     }

@@ -240,6 +240,9 @@ pub struct RunSettings {
     pub max_steps: u64,
     /// Most memory a run may plan [bytes]; larger runs are refused before they allocate.
     pub max_memory: f64,
+    /// Threads each run steps on: from 10⁴ grains on a run with more than one steps in
+    /// parallel, bit-identical for a given count (the seeds of an ensemble share the cores too).
+    pub threads: usize,
 }
 
 /// The variable(s) the tuner changes.
@@ -635,6 +638,10 @@ impl Design {
         }
         let _ = writeln!(t, "max_steps = {}", r.max_steps);
         let _ = writeln!(t, "max_memory = {} # bytes", num(r.max_memory));
+        // One thread, the default, is not written (the resolved file, and hash, are as before).
+        if r.threads != 1 {
+            let _ = writeln!(t, "threads = {}", r.threads);
+        }
         if let Some(tu) = &self.tune {
             let _ = writeln!(t, "\n[tune]");
             let _ = writeln!(t, "variable = {}", quoted(tu.variable.as_str()));

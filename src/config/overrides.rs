@@ -49,6 +49,8 @@ pub mod flags {
     pub const GRAVITY: &str = "--gravity";
     /// Overrides `run.max_memory`.
     pub const MAX_MEMORY: &str = "--max-memory";
+    /// Overrides `run.threads`.
+    pub const THREADS: &str = "--threads";
 }
 
 /// Values given on the command line; each replaces the file's value (the amplitude ones replace
@@ -86,6 +88,8 @@ pub struct Overrides {
     pub gravity: Option<String>,
     /// `--max-memory`: the memory budget of a run (`"8 GiB"`, or bytes).
     pub max_memory: Option<String>,
+    /// `--threads`: the threads each run steps on.
+    pub threads: Option<u64>,
 }
 
 /// Which fields came from which flag, so that every check names both.
@@ -270,6 +274,10 @@ impl Overrides {
         if let Some(text) = &self.max_memory {
             r.max_memory = Some(MemorySize(RawQuantity::Text(text.clone())));
             origins.record("run.max_memory", flags::MAX_MEMORY);
+        }
+        if let Some(n) = self.threads {
+            r.threads = Some(n);
+            origins.record("run.threads", flags::THREADS);
         }
         if let Some(k) = self.softening {
             spec.damper.softening = Some(k);

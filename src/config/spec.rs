@@ -264,6 +264,9 @@ pub struct RunSpec {
     /// Most memory a run may plan (`"4 GiB"`, or a number of bytes); a larger run is refused
     /// before it allocates anything.
     pub max_memory: Option<crate::config::units::MemorySize>,
+    /// Threads each run steps on (1): a run of 10⁴ grains or more then steps in parallel,
+    /// bit-identical for a given count, not across counts (README "3D boxes").
+    pub threads: Option<u64>,
 }
 
 /// `[tune]`.

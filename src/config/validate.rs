@@ -26,6 +26,9 @@ pub const MIN_BOX_DIAMETERS: f64 = 4.0;
 /// Default budget of time steps a run may plan (`run.max_steps`): 1e8 steps are about an hour
 /// for 1000 grains on one core (README "Benchmark").
 pub const DEFAULT_MAX_STEPS: u64 = 100_000_000;
+/// Most threads a run may step on (`run.threads`).
+pub const MAX_THREADS: u64 = 256;
+
 /// Default memory budget of a run (`run.max_memory`): 4 GiB, a sixth of this 24 GiB machine, so
 /// that two runs in parallel leave it room.
 pub const DEFAULT_MAX_MEMORY: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
@@ -631,7 +634,20 @@ fn validate_run(
         Some(m) => m.bytes(&ctx.name("run.max_memory"))?,
         None => DEFAULT_MAX_MEMORY,
     };
+    let threads =
+        match r.threads {
+            None => 1,
+            Some(n) if (1..=MAX_THREADS).contains(&n) => n as usize,
+            Some(n) => return Err(invalid(
+                ctx.name("run.threads"),
+                n,
+                format!(
+                    "must be a whole number from 1 to {MAX_THREADS} (threads each run steps on)"
+                ),
+            )),
+        };
     Ok(RunSettings {
+        threads,
         fidelity,
         tolerance,
         max_cycles,

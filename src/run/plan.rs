@@ -98,6 +98,8 @@ pub struct RunPlan<S: Space = Plane> {
     pub max_wall_time: Option<f64>,
     /// Most time steps the run may take.
     pub max_steps: u64,
+    /// Threads the run steps on (`run.threads`; parallel from 10⁴ grains on).
+    pub threads: usize,
     /// Pre-flight estimate of the largest compression over the smallest radius: elastic Hertz
     /// head-on impact at the planned impact speed, grain pair and grain on wall.
     pub overlap_estimate: f64,
@@ -258,6 +260,7 @@ pub fn plan_in<S: RunSpace>(design: &Design) -> Result<RunPlan<S>, RunError> {
         max_cycles: design.run.max_cycles.max(design.run.cycles_avg),
         max_wall_time: design.run.max_wall_time,
         max_steps: design.run.max_steps,
+        threads: design.run.threads,
         overlap_estimate,
     })
 }
