@@ -158,7 +158,12 @@ fn empty_mode_rings_down_at_its_damped_frequency_and_rate() {
 /// No spring, no damping, no force, no gravity: the grains' wall forces along x are the only
 /// force on the box, so M V + Σ m v_x stays what it was (to roundoff); in 3D the front and back
 /// walls push the grains along z but not the mode.
-fn momentum_is_conserved<S: Space>(model: Model<S>, particles: Particles<S>) {
+fn momentum_is_conserved<S: Space>(
+    model: Model<S>,
+    particles: Particles<S>,
+    threads: usize,
+    steps: u64,
+) {
     let mut mode = Mode::new(0.5, 1.0, 0.0, Direction::Horizontal).unwrap();
     mode.stiffness = 0.0;
     let mut scene = Scene::new(particles);
@@ -172,6 +177,7 @@ fn momentum_is_conserved<S: Space>(model: Model<S>, particles: Particles<S>) {
         ModeState::at(0.0, -0.3),
     )
     .unwrap();
+    sim.set_threads(threads).unwrap();
     let momentum = |sim: &Simulation<S>, scene: &Scene<S>| {
         let p = &scene.particles;
         let grains: f64 = (0..p.len()).map(|i| p.mass[i] * p.vel[i].x()).sum();
@@ -179,7 +185,7 @@ fn momentum_is_conserved<S: Space>(model: Model<S>, particles: Particles<S>) {
     };
     let p0 = momentum(&sim, &scene);
     let mut wall_hits = 0u64;
-    for _ in 0..50_000 {
+    for _ in 0..steps {
         let r = sim.step(&mut scene).unwrap();
         wall_hits += u64::from(r.sums.wall_contacts > 0 && r.sums.wall_force.abs() > 0.0);
     }
@@ -199,12 +205,27 @@ fn momentum_is_conserved<S: Space>(model: Model<S>, particles: Particles<S>) {
 
 #[test]
 fn grains_and_box_conserve_momentum_without_spring() {
-    momentum_is_conserved(model(0.0, 0.16, Some(0.16)), grains(30, 6, 0.8));
+    momentum_is_conserved(model(0.0, 0.16, Some(0.16)), grains(30, 6, 0.8), 1, 50_000);
 }
 
 #[test]
 fn spheres_and_box_conserve_momentum_without_spring_in_3d() {
-    momentum_is_conserved(closed_cube(paper_law(), 0.0, 0.12), spheres(27, 3, 0.8));
+    momentum_is_conserved(
+        closed_cube(paper_law(), 0.0, 0.12),
+        spheres(27, 3, 0.8),
+        1,
+        50_000,
+    );
+}
+
+#[test]
+fn a_large_3d_scene_on_two_threads_conserves_the_momentum_of_spheres_and_box() {
+    // 22 × 22 × 21 = 10 164 spheres (above PARALLEL_MIN_GRAINS) step in parallel chunks: the
+    // box's share of the wall forces is summed over the chunks, and still M V + Σ m v_x holds.
+    let side = 0.02 + 0.022 * 21.0 + 0.02;
+    let spheres = spheres(22 * 22 * 21, 22, 0.8);
+    assert!(spheres.len() >= granular_damper::core::simulation::PARALLEL_MIN_GRAINS);
+    momentum_is_conserved(closed_cube(paper_law(), 0.0, side), spheres, 2, 3_000);
 }
 
 /// Integrates drive work, modal and contact dissipation by the trapezoid rule.

@@ -154,6 +154,15 @@ fn bad_input_is_refused_with_exit_2() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("mechanism.modal_mass"), "{err}");
+    // Zero threads.
+    let path = design(&dir, "");
+    let o = damper(&["response", path.to_str().unwrap(), "--threads", "0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("run.threads") && err.contains("--threads"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -5,7 +5,8 @@
 use std::path::PathBuf;
 
 use super::Failure;
-use crate::config::{load_design, Overrides};
+use crate::config::overrides::count_flag;
+use crate::config::{flags, load_design, Overrides};
 use crate::report::response;
 use crate::run::coupled::coupled_response_seeds;
 
@@ -25,6 +26,10 @@ pub struct Args {
     /// the larger of the seeds' spread and the errors over the measured cycles.
     #[arg(long, default_value_t = DEFAULT_SEEDS)]
     pub seeds: usize,
+    /// Threads each seed's runs step on (replaces run.threads, default 1): from 10⁴ grains on
+    /// they step in parallel, the same bits for the same count; the seeds share the cores too.
+    #[arg(long, allow_hyphen_values = true)]
+    pub threads: Option<String>,
 }
 
 /// Seeds of `damper response` unless `--seeds` says (two: on two cores as quick as one).
@@ -32,7 +37,17 @@ pub const DEFAULT_SEEDS: usize = 2;
 
 /// Runs the command.
 pub fn run(args: Args) -> Result<(), Failure> {
-    let design = load_design(&args.design, &Overrides::default()).map_err(Failure::bad_input)?;
+    let threads = args
+        .threads
+        .as_deref()
+        .map(|t| count_flag("run.threads", flags::THREADS, t))
+        .transpose()
+        .map_err(Failure::bad_input)?;
+    let overrides = Overrides {
+        threads,
+        ..Overrides::default()
+    };
+    let design = load_design(&args.design, &overrides).map_err(Failure::bad_input)?;
     crate::run::coupled::bare_mode(&design).map_err(Failure::bad_input)?;
     crate::run::plan(&design).map_err(Failure::unstable)?;
     if args.seeds == 0 {

@@ -634,18 +634,19 @@ fn validate_run(
         Some(m) => m.bytes(&ctx.name("run.max_memory"))?,
         None => DEFAULT_MAX_MEMORY,
     };
-    let threads =
-        match r.threads {
-            None => 1,
-            Some(n) if (1..=MAX_THREADS).contains(&n) => n as usize,
-            Some(n) => return Err(invalid(
+    let threads = match r.threads {
+        None => 1,
+        Some(n) if (1..=MAX_THREADS).contains(&n) => n as usize,
+        Some(n) => {
+            return Err(invalid(
                 ctx.name("run.threads"),
                 n,
                 format!(
                     "must be a whole number from 1 to {MAX_THREADS} (threads each run steps on)"
                 ),
-            )),
-        };
+            ))
+        }
+    };
     Ok(RunSettings {
         threads,
         fidelity,

@@ -12,6 +12,7 @@ use crate::core::limits::Limits;
 use crate::core::plane::Plane;
 use crate::core::restitution::hertz_max_compression;
 use crate::core::scene::{Model, Scene};
+use crate::core::simulation::Simulation;
 use crate::core::space::Space;
 use crate::core::timestep::{plan as plan_dt, shortest_contact, TimeStep};
 
@@ -106,6 +107,15 @@ pub struct RunPlan<S: Space = Plane> {
 }
 
 impl<S: Space> RunPlan<S> {
+    /// Steps `sim` on the plan's threads. One thread leaves the serial path as constructed, so
+    /// its bits stay as they were.
+    pub fn apply_threads(&self, sim: &mut Simulation<S>) -> Result<(), CoreError> {
+        if self.threads > 1 {
+            sim.set_threads(self.threads)?;
+        }
+        Ok(())
+    }
+
     /// Total steps of the run.
     pub fn total_steps(&self) -> u64 {
         self.steps_per_cycle * (self.cycles_skip + self.cycles_avg) as u64

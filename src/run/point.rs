@@ -182,10 +182,7 @@ pub fn run_observed<S: RunSpace, P: Progress + ?Sized, O: Observer<S> + ?Sized>(
     let grains = scene.particles.len();
     let dt = plan.timestep.dt;
     let mut sim = Simulation::new(model, dt, &scene, plan.limits).map_err(RunError::setting)?;
-    // One thread is the serial path as constructed: not touched, so its bits stay as they were.
-    if plan.threads > 1 {
-        sim.set_threads(plan.threads).map_err(RunError::setting)?;
-    }
+    plan.apply_threads(&mut sim).map_err(RunError::setting)?;
     let total = plan.total_steps();
     let recorder = CycleRecorder::new(
         plan.steps_per_cycle,

@@ -55,6 +55,7 @@ pub fn describing_function<S: RunSpace>(
             reason: e.to_string(),
         })?;
         let mut sim = Simulation::new(model, dt, &scene, run_plan.limits)?;
+        run_plan.apply_threads(&mut sim)?;
         sim.run(&mut scene, per * settle, &mut ())?;
         let (mut masses, mut dampings) = (vec![], vec![]);
         for _ in 0..measure {

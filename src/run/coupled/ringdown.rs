@@ -33,6 +33,7 @@ pub(super) fn ring_down<S: RunSpace>(
     })?;
     let settle = per_period * design.response.bed_settle_cycles() as u64;
     let mut fixed = Simulation::new(model, dt, &scene, run_plan.limits)?;
+    run_plan.apply_threads(&mut fixed)?;
     fixed.run(&mut scene, settle, &mut ())?;
     let a0 = design.mechanism.amplitude;
     let v0 = TAU * f_n * a0;
@@ -44,6 +45,7 @@ pub(super) fn ring_down<S: RunSpace>(
         bare,
         ModeState::at(0.0, v0),
     )?;
+    run_plan.apply_threads(&mut sim)?;
     let cycles = design.response.ringdown_cycles as u64;
     let every = (per_period / RINGDOWN_SAMPLES_PER_PERIOD as u64).max(1);
     let t0 = scene.time;

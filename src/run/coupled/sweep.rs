@@ -35,6 +35,7 @@ pub(super) fn sweep<S: RunSpace>(
         let mut sim =
             Simulation::coupled(setup.model, dt, scene, setup.run_plan.limits, mode, state)
                 .map_err(stopped)?;
+        setup.run_plan.apply_threads(&mut sim).map_err(stopped)?;
         let per_cycle = ((1.0 / f) / dt).round().max(1.0) as u64;
         let settle = r.sweep_settle_cycles() * if i == 0 { 2 } else { 1 };
         sim.run(scene, per_cycle * settle as u64, &mut ())
