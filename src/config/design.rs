@@ -137,6 +137,13 @@ pub const MAX_DEFAULT_SWEEP_SETTLE_CYCLES: usize = 500;
 /// What is left of a step's transient in the bare mode when the sweep's default settling ends.
 pub const SWEEP_TRANSIENT_LEFT: f64 = 1e-3;
 
+/// Whether a sweep that leaves `transient_left` of each step ([`ResponseSettings::
+/// sweep_transient_left`]) settled too briefly: more than [`SWEEP_TRANSIENT_LEFT`] (with room
+/// for the rounding of the default's whole cycles). The report and the design job warn then.
+pub fn settles_short(transient_left: f64) -> bool {
+    transient_left > SWEEP_TRANSIENT_LEFT * (1.0 + 1e-9)
+}
+
 impl ResponseSettings {
     /// Cycles the bed settles before each describing-function run and the ring-down: as given,
     /// else [`BED_SETTLE_CYCLES`].

@@ -39,7 +39,7 @@
 use std::sync::Mutex;
 use std::time::Instant;
 
-use crate::config::design::{Design, SWEEP_TRANSIENT_LEFT};
+use crate::config::design::{settles_short, Design};
 use crate::design::coupled::{self, PeakEstimate};
 use crate::design::error::JobError;
 use crate::design::outcome::{
@@ -374,7 +374,7 @@ pub fn run_job(
                 warnings.push(format!("coupled objective: {}", out.verdict));
             }
             let settle = &d.response;
-            if settle.sweep_transient_left() > SWEEP_TRANSIENT_LEFT * (1.0 + 1e-9) {
+            if settles_short(settle.sweep_transient_left()) {
                 warnings.push(format!(
                     "coupled objective: the confirming sweeps settle {} cycles a frequency, which \
                      leave {:.2} % of each step's transient in the bare mode: the confirmed peak \

@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use super::charts::{save, ChartError, Curve, Marker, RefLine, Series, XyChart};
 use super::document::{Document, Figure};
 use super::provenance::Provenance;
-use crate::config::design::{Design, Dimension, SWEEP_TRANSIENT_LEFT};
+use crate::config::design::{settles_short, Design, Dimension};
 use crate::format::sig;
 use crate::run::coupled::{CoupledResponse, RINGDOWN_SAMPLES_PER_PERIOD};
 
@@ -347,7 +347,7 @@ fn result(d: &mut Document, r: &CoupledResponse) {
             )
         })
         .collect();
-    if r.transient_left > SWEEP_TRANSIENT_LEFT * (1.0 + 1e-9) {
+    if settles_short(r.transient_left) {
         d.paragraph(format!(
             "Short settling: {} cycles a frequency leave {} % of each step's transient in the \
              bare mode (exp(−2π ζ_s n)); near the peak the amplitudes can still be rising, and \
