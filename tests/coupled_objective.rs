@@ -175,8 +175,10 @@ fn the_tuners_pick_agrees_with_a_brute_force_scan_of_the_predicted_peak() {
 #[test]
 fn the_confirmed_peak_agrees_with_the_prediction_or_the_report_says_it_does_not() {
     // 0.8 N drives the bare mode to 5 mm, 4 N to 25 mm (the describing function's amplitudes
-    // reach the bare peak). Measured: −0.8 and +0.6 combined errors; the branch where they
-    // disagree is the synthetic test below.
+    // reach the bare peak). Measured (2026-12-25, the prediction over the fine grid, the
+    // confirmation with the peak search): +0.04 and +0.86 combined errors (−0.8 and +0.6 when
+    // both were read at the swept frequencies); the branch where they disagree is the synthetic
+    // test below.
     for force in ["0.8 N", "4 N"] {
         let body = text(&format!("force = \"{force}\""), MODAL_MASS);
         let p = write(&format!("f{}", force.replace(' ', "")), &body);
@@ -245,6 +247,7 @@ fn peaks(amplitudes: &[(f64, f64)], without: f64) -> coupled::PeakEstimate {
             frequency: 10.0,
             amplitude_without: without,
             steady: true,
+            resolved: true,
             wall_time: 0.0,
         })
         .collect();
@@ -348,8 +351,9 @@ fn the_coupled_objective_tunes_a_3d_box() {
             q.reduction.mean
         );
     }
-    // The verdict follows the numbers (measured on this cheap scene, one seed: reduction 1.62 ±
-    // 0.10 predicted, 1.91 ± 0.06 confirmed, so `agree` is false here).
+    // The verdict follows the numbers (measured on this cheap scene, one seed, 2026-12-25:
+    // reduction 1.58 ± 0.12 predicted over the fine grid, 1.91 ± 0.06 confirmed with the peak
+    // search, 2.1 combined errors apart in amplitude, so `agree` is false here).
     let (p, q) = (&c.predicted.amplitude, &c.confirmed.amplitude);
     let z = (p.mean - q.mean) / p.err.unwrap().hypot(q.err.unwrap());
     assert_eq!(c.agree, z.abs() <= AGREEMENT_ERRORS, "z = {z}");

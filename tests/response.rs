@@ -300,3 +300,49 @@ fn grains_riding_a_slow_vertical_mode_add_their_mass_and_no_damping_in_2d_and_3d
         }
     }
 }
+
+#[test]
+fn the_peak_search_finds_the_peak_a_coarse_grid_misses() {
+    // The riding bed on four frequencies 1.33 Hz apart (band 0.2) around a peak 1 Hz wide
+    // (2 ζ_s f_n): no swept frequency lies near the loaded resonance. The mode with the grains
+    // riding is linear, its peak analytic: F / |k − (M + m_a) ω² + i c ω| at its maximum, with
+    // m_a the apparent mass measured at the peak. The search must measure that peak within 2 %
+    // (it ends within 1 % of its parabola's vertex; the bed is a little more than a rigid
+    // mass), where the grid's largest amplitude is more than 10 % below it. Measured
+    // (2026-12-25): one state at 9.870 Hz, 0.002 % below the analytic peak; the grid's largest
+    // 32 % below.
+    let text = riding_design(2)
+        .replace("frequencies = 3", "frequencies = 4")
+        .replace("band = 0.1", "band = 0.2");
+    let design = parse_design(&text, "riding", &Overrides::default()).unwrap();
+    let r = coupled_response(&design, |_, _| {}).unwrap();
+    let m = r.modal_mass;
+    let w_n = std::f64::consts::TAU * r.natural_frequency;
+    let (k, c) = (m * w_n * w_n, 2.0 * r.modal_damping * m * w_n);
+    let m_total = m + r.peak.added_mass;
+    let analytic = (0..=200_000)
+        .map(|i| {
+            let w = w_n * (0.8 + 0.4 * i as f64 / 200_000.0);
+            r.force / ((k - m_total * w * w).powi(2) + (c * w).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    let search = &r.peak_search[0];
+    assert!(search.resolved && !search.at_band_edge, "{search:?}");
+    assert!(!search.refined.is_empty(), "{search:?}");
+    assert!(
+        (r.peak.amplitude / analytic - 1.0).abs() < 0.02,
+        "searched peak {} m, analytic {analytic} m ({search:?})",
+        r.peak.amplitude
+    );
+    let grid = r
+        .steady_states
+        .iter()
+        .map(|s| s.amplitude)
+        .fold(0.0, f64::max);
+    assert!(
+        grid < 0.9 * analytic,
+        "grid {grid} m, analytic {analytic} m"
+    );
+    // The reduction factor is the analytic bare peak over the searched one.
+    assert!((r.peak_reduction - r.peak_without / r.peak.amplitude).abs() < 1e-12);
+}

@@ -72,15 +72,34 @@ pub fn run(args: Args) -> Result<(), Failure> {
     if args.json {
         out!("{}", response::to_json(&r));
     } else {
-        let p = r.at_peak();
+        let p = &r.peak;
         out!(
             "peak reduction {:.3} ± {:.3} (peak {:.4} mm without, {:.4} ± {:.4} mm with at {:.3} Hz)",
             r.peak_reduction,
             r.peak_reduction_stderr,
             r.peak_without * 1e3,
-            r.peak_with.0 * 1e3,
-            p.amplitude_stderr * 1e3,
-            r.peak_with.1
+            r.peak.amplitude * 1e3,
+            r.peak.amplitude_stderr * 1e3,
+            r.peak.frequency
+        );
+        let refined: Vec<String> = r
+            .peak_search
+            .iter()
+            .map(|s| s.refined.len().to_string())
+            .collect();
+        out!(
+            "peak search: {} states between the swept frequencies ({}); {}",
+            refined.join(" + "),
+            if r.peak_search.len() > 1 {
+                "by seed"
+            } else {
+                "one seed"
+            },
+            if r.peak_search.iter().all(|s| s.resolved && !s.at_band_edge) {
+                "resolved"
+            } else {
+                "NOT resolved (see the report)"
+            }
         );
         out!(
             "loss factor at the peak {:.4} ± {:.4}; added mass {:.4} ± {:.4} kg (grains {:.4} kg)",

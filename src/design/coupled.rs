@@ -41,6 +41,8 @@ pub struct PeakEstimate {
     pub seeds: Vec<u64>,
     /// Whether every seed's sweep was steady (a prediction is).
     pub steady: bool,
+    /// Whether every seed's peak is known between the swept frequencies (a prediction's is).
+    pub resolved: bool,
     /// Wall time of the ensemble [s].
     pub wall_seconds: f64,
 }
@@ -62,6 +64,7 @@ impl PeakEstimate {
             reduction: Estimate::combine(&q, &qe)?,
             amplitude_without: per_seed.first()?.amplitude_without,
             steady: per_seed.iter().all(|p| p.steady),
+            resolved: per_seed.iter().all(|p| p.resolved),
             per_seed,
             seeds,
             wall_seconds,
@@ -90,8 +93,9 @@ pub fn predicted(design: &Design, seeds: usize) -> Result<PeakEstimate, RunError
 
 /// The coupled sweep's peak of `design` over `seeds` seeds (in parallel).
 pub fn confirmed(design: &Design, seeds: usize) -> Result<PeakEstimate, RunError> {
-    let (s, peaks, wall) =
-        run::par_seeds(design, seeds, |_, d| coupled::sweep_peak(d).map(|(p, _)| p))?;
+    let (s, peaks, wall) = run::par_seeds(design, seeds, |_, d| {
+        coupled::sweep_peak(d).map(|(p, ..)| p)
+    })?;
     PeakEstimate::of(s, peaks, wall).ok_or_else(|| none_to_combine(design))
 }
 
@@ -176,6 +180,13 @@ pub fn judge(predicted: &PeakEstimate, confirmed: &PeakEstimate, top: f64) -> Ju
     }
     if !confirmed.steady {
         verdict.push_str("; some confirming sweep states are not steady (3 % drift rule)");
+    }
+    if !confirmed.resolved {
+        verdict.push_str(
+            "; a confirming sweep's peak is not resolved between its frequencies (at a band \
+             edge, or the 1/X² parabola still more than 1 % above the largest amplitude \
+             measured): raise response.frequencies or widen response.band",
+        );
     }
     if c.mean > top {
         verdict.push_str(&format!(

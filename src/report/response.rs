@@ -11,7 +11,9 @@ use super::document::{Document, Figure};
 use super::provenance::Provenance;
 use crate::config::design::{settles_short, Design, Dimension};
 use crate::format::sig;
-use crate::run::coupled::{CoupledResponse, RINGDOWN_SAMPLES_PER_PERIOD};
+use crate::run::coupled::{
+    CoupledResponse, SteadyState, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED, RINGDOWN_SAMPLES_PER_PERIOD,
+};
 
 /// The JSON object of `damper response --json` (SI units).
 pub fn to_json(r: &CoupledResponse) -> Value {
@@ -19,7 +21,7 @@ pub fn to_json(r: &CoupledResponse) -> Value {
     let col = |f: &dyn Fn(&crate::run::coupled::SteadyState) -> Value| -> Vec<Value> {
         s.iter().map(f).collect()
     };
-    let p = r.at_peak();
+    let p = &r.peak;
     let rd = &r.ringdown;
     let mut j = json!({
         "dimension": r.dimension.number(),
@@ -42,9 +44,9 @@ pub fn to_json(r: &CoupledResponse) -> Value {
         "loss_factor_by_frequency": col(&|x| json!(x.loss_factor)),
         "loss_factor_by_frequency_stderr": col(&|x| json!(x.loss_factor_stderr)),
         "peak_without": r.peak_without,
-        "peak_with": r.peak_with.0,
-        "peak_with_stderr": p.amplitude_stderr,
-        "peak_frequency": r.peak_with.1,
+        "peak_with": r.peak.amplitude,
+        "peak_with_stderr": r.peak.amplitude_stderr,
+        "peak_frequency": r.peak.frequency,
         "peak_reduction": r.peak_reduction,
         "peak_reduction_stderr": r.peak_reduction_stderr,
         "loss_factor": p.loss_factor,
@@ -76,7 +78,85 @@ pub fn to_json(r: &CoupledResponse) -> Value {
     j["settle_cycles"] = json!(r.settle_cycles);
     j["transient_left"] = json!(r.transient_left);
     j["error_source"] = json!(error_source(r));
+    j["peak_search"] = json!(r.peak_search);
     j
+}
+
+/// How the peak was found between the swept frequencies (README "damper response", the peak),
+/// in words: per seed, the states run at the `1/X²` parabola's vertex and whether it ended
+/// within 1 % of the largest measured amplitude.
+fn peak_found(r: &CoupledResponse) -> String {
+    let spacing = sig(
+        r.steady_states[1].frequency - r.steady_states[0].frequency,
+        3,
+    );
+    let n = r.steady_states.len();
+    let runs: Vec<String> = r
+        .peak_search
+        .iter()
+        .map(|s| s.refined.len().to_string())
+        .collect();
+    let mut text = format!(
+        "The peak with the damper is the largest amplitude measured: at the {n} swept \
+         frequencies (spacing {spacing} Hz) and where the 1/X² parabola through the three highest \
+         puts the peak between them, the stepped sine run on there from the state below, until \
+         the parabola's vertex lies within {} % of the largest measured (at most {} states; \
+         states run{}: {}).",
+        sig(100.0 * PEAK_RESOLVED, 2),
+        MAX_PEAK_REFINEMENTS,
+        if r.peak_search.len() > 1 {
+            " by seed"
+        } else {
+            ""
+        },
+        runs.join(", "),
+    );
+    if r.peak_search.iter().all(|s| s.resolved && !s.at_band_edge) {
+        text.push_str(" The peak is resolved.");
+    }
+    text
+}
+
+/// Where the peak search did not end resolved, in words, with what to change; `None` where it
+/// did for every seed.
+fn peak_unresolved(r: &CoupledResponse) -> Option<String> {
+    let mut why = Vec::new();
+    for s in &r.peak_search {
+        if s.at_band_edge {
+            why.push(format!(
+                "seed {}: the largest amplitude is at an end of the band, where the peak may lie \
+                 beyond it (widen response.band)",
+                s.seed
+            ));
+        } else if !s.resolved {
+            why.push(match s.vertex {
+                Some((f, a)) => format!(
+                    "seed {}: the parabola's vertex (at {} Hz) is still {} above the largest \
+                     amplitude measured (raise response.frequencies)",
+                    s.seed,
+                    sig(f, 4),
+                    match s.vertex_excess {
+                        Some(e) if a.is_finite() && e.is_finite() => {
+                            format!("{} %", sig(100.0 * e, 2))
+                        }
+                        _ => "without bound".to_string(),
+                    }
+                ),
+                None => format!(
+                    "seed {}: the three highest states do not curve like a peak (the 1/X² \
+                     parabola has no minimum between them; raise response.frequencies)",
+                    s.seed
+                ),
+            });
+        }
+    }
+    (!why.is_empty()).then(|| {
+        format!(
+            "Peak not resolved: {}. A peak between the frequencies would be higher and the \
+             reduction factor lower; the reduction factor is not a result.",
+            why.join("; ")
+        )
+    })
 }
 
 /// What the stated errors are made of: one bed's measured cycles, or over several seeds the
@@ -125,6 +205,20 @@ pub fn frf_chart(r: &CoupledResponse) -> XyChart {
         .marker(Marker::Circle)
         .with_line(),
     );
+    let refined: Vec<&SteadyState> = r.peak_search.iter().flat_map(|s| &s.refined).collect();
+    if !refined.is_empty() {
+        c.series.push(
+            Series::new(
+                "with damper, between the swept frequencies (peak search)",
+                refined
+                    .iter()
+                    .map(|s| (s.frequency, s.amplitude * 1e3))
+                    .collect(),
+            )
+            .with_errors(refined.iter().map(|s| s.amplitude_stderr * 1e3).collect())
+            .marker(Marker::Diamond),
+        );
+    }
     c.ref_lines
         .push(RefLine::vertical(r.natural_frequency, "f_n"));
     c
@@ -260,7 +354,7 @@ fn intro(d: &mut Document, r: &CoupledResponse, design: &Design, command: &str) 
 
 /// The result table: the peak reduction, the peaks, η and m_a at the peak, and what the errors mean.
 fn result(d: &mut Document, r: &CoupledResponse) {
-    let p = r.at_peak();
+    let p = &r.peak;
     d.section("Result");
     d.table(
         ["quantity", "value", "error", "unit"],
@@ -279,11 +373,11 @@ fn result(d: &mut Document, r: &CoupledResponse) {
             ),
             row(
                 "peak amplitude with damper",
-                r.peak_with.0 * 1e3,
-                p.amplitude_stderr * 1e3,
+                r.peak.amplitude * 1e3,
+                r.peak.amplitude_stderr * 1e3,
                 "mm",
             ),
-            row("frequency of that peak", r.peak_with.1, 0.0, "Hz"),
+            row("frequency of that peak", r.peak.frequency, 0.0, "Hz"),
             row(
                 "loss factor η at the peak",
                 p.loss_factor,
@@ -300,15 +394,7 @@ fn result(d: &mut Document, r: &CoupledResponse) {
         ],
     );
     d.bullets([
-        format!(
-            "The peak with the damper is the largest of the {} swept frequencies (spacing {} Hz); \
-             a peak between them would be higher, the reduction factor lower.",
-            r.steady_states.len(),
-            sig(
-                r.steady_states[1].frequency - r.steady_states[0].frequency,
-                3
-            )
-        ),
+        peak_found(r),
         if r.seeds.len() > 1 {
             format!(
                 "Errors: {} initial beds (seeds {}); each error is {} (to 68 %). The peak \
@@ -357,6 +443,9 @@ fn result(d: &mut Document, r: &CoupledResponse) {
             sig(100.0 * r.transient_left, 2)
         ));
     }
+    if let Some(text) = peak_unresolved(r) {
+        d.paragraph(text);
+    }
     if !unsteady.is_empty() {
         d.paragraph(format!(
             "Not steady (amplitude drift between the halves of the measured cycles above 3 %): {}. \
@@ -379,36 +468,57 @@ fn frequency_response(d: &mut Document, r: &CoupledResponse) {
         ),
     });
     d.table(
-        [
-            "f (Hz)",
-            "X with (mm)",
-            "X without (mm)",
-            "η",
-            "m_a (kg)",
-            "steady",
-        ],
-        r.steady_states
-            .iter()
-            .map(|s| {
-                vec![
-                    sig(s.frequency, 4),
-                    format!(
-                        "{} ± {}",
-                        sig(s.amplitude * 1e3, 3),
-                        sig(s.amplitude_stderr * 1e3, 2)
-                    ),
-                    sig(s.amplitude_without * 1e3, 3),
-                    format!(
-                        "{} ± {}",
-                        sig(s.loss_factor, 3),
-                        sig(s.loss_factor_stderr, 2)
-                    ),
-                    format!("{} ± {}", sig(s.added_mass, 3), sig(s.added_mass_stderr, 2)),
-                    if s.steady { "yes" } else { "no" }.to_string(),
-                ]
-            })
-            .collect(),
+        STATE_COLUMNS,
+        r.steady_states.iter().map(state_row).collect(),
     );
+    let refined: Vec<Vec<String>> = r
+        .peak_search
+        .iter()
+        .flat_map(|p| {
+            p.refined.iter().map(move |s| {
+                let mut row = vec![p.seed.to_string()];
+                row.extend(state_row(s));
+                row
+            })
+        })
+        .collect();
+    if !refined.is_empty() {
+        d.paragraph(
+            "Between the swept frequencies, where the 1/X² parabola through the three highest \
+             put the peak (the peak search, in the order run):",
+        );
+        d.table(std::iter::once("seed").chain(STATE_COLUMNS), refined);
+    }
+}
+
+/// The columns of [`state_row`].
+const STATE_COLUMNS: [&str; 6] = [
+    "f (Hz)",
+    "X with (mm)",
+    "X without (mm)",
+    "η",
+    "m_a (kg)",
+    "steady",
+];
+
+/// One state's row of the frequency-response tables.
+fn state_row(s: &SteadyState) -> Vec<String> {
+    vec![
+        sig(s.frequency, 4),
+        format!(
+            "{} ± {}",
+            sig(s.amplitude * 1e3, 3),
+            sig(s.amplitude_stderr * 1e3, 2)
+        ),
+        sig(s.amplitude_without * 1e3, 3),
+        format!(
+            "{} ± {}",
+            sig(s.loss_factor, 3),
+            sig(s.loss_factor_stderr, 2)
+        ),
+        format!("{} ± {}", sig(s.added_mass, 3), sig(s.added_mass_stderr, 2)),
+        if s.steady { "yes" } else { "no" }.to_string(),
+    ]
 }
 
 /// The describing function, its points and its prediction against the coupled sweep.

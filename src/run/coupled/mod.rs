@@ -13,7 +13,8 @@
 //! Each is computed per measured cycle; the error is the standard error over the cycles.
 //!
 //! One file a stage: `setup` (the bare mode, the frequencies, the coupled model), `sweep`
-//! (the stepped sine and its steady states), `response` (one seed or an ensemble, assembled),
+//! (the stepped sine and its steady states), `refine` (the peak between the swept frequencies,
+//! measured where the `1/X²` parabola through the three highest puts it), `response` (one seed or an ensemble, assembled),
 //! `ringdown` (the free decay and its fits), `describing` (the describing function and its
 //! prediction) and `peak` (the peaks `damper design`'s coupled objective asks for). Each stage
 //! is generic over the space; the public entry points run a design in its own dimension (2D:
@@ -34,6 +35,7 @@ macro_rules! in_design_space {
 
 mod describing;
 mod peak;
+mod refine;
 mod response;
 mod ringdown;
 mod setup;
@@ -41,6 +43,7 @@ mod sweep;
 
 pub use describing::{describing_function, describing_top, predict, DESCRIBING_FRACTIONS};
 pub use peak::{predict_peak, sweep_peak, untreated_peak, Peak, UntreatedCheck};
+pub use refine::{vertex, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED};
 pub use response::{coupled_response, coupled_response_seeds};
 pub use ringdown::{fit_exponential, fit_linear, DECAY_FLOOR};
 pub use setup::{bare_mode, bare_peak, sweep_frequencies};
@@ -80,6 +83,34 @@ pub struct SteadyState {
     pub steady: bool,
     /// Amplitude the describing function predicts here [m].
     pub amplitude_predicted: f64,
+}
+
+/// How one seed's peak was found between the swept frequencies (README "damper response", the
+/// peak): the states run at the vertex of the `1/X²` parabola through the three highest, until
+/// the vertex lies within [`PEAK_RESOLVED`] of the largest measured amplitude.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PeakSearch {
+    /// The seed [-].
+    pub seed: u64,
+    /// The states run between the swept frequencies, in the order run (each continuing the
+    /// stepped sine from the state below it).
+    pub refined: Vec<SteadyState>,
+    /// The last parabola's vertex: (frequency [Hz], amplitude [m]); `None` at a band edge.
+    pub vertex: Option<(f64, f64)>,
+    /// How far the last vertex lies above the largest amplitude measured, `vertex / largest − 1`
+    /// [-]; `None` with no vertex.
+    pub vertex_excess: Option<f64>,
+    /// Whether the last vertex lies within [`PEAK_RESOLVED`] of the largest measured amplitude.
+    pub resolved: bool,
+    /// Whether the largest swept amplitude is at an end of the band (the peak may lie beyond).
+    pub at_band_edge: bool,
+}
+
+impl PeakSearch {
+    /// The state of largest amplitude among the swept `grid` and the refined ones.
+    pub fn peak<'a>(&'a self, grid: &'a [SteadyState]) -> &'a SteadyState {
+        highest_of(grid.iter().chain(&self.refined))
+    }
 }
 
 /// One prescribed-motion run of the describing function: the box moved as `A sin(2π f_n t)`.
@@ -149,9 +180,13 @@ pub struct CoupledResponse {
     pub bare_curve: Vec<(f64, f64)>,
     /// Peak of the bare mode (analytic) [m].
     pub peak_without: f64,
-    /// Largest swept amplitude with the damper [m] and its frequency [Hz].
-    pub peak_with: (f64, f64),
-    /// `peak_without / peak_with` [-] (over several seeds: the mean of each seed's).
+    /// The peak with the damper: the state of largest amplitude measured, swept or refined
+    /// ([`PeakSearch`]); over several seeds the mean of each seed's (amplitude, apparent mass
+    /// and loss factor with the ensemble's errors, the frequency the mean).
+    pub peak: SteadyState,
+    /// How each seed's peak was found, in seed order.
+    pub peak_search: Vec<PeakSearch>,
+    /// `peak_without / peak amplitude` [-] (over several seeds: the mean of each seed's).
     pub peak_reduction: f64,
     /// Its stated error [-]: one seed, from the peak amplitude's error over the measured cycles;
     /// several, the larger of the seeds' spread (t-scaled) and the within-seed errors.
@@ -180,17 +215,9 @@ pub struct CoupledResponse {
     pub wall_time: f64,
 }
 
-impl CoupledResponse {
-    /// The steady state at the peak with the damper.
-    pub fn at_peak(&self) -> &SteadyState {
-        highest(&self.steady_states)
-    }
-}
-
-/// The state of largest amplitude of a sweep (which has at least 3 frequencies).
-fn highest(states: &[SteadyState]) -> &SteadyState {
+/// The state of largest amplitude (a sweep has at least 3 frequencies).
+fn highest_of<'a>(states: impl Iterator<Item = &'a SteadyState>) -> &'a SteadyState {
     states
-        .iter()
         .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
         .expect("a sweep has at least 3 frequencies")
 }

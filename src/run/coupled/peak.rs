@@ -10,18 +10,20 @@ use crate::core::scene::{Model, Scene};
 use crate::core::simulation::Simulation;
 
 use super::describing::{describing_function, predict};
-use super::setup::{bare_mode, bare_peak, sweep_frequencies, Setup};
+use super::refine::refine;
+use super::setup::{bare_mode, bare_peak, fine_frequencies, sweep_frequencies, Setup};
 use super::sweep::{mean_stderr, measure_cycle, sweep};
-use super::{highest, DescribingPoint, SteadyState};
+use super::{DescribingPoint, PeakSearch, SteadyState};
 use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
 use crate::run::plan::plan_in;
 
-/// A peak of the mode with the damper under the design's force, over the swept frequencies
-/// (`sweep_frequencies`): the describing function's prediction or the coupled sweep's.
+/// A peak of the mode with the damper under the design's force, within the swept band: the
+/// describing function's prediction (over the fine grid, [`fine_frequencies`]) or the coupled
+/// sweep's (its swept and refined states, [`PeakSearch`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Peak {
-    /// Largest amplitude over the swept frequencies [m].
+    /// Largest amplitude [m].
     pub amplitude: f64,
     /// Its standard error [m]: for a prediction from the describing points' errors (each of
     /// `m_a`, `c_d` shifted by its error, in quadrature); for a sweep over the measured cycles.
@@ -30,8 +32,11 @@ pub struct Peak {
     pub frequency: f64,
     /// The bare mode's analytic resonance peak under the same force [m].
     pub amplitude_without: f64,
-    /// Whether every swept state is steady (a prediction is).
+    /// Whether every swept and refined state is steady (a prediction is).
     pub steady: bool,
+    /// Whether the peak is known between the frequencies ([`PeakSearch`] resolved, not at a
+    /// band edge; a prediction's, over the fine grid, is).
+    pub resolved: bool,
     /// Wall time [s].
     pub wall_time: f64,
 }
@@ -59,7 +64,7 @@ fn predicted_peak(bare: &Mode, force: f64, df: &[DescribingPoint], freqs: &[f64]
 }
 
 /// The describing function's prediction of the peak of `design` (one bed: the design's seed),
-/// over the sweep's frequencies: the search of `damper design`'s coupled objective. Costs the
+/// over the fine grid of the swept band: the search of `damper design`'s coupled objective. Costs the
 /// six prescribed-motion runs of [`describing_function`], no coupled run.
 pub fn predict_peak(design: &Design) -> Result<(Peak, Vec<DescribingPoint>), RunError> {
     in_design_space!(design, predict_peak_in(design))
@@ -71,7 +76,7 @@ fn predict_peak_in<S: RunSpace>(design: &Design) -> Result<(Peak, Vec<Describing
     let (bare, force) = (setup.bare, setup.force);
     let (df, _) = describing_function(design, &setup.run_plan, &bare)
         .map_err(|core| RunError::Stopped { core })?;
-    let freqs = sweep_frequencies(design);
+    let freqs: Vec<f64> = fine_frequencies(design).collect();
     let (amplitude, frequency) = predicted_peak(&bare, force, &df, &freqs);
     // Each of m_a(A) and c_d(A) shifted by ± its error at every amplitude: half the change of
     // the peak, in quadrature.
@@ -97,33 +102,43 @@ fn predict_peak_in<S: RunSpace>(design: &Design) -> Result<(Peak, Vec<Describing
             frequency,
             amplitude_without: bare_peak(&bare, force),
             steady: true,
+            resolved: true,
             wall_time: start.elapsed().as_secs_f64(),
         },
         df,
     ))
 }
 
-/// The coupled sweep's peak of `design` (one bed: the design's seed), without the ring-down and
-/// the describing function: the confirmation of `damper design`'s coupled objective.
-pub fn sweep_peak(design: &Design) -> Result<(Peak, Vec<SteadyState>), RunError> {
+/// The coupled sweep's peak of `design` (one bed: the design's seed), searched between the
+/// swept frequencies as `damper response` does, without the ring-down and the describing
+/// function: the confirmation of `damper design`'s coupled objective. Also the swept states
+/// and the search.
+pub fn sweep_peak(design: &Design) -> Result<(Peak, Vec<SteadyState>, PeakSearch), RunError> {
     in_design_space!(design, sweep_peak_in(design))
 }
 
-fn sweep_peak_in<S: RunSpace>(design: &Design) -> Result<(Peak, Vec<SteadyState>), RunError> {
+fn sweep_peak_in<S: RunSpace>(
+    design: &Design,
+) -> Result<(Peak, Vec<SteadyState>, PeakSearch), RunError> {
     let start = Instant::now();
-    let mut setup = Setup::<S>::of(design)?;
-    let (states, _) = sweep(design, &mut setup, &sweep_frequencies(design), |_| {})?;
-    let peak = highest(&states);
+    let setup = Setup::<S>::of(design)?;
+    let swept = sweep(design, &setup, &sweep_frequencies(design), |_| {})?;
+    let states = swept.states.clone();
+    let (search, _) = refine(design, &setup, swept, design.run.seed)?;
+    let peak = search.peak(&states);
+    let steady = states.iter().chain(&search.refined).all(|s| s.steady);
     Ok((
         Peak {
             amplitude: peak.amplitude,
             amplitude_stderr: peak.amplitude_stderr,
             frequency: peak.frequency,
             amplitude_without: bare_peak(&setup.bare, setup.force),
-            steady: states.iter().all(|s| s.steady),
+            steady,
+            resolved: search.resolved && !search.at_band_edge,
             wall_time: start.elapsed().as_secs_f64(),
         },
         states,
+        search,
     ))
 }
 

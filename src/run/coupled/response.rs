@@ -6,16 +6,18 @@ use crate::config::design::Design;
 use crate::core::mode::Mode;
 
 use super::describing::{describing_function, predict};
+use super::refine::refine;
 use super::ringdown::ring_down;
-use super::setup::{bare_peak, sweep_frequencies, Setup};
+use super::setup::{bare_peak, fine_frequencies, sweep_frequencies, Setup};
 use super::sweep::sweep;
-use super::{highest, CoupledResponse, DescribingPoint, RingDown, SteadyState, BARE_CURVE_POINTS};
+use super::{CoupledResponse, DescribingPoint, PeakSearch, RingDown, SteadyState};
 use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
 
 /// What one seed's response leaves before the curves and the peak are drawn from it.
 struct Raw {
     states: Vec<SteadyState>,
+    search: PeakSearch,
     ringdown: RingDown,
     describing: Vec<DescribingPoint>,
     bare: Mode,
@@ -26,10 +28,15 @@ struct Raw {
 }
 
 impl Raw {
-    /// The peak reduction of this seed's sweep, `bare peak / largest amplitude`, and its
-    /// standard error from that amplitude's [-].
+    /// This seed's peak, swept or refined ([`PeakSearch::peak`]).
+    fn peak(&self) -> &SteadyState {
+        self.search.peak(&self.states)
+    }
+
+    /// The peak reduction of this seed, `bare peak / its peak amplitude`, and its standard
+    /// error from that amplitude's [-].
     fn peak_reduction(&self) -> (f64, f64) {
-        let peak = highest(&self.states);
+        let peak = self.peak();
         let q = bare_peak(&self.bare, self.force) / peak.amplitude;
         (q, q * peak.amplitude_stderr / peak.amplitude)
     }
@@ -58,12 +65,15 @@ fn raw_response_in<S: RunSpace>(
     design: &Design,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<Raw, RunError> {
-    let mut setup = Setup::<S>::of(design)?;
+    let setup = Setup::<S>::of(design)?;
     let grain_mass = setup.scene.particles.total_mass();
     let stopped = |core| RunError::Stopped { core };
     let freqs = sweep_frequencies(design);
     let total = freqs.len() + 2;
-    let (states, mut steps) = sweep(design, &mut setup, &freqs, |i| progress(i, total))?;
+    let swept = sweep(design, &setup, &freqs, |i| progress(i, total))?;
+    let (states, mut steps) = (swept.states.clone(), swept.steps);
+    let (search, refine_steps) = refine(design, &setup, swept, design.run.seed)?;
+    steps += refine_steps;
     let Setup {
         run_plan,
         model,
@@ -78,6 +88,7 @@ fn raw_response_in<S: RunSpace>(
     progress(total, total);
     Ok(Raw {
         states,
+        search,
         ringdown,
         describing,
         bare,
@@ -96,11 +107,11 @@ pub fn coupled_response(
 ) -> Result<CoupledResponse, RunError> {
     let start = Instant::now();
     let raw = raw_response(design, progress)?;
-    let (q, q_err) = raw.peak_reduction();
+    let peaks = Peaks::of(std::slice::from_ref(&raw));
     Ok(assemble(
         design,
         raw,
-        (q, q_err, vec![q], None),
+        peaks,
         vec![design.run.seed],
         start.elapsed().as_secs_f64(),
     ))
@@ -129,36 +140,10 @@ pub fn coupled_response_seeds(
         })
     })?;
     let combine = |f: &dyn Fn(&Raw) -> (f64, f64)| seed_mean(raws.iter().map(f));
-    let per_seed_q: Vec<(f64, f64)> = raws.iter().map(Raw::peak_reduction).collect();
-    let (q, q_err, q_seeds) = seed_mean(per_seed_q.iter().copied());
+    let peaks = Peaks::of(&raws);
     let first = &raws[0];
     let states: Vec<SteadyState> = (0..first.states.len())
-        .map(|i| {
-            fn at(r: &Raw, i: usize) -> &SteadyState {
-                &r.states[i]
-            }
-            let (amplitude, amplitude_stderr, _) =
-                combine(&|r| (at(r, i).amplitude, at(r, i).amplitude_stderr));
-            let (added_mass, added_mass_stderr, _) =
-                combine(&|r| (at(r, i).added_mass, at(r, i).added_mass_stderr));
-            let (loss_factor, loss_factor_stderr, _) =
-                combine(&|r| (at(r, i).loss_factor, at(r, i).loss_factor_stderr));
-            let drift = raws
-                .iter()
-                .map(|r| at(r, i).amplitude_drift)
-                .fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
-            SteadyState {
-                amplitude,
-                amplitude_stderr,
-                added_mass,
-                added_mass_stderr,
-                loss_factor,
-                loss_factor_stderr,
-                amplitude_drift: drift,
-                steady: raws.iter().all(|r| at(r, i).steady),
-                ..first.states[i].clone()
-            }
-        })
+        .map(|i| mean_state(raws.iter().map(|r| &r.states[i])))
         .collect();
     let describing: Vec<DescribingPoint> = (0..first.describing.len())
         .map(|j| {
@@ -188,24 +173,94 @@ pub fn coupled_response_seeds(
     Ok(assemble(
         design,
         raw,
-        (q, q_err, per_seed_q.iter().map(|p| p.0).collect(), q_seeds),
+        peaks,
         seed_list,
         start.elapsed().as_secs_f64(),
     ))
 }
 
+/// The peaks of the seeds' responses: each seed's, swept or refined, combined as the ensemble's
+/// other figures are.
+struct Peaks {
+    /// The peak reduction: (mean, stated error, per seed, between-seed part) [-].
+    reduction: (f64, f64, Vec<f64>, Option<f64>),
+    /// The peak state: one seed's as measured, over several the mean of each seed's
+    /// ([`mean_state`]).
+    state: SteadyState,
+    /// Each seed's search, in seed order.
+    searches: Vec<PeakSearch>,
+}
+
+impl Peaks {
+    /// The peaks of `raws` (at least one).
+    fn of(raws: &[Raw]) -> Peaks {
+        let searches = raws.iter().map(|r| r.search.clone()).collect();
+        if let [one] = raws {
+            let (q, e) = one.peak_reduction();
+            return Peaks {
+                reduction: (q, e, vec![q], None),
+                state: one.peak().clone(),
+                searches,
+            };
+        }
+        let per_seed: Vec<(f64, f64)> = raws.iter().map(Raw::peak_reduction).collect();
+        let (q, e, q_seeds) = seed_mean(per_seed.iter().copied());
+        Peaks {
+            reduction: (q, e, per_seed.iter().map(|p| p.0).collect(), q_seeds),
+            state: mean_state(raws.iter().map(Raw::peak)),
+            searches,
+        }
+    }
+}
+
+/// The seeds' states (at least one) as one: amplitude, apparent mass and loss factor the
+/// ensemble's mean and error ([`seed_mean`]), the frequency and the bare amplitude the mean,
+/// the drift the largest, steady where every seed's is.
+fn mean_state<'a>(states: impl Iterator<Item = &'a SteadyState>) -> SteadyState {
+    let states: Vec<&SteadyState> = states.collect();
+    let combine = |f: &dyn Fn(&SteadyState) -> (f64, f64)| seed_mean(states.iter().map(|s| f(s)));
+    let mean = |f: &dyn Fn(&SteadyState) -> f64| {
+        states.iter().map(|s| f(s)).sum::<f64>() / states.len() as f64
+    };
+    let (amplitude, amplitude_stderr, _) = combine(&|s| (s.amplitude, s.amplitude_stderr));
+    let (added_mass, added_mass_stderr, _) = combine(&|s| (s.added_mass, s.added_mass_stderr));
+    let (loss_factor, loss_factor_stderr, _) = combine(&|s| (s.loss_factor, s.loss_factor_stderr));
+    let amplitude_drift = states
+        .iter()
+        .map(|s| s.amplitude_drift)
+        .fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
+    SteadyState {
+        frequency: mean(&|s| s.frequency),
+        amplitude,
+        amplitude_stderr,
+        amplitude_without: mean(&|s| s.amplitude_without),
+        added_mass,
+        added_mass_stderr,
+        loss_factor,
+        loss_factor_stderr,
+        amplitude_drift,
+        steady: states.iter().all(|s| s.steady),
+        amplitude_predicted: f64::NAN,
+    }
+}
+
 /// The response from its steady states, ring-down and describing function: the prediction at
-/// each state, the curves, the peak; `q` is the peak reduction `(value, stated error, per seed,
-/// between-seed part)`.
+/// each state, the curves, the peaks.
 fn assemble(
     design: &Design,
     raw: Raw,
-    q: (f64, f64, Vec<f64>, Option<f64>),
+    peaks: Peaks,
     seeds: Vec<u64>,
     wall_time: f64,
 ) -> CoupledResponse {
+    let Peaks {
+        reduction: q,
+        state: mut peak,
+        mut searches,
+    } = peaks;
     let Raw {
         mut states,
+        search: _,
         ringdown,
         describing,
         bare,
@@ -215,7 +270,8 @@ fn assemble(
         steps,
     } = raw;
     let r = &design.response;
-    for s in &mut states {
+    let refined = searches.iter_mut().flat_map(|s| s.refined.iter_mut());
+    for s in states.iter_mut().chain(refined).chain([&mut peak]) {
         s.amplitude_predicted = predict(&bare, force, &describing, s.frequency);
     }
     let a_range = (
@@ -228,18 +284,14 @@ fn assemble(
         .map(|s| (s.amplitude_predicted / s.amplitude - 1.0).abs())
         .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
     let f_n = design.mechanism.frequency;
-    let bare_curve: Vec<(f64, f64)> = (0..BARE_CURVE_POINTS)
-        .map(|k| {
-            let f = f_n * (1.0 - r.band + 2.0 * r.band * k as f64 / (BARE_CURVE_POINTS - 1) as f64);
-            (f, bare.forced(force, f, 0.0).linear_steady_state().0)
-        })
+    let bare_curve: Vec<(f64, f64)> = fine_frequencies(design)
+        .map(|f| (f, bare.forced(force, f, 0.0).linear_steady_state().0))
         .collect();
     let predicted_curve = bare_curve
         .iter()
         .map(|(f, _)| (*f, predict(&bare, force, &describing, *f)))
         .collect();
     let peak_without = bare_peak(&bare, force);
-    let peak = highest(&states);
     CoupledResponse {
         dimension: design.damper.dimension(),
         direction: bare.direction,
@@ -248,7 +300,8 @@ fn assemble(
         modal_damping: bare.damping_ratio(),
         force,
         grain_mass,
-        peak_with: (peak.amplitude, peak.frequency),
+        peak,
+        peak_search: searches,
         peak_reduction: q.0,
         peak_reduction_stderr: q.1,
         peak_reduction_per_seed: q.2,

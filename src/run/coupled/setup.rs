@@ -44,6 +44,14 @@ pub fn sweep_frequencies(design: &Design) -> Vec<f64> {
         .collect()
 }
 
+/// The fine grid the curves are drawn on and the prediction's peak is searched over:
+/// [`super::BARE_CURVE_POINTS`] frequencies evenly over the swept band [Hz].
+pub fn fine_frequencies(design: &Design) -> impl Iterator<Item = f64> {
+    let (f_n, band) = (design.mechanism.frequency, design.response.band);
+    let n = super::BARE_CURVE_POINTS;
+    (0..n).map(move |k| f_n * (1.0 - band + 2.0 * band * k as f64 / (n - 1) as f64))
+}
+
 /// What the sweep needs of a design in space `S`: its plan, the model with the box held by the
 /// mode, the initial bed, the bare mode loaded with the grains' weight (vertical) and the force.
 pub(super) struct Setup<S: RunSpace> {

@@ -13,47 +13,107 @@ use super::{SteadyState, STEADY_AMPLITUDE_DRIFT};
 use crate::run::dimension::RunSpace;
 use crate::run::error::RunError;
 
+/// Where the stepped sine stands: the bed, the mode's state and the force's angle `θ = ωt + φ`
+/// at the scene's time (`None` before the first frequency: the force starts at phase 0), so the
+/// next frequency continues the force in phase.
+#[derive(Clone)]
+pub(super) struct Cursor<S: RunSpace> {
+    scene: Scene<S>,
+    state: ModeState,
+    angle: Option<f64>,
+}
+
+/// The stepped sine at one frequency: from `at`, settle `settle` cycles, measure
+/// `response.measure_cycles`, and move `at` on; the state and the steps taken.
+pub(super) fn step_to<S: RunSpace>(
+    design: &Design,
+    setup: &Setup<S>,
+    at: &mut Cursor<S>,
+    f: f64,
+    settle: usize,
+) -> Result<(SteadyState, u64), RunError> {
+    let stopped = |core| RunError::Stopped { core };
+    let (bare, force, dt) = (setup.bare, setup.force, setup.run_plan.timestep.dt);
+    let measure = design.response.measure_cycles;
+    let phase = at.angle.map_or(0.0, |a| a - TAU * f * at.scene.time);
+    let mode = bare.forced(force, f, phase);
+    let scene = &mut at.scene;
+    let mut sim = Simulation::coupled(
+        setup.model,
+        dt,
+        scene,
+        setup.run_plan.limits,
+        mode,
+        at.state,
+    )
+    .map_err(stopped)?;
+    setup.run_plan.apply_threads(&mut sim).map_err(stopped)?;
+    let per_cycle = ((1.0 / f) / dt).round().max(1.0) as u64;
+    sim.run(scene, per_cycle * settle as u64, &mut ())
+        .map_err(stopped)?;
+    let mut cycles = Vec::with_capacity(measure);
+    for _ in 0..measure {
+        cycles.push(measure_cycle(&mut sim, scene, &mode, per_cycle).map_err(stopped)?);
+    }
+    let s = sim.mode().expect("coupled").1;
+    at.state = ModeState::at(s.position, s.velocity);
+    at.angle = Some(TAU * f * scene.time + phase);
+    Ok((
+        steady_state(&bare, force, f, &cycles),
+        per_cycle * (settle + measure) as u64,
+    ))
+}
+
+/// What a sweep leaves: the steady states at the swept frequencies, the stepped sine's state
+/// after the highest and after the one below it (where [`super::refine`] continues), and the
+/// steps taken.
+pub(super) struct Swept<S: RunSpace> {
+    pub(super) states: Vec<SteadyState>,
+    pub(super) kept: Vec<(usize, Cursor<S>)>,
+    pub(super) steps: u64,
+}
+
 /// The stepped-sine sweep with the damper: the steady states at `freqs` (upwards, each frequency
-/// continuing the previous state, the force keeping its phase), and the steps taken;
+/// continuing the previous state, the force keeping its phase, the first settling twice as long);
 /// `progress(i)` after the `i`-th frequency.
 pub(super) fn sweep<S: RunSpace>(
     design: &Design,
-    setup: &mut Setup<S>,
+    setup: &Setup<S>,
     freqs: &[f64],
     mut progress: impl FnMut(usize),
-) -> Result<(Vec<SteadyState>, u64), RunError> {
-    let stopped = |core| RunError::Stopped { core };
-    let (bare, force, dt) = (setup.bare, setup.force, setup.run_plan.timestep.dt);
-    let r = &design.response;
-    let scene = &mut setup.scene;
-    let mut state = ModeState::default();
-    let mut phase = 0.0;
-    let mut steps = 0u64;
-    let mut states = Vec::with_capacity(freqs.len());
+) -> Result<Swept<S>, RunError> {
+    let settle = design.response.sweep_settle_cycles();
+    let mut at = Cursor {
+        scene: setup.scene.clone(),
+        state: ModeState::default(),
+        angle: None,
+    };
+    let mut swept = Swept {
+        states: Vec::with_capacity(freqs.len()),
+        kept: Vec::new(),
+        steps: 0,
+    };
     for (i, &f) in freqs.iter().enumerate() {
-        let mode = bare.forced(force, f, phase);
-        let mut sim =
-            Simulation::coupled(setup.model, dt, scene, setup.run_plan.limits, mode, state)
-                .map_err(stopped)?;
-        setup.run_plan.apply_threads(&mut sim).map_err(stopped)?;
-        let per_cycle = ((1.0 / f) / dt).round().max(1.0) as u64;
-        let settle = r.sweep_settle_cycles() * if i == 0 { 2 } else { 1 };
-        sim.run(scene, per_cycle * settle as u64, &mut ())
-            .map_err(stopped)?;
-        let mut cycles = Vec::with_capacity(r.measure_cycles);
-        for _ in 0..r.measure_cycles {
-            cycles.push(measure_cycle(&mut sim, scene, &mode, per_cycle).map_err(stopped)?);
+        let before = at.clone();
+        let (state, steps) = step_to(
+            design,
+            setup,
+            &mut at,
+            f,
+            settle * if i == 0 { 2 } else { 1 },
+        )?;
+        swept.steps += steps;
+        let best = swept.states.iter().all(|s| s.amplitude < state.amplitude);
+        swept.states.push(state);
+        if best {
+            swept.kept = vec![(i, at.clone())];
+            if i > 0 {
+                swept.kept.insert(0, (i - 1, before));
+            }
         }
-        steps += per_cycle * (settle + r.measure_cycles) as u64;
-        states.push(steady_state(&bare, force, f, &cycles));
-        let s = sim.mode().expect("coupled").1;
-        state = ModeState::at(s.position, s.velocity);
-        // The force continues its phase at the next frequency.
-        let t = scene.time;
-        phase = (TAU * f * t + phase) - TAU * freqs.get(i + 1).copied().unwrap_or(f) * t;
         progress(i + 1);
     }
-    Ok((states, steps))
+    Ok(swept)
 }
 
 /// What one measured cycle leaves: half the peak-to-peak of `X` [m] and the first harmonic
