@@ -328,6 +328,87 @@ velocity_amplitudes = [2.0, 1.0]"#,
 }
 
 #[test]
+fn a_3d_slow_cooling_chain_resumes_from_its_stored_state_without_replaying() {
+    // The same kill-and-resume as above on a 3D base (40 spheres in a closed 10 × 3 × 10 cm
+    // box): the state file holds the spheres' 13 columns and says `dimension: 3`, and the
+    // resumed chains give the unbroken sweep's numbers bit for bit.
+    let dir = scratch("slow-3d");
+    let base = dir.join("base3d.toml");
+    std::fs::write(
+        &base,
+        r#"
+name = "base3d"
+[mechanism]
+frequency = "20 Hz"
+velocity_amplitude = "1 m/s"
+[damper]
+dimension = 3
+box_length = "10 cm"
+box_width = "3 cm"
+box_height = "10 cm"
+[damper.grains]
+count = 40
+radius = "5 mm"
+radius_spread = 0.1
+density = "1 g/cm^3"
+material = "paper"
+[run]
+cycles_skip = 2
+cycles_avg = 2
+initial_speed = "0.5 m/s"
+"#,
+    )
+    .unwrap();
+    let sweep = |grid: &str| {
+        let path = dir.join("slow3d.toml");
+        std::fs::write(
+            &path,
+            format!(
+                "base = \"{}\"\nprotocol = \"slow\"\nfrequencies = [20, 40]\n{grid}\n",
+                base.display()
+            ),
+        )
+        .unwrap();
+        load_sweep(&path).expect("the 3D sweep loads")
+    };
+    let out = dir.join("whole.jsonl");
+    let whole = run_sweep(
+        &sweep("velocity_amplitudes = [1.0, 0.7, 0.5]"),
+        &opts(&out),
+        &(),
+    )
+    .unwrap();
+    assert!(
+        whole.records.iter().all(|r| r.figures.b.is_some()),
+        "{:?}",
+        whole.records
+    );
+    let out2 = dir.join("resumed.jsonl");
+    run_sweep(
+        &sweep("velocity_amplitudes = [1.0, 0.7]"),
+        &opts(&out2),
+        &(),
+    )
+    .unwrap();
+    let state = std::fs::read_to_string(states_dir(&out2).join("f-20.0.json")).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&state).unwrap();
+    assert_eq!(j["dimension"], 3);
+    assert_eq!(j["particles"].as_array().unwrap().len(), 13);
+    let rest = run_sweep(
+        &sweep("velocity_amplitudes = [1.0, 0.7, 0.5]"),
+        &opts(&out2),
+        &(),
+    )
+    .unwrap();
+    assert_eq!(
+        (rest.ran, rest.replayed, rest.skipped),
+        (2, 0, 4),
+        "resumed from the stored 3D states"
+    );
+    assert_same_points(&whole.records, &rest.records);
+}
+
+#[test]
 fn quick_preset_b_falls_in_the_fluid_and_rises_in_the_gas_regime() {
     let dir = scratch("quick");
     let sweep = load_sweep(&root().join("designs/sweeps/quick.toml")).expect("quick.toml loads");

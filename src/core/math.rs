@@ -53,11 +53,43 @@ pub trait Linear:
     + Mul<f64, Output = Self>
     + AddAssign
 {
+    /// Number of components (1 for a 2D spin, 2 or 3 for a vector).
+    const COMPONENTS: usize;
+    /// Component `k < COMPONENTS` (x, y, z).
+    fn component(&self, k: usize) -> f64;
+    /// The value whose component `k` is `f(k)`.
+    fn from_components(f: impl FnMut(usize) -> f64) -> Self;
 }
 
-impl Linear for f64 {}
-impl Linear for Vec2 {}
-impl Linear for Vec3 {}
+impl Linear for f64 {
+    const COMPONENTS: usize = 1;
+    fn component(&self, _k: usize) -> f64 {
+        *self
+    }
+    fn from_components(mut f: impl FnMut(usize) -> f64) -> Self {
+        f(0)
+    }
+}
+
+impl Linear for Vec2 {
+    const COMPONENTS: usize = 2;
+    fn component(&self, k: usize) -> f64 {
+        self[k]
+    }
+    fn from_components(mut f: impl FnMut(usize) -> f64) -> Self {
+        Vec2::from_fn(|k, _| f(k))
+    }
+}
+
+impl Linear for Vec3 {
+    const COMPONENTS: usize = 3;
+    fn component(&self, k: usize) -> f64 {
+        self[k]
+    }
+    fn from_components(mut f: impl FnMut(usize) -> f64) -> Self {
+        Vec3::from_fn(|k, _| f(k))
+    }
+}
 
 /// What the core needs of a position, velocity or force vector. Each method forwards to
 /// nalgebra, so generic code does exactly the floating-point operations the 2D code did.

@@ -12,10 +12,9 @@ use rayon::prelude::*;
 
 use super::file::{Point, Shard, Sweep};
 use super::results::{read_results, record, PointRecord, Sink, Status};
-use super::state::{decode_state, encode, read_state, state_path, write_state, ChainState};
+use super::state::{read_state, state_path, write_state, ChainState};
 use super::{same, Protocol, SweepError};
 use crate::config::FileError;
-use crate::core::scene::Scene;
 use crate::run::AnyScene;
 use crate::run::{self, Progress};
 
@@ -374,8 +373,7 @@ fn chain_starts<'s>(
                         && same(s.frequency, last.frequency)
                         && s.design_hash == last.design_hash =>
                 {
-                    let scene = decode_state(&s, last.design.damper.shape)
-                        .map(|p| AnyScene::Plane(Scene::new(p)));
+                    let scene = s.scene(last.design.damper.dimension(), last.design.damper.shape);
                     if s.particles.is_some() && scene.is_none() {
                         progress.note(&format!(
                             "{}: unreadable state, the chain replays",
@@ -445,20 +443,13 @@ fn run_slow(
                     scene = Some(next);
                     from = Some(p.velocity_amplitude);
                 }
-                // State files hold 2D beds: a 3D chain keeps none, and resumes by replaying.
-                let plane = match &scene {
-                    Some(AnyScene::Volume(_)) => continue,
-                    Some(AnyScene::Plane(s)) => Some(s),
-                    None => None,
-                };
-                let state = ChainState {
-                    frequency: p.frequency,
-                    last_done: p.velocity_amplitude,
-                    design_hash: p.design_hash.clone(),
-                    state_of: from,
-                    particles: plane.map(|s| encode(&s.particles)),
-                    ids: plane.map(|s| s.particles.id.clone()),
-                };
+                let state = ChainState::of(
+                    p.frequency,
+                    p.velocity_amplitude,
+                    p.design_hash.clone(),
+                    from,
+                    scene.as_ref(),
+                );
                 if let Err(e) = write_state(&path, &state) {
                     tally.keep_error(e);
                 }

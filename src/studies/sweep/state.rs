@@ -6,9 +6,15 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::SweepError;
+use crate::config::design::Dimension;
 use crate::config::FileError;
-use crate::core::math::Vec2;
+use crate::core::math::Linear;
 use crate::core::particles::{GrainShape, Particles};
+use crate::core::plane::Plane;
+use crate::core::scene::Scene;
+use crate::core::space::Space;
+use crate::core::volume::Volume;
+use crate::run::AnyScene;
 
 /// The exact final state of a chain's last finished point (floats as their bit patterns).
 #[derive(Debug, Serialize, Deserialize)]
@@ -21,10 +27,77 @@ pub(crate) struct ChainState {
     /// `Aω` of the point whose final state `particles` is (differs from `last_done` when that
     /// point failed); `None`: no state yet (all points so far failed).
     pub(crate) state_of: Option<f64>,
-    pub(crate) particles: Option<[Vec<u64>; 9]>,
+    /// The grains' columns ([`encode`]): 9 in 2D, 13 in 3D.
+    pub(crate) particles: Option<Vec<Vec<u64>>>,
     /// The grains' stable ids in column order (absent in older files: `0..N`).
     #[serde(default)]
     pub(crate) ids: Option<Vec<u32>>,
+    /// 3 for a 3D bed; absent for 2D (the files of before).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) dimension: Option<usize>,
+}
+
+impl ChainState {
+    /// The state of `frequency`'s chain after `last_done`, holding the bed `scene` left by the
+    /// point at `state_of` (`None`: no bed yet).
+    pub(crate) fn of(
+        frequency: f64,
+        last_done: f64,
+        design_hash: String,
+        state_of: Option<f64>,
+        scene: Option<&AnyScene>,
+    ) -> ChainState {
+        let (particles, ids, dimension) = match scene {
+            Some(AnyScene::Plane(s)) => (
+                Some(encode(&s.particles)),
+                Some(s.particles.id.clone()),
+                None,
+            ),
+            Some(AnyScene::Volume(s)) => (
+                Some(encode(&s.particles)),
+                Some(s.particles.id.clone()),
+                Some(3),
+            ),
+            None => (None, None, None),
+        };
+        ChainState {
+            frequency,
+            last_done,
+            design_hash,
+            state_of,
+            particles,
+            ids,
+            dimension,
+        }
+    }
+
+    /// The stored bed as a scene of `dimension`, its grains of `shape` (the design's); `None`
+    /// when it holds none, or none that fits (another dimension, columns of unequal length,
+    /// ids of another count).
+    pub(crate) fn scene(&self, dimension: Dimension, shape: GrainShape) -> Option<AnyScene> {
+        if self.dimension.unwrap_or(2) != dimension.number() as usize {
+            return None;
+        }
+        match dimension {
+            Dimension::Two => self
+                .particles::<Plane>(shape)
+                .map(|p| AnyScene::Plane(Scene::new(p))),
+            Dimension::Three => self
+                .particles::<Volume>(shape)
+                .map(|p| AnyScene::Volume(Scene::new(p))),
+        }
+    }
+
+    fn particles<S: Space>(&self, shape: GrainShape) -> Option<Particles<S>> {
+        let mut p = decode::<S>(self.particles.as_ref()?, shape)?;
+        if let Some(ids) = &self.ids {
+            if ids.len() != p.len() {
+                return None;
+            }
+            p.id = ids.clone();
+        }
+        Some(p)
+    }
 }
 
 /// Folder of the slow-cooling states of a results file: `<output>.states/`.
@@ -38,56 +111,47 @@ pub(crate) fn state_path(output: &Path, frequency: f64) -> PathBuf {
     states_dir(output).join(format!("f-{frequency:?}.json"))
 }
 
-pub(crate) fn encode(p: &Particles) -> [Vec<u64>; 9] {
+/// The columns of `p` as bit patterns: each component of the positions, of the velocities and
+/// of the spins (x, y[, z]), then radius, mass, `1/m`, `1/I` (2D: the nine columns of before).
+pub(crate) fn encode<S: Space>(p: &Particles<S>) -> Vec<Vec<u64>> {
+    fn columns<T: Linear>(v: &[T]) -> impl Iterator<Item = Vec<u64>> + '_ {
+        (0..T::COMPONENTS).map(move |k| v.iter().map(|x| x.component(k).to_bits()).collect())
+    }
     let b = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
-    [
-        p.pos.iter().map(|v| v.x.to_bits()).collect(),
-        p.pos.iter().map(|v| v.y.to_bits()).collect(),
-        p.vel.iter().map(|v| v.x.to_bits()).collect(),
-        p.vel.iter().map(|v| v.y.to_bits()).collect(),
-        b(&p.omega),
-        b(&p.radius),
-        b(&p.mass),
-        b(&p.inv_mass),
-        b(&p.inv_inertia),
-    ]
+    columns(&p.pos)
+        .chain(columns(&p.vel))
+        .chain(columns(&p.omega))
+        .chain([b(&p.radius), b(&p.mass), b(&p.inv_mass), b(&p.inv_inertia)])
+        .collect()
 }
 
-fn decode(c: &[Vec<u64>; 9], shape: GrainShape) -> Option<Particles> {
-    let n = c[0].len();
-    if c.iter().any(|v| v.len() != n) {
+fn decode<S: Space>(c: &[Vec<u64>], shape: GrainShape) -> Option<Particles<S>> {
+    let (vc, sc) = (
+        <S::Vector as Linear>::COMPONENTS,
+        <S::Spin as Linear>::COMPONENTS,
+    );
+    let n = c.first()?.len();
+    if c.len() != 2 * vc + sc + 4 || c.iter().any(|v| v.len() != n) {
         return None;
     }
-    let f = |v: &[u64]| v.iter().map(|&x| f64::from_bits(x)).collect::<Vec<f64>>();
-    let pair = |x: &[u64], y: &[u64]| {
-        x.iter()
-            .zip(y)
-            .map(|(&a, &b)| Vec2::new(f64::from_bits(a), f64::from_bits(b)))
+    fn values<T: Linear>(c: &[Vec<u64>], n: usize) -> Vec<T> {
+        (0..n)
+            .map(|i| T::from_components(|k| f64::from_bits(c[k][i])))
             .collect()
-    };
+    }
+    let f = |v: &[u64]| v.iter().map(|&x| f64::from_bits(x)).collect::<Vec<f64>>();
+    let r = 2 * vc + sc;
     Some(Particles {
-        pos: pair(&c[0], &c[1]),
-        vel: pair(&c[2], &c[3]),
-        omega: f(&c[4]),
-        radius: f(&c[5]),
-        mass: f(&c[6]),
-        inv_mass: f(&c[7]),
-        inv_inertia: f(&c[8]),
+        pos: values(&c[..vc], n),
+        vel: values(&c[vc..2 * vc], n),
+        omega: values(&c[2 * vc..r], n),
+        radius: f(&c[r]),
+        mass: f(&c[r + 1]),
+        inv_mass: f(&c[r + 2]),
+        inv_inertia: f(&c[r + 3]),
         id: (0..n as u32).collect(),
         shape,
     })
-}
-
-/// The decoded state with its stored ids, if they fit; its grains of `shape` (the design's).
-pub(crate) fn decode_state(state: &ChainState, shape: GrainShape) -> Option<Particles> {
-    let mut p = decode(state.particles.as_ref()?, shape)?;
-    if let Some(ids) = &state.ids {
-        if ids.len() != p.len() {
-            return None;
-        }
-        p.id = ids.clone();
-    }
-    Some(p)
 }
 
 pub(crate) fn write_state(path: &Path, state: &ChainState) -> Result<(), SweepError> {
