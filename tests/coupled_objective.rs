@@ -248,6 +248,7 @@ fn peaks(amplitudes: &[(f64, f64)], without: f64) -> coupled::PeakEstimate {
             amplitude_without: without,
             steady: true,
             resolved: true,
+            settled: true,
             wall_time: 0.0,
         })
         .collect();

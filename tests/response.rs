@@ -328,6 +328,9 @@ fn the_peak_search_finds_the_peak_a_coarse_grid_misses() {
         .fold(0.0, f64::max);
     let search = &r.peak_search[0];
     assert!(search.resolved && !search.at_band_edge, "{search:?}");
+    // The riding bed is settled: its recheck, another 30 cycles at the peak, confirms it.
+    assert!(search.settled, "{search:?}");
+    assert!(search.recheck_change.unwrap().abs() < 0.01, "{search:?}");
     assert!(!search.refined.is_empty(), "{search:?}");
     assert!(
         (r.peak.amplitude / analytic - 1.0).abs() < 0.02,

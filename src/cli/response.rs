@@ -95,10 +95,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
             } else {
                 "one seed"
             },
-            if r.peak_search.iter().all(|s| s.resolved && !s.at_band_edge) {
-                "resolved"
-            } else {
-                "NOT resolved (see the report)"
+            match (
+                r.peak_search.iter().all(|s| s.resolved && !s.at_band_edge),
+                r.peak_search.iter().all(|s| s.settled),
+            ) {
+                (true, true) => "resolved, and settled on its recheck",
+                (false, true) => "NOT resolved (see the report)",
+                (true, false) => "NOT settled on its recheck (see the report)",
+                (false, false) => "NOT resolved, NOT settled (see the report)",
             }
         );
         out!(

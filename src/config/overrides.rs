@@ -192,9 +192,7 @@ pub fn count_flag(field: &str, flag: &str, text: &str) -> Result<u64, DesignErro
     }
     let refuse = |why: &str| Err(invalid(name.clone(), &shown, why.to_string()));
     match t.parse::<f64>() {
-        Ok(x) if x.is_finite() && x < 0.0 => {
-            refuse("must not be negative: give a whole number")
-        }
+        Ok(x) if x.is_finite() && x < 0.0 => refuse("must not be negative: give a whole number"),
         Ok(x) if x.is_finite() && x.fract() != 0.0 => refuse("must be a whole number"),
         // Above 2^64 an f64 cannot say which whole number it is; the ranges refuse far earlier.
         Ok(x) if x.is_finite() && x < 1.8e19 => Ok(x as u64),

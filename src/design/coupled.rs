@@ -43,6 +43,8 @@ pub struct PeakEstimate {
     pub steady: bool,
     /// Whether every seed's peak is known between the swept frequencies (a prediction's is).
     pub resolved: bool,
+    /// Whether every seed's peak state is confirmed by its recheck (a prediction's is).
+    pub settled: bool,
     /// Wall time of the ensemble [s].
     pub wall_seconds: f64,
 }
@@ -65,6 +67,7 @@ impl PeakEstimate {
             amplitude_without: per_seed.first()?.amplitude_without,
             steady: per_seed.iter().all(|p| p.steady),
             resolved: per_seed.iter().all(|p| p.resolved),
+            settled: per_seed.iter().all(|p| p.settled),
             per_seed,
             seeds,
             wall_seconds,
@@ -180,6 +183,12 @@ pub fn judge(predicted: &PeakEstimate, confirmed: &PeakEstimate, top: f64) -> Ju
     }
     if !confirmed.steady {
         verdict.push_str("; some confirming sweep states are not steady (3 % drift rule)");
+    }
+    if !confirmed.settled {
+        verdict.push_str(
+            "; a confirming sweep's peak is not settled (its state, continued for another \
+             settling, changed beyond 2 errors and 1 %): raise response.settle_cycles",
+        );
     }
     if !confirmed.resolved {
         verdict.push_str(

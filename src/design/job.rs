@@ -370,7 +370,7 @@ pub fn run_job(
                 1e3 * out.untreated.analytic,
                 100.0 * out.untreated.rel_error
             ));
-            if !out.agree {
+            if !out.agree || !out.confirmed.resolved || !out.confirmed.settled {
                 warnings.push(format!("coupled objective: {}", out.verdict));
             }
             let settle = &d.response;

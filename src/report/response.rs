@@ -12,7 +12,8 @@ use super::provenance::Provenance;
 use crate::config::design::{settles_short, Design, Dimension};
 use crate::format::sig;
 use crate::run::coupled::{
-    CoupledResponse, SteadyState, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED, RINGDOWN_SAMPLES_PER_PERIOD,
+    CoupledResponse, SteadyState, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED, PEAK_SETTLED_ERRORS,
+    RINGDOWN_SAMPLES_PER_PERIOD,
 };
 
 /// The JSON object of `damper response --json` (SI units).
@@ -114,6 +115,26 @@ fn peak_found(r: &CoupledResponse) -> String {
     if r.peak_search.iter().all(|s| s.resolved && !s.at_band_edge) {
         text.push_str(" The peak is resolved.");
     }
+    let changes: Vec<String> = r
+        .peak_search
+        .iter()
+        .filter_map(|s| s.recheck_change)
+        .map(|c| format!("{:+.2} %", 100.0 * c))
+        .collect();
+    if !changes.is_empty() {
+        text.push_str(&format!(
+            " Recheck: the peak's state continued at its frequency for another {} cycles and \
+             measured again changed its amplitude by {}{}; {}.",
+            r.settle_cycles,
+            changes.join(", "),
+            if changes.len() > 1 { " (by seed)" } else { "" },
+            if r.peak_search.iter().all(|s| s.settled) {
+                format!("within {PEAK_SETTLED_ERRORS} combined errors or 1 %: the peak is settled")
+            } else {
+                "beyond that: the peak is not settled".to_string()
+            }
+        ));
+    }
     text
 }
 
@@ -150,10 +171,22 @@ fn peak_unresolved(r: &CoupledResponse) -> Option<String> {
             });
         }
     }
+    for s in &r.peak_search {
+        if let (false, Some(again), Some(change)) = (s.settled, &s.recheck, s.recheck_change) {
+            why.push(format!(
+                "seed {}: the peak's state, continued at {} Hz for another {} cycles, changed \
+                 its amplitude by {:+.1} % (the bed was still moving; raise \
+                 response.settle_cycles)",
+                s.seed,
+                sig(again.frequency, 4),
+                r.settle_cycles,
+                100.0 * change
+            ));
+        }
+    }
     (!why.is_empty()).then(|| {
         format!(
-            "Peak not resolved: {}. A peak between the frequencies would be higher and the \
-             reduction factor lower; the reduction factor is not a result.",
+            "Peak not resolved or not settled: {}. The reduction factor is not a result.",
             why.join("; ")
         )
     })

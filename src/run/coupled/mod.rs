@@ -43,7 +43,7 @@ mod sweep;
 
 pub use describing::{describing_function, describing_top, predict, DESCRIBING_FRACTIONS};
 pub use peak::{predict_peak, sweep_peak, untreated_peak, Peak, UntreatedCheck};
-pub use refine::{vertex, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED};
+pub use refine::{settled, vertex, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED, PEAK_SETTLED_ERRORS};
 pub use response::{coupled_response, coupled_response_seeds};
 pub use ringdown::{fit_exponential, fit_linear, DECAY_FLOOR};
 pub use setup::{bare_mode, bare_peak, sweep_frequencies};
@@ -104,6 +104,12 @@ pub struct PeakSearch {
     pub resolved: bool,
     /// Whether the largest swept amplitude is at an end of the band (the peak may lie beyond).
     pub at_band_edge: bool,
+    /// The peak's state continued at its frequency for another settling and measured again.
+    pub recheck: Option<SteadyState>,
+    /// The recheck's change of the peak amplitude, `again / first − 1` [-].
+    pub recheck_change: Option<f64>,
+    /// Whether the recheck confirms the peak ([`settled`]).
+    pub settled: bool,
 }
 
 impl PeakSearch {

@@ -37,6 +37,9 @@ pub struct Peak {
     /// Whether the peak is known between the frequencies ([`PeakSearch`] resolved, not at a
     /// band edge; a prediction's, over the fine grid, is).
     pub resolved: bool,
+    /// Whether the recheck of the peak state confirms it ([`PeakSearch::settled`]; a
+    /// prediction's is).
+    pub settled: bool,
     /// Wall time [s].
     pub wall_time: f64,
 }
@@ -103,6 +106,7 @@ fn predict_peak_in<S: RunSpace>(design: &Design) -> Result<(Peak, Vec<Describing
             amplitude_without: bare_peak(&bare, force),
             steady: true,
             resolved: true,
+            settled: true,
             wall_time: start.elapsed().as_secs_f64(),
         },
         df,
@@ -135,6 +139,7 @@ fn sweep_peak_in<S: RunSpace>(
             amplitude_without: bare_peak(&setup.bare, setup.force),
             steady,
             resolved: search.resolved && !search.at_band_edge,
+            settled: search.settled,
             wall_time: start.elapsed().as_secs_f64(),
         },
         states,

@@ -6,7 +6,10 @@
 //! on from the state below the vertex, and repeats with the new three highest until the vertex
 //! lies within [`PEAK_RESOLVED`] of the largest measured amplitude, at most
 //! [`MAX_PEAK_REFINEMENTS`] times. The peak is the largest measured amplitude, never the
-//! parabola's.
+//! parabola's. Then the recheck: the peak's state continues at its frequency for another
+//! settling and is measured again. A bed that still changes over hundreds of cycles (a slow
+//! rearrangement the 3 % drift rule over the measured cycles does not see) changes it beyond its
+//! errors, and the peak is then not settled.
 
 use super::sweep::{step_to, Cursor, Swept};
 use super::{PeakSearch, SteadyState};
@@ -19,6 +22,9 @@ use super::setup::Setup;
 /// The vertex within this share of the largest measured amplitude ends the search [-]: the peak
 /// is then known to 1 %, well inside the errors of a short sweep.
 pub const PEAK_RESOLVED: f64 = 0.01;
+/// Combined errors within which the recheck of the peak state confirms it [-] (as the coupled
+/// objective's agreement).
+pub const PEAK_SETTLED_ERRORS: f64 = 2.0;
 /// States the search runs at the most, per seed [-]: each halves the bracket at least, and the
 /// parabola is exact for a linear mode, so three reach 1 % on every scene measured.
 pub const MAX_PEAK_REFINEMENTS: usize = 3;
@@ -81,6 +87,9 @@ pub(super) fn refine<S: RunSpace>(
         vertex: None,
         vertex_excess: None,
         resolved: false,
+        recheck: None,
+        recheck_change: None,
+        settled: true,
         at_band_edge: false,
     };
     let mut steps = 0;
@@ -137,7 +146,39 @@ pub(super) fn refine<S: RunSpace>(
             },
         );
     }
+    // The recheck: the peak's state continued at its frequency for another settling and
+    // measured again; a change beyond its errors means the bed was still moving.
+    let peak = (0..points.len())
+        .max_by(|&a, &b| {
+            points[a]
+                .state
+                .amplitude
+                .total_cmp(&points[b].state.amplitude)
+        })
+        .expect("a sweep has at least 3 frequencies");
+    if let Some(mut at) = points[peak].cursor.clone() {
+        let first = &points[peak].state;
+        let (again, taken) = step_to(
+            design,
+            setup,
+            &mut at,
+            first.frequency,
+            design.response.sweep_settle_cycles(),
+        )?;
+        steps += taken;
+        search.settled = settled(first, &again);
+        search.recheck_change = Some(again.amplitude / first.amplitude - 1.0);
+        search.recheck = Some(again);
+    }
     Ok((search, steps))
+}
+
+/// Whether the recheck `again` of the peak state `first` confirms it: within
+/// [`PEAK_SETTLED_ERRORS`] combined errors, or within [`PEAK_RESOLVED`] of it.
+pub fn settled(first: &SteadyState, again: &SteadyState) -> bool {
+    let change = again.amplitude - first.amplitude;
+    let err = first.amplitude_stderr.hypot(again.amplitude_stderr);
+    change.abs() <= PEAK_SETTLED_ERRORS * err || change.abs() <= PEAK_RESOLVED * first.amplitude
 }
 
 #[cfg(test)]
@@ -145,6 +186,29 @@ mod tests {
     use super::*;
     use crate::core::drive::Direction;
     use crate::core::mode::Mode;
+
+    #[test]
+    fn a_recheck_confirms_the_peak_within_two_errors_or_one_percent() {
+        let state = |amplitude: f64, amplitude_stderr: f64| SteadyState {
+            frequency: 10.0,
+            amplitude,
+            amplitude_stderr,
+            amplitude_without: 1.0,
+            added_mass: 0.0,
+            added_mass_stderr: 0.0,
+            loss_factor: 0.04,
+            loss_factor_stderr: 0.0,
+            amplitude_drift: 0.0,
+            steady: true,
+            amplitude_predicted: f64::NAN,
+        };
+        // 2 mm ± 0.01 mm each: combined error 0.0141 mm, 2 errors 0.0283 mm; 1 % is 0.02 mm.
+        assert!(settled(&state(2.0, 0.01), &state(2.028, 0.01)));
+        assert!(!settled(&state(2.0, 0.01), &state(2.029, 0.01)));
+        // With tiny errors the 1 % still passes; beyond it not.
+        assert!(settled(&state(2.0, 1e-6), &state(1.981, 1e-6)));
+        assert!(!settled(&state(2.0, 1e-6), &state(1.979, 1e-6)));
+    }
 
     #[test]
     fn the_vertex_of_a_linear_mode_is_its_resonance_peak() {

@@ -270,7 +270,9 @@ fn assemble(
         steps,
     } = raw;
     let r = &design.response;
-    let refined = searches.iter_mut().flat_map(|s| s.refined.iter_mut());
+    let refined = searches
+        .iter_mut()
+        .flat_map(|s| s.refined.iter_mut().chain(s.recheck.iter_mut()));
     for s in states.iter_mut().chain(refined).chain([&mut peak]) {
         s.amplitude_predicted = predict(&bare, force, &describing, s.frequency);
     }
