@@ -94,14 +94,7 @@ pub(super) fn refine<S: RunSpace>(
     };
     let mut steps = 0;
     loop {
-        let k = (0..points.len())
-            .max_by(|&a, &b| {
-                points[a]
-                    .state
-                    .amplitude
-                    .total_cmp(&points[b].state.amplitude)
-            })
-            .expect("a sweep has at least 3 frequencies");
+        let k = highest(&points);
         if k == 0 || k == points.len() - 1 {
             search.at_band_edge = points.len() == n;
             break;
@@ -128,13 +121,7 @@ pub(super) fn refine<S: RunSpace>(
         else {
             break;
         };
-        let (state, taken) = step_to(
-            design,
-            setup,
-            &mut at,
-            v.0,
-            design.response.sweep_settle_cycles(),
-        )?;
+        let (state, taken) = continue_at(design, setup, &mut at, v.0)?;
         steps += taken;
         search.refined.push(state.clone());
         let at_index = points.partition_point(|p| p.state.frequency < v.0);
@@ -148,29 +135,38 @@ pub(super) fn refine<S: RunSpace>(
     }
     // The recheck: the peak's state continued at its frequency for another settling and
     // measured again; a change beyond its errors means the bed was still moving.
-    let peak = (0..points.len())
-        .max_by(|&a, &b| {
-            points[a]
-                .state
-                .amplitude
-                .total_cmp(&points[b].state.amplitude)
-        })
-        .expect("a sweep has at least 3 frequencies");
+    let peak = highest(&points);
     if let Some(mut at) = points[peak].cursor.clone() {
         let first = &points[peak].state;
-        let (again, taken) = step_to(
-            design,
-            setup,
-            &mut at,
-            first.frequency,
-            design.response.sweep_settle_cycles(),
-        )?;
+        let (again, taken) = continue_at(design, setup, &mut at, first.frequency)?;
         steps += taken;
         search.settled = settled(first, &again);
         search.recheck_change = Some(again.amplitude / first.amplitude - 1.0);
         search.recheck = Some(again);
     }
     Ok((search, steps))
+}
+
+/// The index of the point of largest amplitude.
+fn highest<S: RunSpace>(points: &[Point<S>]) -> usize {
+    (0..points.len())
+        .max_by(|&a, &b| {
+            points[a]
+                .state
+                .amplitude
+                .total_cmp(&points[b].state.amplitude)
+        })
+        .expect("a sweep has at least 3 frequencies")
+}
+
+/// The stepped sine continued from `at` at `f`, settling as at a swept frequency.
+fn continue_at<S: RunSpace>(
+    design: &Design,
+    setup: &Setup<S>,
+    at: &mut Cursor<S>,
+    f: f64,
+) -> Result<(SteadyState, u64), RunError> {
+    step_to(design, setup, at, f, design.response.sweep_settle_cycles())
 }
 
 /// Whether the recheck `again` of the peak state `first` confirms it: within
