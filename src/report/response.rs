@@ -252,6 +252,24 @@ pub fn frf_chart(r: &CoupledResponse) -> XyChart {
             .marker(Marker::Diamond),
         );
     }
+    let rechecks: Vec<&SteadyState> = r
+        .peak_search
+        .iter()
+        .filter_map(|s| s.recheck.as_ref())
+        .collect();
+    if !rechecks.is_empty() {
+        c.series.push(
+            Series::new(
+                "with damper, the peak's state measured again (recheck)",
+                rechecks
+                    .iter()
+                    .map(|s| (s.frequency, s.amplitude * 1e3))
+                    .collect(),
+            )
+            .with_errors(rechecks.iter().map(|s| s.amplitude_stderr * 1e3).collect())
+            .marker(Marker::TriangleUp),
+        );
+    }
     c.ref_lines
         .push(RefLine::vertical(r.natural_frequency, "f_n"));
     c
