@@ -353,8 +353,9 @@ fn the_coupled_objective_tunes_a_3d_box() {
         );
     }
     // The verdict follows the numbers (measured on this cheap scene, one seed, 2026-12-25:
-    // reduction 1.58 ± 0.12 predicted over the fine grid, 1.91 ± 0.06 confirmed with the peak
-    // search, 2.1 combined errors apart in amplitude, so `agree` is false here).
+    // reduction 1.58 ± 0.12 predicted over the fine grid, 1.91 ± 0.21 confirmed with the peak
+    // search, whose error holds its recheck's change at 4 settling cycles; 1.4 combined errors
+    // apart in amplitude, so `agree` is true here; 2.1 and false before the recheck).
     let (p, q) = (&c.predicted.amplitude, &c.confirmed.amplitude);
     let z = (p.mean - q.mean) / p.err.unwrap().hypot(q.err.unwrap());
     assert_eq!(c.agree, z.abs() <= AGREEMENT_ERRORS, "z = {z}");

@@ -113,9 +113,17 @@ pub struct PeakSearch {
 }
 
 impl PeakSearch {
-    /// The state of largest amplitude among the swept `grid` and the refined ones.
-    pub fn peak<'a>(&'a self, grid: &'a [SteadyState]) -> &'a SteadyState {
-        highest_of(grid.iter().chain(&self.refined))
+    /// The peak: the state of largest amplitude among the swept `grid` and the refined ones,
+    /// its amplitude's error widened by the recheck's change, in quadrature (what a longer run
+    /// moves it by belongs to the error a rerun would confirm).
+    pub fn peak(&self, grid: &[SteadyState]) -> SteadyState {
+        let mut peak = highest_of(grid.iter().chain(&self.refined)).clone();
+        if let Some(again) = &self.recheck {
+            peak.amplitude_stderr = peak
+                .amplitude_stderr
+                .hypot(again.amplitude - peak.amplitude);
+        }
+        peak
     }
 }
 

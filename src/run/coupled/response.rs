@@ -29,7 +29,7 @@ struct Raw {
 
 impl Raw {
     /// This seed's peak, swept or refined ([`PeakSearch::peak`]).
-    fn peak(&self) -> &SteadyState {
+    fn peak(&self) -> SteadyState {
         self.search.peak(&self.states)
     }
 
@@ -199,7 +199,7 @@ impl Peaks {
             let (q, e) = one.peak_reduction();
             return Peaks {
                 reduction: (q, e, vec![q], None),
-                state: one.peak().clone(),
+                state: one.peak(),
                 searches,
             };
         }
@@ -207,7 +207,7 @@ impl Peaks {
         let (q, e, q_seeds) = seed_mean(per_seed.iter().copied());
         Peaks {
             reduction: (q, e, per_seed.iter().map(|p| p.0).collect(), q_seeds),
-            state: mean_state(raws.iter().map(Raw::peak)),
+            state: mean_state(raws.iter().map(Raw::peak).collect::<Vec<_>>().iter()),
             searches,
         }
     }
