@@ -222,57 +222,43 @@ pub fn frf_chart(r: &CoupledResponse) -> XyChart {
             .collect(),
     ));
     c.series.push(
-        Series::new(
-            "with damper (coupled simulation)",
-            r.steady_states
-                .iter()
-                .map(|s| (s.frequency, s.amplitude * 1e3))
-                .collect(),
-        )
-        .with_errors(
-            r.steady_states
-                .iter()
-                .map(|s| s.amplitude_stderr * 1e3)
-                .collect(),
-        )
-        .marker(Marker::Circle)
-        .with_line(),
+        amplitudes("with damper (coupled simulation)", r.steady_states.iter())
+            .marker(Marker::Circle)
+            .with_line(),
     );
-    let refined: Vec<&SteadyState> = r.peak_search.iter().flat_map(|s| &s.refined).collect();
-    if !refined.is_empty() {
-        c.series.push(
-            Series::new(
+    let refined = r.peak_search.iter().flat_map(|s| &s.refined);
+    let rechecks = r.peak_search.iter().filter_map(|s| s.recheck.as_ref());
+    for (series, marker) in [
+        (
+            amplitudes(
                 "with damper, between the swept frequencies (peak search)",
-                refined
-                    .iter()
-                    .map(|s| (s.frequency, s.amplitude * 1e3))
-                    .collect(),
-            )
-            .with_errors(refined.iter().map(|s| s.amplitude_stderr * 1e3).collect())
-            .marker(Marker::Diamond),
-        );
-    }
-    let rechecks: Vec<&SteadyState> = r
-        .peak_search
-        .iter()
-        .filter_map(|s| s.recheck.as_ref())
-        .collect();
-    if !rechecks.is_empty() {
-        c.series.push(
-            Series::new(
+                refined,
+            ),
+            Marker::Diamond,
+        ),
+        (
+            amplitudes(
                 "with damper, the peak's state measured again (recheck)",
-                rechecks
-                    .iter()
-                    .map(|s| (s.frequency, s.amplitude * 1e3))
-                    .collect(),
-            )
-            .with_errors(rechecks.iter().map(|s| s.amplitude_stderr * 1e3).collect())
-            .marker(Marker::TriangleUp),
-        );
+                rechecks,
+            ),
+            Marker::TriangleUp,
+        ),
+    ] {
+        if !series.points.is_empty() {
+            c.series.push(series.marker(marker));
+        }
     }
     c.ref_lines
         .push(RefLine::vertical(r.natural_frequency, "f_n"));
     c
+}
+
+/// The amplitudes of `states` with their errors [mm], against frequency [Hz].
+fn amplitudes<'a>(name: &str, states: impl Iterator<Item = &'a SteadyState>) -> Series {
+    let (points, errors): (Vec<(f64, f64)>, Vec<f64>) = states
+        .map(|s| ((s.frequency, s.amplitude * 1e3), s.amplitude_stderr * 1e3))
+        .unzip();
+    Series::new(name, points).with_errors(errors)
 }
 
 /// The ring-down chart: `X(t)`, its positive peaks and both fits.
