@@ -454,6 +454,10 @@ fn result(d: &mut Document, r: &CoupledResponse) {
              spread between initial beds is not in them (`--seeds` adds beds)."
                 .to_string()
         },
+        "The peak amplitude's error, and through it the reduction factor's, also holds each \
+         seed's recheck (the peak's state measured again after another settling), its change \
+         added in quadrature."
+            .to_string(),
         "Loss factor η = (c + c_d) ω / k of mode and damper (2 ζ for viscous damping) and the \
          apparent mass m_a, from the first harmonic of X against the force."
             .to_string(),

@@ -202,8 +202,9 @@ pub struct CoupledResponse {
     pub peak_search: Vec<PeakSearch>,
     /// `peak_without / peak amplitude` [-] (over several seeds: the mean of each seed's).
     pub peak_reduction: f64,
-    /// Its stated error [-]: one seed, from the peak amplitude's error over the measured cycles;
-    /// several, the larger of the seeds' spread (t-scaled) and the within-seed errors.
+    /// Its stated error [-]: one seed, from the peak amplitude's error (over the measured cycles,
+    /// with the recheck's change in quadrature: [`PeakSearch::peak`]); several, the larger of the
+    /// seeds' spread (t-scaled) and those within-seed errors.
     pub peak_reduction_stderr: f64,
     /// Each seed's peak reduction, in seed order [-].
     pub peak_reduction_per_seed: Vec<f64>,

@@ -26,7 +26,8 @@ pub struct Peak {
     /// Largest amplitude [m].
     pub amplitude: f64,
     /// Its standard error [m]: for a prediction from the describing points' errors (each of
-    /// `m_a`, `c_d` shifted by its error, in quadrature); for a sweep over the measured cycles.
+    /// `m_a`, `c_d` shifted by its error, in quadrature); for a sweep over the measured cycles, with
+    /// the recheck's change in quadrature ([`PeakSearch::peak`]).
     pub amplitude_stderr: f64,
     /// The frequency of the largest amplitude [Hz].
     pub frequency: f64,
