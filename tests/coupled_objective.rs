@@ -176,9 +176,10 @@ fn the_tuners_pick_agrees_with_a_brute_force_scan_of_the_predicted_peak() {
 fn the_confirmed_peak_agrees_with_the_prediction_or_the_report_says_it_does_not() {
     // 0.8 N drives the bare mode to 5 mm, 4 N to 25 mm (the describing function's amplitudes
     // reach the bare peak). Measured (2026-12-25, the prediction over the fine grid, the
-    // confirmation with the peak search): +0.04 and +0.86 combined errors (−0.8 and +0.6 when
-    // both were read at the swept frequencies); the branch where they disagree is the synthetic
-    // test below.
+    // confirmation with the peak search, the per-cycle errors corrected for correlation): +0.04
+    // and +0.84 combined errors (−0.8 and +0.6 when both were read at the swept frequencies,
+    // +0.86 with the per-cycle errors as if independent); the branch where they disagree is the
+    // synthetic test below.
     for force in ["0.8 N", "4 N"] {
         let body = text(&format!("force = \"{force}\""), MODAL_MASS);
         let p = write(&format!("f{}", force.replace(' ', "")), &body);
@@ -353,9 +354,10 @@ fn the_coupled_objective_tunes_a_3d_box() {
         );
     }
     // The verdict follows the numbers (measured on this cheap scene, one seed, 2026-12-25:
-    // reduction 1.58 ± 0.12 predicted over the fine grid, 1.91 ± 0.21 confirmed with the peak
-    // search, whose error holds its recheck's change at 4 settling cycles; 1.4 combined errors
-    // apart in amplitude, so `agree` is true here; 2.1 and false before the recheck).
+    // reduction 1.58 ± 0.15 predicted over the fine grid, 1.91 ± 0.22 confirmed with the peak
+    // search, whose error holds its recheck's change at 4 settling cycles; 1.3 combined errors
+    // apart in amplitude, so `agree` is true here; 2.1 and false before the recheck, 1.4 with
+    // the per-cycle errors as if independent).
     let (p, q) = (&c.predicted.amplitude, &c.confirmed.amplitude);
     let z = (p.mean - q.mean) / p.err.unwrap().hypot(q.err.unwrap());
     assert_eq!(c.agree, z.abs() <= AGREEMENT_ERRORS, "z = {z}");

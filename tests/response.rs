@@ -70,6 +70,7 @@ fn json_has_every_key_with_its_error_and_the_ringdown() {
         "peak_reduction",
         "loss_factor",
         "added_mass",
+        "amplitude_drift",
     ] {
         assert!(!j[key].is_null(), "{key} missing");
         if key == "frequencies" {

@@ -182,7 +182,9 @@ pub fn judge(predicted: &PeakEstimate, confirmed: &PeakEstimate, top: f64) -> Ju
         None => verdict.push_str("no errors to compare them with: not judged"),
     }
     if !confirmed.steady {
-        verdict.push_str("; some confirming sweep states are not steady (3 % drift rule)");
+        verdict.push_str(
+            "; some confirming sweep states are not steady (drift rule: 3 % and 2 errors)",
+        );
     }
     if !confirmed.settled {
         verdict.push_str(

@@ -10,6 +10,7 @@ use super::charts::{save, ChartError, Curve, Marker, RefLine, Series, XyChart};
 use super::document::{Document, Figure};
 use super::provenance::Provenance;
 use crate::config::design::{settles_short, Design, Dimension};
+use crate::core::measure::noise_words;
 use crate::format::sig;
 use crate::run::coupled::{
     CoupledResponse, SteadyState, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED, PEAK_SETTLED_ERRORS,
@@ -71,6 +72,7 @@ pub fn to_json(r: &CoupledResponse) -> Value {
         "wall_time": r.wall_time,
     });
     j["amplitude_predicted"] = json!(col(&|x| json!(x.amplitude_predicted)));
+    j["amplitude_drift_stderr"] = json!(col(&|x| json!(x.amplitude_drift_stderr)));
     j["describing_function"] = json!(r.describing);
     j["prediction_max_rel_error"] = json!(r.prediction_max_rel_error);
     j["peak_reduction_per_seed"] = json!(r.peak_reduction_per_seed);
@@ -468,9 +470,10 @@ fn result(d: &mut Document, r: &CoupledResponse) {
         .filter(|s| !s.steady)
         .map(|s| {
             format!(
-                "{} Hz (drift {} %)",
+                "{} Hz (drift {} %{})",
                 sig(s.frequency, 4),
-                sig(100.0 * s.amplitude_drift, 2)
+                sig(100.0 * s.amplitude_drift, 2),
+                noise_words(s.amplitude_drift_stderr)
             )
         })
         .collect();
@@ -489,7 +492,8 @@ fn result(d: &mut Document, r: &CoupledResponse) {
     }
     if !unsteady.is_empty() {
         d.paragraph(format!(
-            "Not steady (amplitude drift between the halves of the measured cycles above 3 %): {}. \
+            "Not steady (amplitude drift between the halves of the measured cycles above 3 % and \
+             above 2 of its errors): {}. \
              Raise response.settle_cycles; numbers at these frequencies are not results.",
             unsteady.join(", ")
         ));

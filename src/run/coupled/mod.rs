@@ -51,7 +51,8 @@ pub use setup::{bare_mode, bare_peak, sweep_frequencies};
 use crate::core::drive::Direction;
 
 /// Relative drift of the amplitude between the halves of the measured cycles above which a
-/// steady state is flagged (the run layer's 3 % rule for `Σ m v²`).
+/// steady state is flagged, when it also exceeds `DRIFT_SIGNIFICANCE` (2) of its standard
+/// errors: the run layer's rule for `Σ m v²` (README "Protocol").
 pub const STEADY_AMPLITUDE_DRIFT: f64 = 0.03;
 /// Samples per natural period of the ring-down series.
 pub const RINGDOWN_SAMPLES_PER_PERIOD: usize = 32;
@@ -79,7 +80,10 @@ pub struct SteadyState {
     pub loss_factor_stderr: f64,
     /// Relative change of the amplitude between the halves of the measured cycles [-].
     pub amplitude_drift: f64,
-    /// Whether the drift is within [`STEADY_AMPLITUDE_DRIFT`].
+    /// Its standard error from the scatter within each half (correlated from 4 cycles a half
+    /// on); `None` with fewer than 2 cycles a half [-].
+    pub amplitude_drift_stderr: Option<f64>,
+    /// Whether the drift is within [`STEADY_AMPLITUDE_DRIFT`] or within 2 of its errors.
     pub steady: bool,
     /// Amplitude the describing function predicts here [m].
     pub amplitude_predicted: f64,

@@ -8,7 +8,7 @@
 //! [`MAX_PEAK_REFINEMENTS`] times. The peak is the largest measured amplitude, never the
 //! parabola's. Then the recheck: the peak's state continues at its frequency for another
 //! settling and is measured again. A bed that still changes over hundreds of cycles (a slow
-//! rearrangement the 3 % drift rule over the measured cycles does not see) changes it beyond its
+//! rearrangement the drift rule over the measured cycles does not see) changes it beyond its
 //! errors, and the peak is then not settled.
 
 use super::sweep::{step_to, Cursor, Swept};
@@ -195,6 +195,7 @@ mod tests {
             loss_factor: 0.04,
             loss_factor_stderr: 0.0,
             amplitude_drift: 0.0,
+            amplitude_drift_stderr: None,
             steady: true,
             amplitude_predicted: f64::NAN,
         };

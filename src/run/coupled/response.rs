@@ -215,7 +215,7 @@ impl Peaks {
 
 /// The seeds' states (at least one) as one: amplitude, apparent mass and loss factor the
 /// ensemble's mean and error ([`seed_mean`]), the frequency and the bare amplitude the mean,
-/// the drift the largest, steady where every seed's is.
+/// the drift the largest (with that seed's error), steady where every seed's is.
 fn mean_state<'a>(states: impl Iterator<Item = &'a SteadyState>) -> SteadyState {
     let states: Vec<&SteadyState> = states.collect();
     let combine = |f: &dyn Fn(&SteadyState) -> (f64, f64)| seed_mean(states.iter().map(|s| f(s)));
@@ -225,10 +225,11 @@ fn mean_state<'a>(states: impl Iterator<Item = &'a SteadyState>) -> SteadyState 
     let (amplitude, amplitude_stderr, _) = combine(&|s| (s.amplitude, s.amplitude_stderr));
     let (added_mass, added_mass_stderr, _) = combine(&|s| (s.added_mass, s.added_mass_stderr));
     let (loss_factor, loss_factor_stderr, _) = combine(&|s| (s.loss_factor, s.loss_factor_stderr));
-    let amplitude_drift = states
+    // The largest drift, with its seed's error.
+    let largest = states
         .iter()
-        .map(|s| s.amplitude_drift)
-        .fold(0.0, |m: f64, d| if d.abs() > m.abs() { d } else { m });
+        .max_by(|a, b| a.amplitude_drift.abs().total_cmp(&b.amplitude_drift.abs()))
+        .expect("at least one state");
     SteadyState {
         frequency: mean(&|s| s.frequency),
         amplitude,
@@ -238,7 +239,8 @@ fn mean_state<'a>(states: impl Iterator<Item = &'a SteadyState>) -> SteadyState 
         added_mass_stderr,
         loss_factor,
         loss_factor_stderr,
-        amplitude_drift,
+        amplitude_drift: largest.amplitude_drift,
+        amplitude_drift_stderr: largest.amplitude_drift_stderr,
         steady: states.iter().all(|s| s.steady),
         amplitude_predicted: f64::NAN,
     }

@@ -3,6 +3,7 @@
 use std::f64::consts::TAU;
 
 use crate::config::design::Design;
+use crate::core::measure::{drift_exceeds, error_of_mean, halves_drift_stderr};
 use crate::core::mode::{Mode, ModeState};
 use crate::core::scene::Scene;
 use crate::core::simulation::Simulation;
@@ -149,15 +150,13 @@ pub(super) fn measure_cycle<S: RunSpace>(
     })
 }
 
-/// Mean and standard error of the mean [-].
+/// Mean and standard error of the mean of per-cycle values [-]: the error corrected for the
+/// cycles' autocorrelation from 4 values on ([`error_of_mean`], the rule of the
+/// prescribed-motion runs: the mode rings for `1/(ζ ω)`, several cycles, so neighbouring cycles
+/// are not independent), 0 for one value.
 pub(super) fn mean_stderr(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    if v.len() < 2 {
-        return (mean, 0.0);
-    }
-    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, (var / n).sqrt())
+    let mean = v.iter().sum::<f64>() / v.len() as f64;
+    (mean, error_of_mean(v).unwrap_or(0.0))
 }
 
 fn steady_state(bare: &Mode, force: f64, f: f64, cycles: &[Cycle]) -> SteadyState {
@@ -178,13 +177,14 @@ fn steady_state(bare: &Mode, force: f64, f: f64, cycles: &[Cycle]) -> SteadyStat
     let (added_mass, added_mass_stderr) = mean_stderr(&masses);
     let (loss_factor, loss_factor_stderr) = mean_stderr(&etas);
     let half = amps.len() / 2;
+    let (first, second) = (&amps[..half], &amps[amps.len() - half..]);
     let drift = if half >= 1 {
-        let first = amps[..half].iter().sum::<f64>() / half as f64;
-        let second = amps[amps.len() - half..].iter().sum::<f64>() / half as f64;
-        (second - first) / amplitude
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / half as f64;
+        (mean(second) - mean(first)) / amplitude
     } else {
         0.0
     };
+    let drift_stderr = halves_drift_stderr(first, second, amplitude);
     SteadyState {
         frequency: f,
         amplitude,
@@ -195,7 +195,69 @@ fn steady_state(bare: &Mode, force: f64, f: f64, cycles: &[Cycle]) -> SteadyStat
         loss_factor,
         loss_factor_stderr,
         amplitude_drift: drift,
-        steady: drift.abs() <= STEADY_AMPLITUDE_DRIFT,
+        amplitude_drift_stderr: drift_stderr,
+        steady: !drift_exceeds(drift, drift_stderr, STEADY_AMPLITUDE_DRIFT),
         amplitude_predicted: f64::NAN,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::drive::Direction;
+
+    fn state(amplitudes: &[f64]) -> SteadyState {
+        let bare = Mode::new(2.0, 10.0, 0.02, Direction::Horizontal).unwrap();
+        let cycles: Vec<Cycle> = amplitudes
+            .iter()
+            .map(|&amplitude| Cycle {
+                amplitude,
+                harmonic: (amplitude, 0.0),
+            })
+            .collect();
+        steady_state(&bare, 1.0, 10.0, &cycles)
+    }
+
+    #[test]
+    fn a_drift_counts_beyond_three_percent_and_two_of_its_errors() {
+        // Two flat halves 5 % apart: no scatter, so the 3 % alone decides.
+        let jump = state(&[1.0, 1.0, 1.0, 1.0, 1.0, 1.05, 1.05, 1.05, 1.05, 1.05]);
+        assert!((jump.amplitude_drift - 0.05 / 1.025).abs() < 1e-12);
+        assert_eq!(jump.amplitude_drift_stderr, Some(0.0));
+        assert!(!jump.steady);
+        // The same 5 % step with ±10 % cycle-to-cycle scatter in each half: within 2 errors.
+        let noisy = state(&[0.9, 1.1, 0.9, 1.1, 1.0, 0.95, 1.15, 0.95, 1.15, 1.05]);
+        let e = noisy.amplitude_drift_stderr.unwrap();
+        assert!(noisy.amplitude_drift > 0.03 && noisy.amplitude_drift < 2.0 * e);
+        assert!(noisy.steady, "{noisy:?}");
+        // Below 3 % is steady whatever the error.
+        assert!(state(&[1.0, 1.0, 1.0, 1.02, 1.02, 1.02]).steady);
+    }
+
+    #[test]
+    fn the_cycles_error_is_corrected_for_their_correlation() {
+        // Amplitudes as an AR(1) series `x_i = ρ x_{i−1} + ε_i` with ρ = 0.8 (a mode that rings
+        // for several cycles): τ_int = (1 + ρ) / (2 (1 − ρ)) = 4.5, so the error of the mean is
+        // √(2 τ_int) = 3 times the independent-samples one (measured: 2.64, the estimator's window
+        // bias). Tolerance ±35 % on 400 cycles; with the errors as if independent it is 1.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut x = 0.0;
+        let amps: Vec<f64> = (0..400)
+            .map(|_| {
+                x = 0.8 * x + 0.01 * uniform();
+                1.0 + x
+            })
+            .collect();
+        let n = amps.len() as f64;
+        let mean = amps.iter().sum::<f64>() / n;
+        let iid = (amps.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        let ratio = state(&amps).amplitude_stderr / iid;
+        assert!((ratio / 3.0 - 1.0).abs() < 0.35, "ratio {ratio}");
     }
 }
