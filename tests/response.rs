@@ -71,6 +71,7 @@ fn json_has_every_key_with_its_error_and_the_ringdown() {
         "loss_factor",
         "added_mass",
         "amplitude_drift",
+        "amplitude_predicted",
     ] {
         assert!(!j[key].is_null(), "{key} missing");
         if key == "frequencies" {

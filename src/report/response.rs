@@ -75,6 +75,8 @@ pub fn to_json(r: &CoupledResponse) -> Value {
     j["amplitude_drift_stderr"] = json!(col(&|x| json!(x.amplitude_drift_stderr)));
     j["describing_function"] = json!(r.describing);
     j["prediction_max_rel_error"] = json!(r.prediction_max_rel_error);
+    j["amplitude_predicted_stderr"] = json!(col(&|x| json!(x.amplitude_predicted_stderr)));
+    j["prediction_max_difference_in_errors"] = json!(r.prediction_max_difference_in_errors);
     j["peak_reduction_per_seed"] = json!(r.peak_reduction_per_seed);
     j["peak_reduction_stderr_seeds"] = json!(r.peak_reduction_stderr_seeds);
     j["seeds"] = json!(r.seeds);
@@ -574,8 +576,9 @@ fn describing(d: &mut Document, r: &CoupledResponse) {
         r.describing.len(),
         match r.prediction_max_rel_error {
             Some(e) => format!(
-                "Where both apply (steady states with amplitudes inside the runs' range) the prediction and the coupled simulation differ by at most {} %.",
-                sig(100.0 * e, 2)
+                "Where both apply (steady states with amplitudes inside the runs' range) the prediction and the coupled simulation differ by at most {} %, and by at most {} combined errors (the prediction's error from the runs' errors of m_a and c_d, each shifted by its error, with the state's; the table below has each).",
+                sig(100.0 * e, 2),
+                r.prediction_max_difference_in_errors.map_or("—".into(), |z| sig(z, 2)),
             ),
             None => "No steady state lies inside the runs' amplitude range: no comparison."
                 .to_string(),
@@ -601,17 +604,31 @@ fn describing(d: &mut Document, r: &CoupledResponse) {
             "X simulated (mm)",
             "X predicted (mm)",
             "difference",
+            "in combined errors",
         ],
         r.steady_states
             .iter()
             .map(|s| {
                 vec![
                     sig(s.frequency, 4),
-                    sig(s.amplitude * 1e3, 3),
-                    sig(s.amplitude_predicted * 1e3, 3),
+                    format!(
+                        "{} ± {}",
+                        sig(s.amplitude * 1e3, 3),
+                        sig(s.amplitude_stderr * 1e3, 2)
+                    ),
+                    format!(
+                        "{} ± {}",
+                        sig(s.amplitude_predicted * 1e3, 3),
+                        sig(s.amplitude_predicted_stderr * 1e3, 2)
+                    ),
                     format!(
                         "{} %",
                         sig(100.0 * (s.amplitude_predicted / s.amplitude - 1.0), 2)
+                    ),
+                    sig(
+                        (s.amplitude_predicted - s.amplitude)
+                            / s.amplitude_predicted_stderr.hypot(s.amplitude_stderr),
+                        2,
                     ),
                 ]
             })

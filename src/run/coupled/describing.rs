@@ -111,6 +111,26 @@ fn describing_at(df: &[DescribingPoint], x: f64) -> (f64, f64) {
     )
 }
 
+/// The error of a value computed from the describing points (its unit): each of `m_a(A)` and
+/// `c_d(A)` shifted by ± its error at every amplitude, half the change of the value, the two in
+/// quadrature. Every prediction of the describing function states this error: the peak of
+/// `damper design`'s coupled objective and each frequency of `damper response`.
+pub fn propagated_error(df: &[DescribingPoint], value: impl Fn(&[DescribingPoint]) -> f64) -> f64 {
+    let shifted = |dm: f64, dc: f64| -> Vec<DescribingPoint> {
+        df.iter()
+            .map(|p| DescribingPoint {
+                added_mass: p.added_mass + dm * p.added_mass_stderr,
+                damping: p.damping + dc * p.damping_stderr,
+                ..*p
+            })
+            .collect()
+    };
+    let half = |a: Vec<DescribingPoint>, b: Vec<DescribingPoint>| 0.5 * (value(&a) - value(&b));
+    let e_m = half(shifted(1.0, 0.0), shifted(-1.0, 0.0));
+    let e_c = half(shifted(0.0, 1.0), shifted(0.0, -1.0));
+    e_m.hypot(e_c)
+}
+
 /// The amplitude the describing function predicts at `f` [Hz]: the largest `X` with
 /// `X |k − (M + m_a(X')) ω² + i (c + c_d(X')) ω| = F` (the upper branch where several solve it).
 /// For a horizontal mode `X' = X`. For a vertical one `X' = X (ω/ω_n)²`: the bed's state, and
@@ -211,5 +231,30 @@ mod tests {
             let r = residual(&bare, force, f, x, (ma, 0.5));
             assert!(r.abs() < 1e-9, "{direction:?}: residual {r}");
         }
+    }
+
+    #[test]
+    fn a_prediction_carries_the_describing_points_errors() {
+        // No apparent mass, c_d = 0.5 ± 0.1 N s/m: at f_n the response is F / ((c + c_d) ω), so
+        // shifting c_d by ± δ moves it by half of F/ω (1/(c + c_d − δ) − 1/(c + c_d + δ)).
+        let bare = Mode::new(2.0, 10.0, 0.02, Direction::Horizontal).unwrap();
+        let force = 1.58;
+        let df: Vec<DescribingPoint> = points([0.0, 0.0], [0.5, 0.5])
+            .into_iter()
+            .map(|p| DescribingPoint {
+                damping_stderr: 0.1,
+                ..p
+            })
+            .collect();
+        let e = propagated_error(&df, |d| predict(&bare, force, d, 10.0));
+        let (c, w) = (bare.damping + 0.5, TAU * 10.0);
+        let expected = 0.5 * force / w * (1.0 / (c - 0.1) - 1.0 / (c + 0.1));
+        assert!((e / expected - 1.0).abs() < 1e-9, "{e} vs {expected}");
+        // With exact points the prediction has no error.
+        let exact = points([0.0, 0.0], [0.5, 0.5]);
+        assert_eq!(
+            propagated_error(&exact, |d| predict(&bare, force, d, 10.0)),
+            0.0
+        );
     }
 }

@@ -41,7 +41,9 @@ mod ringdown;
 mod setup;
 mod sweep;
 
-pub use describing::{describing_function, describing_top, predict, DESCRIBING_FRACTIONS};
+pub use describing::{
+    describing_function, describing_top, predict, propagated_error, DESCRIBING_FRACTIONS,
+};
 pub use peak::{predict_peak, sweep_peak, untreated_peak, Peak, UntreatedCheck};
 pub use refine::{settled, vertex, MAX_PEAK_REFINEMENTS, PEAK_RESOLVED, PEAK_SETTLED_ERRORS};
 pub use response::{coupled_response, coupled_response_seeds};
@@ -87,6 +89,8 @@ pub struct SteadyState {
     pub steady: bool,
     /// Amplitude the describing function predicts here [m].
     pub amplitude_predicted: f64,
+    /// Its error from the describing points' errors ([`propagated_error`]) [m].
+    pub amplitude_predicted_stderr: f64,
 }
 
 /// How one seed's peak was found between the swept frequencies (README "damper response", the
@@ -226,6 +230,10 @@ pub struct CoupledResponse {
     /// Largest relative difference between predicted and simulated amplitude over the steady
     /// states whose amplitude lies within the describing function's amplitudes [-].
     pub prediction_max_rel_error: Option<f64>,
+    /// Over the same states, the largest `|predicted − simulated|` in combined errors (the
+    /// prediction's, [`SteadyState::amplitude_predicted_stderr`], and the state's) [-]: whether a
+    /// miss is beyond what the describing points' noise explains.
+    pub prediction_max_difference_in_errors: Option<f64>,
     /// Time step [s].
     pub dt: f64,
     /// Steps taken, sweep and ring-down [-].

@@ -9,7 +9,7 @@ use crate::core::mode::{Mode, ModeState};
 use crate::core::scene::{Model, Scene};
 use crate::core::simulation::Simulation;
 
-use super::describing::{describing_function, predict};
+use super::describing::{describing_function, predict, propagated_error};
 use super::refine::refine;
 use super::setup::{bare_mode, bare_peak, fine_frequencies, sweep_frequencies, Setup};
 use super::sweep::{mean_stderr, measure_cycle, sweep};
@@ -82,27 +82,11 @@ fn predict_peak_in<S: RunSpace>(design: &Design) -> Result<(Peak, Vec<Describing
         .map_err(|core| RunError::Stopped { core })?;
     let freqs: Vec<f64> = fine_frequencies(design).collect();
     let (amplitude, frequency) = predicted_peak(&bare, force, &df, &freqs);
-    // Each of m_a(A) and c_d(A) shifted by ± its error at every amplitude: half the change of
-    // the peak, in quadrature.
-    let shifted = |dm: f64, dc: f64| -> Vec<DescribingPoint> {
-        df.iter()
-            .map(|p| DescribingPoint {
-                added_mass: p.added_mass + dm * p.added_mass_stderr,
-                damping: p.damping + dc * p.damping_stderr,
-                ..*p
-            })
-            .collect()
-    };
-    let half = |a: &[DescribingPoint], b: &[DescribingPoint]| {
-        0.5 * (predicted_peak(&bare, force, a, &freqs).0
-            - predicted_peak(&bare, force, b, &freqs).0)
-    };
-    let e_m = half(&shifted(1.0, 0.0), &shifted(-1.0, 0.0));
-    let e_c = half(&shifted(0.0, 1.0), &shifted(0.0, -1.0));
+    let amplitude_stderr = propagated_error(&df, |d| predicted_peak(&bare, force, d, &freqs).0);
     Ok((
         Peak {
             amplitude,
-            amplitude_stderr: e_m.hypot(e_c),
+            amplitude_stderr,
             frequency,
             amplitude_without: bare_peak(&bare, force),
             steady: true,

@@ -198,6 +198,7 @@ mod tests {
             amplitude_drift_stderr: None,
             steady: true,
             amplitude_predicted: f64::NAN,
+            amplitude_predicted_stderr: f64::NAN,
         };
         // 2 mm ± 0.01 mm each: combined error 0.0141 mm, 2 errors 0.0283 mm; 1 % is 0.02 mm.
         assert!(settled(&state(2.0, 0.01), &state(2.028, 0.01)));

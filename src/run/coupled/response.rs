@@ -5,7 +5,7 @@ use std::time::Instant;
 use crate::config::design::Design;
 use crate::core::mode::Mode;
 
-use super::describing::{describing_function, predict};
+use super::describing::{describing_function, predict, propagated_error};
 use super::refine::refine;
 use super::ringdown::ring_down;
 use super::setup::{bare_peak, fine_frequencies, sweep_frequencies, Setup};
@@ -243,6 +243,7 @@ fn mean_state<'a>(states: impl Iterator<Item = &'a SteadyState>) -> SteadyState 
         amplitude_drift_stderr: largest.amplitude_drift_stderr,
         steady: states.iter().all(|s| s.steady),
         amplitude_predicted: f64::NAN,
+        amplitude_predicted_stderr: f64::NAN,
     }
 }
 
@@ -277,16 +278,25 @@ fn assemble(
         .flat_map(|s| s.refined.iter_mut().chain(s.recheck.iter_mut()));
     for s in states.iter_mut().chain(refined).chain([&mut peak]) {
         s.amplitude_predicted = predict(&bare, force, &describing, s.frequency);
+        s.amplitude_predicted_stderr =
+            propagated_error(&describing, |d| predict(&bare, force, d, s.frequency));
     }
     let a_range = (
         describing.first().map_or(0.0, |d| d.amplitude),
         describing.last().map_or(0.0, |d| d.amplitude),
     );
-    let prediction_max_rel_error = states
-        .iter()
-        .filter(|s| s.steady && s.amplitude >= a_range.0 && s.amplitude <= a_range.1)
-        .map(|s| (s.amplitude_predicted / s.amplitude - 1.0).abs())
-        .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
+    let compared = || {
+        states
+            .iter()
+            .filter(|s| s.steady && s.amplitude >= a_range.0 && s.amplitude <= a_range.1)
+    };
+    let largest = |v: &mut dyn Iterator<Item = f64>| v.filter(|e| e.is_finite()).reduce(f64::max);
+    let prediction_max_rel_error =
+        largest(&mut compared().map(|s| (s.amplitude_predicted / s.amplitude - 1.0).abs()));
+    let prediction_max_difference_in_errors = largest(&mut compared().map(|s| {
+        (s.amplitude_predicted - s.amplitude).abs()
+            / s.amplitude_predicted_stderr.hypot(s.amplitude_stderr)
+    }));
     let f_n = design.mechanism.frequency;
     let bare_curve: Vec<(f64, f64)> = fine_frequencies(design)
         .map(|f| (f, bare.forced(force, f, 0.0).linear_steady_state().0))
@@ -320,6 +330,7 @@ fn assemble(
         describing,
         predicted_curve,
         prediction_max_rel_error,
+        prediction_max_difference_in_errors,
         dt,
         steps,
         wall_time,

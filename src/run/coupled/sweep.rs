@@ -198,6 +198,7 @@ fn steady_state(bare: &Mode, force: f64, f: f64, cycles: &[Cycle]) -> SteadyStat
         amplitude_drift_stderr: drift_stderr,
         steady: !drift_exceeds(drift, drift_stderr, STEADY_AMPLITUDE_DRIFT),
         amplitude_predicted: f64::NAN,
+        amplitude_predicted_stderr: f64::NAN,
     }
 }
 
