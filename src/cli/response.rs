@@ -121,6 +121,22 @@ pub fn run(args: Args) -> Result<(), Failure> {
             r.ringdown.exponential_fit.1,
             r.ringdown.exponential_fit.2 * 1e3
         );
+        let steady = r.steady_states.iter().filter(|s| s.steady).count();
+        out!(
+            "steady: {steady} of {} frequencies; describing function against them: {}",
+            r.steady_states.len(),
+            match (
+                r.prediction_max_rel_error,
+                r.prediction_max_difference_in_errors
+            ) {
+                (Some(e), Some(z)) => format!(
+                    "at most {:.1} % apart, at most {:.2} combined errors",
+                    100.0 * e,
+                    z
+                ),
+                _ => "no steady state inside its amplitudes".to_string(),
+            }
+        );
         out!(
             "report: {} ({} s wall)",
             files.markdown.display(),
