@@ -134,6 +134,8 @@ pub fn run(args: Args) -> Result<(), Failure> {
                     100.0 * e,
                     z
                 ),
+                // Both errors nil (an exact prediction of an exact state): no ratio.
+                (Some(e), None) => format!("at most {:.1} % apart", 100.0 * e),
                 _ => "no steady state inside its amplitudes".to_string(),
             }
         );
