@@ -548,22 +548,19 @@ const STATE_COLUMNS: [&str; 6] = [
     "steady",
 ];
 
+/// `v ± e`: the value to three significant digits, the error to two (the tables' style).
+fn value_pm(v: f64, e: f64) -> String {
+    format!("{} ± {}", sig(v, 3), sig(e, 2))
+}
+
 /// One state's row of the frequency-response tables.
 fn state_row(s: &SteadyState) -> Vec<String> {
     vec![
         sig(s.frequency, 4),
-        format!(
-            "{} ± {}",
-            sig(s.amplitude * 1e3, 3),
-            sig(s.amplitude_stderr * 1e3, 2)
-        ),
+        value_pm(s.amplitude * 1e3, s.amplitude_stderr * 1e3),
         sig(s.amplitude_without * 1e3, 3),
-        format!(
-            "{} ± {}",
-            sig(s.loss_factor, 3),
-            sig(s.loss_factor_stderr, 2)
-        ),
-        format!("{} ± {}", sig(s.added_mass, 3), sig(s.added_mass_stderr, 2)),
+        value_pm(s.loss_factor, s.loss_factor_stderr),
+        value_pm(s.added_mass, s.added_mass_stderr),
         if s.steady { "yes" } else { "no" }.to_string(),
     ]
 }
@@ -591,8 +588,8 @@ fn describing(d: &mut Document, r: &CoupledResponse) {
             .map(|p| {
                 vec![
                     sig(p.amplitude * 1e3, 3),
-                    format!("{} ± {}", sig(p.added_mass, 3), sig(p.added_mass_stderr, 2)),
-                    format!("{} ± {}", sig(p.damping, 3), sig(p.damping_stderr, 2)),
+                    value_pm(p.added_mass, p.added_mass_stderr),
+                    value_pm(p.damping, p.damping_stderr),
                     sig(p.zeta, 3),
                 ]
             })
@@ -611,15 +608,10 @@ fn describing(d: &mut Document, r: &CoupledResponse) {
             .map(|s| {
                 vec![
                     sig(s.frequency, 4),
-                    format!(
-                        "{} ± {}",
-                        sig(s.amplitude * 1e3, 3),
-                        sig(s.amplitude_stderr * 1e3, 2)
-                    ),
-                    format!(
-                        "{} ± {}",
-                        sig(s.amplitude_predicted * 1e3, 3),
-                        sig(s.amplitude_predicted_stderr * 1e3, 2)
+                    value_pm(s.amplitude * 1e3, s.amplitude_stderr * 1e3),
+                    value_pm(
+                        s.amplitude_predicted * 1e3,
+                        s.amplitude_predicted_stderr * 1e3,
                     ),
                     format!(
                         "{} %",
