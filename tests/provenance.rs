@@ -26,6 +26,16 @@ const COMMITTED: &[(&str, &str, &str)] = &[
         "designs/paper.toml",
         "designs/paper.toml",
     ),
+    (
+        "reports/response/vertical-mode/report.md",
+        "designs/examples/vertical-mode.toml",
+        "vertical-mode",
+    ),
+    (
+        "reports/response/horizontal-mode/report.md",
+        "designs/examples/horizontal-mode.toml",
+        "horizontal-mode",
+    ),
 ];
 
 #[test]

@@ -4,7 +4,8 @@
 
 use std::process::Command;
 
-use granular_damper::config::{parse_design, Overrides};
+use granular_damper::config::{load_design, parse_design, Overrides};
+use granular_damper::report::provenance::Provenance;
 use granular_damper::run::coupled::coupled_response;
 
 fn damper(args: &[&str]) -> std::process::Output {
@@ -103,6 +104,10 @@ fn json_has_every_key_with_its_error_and_the_ringdown() {
         md.contains("Short settling: 2 cycles a frequency leave 78 %"),
         "{md}"
     );
+    // The report names what made it, on a line of its own that reads back.
+    let made_with = Provenance::find(&md).expect("report.md has a provenance line");
+    let loaded = load_design(&path, &Overrides::default()).unwrap();
+    assert_eq!(made_with, Provenance::of(&loaded.name, &loaded), "{md}");
     for f in [
         "frf.png",
         "frf.svg",

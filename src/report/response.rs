@@ -234,17 +234,11 @@ pub fn frf_chart(r: &CoupledResponse) -> XyChart {
     let rechecks = r.peak_search.iter().filter_map(|s| s.recheck.as_ref());
     for (series, marker) in [
         (
-            amplitudes(
-                "with damper, between the swept frequencies (peak search)",
-                refined,
-            ),
+            amplitudes("with damper, peak search", refined),
             Marker::Diamond,
         ),
         (
-            amplitudes(
-                "with damper, the peak's state measured again (recheck)",
-                rechecks,
-            ),
+            amplitudes("with damper, recheck", rechecks),
             Marker::TriangleUp,
         ),
     ] {
@@ -510,7 +504,9 @@ fn frequency_response(d: &mut Document, r: &CoupledResponse) {
         alt: "amplitude against frequency with and without the damper".into(),
         caption: format!(
             "Stepped sine: steady amplitude with the damper (coupled simulation, error bars: {}) \
-             and without (analytic).",
+             and without (analytic). Diamonds (peak search): the states run between the swept \
+             frequencies; triangles (recheck): the peak's state measured again after another \
+             settling; dashed: the describing function's prediction.",
             error_source(r)
         ),
     });
@@ -697,12 +693,13 @@ fn run_notes(d: &mut Document, r: &CoupledResponse, design: &Design) {
             .join(", ")
     ));
     d.paragraph(format!(
-        "dt = {} s, {} steps, {} s wall time. {}",
+        "dt = {} s, {} steps, {} s wall time.",
         sig(r.dt, 3),
         r.steps,
         sig(r.wall_time, 3),
-        Provenance::of(&design.name, design).line()
     ));
+    // A line of its own, so that `Provenance::find` reads it back (tests/provenance.rs).
+    d.paragraph(Provenance::of(&design.name, design).line());
 }
 
 fn row(name: &str, v: f64, e: f64, unit: &str) -> Vec<String> {
